@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+add_executable(dynamics_benchmark dynamics_benchmark.cc)
+target_compile_options(dynamics_benchmark PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(dynamics_benchmark PRIVATE ident benchmark::benchmark)
+target_compile_definitions(dynamics_benchmark PRIVATE
+  IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

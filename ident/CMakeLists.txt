@@ -1,0 +1,30 @@
+add_library(ident
+  base_parameters.cc
+  chain_motion.cc
+  dh.cc
+  dynamic_bounds.cc
+  dynamics.cc
+  error.cc
+  inverse_kinematics.cc
+  kinematics.cc
+  model_file.cc
+  regressor.cc
+  robot_model.cc
+  rotations.cc
+  simulation.cc
+  urdf_reader.cc
+)
+target_include_directories(ident PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_features(ident PUBLIC cxx_std_17)
+target_compile_options(ident PRIVATE ${IDENT_WARNINGS})
+target_include_directories(ident SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS}
+                           ${IDENT_SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(ident
+  PUBLIC Eigen3::Eigen
+  PRIVATE yaml-cpp ${urdfdom_LIBRARIES}
+          ${IDENT_SPQR_LIBRARY} ${IDENT_CHOLMOD_LIBRARY}
+          ${IDENT_SUITESPARSECONFIG_LIBRARY})
+
+add_executable(robot cli/robot_main.cc)
+target_compile_options(robot PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(robot PRIVATE reports CLI11::CLI11)

@@ -1,0 +1,26 @@
+#pragma once
+
+#include <string>
+
+#include "ident/robot_model.h"
+
+namespace ident {
+
+struct ModelLoadOptions {
+  /// For a URDF (directly or named by the YAML): the chain's ends. Empty
+  /// means the YAML's `root:`/`tip:` or the URDF's root and single leaf.
+  std::string root_link;
+  std::string tip_link;
+};
+
+/// Reads a robot model: a YAML model file (DH table or `urdf:` plus what
+/// URDF cannot say) or a URDF file (by its .urdf extension).
+/// @throws InputError with one line "file:line: field: expected ..., got ...".
+RobotModel LoadRobotModel(const std::string& path,
+                          const ModelLoadOptions& options = {});
+
+/// Parses a number as written in a model file: a decimal or an expression
+/// of pi such as "pi/2", "-pi", "3*pi/4". Returns false if it is neither.
+bool ParseModelNumber(const std::string& text, double* value);
+
+}  // namespace ident

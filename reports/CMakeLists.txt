@@ -1,0 +1,5 @@
+add_library(reports
+  robot_inspection.cc
+)
+target_compile_options(reports PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(reports PUBLIC ident nlohmann_json::nlohmann_json)

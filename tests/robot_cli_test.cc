@@ -1,0 +1,113 @@
+// The `robot` executable, run for real: exit codes, JSON keys, errors.
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/test_support.h"
+
+namespace ident {
+namespace {
+
+using ::testing::HasSubstr;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+RunResult RunRobot(const std::string& args) {
+  const std::string err_path = ::testing::TempDir() + "/robot_stderr.txt";
+  const std::string command = std::string(IDENT_BINARY_DIR) + "/ident/robot " +
+                              args + " 2>" + err_path;
+  RunResult r;
+  FILE* pipe = popen(command.c_str(), "r");
+  std::array<char, 4096> buffer;
+  size_t got;
+  while ((got = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
+    r.out.append(buffer.data(), got);
+  }
+  const int status = pclose(pipe);
+  r.exit_code = WEXITSTATUS(status);
+  std::ifstream err(err_path);
+  r.err.assign(std::istreambuf_iterator<char>(err), {});
+  return r;
+}
+
+TEST(RobotCli, JsonHasTheDesignKeys) {
+  const RunResult r = RunRobot(testing::DatasetPath("uarm2/model.yaml") +
+                          " --q 0.3,0.5,-0.4 --qd 0.1,0.2,0.3 --qdd 1,0,0 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* key : {"dh", "transforms", "T", "jacobian", "M", "C", "G",
+                          "friction", "tau", "qdd", "singular_values"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["transforms"].size(), 3u);
+  EXPECT_EQ(j["jacobian"].size(), 6u);
+  EXPECT_EQ(j["jacobian"][0].size(), 3u);
+  // Forward dynamics of the inverse dynamics' tau gives back qdd.
+  EXPECT_NEAR(j["qdd"][0].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(j["det_J"].get<double>(), 0.04 * std::sin(0.5), 1e-12);
+  EXPECT_FALSE(j["singular"].get<bool>());
+}
+
+TEST(RobotCli, TextShowsTheLectureExercise) {
+  const RunResult r = RunRobot(testing::DatasetPath("uarm2/model.yaml") + " --q 0,0,0");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("DH table"));
+  EXPECT_THAT(r.out, HasSubstr("H_2^3"));
+  EXPECT_THAT(r.out, HasSubstr("M(q) qdd + C(q,qd) qd + F(qd) + G(q) = tau"));
+  // Stretched out (q2 = 0) the planar arm is singular: det J = a1 a2 s2 = 0.
+  EXPECT_THAT(r.out, HasSubstr("SINGULAR"));
+}
+
+TEST(RobotCli, BaseParametersAsJson) {
+  const RunResult r =
+      RunRobot(testing::DatasetPath("puma560/model.yaml") + " --base --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  // 36 inertial + 4 rotor inertias + 6 fv + 6 fc (the model's drive list).
+  EXPECT_EQ(j["rank"].get<int>(), 52);
+  EXPECT_EQ(j["num_standard_parameters"].get<int>(), 78);
+  ASSERT_EQ(j["base_parameters"].size(), 52u);
+  EXPECT_TRUE(j["base_parameters"][0].contains("combination"));
+  EXPECT_TRUE(j["base_parameters"][0].contains("name"));
+}
+
+TEST(RobotCli, BadUsageExitsTwo) {
+  EXPECT_EQ(RunRobot("").exit_code, 2);
+  EXPECT_EQ(RunRobot(testing::DatasetPath("uarm2/model.yaml") + " --bogus").exit_code, 2);
+  EXPECT_EQ(RunRobot("/nonexistent.yaml").exit_code, 2);  // CLI::ExistingFile
+}
+
+TEST(RobotCli, BadInputExitsOneWithOneLine) {
+  const RunResult wrong_size =
+      RunRobot(testing::DatasetPath("uarm2/model.yaml") + " --q 1,2");
+  EXPECT_EQ(wrong_size.exit_code, 1);
+  EXPECT_EQ(wrong_size.err, "robot: error: --q: expected 3 values, got 2\n");
+  EXPECT_TRUE(wrong_size.out.empty());
+
+  const std::string bad = ::testing::TempDir() + "/bad_model.yaml";
+  std::ofstream(bad) << "name: x\ndh: standard\ngravity: [0, 0, -9.81]\n"
+                        "joints:\n  - {type: helical, a: 0, alpha: 0, d: 0, "
+                        "theta: 0}\n";
+  const RunResult r = RunRobot(bad);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "robot: error: " + bad +
+                       ":5: joints[0].type: expected revolute or prismatic, "
+                       "got 'helical'\n");
+}
+
+TEST(RobotCli, HelpExitsZero) {
+  const RunResult r = RunRobot("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_THAT(r.out, HasSubstr("--base"));
+}
+
+}  // namespace
+}  // namespace ident

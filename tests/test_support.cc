@@ -1,0 +1,110 @@
+#include "tests/test_support.h"
+
+#include <sstream>
+
+#include "ident/model_file.h"
+
+namespace ident::testing {
+
+::testing::AssertionResult MatricesNear(const Eigen::MatrixXd& a,
+                                        const Eigen::MatrixXd& b,
+                                        double tol) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) {
+    return ::testing::AssertionFailure()
+           << "sizes differ: " << a.rows() << "x" << a.cols() << " vs "
+           << b.rows() << "x" << b.cols();
+  }
+  double worst = -1.0;
+  Eigen::Index wi = 0, wj = 0;
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    for (Eigen::Index j = 0; j < a.cols(); ++j) {
+      const double excess =
+          std::abs(a(i, j) - b(i, j)) - tol * std::max(1.0, std::abs(b(i, j)));
+      if (!(excess <= worst) || std::isnan(excess)) {
+        worst = excess;
+        wi = i;
+        wj = j;
+      }
+    }
+  }
+  if (a.allFinite() && b.allFinite() && worst <= 0.0) {
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure()
+         << "worst entry (" << wi << ", " << wj << "): " << a(wi, wj)
+         << " vs " << b(wi, wj) << ", difference "
+         << std::abs(a(wi, wj) - b(wi, wj)) << " > tolerance " << tol
+         << " * max(1, |b|)";
+}
+
+std::string DatasetPath(const std::string& relative) {
+  return std::string(IDENT_DATASETS_DIR) + "/" + relative;
+}
+
+RobotModel LoadDataset(const std::string& name) {
+  return LoadRobotModel(DatasetPath(name + "/model.yaml"));
+}
+
+DynamicParameters RandomParameters(const RobotModel& model, std::mt19937* rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  DynamicParameters p = model.ZeroParameters();
+  for (int i = 0; i < model.num_joints(); ++i) {
+    const double m = 0.5 + 4.5 * u(*rng);
+    // A solid box of random sides: its principal moments always satisfy the
+    // triangle inequalities.
+    const double x = 0.05 + 0.3 * u(*rng), y = 0.05 + 0.3 * u(*rng),
+                 z = 0.05 + 0.3 * u(*rng);
+    const Eigen::Vector3d principal(m * (y * y + z * z) / 12,
+                                    m * (x * x + z * z) / 12,
+                                    m * (x * x + y * y) / 12);
+    const Eigen::Quaterniond rotation =
+        Eigen::Quaterniond(u(*rng) - 0.5, u(*rng) - 0.5, u(*rng) - 0.5,
+                           u(*rng) - 0.5)
+            .normalized();
+    const Eigen::Matrix3d R = rotation.toRotationMatrix();
+    const Eigen::Vector3d c(0.4 * u(*rng) - 0.2, 0.4 * u(*rng) - 0.2,
+                            0.4 * u(*rng) - 0.2);
+    p.links.col(i) =
+        LinkParametersFromCom(m, c, R * principal.asDiagonal() * R.transpose());
+    p.drive.col(i) << 0.01 + 0.5 * u(*rng), u(*rng), u(*rng), u(*rng) - 0.5;
+  }
+  return p;
+}
+
+void RandomState(const RobotModel& model,
+                 std::mt19937* rng,
+                 Eigen::VectorXd* q,
+                 Eigen::VectorXd* qd,
+                 Eigen::VectorXd* qdd) {
+  const int n = model.num_joints();
+  std::normal_distribution<double> normal;
+  q->resize(n);
+  qd->resize(n);
+  qdd->resize(n);
+  for (int i = 0; i < n; ++i) {
+    const JointLimits& l = model.joint(i).limits;
+    (*q)(i) = std::uniform_real_distribution<double>(l.q_min, l.q_max)(*rng);
+    (*qd)(i) = normal(*rng);
+    (*qdd)(i) = normal(*rng);
+  }
+}
+
+const std::vector<std::string>& ShippedModels() {
+  static const std::vector<std::string> kModels = {
+      "planar2", "uarm2", "puma560", "stanford", "panda", "tx40"};
+  return kModels;
+}
+
+RobotModel WithDrive(const RobotModel& model, const DriveModel& drive) {
+  RobotDescription d = model.description();
+  d.drive = drive;
+  return RobotModel(d);
+}
+
+RobotModel WithGravity(const RobotModel& model, const Eigen::Vector3d& g) {
+  RobotDescription d = model.description();
+  d.gravity = g;
+  return RobotModel(d);
+}
+
+}  // namespace ident::testing

@@ -1,0 +1,47 @@
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include <Eigen/Core>
+#include <gtest/gtest.h>
+
+#include "ident/error.h"
+#include "ident/robot_model.h"
+
+namespace ident::testing {
+
+/// Compares two matrices entry by entry with |a - b| <= tol * max(1, |b|)
+/// and reports the worst entry (Drake CompareMatrices style).
+::testing::AssertionResult MatricesNear(const Eigen::MatrixXd& a,
+                                        const Eigen::MatrixXd& b,
+                                        double tol);
+
+/// Path of a shipped dataset file, e.g. DatasetPath("uarm2/model.yaml").
+std::string DatasetPath(const std::string& relative);
+
+/// Loads datasets/<name>/model.yaml.
+RobotModel LoadDataset(const std::string& name);
+
+/// Random physically valid parameters (random boxes, random orientation and
+/// centre of mass) and drive parameters for every drive kind.
+DynamicParameters RandomParameters(const RobotModel& model, std::mt19937* rng);
+
+/// Random state with q inside the limits and qd, qdd ~ N(0, 1).
+void RandomState(const RobotModel& model,
+                 std::mt19937* rng,
+                 Eigen::VectorXd* q,
+                 Eigen::VectorXd* qd,
+                 Eigen::VectorXd* qdd);
+
+/// Every shipped model.
+const std::vector<std::string>& ShippedModels();
+
+/// The same model with a different drive selection (all four kinds on).
+RobotModel WithDrive(const RobotModel& model, const DriveModel& drive);
+
+/// The model with gravity replaced.
+RobotModel WithGravity(const RobotModel& model, const Eigen::Vector3d& g);
+
+}  // namespace ident::testing
