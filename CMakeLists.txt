@@ -5,6 +5,7 @@ include(CTest)  # defines BUILD_TESTING
 
 option(IDENT_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -23,6 +24,7 @@ find_library(IDENT_CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(IDENT_SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 
 set(IDENT_WARNINGS -Wall -Wextra)
+
 
 add_subdirectory(ident)
 add_subdirectory(reports)

@@ -21,6 +21,11 @@ inline void AddSymmetricProductCoefficients(const Eigen::Vector3d& u,
 
 }  // namespace
 
+// GCC turns the short zero-fills of Y's lower blocks into memset calls, which
+// cost more than the stores themselves at these sizes.
+#if defined(__GNUC__) && !defined(__clang__)
+__attribute__((optimize("no-tree-loop-distribute-patterns")))
+#endif
 void ComputeRegressor(const RobotModel& model,
                       const Eigen::Ref<const Eigen::VectorXd>& q,
                       const Eigen::Ref<const Eigen::VectorXd>& qd,
@@ -29,54 +34,111 @@ void ComputeRegressor(const RobotModel& model,
                       Eigen::Ref<Eigen::MatrixXd> Y) {
   const int n = model.num_joints();
   ComputeChainMotion(model, q, qd, qdd, model.gravity(), &ws->links);
+  // Component b of the axis of joint j is s[b][j].
+  double* s[9];
+  for (int b = 0; b < 9; ++b) s[b] = ws->axes.col(b).data();
+  const Eigen::Index stride = Y.outerStride();
   for (int i = 0; i < n; ++i) {
     const LinkMotion& L = ws->links[i];
-    // Carry the axes of joints j < i from frame i-1 into frame i.
+    const Eigen::Matrix3d& E = L.E;
+    const Eigen::Vector3d& r = L.r;
+    // Carry the axes of joints j < i from frame i-1 into frame i:
+    // sw' = E^T sw, sv' = E^T (sv + sw x r).
     for (int j = 0; j < i; ++j) {
-      const Eigen::Vector3d w = ws->axis_w[j];
-      ws->axis_w[j].noalias() = L.E.transpose() * w;
-      ws->axis_v[j].noalias() = L.E.transpose() * (ws->axis_v[j] + w.cross(L.r));
+      const double t0 = s[3][j] + s[1][j] * r.z() - s[2][j] * r.y();
+      const double t1 = s[4][j] + s[2][j] * r.x() - s[0][j] * r.z();
+      const double t2 = s[5][j] + s[0][j] * r.y() - s[1][j] * r.x();
+      s[3][j] = E(0, 0) * t0 + E(1, 0) * t1 + E(2, 0) * t2;
+      s[4][j] = E(0, 1) * t0 + E(1, 1) * t1 + E(2, 1) * t2;
+      s[5][j] = E(0, 2) * t0 + E(1, 2) * t1 + E(2, 2) * t2;
+      const double w0 = s[0][j], w1 = s[1][j], w2 = s[2][j];
+      s[0][j] = E(0, 0) * w0 + E(1, 0) * w1 + E(2, 0) * w2;
+      s[1][j] = E(0, 1) * w0 + E(1, 1) * w1 + E(2, 1) * w2;
+      s[2][j] = E(0, 2) * w0 + E(1, 2) * w1 + E(2, 2) * w2;
     }
-    ws->axis_w[i] = model.motion_subspace(i).head<3>();
-    ws->axis_v[i] = model.motion_subspace(i).tail<3>();
+    for (int b = 0; b < 6; ++b) s[b][i] = model.motion_subspace(i)(b);
 
-    // Newton-Euler of link i, linear in its parameters:
-    //   f = m ac + dw x h + w x (w x h),  n = I dw + w x I w + h x ac,
-    // projected on s = (sw, sv): s.n + sv.f, rearranged so that each
-    // parameter's coefficient is explicit.
-    const Eigen::Vector3d ac = L.dv + L.w.cross(L.v);
+    // Newton-Euler of link i is linear in its parameters [m, h, I]:
+    //   n = I dw + w x (I w) + h x ac,   f = m ac + (S(dw) + S(w)^2) h,
+    // with ac = dv + w x v the classical acceleration of the origin; joint j
+    // feels sw.n + sv.f. So Y(j, link i) = [sw; sv]^T K with K (6 x 10) the
+    // same for every joint j <= i.
+    const Eigen::Vector3d& w = L.w;
+    const Eigen::Vector3d& dw = L.dw;
+    const Eigen::Vector3d ac = L.dv + w.cross(L.v);
+    // The coefficient of s_b in each column, K = [0 n_h n_I; ac f_h 0],
+    // split by the columns each part feeds: KA for (m, hx, hy, hz) from all
+    // six components, KB for the six inertias from sw only.
+    // f_h = S(dw) + S(w)^2 = S(dw) + w w^T - |w|^2 1, n_h = -S(ac).
+    const double ww = w.squaredNorm();
+    // clang-format off
+    const double KA[6][4] = {
+        {0,      0,                       ac.z(),                  -ac.y()},
+        {0,      -ac.z(),                 0,                       ac.x()},
+        {0,      ac.y(),                  -ac.x(),                 0},
+        {ac.x(), w.x() * w.x() - ww,      -dw.z() + w.x() * w.y(), dw.y() + w.x() * w.z()},
+        {ac.y(), dw.z() + w.y() * w.x(),  w.y() * w.y() - ww,      -dw.x() + w.y() * w.z()},
+        {ac.z(), -dw.y() + w.z() * w.x(), dw.x() + w.z() * w.y(),  w.z() * w.z() - ww}};
+    // clang-format on
+    // n_I = L(dw) + S(w) L(w), with I v = L(v) [Ixx Ixy Iyy Ixz Iyz Izz]
+    // and L(v) = [vx vy 0 vz 0 0; 0 vx vy 0 vz 0; 0 0 0 vx vy vz].
+    const double Lw[3][6] = {{w.x(), w.y(), 0, w.z(), 0, 0},
+                             {0, w.x(), w.y(), 0, w.z(), 0},
+                             {0, 0, 0, w.x(), w.y(), w.z()}};
+    const double Sw[3][3] = {
+        {0, -w.z(), w.y()}, {w.z(), 0, -w.x()}, {-w.y(), w.x(), 0}};
+    double KB[3][6] = {{dw.x(), dw.y(), 0, dw.z(), 0, 0},
+                       {0, dw.x(), dw.y(), 0, dw.z(), 0},
+                       {0, 0, 0, dw.x(), dw.y(), dw.z()}};
+    for (int b = 0; b < 3; ++b) {
+      for (int k = 0; k < 6; ++k) {
+        KB[b][k] += Sw[b][0] * Lw[0][k] + Sw[b][1] * Lw[1][k] +
+                    Sw[b][2] * Lw[2][k];
+      }
+    }
+
+    // Row j <= i of the block: [s_j]^T K (fixed-size loops that vectorise);
+    // rows j > i are structurally zero (joint j comes after link i).
+    double* y = &Y(0, 10 * i);
     for (int j = 0; j <= i; ++j) {
-      const Eigen::Vector3d& sw = ws->axis_w[j];
-      const Eigen::Vector3d& sv = ws->axis_v[j];
+      const double sj[6] = {s[0][j], s[1][j], s[2][j],
+                            s[3][j], s[4][j], s[5][j]};
       double c[10];
-      c[0] = sv.dot(ac);
-      const Eigen::Vector3d ch =
-          ac.cross(sw) + sv.cross(L.dw) + sv.cross(L.w).cross(L.w);
-      c[1] = ch.x();
-      c[2] = ch.y();
-      c[3] = ch.z();
-      c[4] = c[5] = c[6] = c[7] = c[8] = c[9] = 0.0;
-      AddSymmetricProductCoefficients(sw, L.dw, c + 4);
-      AddSymmetricProductCoefficients(sw.cross(L.w), L.w, c + 4);
-      for (int k = 0; k < 10; ++k) Y(j, 10 * i + k) = c[k];
+      for (int k = 0; k < 4; ++k) {
+        c[k] = sj[0] * KA[0][k] + sj[1] * KA[1][k] + sj[2] * KA[2][k] +
+               sj[3] * KA[3][k] + sj[4] * KA[4][k] + sj[5] * KA[5][k];
+      }
+      for (int k = 0; k < 6; ++k) {
+        c[4 + k] = sj[0] * KB[0][k] + sj[1] * KB[1][k] + sj[2] * KB[2][k];
+      }
+      for (int k = 0; k < 10; ++k) y[j + k * stride] = c[k];
     }
     for (int j = i + 1; j < n; ++j) {
-      for (int k = 0; k < 10; ++k) Y(j, 10 * i + k) = 0.0;
+      for (int k = 0; k < 10; ++k) y[j + k * stride] = 0.0;
     }
   }
 
   const DriveModel& drive = model.drive();
-  const int per_joint = drive.num_per_joint();
-  if (per_joint == 0) return;
-  const Eigen::MatrixXd& U = model.drive_directions();
+  if (drive.num_per_joint() == 0) return;
+  // Motor k acts along u_k (e_k without coupling): its columns are u_k
+  // scaled by u_k.qdd, u_k.qd, sign(u_k.qd) or 1.
   int col = 10 * n;
   for (int k = 0; k < n; ++k) {
-    const auto u = U.row(k);
-    const double motor_qd = u.dot(qd);
-    if (drive.rotor_inertia) Y.col(col++) = u.dot(qdd) * u.transpose();
-    if (drive.viscous) Y.col(col++) = motor_qd * u.transpose();
-    if (drive.coulomb) Y.col(col++) = Sign(motor_qd) * u.transpose();
-    if (drive.offset) Y.col(col++) = u.transpose();
+    const std::vector<std::pair<int, double>>& u = model.drive_direction_entries(k);
+    double motor_qd = 0.0, motor_qdd = 0.0;
+    for (const auto& [joint, weight] : u) {
+      motor_qd += weight * qd(joint);
+      motor_qdd += weight * qdd(joint);
+    }
+    const double scale[4] = {motor_qdd, motor_qd, Sign(motor_qd), 1.0};
+    const bool used[4] = {drive.rotor_inertia, drive.viscous, drive.coulomb,
+                          drive.offset};
+    for (int kind = 0; kind < 4; ++kind) {
+      if (!used[kind]) continue;
+      double* y = &Y(0, col++);
+      for (int j = 0; j < n; ++j) y[j] = 0.0;
+      for (const auto& [joint, weight] : u) y[joint] = scale[kind] * weight;
+    }
   }
 }
 
@@ -91,11 +153,12 @@ Eigen::MatrixXd Regressor(const RobotModel& model,
   return Y;
 }
 
-Eigen::MatrixXd ObservationMatrix(
-    const RobotModel& model,
-    const Eigen::Ref<const Eigen::MatrixXd>& Q,
-    const Eigen::Ref<const Eigen::MatrixXd>& Qd,
-    const Eigen::Ref<const Eigen::MatrixXd>& Qdd) {
+void ComputeObservationMatrix(const RobotModel& model,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Qd,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Qdd,
+                              RegressorWorkspace* ws,
+                              Eigen::Ref<Eigen::MatrixXd> W) {
   const int n = model.num_joints();
   IDENT_THROW_UNLESS(Q.cols() == n && Qd.cols() == n && Qdd.cols() == n,
                      "states: expected ", n, " columns, got ", Q.cols(), ", ",
@@ -106,15 +169,26 @@ Eigen::MatrixXd ObservationMatrix(
                      Q.rows(), ", ", Qd.rows(), ", ", Qdd.rows());
   IDENT_THROW_UNLESS(Q.allFinite() && Qd.allFinite() && Qdd.allFinite(),
                      "states: expected finite values");
-  RegressorWorkspace ws(model);
-  Eigen::MatrixXd W(Q.rows() * n, model.num_parameters());
+  IDENT_DEMAND(W.rows() == Q.rows() * n && W.cols() == model.num_parameters());
+  // A tall W is written at memory bandwidth (7 x 98 doubles per Panda
+  // state); batching through a cache-sized buffer was measured no faster.
   Eigen::VectorXd q(n), qd(n), qdd(n);
   for (Eigen::Index s = 0; s < Q.rows(); ++s) {
     q = Q.row(s).transpose();
     qd = Qd.row(s).transpose();
     qdd = Qdd.row(s).transpose();
-    ComputeRegressor(model, q, qd, qdd, &ws, W.middleRows(s * n, n));
+    ComputeRegressor(model, q, qd, qdd, ws, W.middleRows(s * n, n));
   }
+}
+
+Eigen::MatrixXd ObservationMatrix(
+    const RobotModel& model,
+    const Eigen::Ref<const Eigen::MatrixXd>& Q,
+    const Eigen::Ref<const Eigen::MatrixXd>& Qd,
+    const Eigen::Ref<const Eigen::MatrixXd>& Qdd) {
+  RegressorWorkspace ws(model);
+  Eigen::MatrixXd W(Q.rows() * model.num_joints(), model.num_parameters());
+  ComputeObservationMatrix(model, Q, Qd, Qdd, &ws, W);
   return W;
 }
 

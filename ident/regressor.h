@@ -13,12 +13,12 @@ namespace ident {
 class RegressorWorkspace {
  public:
   explicit RegressorWorkspace(const RobotModel& model)
-      : links(model.num_joints()),
-        axis_w(model.num_joints()),
-        axis_v(model.num_joints()) {}
+      : links(model.num_joints()), axes(model.num_joints(), 9) {}
   std::vector<LinkMotion> links;
-  // Motion subspace of joint j expressed in the current link frame.
-  std::vector<Eigen::Vector3d> axis_w, axis_v;
+  // Row j: the motion subspace (sw, sv) of joint j expressed in the current
+  // link frame (columns 0-5), and scratch (6-8). Stored by component so that
+  // the work for all joints j runs down contiguous memory, as Y's columns do.
+  Eigen::Matrix<double, Eigen::Dynamic, 9> axes;
 };
 
 /// The regressor Y(q, qd, qdd), n x num_parameters(), with
@@ -53,5 +53,14 @@ Eigen::MatrixXd ObservationMatrix(const RobotModel& model,
                                   const Eigen::Ref<const Eigen::MatrixXd>& Q,
                                   const Eigen::Ref<const Eigen::MatrixXd>& Qd,
                                   const Eigen::Ref<const Eigen::MatrixXd>& Qdd);
+
+/// Same, into preallocated storage W (N n x num_parameters()), so that a
+/// block-by-block caller reuses its memory.
+void ComputeObservationMatrix(const RobotModel& model,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Qd,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Qdd,
+                              RegressorWorkspace* workspace,
+                              Eigen::Ref<Eigen::MatrixXd> W);
 
 }  // namespace ident

@@ -102,6 +102,12 @@ RobotModel::RobotModel(RobotDescription description)
   }
   U_ = Nq_;
   for (int k = 0; k < n; ++k) U_.row(k) /= Nq_(k, k);
+  U_entries_.resize(n);
+  for (int k = 0; k < n; ++k) {
+    for (int j = 0; j < n; ++j) {
+      if (U_(k, j) != 0.0) U_entries_[k].emplace_back(j, U_(k, j));
+    }
+  }
 
   if (d_.parameters) {
     const DynamicParameters& p = *d_.parameters;

@@ -4,6 +4,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -127,6 +128,11 @@ class RobotModel {
   /// Row k of Nq divided by Nq(k,k): maps joint velocities to the velocity
   /// of motor k expressed on the joint side.
   const Eigen::MatrixXd& drive_directions() const { return U_; }
+  /// The non-zero entries (joint, weight) of row k of drive_directions().
+  const std::vector<std::pair<int, double>>& drive_direction_entries(
+      int k) const {
+    return U_entries_[k];
+  }
 
   /// 10 n link parameters + the drive columns.
   int num_parameters() const {
@@ -164,6 +170,7 @@ class RobotModel {
   RobotDescription d_;
   Eigen::MatrixXd Nq_;
   Eigen::MatrixXd U_;
+  std::vector<std::vector<std::pair<int, double>>> U_entries_;
   std::vector<Vector6d> S_;
   std::vector<JointTransformCoefficients> X_;
 };
