@@ -1,7 +1,7 @@
 // Regressor and inverse dynamics timings on the shipped models.
-#include <random>
-
 #include <benchmark/benchmark.h>
+
+#include <random>
 
 #include "ident/dynamics.h"
 #include "ident/model_file.h"
@@ -47,13 +47,13 @@ void BM_Regressor(benchmark::State& state) {
   Eigen::MatrixXd Y(model.num_joints(), model.num_parameters());
   int s = 0;
   for (auto _ : state) {
-    ident::ComputeRegressor(model, states.q.col(s), states.qd.col(s),
-                            states.qdd.col(s), &ws, Y);
+    ident::ComputeRegressor(
+        model, states.q.col(s), states.qd.col(s), states.qdd.col(s), &ws, Y);
     benchmark::DoNotOptimize(Y.data());
     s = (s + 1) & 255;
   }
-  state.SetLabel(std::string(ModelName(state.range(0))) + " n=" +
-                 std::to_string(model.num_joints()));
+  state.SetLabel(std::string(ModelName(state.range(0))) +
+                 " n=" + std::to_string(model.num_joints()));
 }
 BENCHMARK(BM_Regressor)->DenseRange(0, 3);
 
@@ -65,13 +65,18 @@ void BM_InverseDynamics(benchmark::State& state) {
   Eigen::VectorXd tau(model.num_joints());
   int s = 0;
   for (auto _ : state) {
-    ident::InverseDynamics(model, params, states.q.col(s), states.qd.col(s),
-                           states.qdd.col(s), &ws, tau);
+    ident::InverseDynamics(model,
+                           params,
+                           states.q.col(s),
+                           states.qd.col(s),
+                           states.qdd.col(s),
+                           &ws,
+                           tau);
     benchmark::DoNotOptimize(tau.data());
     s = (s + 1) & 255;
   }
-  state.SetLabel(std::string(ModelName(state.range(0))) + " n=" +
-                 std::to_string(model.num_joints()));
+  state.SetLabel(std::string(ModelName(state.range(0))) +
+                 " n=" + std::to_string(model.num_joints()));
 }
 BENCHMARK(BM_InverseDynamics)->DenseRange(0, 3);
 
@@ -91,10 +96,12 @@ void BM_ObservationMatrix10k(benchmark::State& state) {
     benchmark::DoNotOptimize(W.data());
   }
   state.SetItemsProcessed(state.iterations() * 10000);
-  state.SetLabel(std::string(ModelName(state.range(0))) + " n=" +
-                 std::to_string(n));
+  state.SetLabel(std::string(ModelName(state.range(0))) +
+                 " n=" + std::to_string(n));
 }
-BENCHMARK(BM_ObservationMatrix10k)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObservationMatrix10k)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

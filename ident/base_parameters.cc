@@ -1,14 +1,13 @@
 #include "ident/base_parameters.h"
 
+#include <Eigen/QR>
+#include <Eigen/SPQRSupport>
+#include <Eigen/SVD>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
-
-#include <Eigen/QR>
-#include <Eigen/SVD>
-#include <Eigen/SPQRSupport>
-#include <Eigen/SparseCore>
 
 #include "ident/error.h"
 #include "ident/regressor.h"
@@ -68,8 +67,8 @@ void CrossCheckWithSpqr(const Eigen::MatrixXd& Ws,
   }
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(both);
   qr.setThreshold(tolerance);
-  base->spqr_same_span = qr.rank() == base->rank &&
-                         base->rank_spqr == base->rank;
+  base->spqr_same_span =
+      qr.rank() == base->rank && base->rank_spqr == base->rank;
 }
 
 }  // namespace
@@ -222,14 +221,14 @@ std::vector<int> PreferredParameterOrder(const RobotModel& model) {
 BaseParameters ComputeBaseParameters(const RobotModel& model,
                                      const BaseParametersOptions& options) {
   const int n = model.num_joints();
-  const int num_states =
-      options.num_states > 0
-          ? options.num_states
-          : std::max(200, 4 * model.num_parameters() / n);
+  const int num_states = options.num_states > 0
+                             ? options.num_states
+                             : std::max(200, 4 * model.num_parameters() / n);
   Eigen::MatrixXd Q, Qd, Qdd;
   RandomStates(model, num_states, options.seed, &Q, &Qd, &Qdd);
   const Eigen::MatrixXd W = ObservationMatrix(model, Q, Qd, Qdd);
-  return BaseParametersFromObservations(W, model.ParameterNames(),
+  return BaseParametersFromObservations(W,
+                                        model.ParameterNames(),
                                         options.tolerance,
                                         PreferredParameterOrder(model));
 }

@@ -47,12 +47,12 @@ void CheckState(const RobotModel& model,
                 const Eigen::Ref<const Eigen::VectorXd>& qd,
                 const Eigen::Ref<const Eigen::VectorXd>& qdd) {
   const int n = model.num_joints();
-  IDENT_THROW_UNLESS(q.size() == n, "q: expected ", n, " values, got ",
-                     q.size());
-  IDENT_THROW_UNLESS(qd.size() == n, "qd: expected ", n, " values, got ",
-                     qd.size());
-  IDENT_THROW_UNLESS(qdd.size() == n, "qdd: expected ", n, " values, got ",
-                     qdd.size());
+  IDENT_THROW_UNLESS(
+      q.size() == n, "q: expected ", n, " values, got ", q.size());
+  IDENT_THROW_UNLESS(
+      qd.size() == n, "qd: expected ", n, " values, got ", qd.size());
+  IDENT_THROW_UNLESS(
+      qdd.size() == n, "qdd: expected ", n, " values, got ", qdd.size());
   IDENT_THROW_UNLESS(q.allFinite() && qd.allFinite() && qdd.allFinite(),
                      "state: expected finite q, qd, qdd");
 }

@@ -1,8 +1,7 @@
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "ident/robot_model.h"
 
@@ -10,10 +9,10 @@ namespace ident {
 
 /// Placement and spatial motion of one link, all in link frame i.
 struct LinkMotion {
-  Eigen::Matrix3d E;  // rotation link i -> parent: x_parent = E x_i + r
-  Eigen::Vector3d r;  // origin of link i in the parent frame
-  Eigen::Vector3d w;  // angular velocity
-  Eigen::Vector3d v;  // velocity of the origin of frame i
+  Eigen::Matrix3d E;   // rotation link i -> parent: x_parent = E x_i + r
+  Eigen::Vector3d r;   // origin of link i in the parent frame
+  Eigen::Vector3d w;   // angular velocity
+  Eigen::Vector3d v;   // velocity of the origin of frame i
   Eigen::Vector3d dw;  // angular acceleration
   Eigen::Vector3d dv;  // spatial linear acceleration (not d/dt of v)
 };

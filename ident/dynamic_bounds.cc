@@ -1,10 +1,9 @@
 #include "ident/dynamic_bounds.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <limits>
 #include <random>
-
-#include <Eigen/Eigenvalues>
 
 #include "ident/dynamics.h"
 #include "ident/error.h"
@@ -15,8 +14,10 @@ DynamicBounds EstimateDynamicBounds(const RobotModel& model,
                                     const DynamicParameters& params,
                                     int num_samples,
                                     std::uint32_t seed) {
-  IDENT_THROW_UNLESS(num_samples > 0, "bounds: expected a positive number of ",
-                     "samples, got ", num_samples);
+  IDENT_THROW_UNLESS(num_samples > 0,
+                     "bounds: expected a positive number of ",
+                     "samples, got ",
+                     num_samples);
   const int n = model.num_joints();
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal;

@@ -105,8 +105,8 @@ void InverseDynamics(const RobotModel& model,
                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
                      InverseDynamicsWorkspace* ws,
                      Eigen::Ref<Eigen::VectorXd> tau) {
-  RigidBodyInverseDynamicsInto(model, params, q, qd, qdd, model.gravity(), ws,
-                               tau);
+  RigidBodyInverseDynamicsInto(
+      model, params, q, qd, qdd, model.gravity(), ws, tau);
   AddDriveTorque(model, params, qd, &qdd, tau);
 }
 
@@ -157,8 +157,8 @@ Eigen::MatrixXd MassMatrix(const RobotModel& model,
                            const DynamicParameters& params,
                            const Eigen::Ref<const Eigen::VectorXd>& q) {
   const int n = model.num_joints();
-  IDENT_THROW_UNLESS(q.size() == n, "q: expected ", n, " values, got ",
-                     q.size());
+  IDENT_THROW_UNLESS(
+      q.size() == n, "q: expected ", n, " values, got ", q.size());
   std::vector<Matrix6d> X(n), Ic(n);
   for (int i = 0; i < n; ++i) {
     Eigen::Matrix3d E;
@@ -217,8 +217,8 @@ std::vector<Eigen::MatrixXd> MassMatrixDerivatives(
     const Matrix6d dIc_k = crf * Ic[k] - Ic[k] * Crm(S[k]);
     for (int j = 0; j <= k; ++j) {
       for (int l = j; l < n; ++l) {
-        const double value = k < l ? S[j].dot(crf * Ic[l] * S[l])
-                                   : S[j].dot(dIc_k * S[l]);
+        const double value =
+            k < l ? S[j].dot(crf * Ic[l] * S[l]) : S[j].dot(dIc_k * S[l]);
         dM[k](j, l) = dM[k](l, j) = value;
       }
     }
@@ -231,9 +231,10 @@ Eigen::MatrixXd CoriolisMatrix(const RobotModel& model,
                                const Eigen::Ref<const Eigen::VectorXd>& q,
                                const Eigen::Ref<const Eigen::VectorXd>& qd) {
   const int n = model.num_joints();
-  IDENT_THROW_UNLESS(qd.size() == n, "qd: expected ", n, " values, got ",
-                     qd.size());
-  const std::vector<Eigen::MatrixXd> dM = MassMatrixDerivatives(model, params, q);
+  IDENT_THROW_UNLESS(
+      qd.size() == n, "qd: expected ", n, " values, got ", qd.size());
+  const std::vector<Eigen::MatrixXd> dM =
+      MassMatrixDerivatives(model, params, q);
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(n, n);
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
@@ -249,8 +250,8 @@ Eigen::VectorXd GravityTorque(const RobotModel& model,
                               const DynamicParameters& params,
                               const Eigen::Ref<const Eigen::VectorXd>& q) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.num_joints());
-  return RigidBodyInverseDynamics(model, params, q, zero, zero,
-                                  model.gravity());
+  return RigidBodyInverseDynamics(
+      model, params, q, zero, zero, model.gravity());
 }
 
 Eigen::VectorXd ForwardDynamics(const RobotModel& model,
@@ -259,8 +260,8 @@ Eigen::VectorXd ForwardDynamics(const RobotModel& model,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd,
                                 const Eigen::Ref<const Eigen::VectorXd>& tau) {
   const int n = model.num_joints();
-  IDENT_THROW_UNLESS(tau.size() == n, "tau: expected ", n, " values, got ",
-                     tau.size());
+  IDENT_THROW_UNLESS(
+      tau.size() == n, "tau: expected ", n, " values, got ", tau.size());
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
   const Eigen::VectorXd bias = InverseDynamics(model, params, q, qd, zero);
   const Eigen::LLT<Eigen::MatrixXd> llt(MassMatrix(model, params, q));

@@ -9,8 +9,8 @@ namespace internal {
 void ThrowInputError(const std::string& message) { throw InputError(message); }
 
 void AbortOnBrokenInvariant(const char* condition, const char* file, int line) {
-  std::fprintf(stderr, "%s:%d: internal error: '%s' failed\n", file, line,
-               condition);
+  std::fprintf(
+      stderr, "%s:%d: internal error: '%s' failed\n", file, line, condition);
   std::abort();
 }
 

@@ -35,18 +35,18 @@ std::string StrCat(const Args&... args) {
 
 /// Always-on check of user input (never compiled out, unlike assert): throws
 /// ident::InputError with the streamed message parts when cond is false.
-#define IDENT_THROW_UNLESS(cond, ...)                                    \
-  do {                                                                   \
-    if (!(cond)) {                                                       \
-      ::ident::internal::ThrowInputError(                                \
-          ::ident::internal::StrCat(__VA_ARGS__));                       \
-    }                                                                    \
+#define IDENT_THROW_UNLESS(cond, ...)              \
+  do {                                             \
+    if (!(cond)) {                                 \
+      ::ident::internal::ThrowInputError(          \
+          ::ident::internal::StrCat(__VA_ARGS__)); \
+    }                                              \
   } while (false)
 
 /// Always-on check of a programming invariant: aborts with the location.
-#define IDENT_DEMAND(cond)                                                 \
-  do {                                                                     \
-    if (!(cond)) {                                                         \
+#define IDENT_DEMAND(cond)                                                  \
+  do {                                                                      \
+    if (!(cond)) {                                                          \
       ::ident::internal::AbortOnBrokenInvariant(#cond, __FILE__, __LINE__); \
-    }                                                                      \
+    }                                                                       \
   } while (false)

@@ -1,9 +1,8 @@
 #include "ident/inverse_kinematics.h"
 
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
+#include <cmath>
 
 #include "ident/error.h"
 #include "ident/kinematics.h"
@@ -39,8 +38,8 @@ void TaskErrorAndJacobian(const RobotModel& model,
                           Eigen::VectorXd* e,
                           Eigen::MatrixXd* J_task) {
   const ForwardKinematicsResult fk = ForwardKinematics(model, q);
-  const Eigen::MatrixXd J = LinkJacobian(fk, model, model.num_joints() - 1,
-                                         fk.end_effector.translation());
+  const Eigen::MatrixXd J = LinkJacobian(
+      fk, model, model.num_joints() - 1, fk.end_effector.translation());
   const Eigen::Vector3d dp =
       target.translation() - fk.end_effector.translation();
   const Eigen::Vector3d dr =
@@ -72,8 +71,11 @@ IkResult SolveInverseKinematics(const RobotModel& model,
                                 const Eigen::Isometry3d& target,
                                 const Eigen::Ref<const Eigen::VectorXd>& q0,
                                 const IkOptions& options) {
-  IDENT_THROW_UNLESS(q0.size() == model.num_joints(), "q0: expected ",
-                     model.num_joints(), " values, got ", q0.size());
+  IDENT_THROW_UNLESS(q0.size() == model.num_joints(),
+                     "q0: expected ",
+                     model.num_joints(),
+                     " values, got ",
+                     q0.size());
   IkResult out;
   out.q = q0;
   Eigen::VectorXd e, e_trial;
@@ -100,8 +102,8 @@ IkResult SolveInverseKinematics(const RobotModel& model,
     }
     if (!dq.allFinite()) break;
     const Eigen::VectorXd q_trial = out.q + dq;
-    TaskErrorAndJacobian(model, q_trial, target, options.task, &e_trial,
-                         &J_trial);
+    TaskErrorAndJacobian(
+        model, q_trial, target, options.task, &e_trial, &J_trial);
     const double error_trial = e_trial.norm();
     if (options.method == IkMethod::kDampedLeastSquares &&
         !(error_trial < out.error)) {
@@ -123,10 +125,12 @@ IkResult SolveInverseKinematics(const RobotModel& model,
   if (out.converged) {
     out.message = "converged";
   } else {
-    out.message = internal::StrCat("not converged after ", out.iterations,
-                                   " iterations: error ", out.error,
-                                   out.singular ? " (singular configuration)"
-                                                : "");
+    out.message =
+        internal::StrCat("not converged after ",
+                         out.iterations,
+                         " iterations: error ",
+                         out.error,
+                         out.singular ? " (singular configuration)" : "");
   }
   return out;
 }

@@ -1,9 +1,8 @@
 #pragma once
 
-#include <string>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
 
 #include "ident/robot_model.h"
 
@@ -12,7 +11,8 @@ namespace ident {
 /// The lecture's closed-form inverse kinematics of the planar 2-link arm:
 /// \f$ c_2 = (x^2 + y^2 - a_1^2 - a_2^2) / (2 a_1 a_2) \f$,
 /// \f$ \theta_2 = \mathrm{atan2}(\pm\sqrt{1 - c_2^2}, c_2) \f$,
-/// \f$ \theta_1 = \mathrm{atan2}(y, x) - \mathrm{atan2}(a_2 s_2, a_1 + a_2 c_2) \f$.
+/// \f$ \theta_1 = \mathrm{atan2}(y, x) - \mathrm{atan2}(a_2 s_2, a_1 + a_2 c_2)
+/// \f$.
 struct TwoLinkIkResult {
   /// False when |c2| > 1: the point lies outside the workspace
   /// |a1 - a2| <= r <= a1 + a2, and no angles are given.

@@ -1,8 +1,7 @@
 #include "ident/kinematics.h"
 
-#include <cmath>
-
 #include <Eigen/LU>
+#include <cmath>
 
 #include "ident/error.h"
 
@@ -13,11 +12,10 @@ constexpr double kRateMatrixSingularity = 1e-9;
 }  // namespace
 
 ForwardKinematicsResult ForwardKinematics(
-    const RobotModel& model,
-    const Eigen::Ref<const Eigen::VectorXd>& q) {
+    const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& q) {
   const int n = model.num_joints();
-  IDENT_THROW_UNLESS(q.size() == n, "q: expected ", n, " values, got ",
-                     q.size());
+  IDENT_THROW_UNLESS(
+      q.size() == n, "q: expected ", n, " values, got ", q.size());
   IDENT_THROW_UNLESS(q.allFinite(), "q: expected finite values");
   ForwardKinematicsResult fk;
   fk.joint_transforms.resize(n);
@@ -60,8 +58,8 @@ Eigen::MatrixXd LinkJacobian(const ForwardKinematicsResult& fk,
 Eigen::MatrixXd GeometricJacobian(const RobotModel& model,
                                   const Eigen::Ref<const Eigen::VectorXd>& q) {
   const ForwardKinematicsResult fk = ForwardKinematics(model, q);
-  return LinkJacobian(fk, model, model.num_joints() - 1,
-                      fk.end_effector.translation());
+  return LinkJacobian(
+      fk, model, model.num_joints() - 1, fk.end_effector.translation());
 }
 
 TaskJacobian TaskSpaceJacobian(const RobotModel& model,
@@ -77,8 +75,8 @@ TaskJacobian TaskSpaceJacobian(const RobotModel& model,
   TaskJacobian out;
   if (planar) {
     // In-plane basis (e1, e2) with e1 x e2 = u; the base x, y when u = z.
-    Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() -
-                         u * u.x();  // x projected into the plane
+    Eigen::Vector3d e1 =
+        Eigen::Vector3d::UnitX() - u * u.x();  // x projected into the plane
     if (e1.norm() < 1e-6) e1 = Eigen::Vector3d::UnitY() - u * u.y();
     e1.normalize();
     const Eigen::Vector3d e2 = u.cross(e1);
@@ -103,8 +101,8 @@ AnalyticJacobianResult AnalyticJacobian(
     const Eigen::Ref<const Eigen::VectorXd>& q,
     EulerConvention convention) {
   const ForwardKinematicsResult fk = ForwardKinematics(model, q);
-  const Eigen::MatrixXd J = LinkJacobian(fk, model, model.num_joints() - 1,
-                                         fk.end_effector.translation());
+  const Eigen::MatrixXd J = LinkJacobian(
+      fk, model, model.num_joints() - 1, fk.end_effector.translation());
   AnalyticJacobianResult out;
   const Eigen::Matrix3d R = fk.end_effector.linear();
   out.phi = convention == EulerConvention::kZyz ? ZyzFromRotation(R)

@@ -1,10 +1,9 @@
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
+#include <vector>
 
 #include "ident/robot_model.h"
 #include "ident/rotations.h"
@@ -28,8 +27,7 @@ struct ForwardKinematicsResult {
 /// @param[in] q joint positions [rad or m] (size num_joints())
 /// @throws InputError if q has the wrong size or is not finite.
 ForwardKinematicsResult ForwardKinematics(
-    const RobotModel& model,
-    const Eigen::Ref<const Eigen::VectorXd>& q);
+    const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& q);
 
 /// Geometric Jacobian J (6 x n) of the end effector in the base frame,
 /// rows [linear velocity; angular velocity]: column i is
@@ -53,7 +51,8 @@ Eigen::MatrixXd LinkJacobian(const ForwardKinematicsResult& fk,
 /// all six rows from four on.
 struct TaskJacobian {
   Eigen::MatrixXd J;
-  std::string space;  // "planar (x, y)", "planar (x, y, phi)", "position", "pose"
+  std::string
+      space;  // "planar (x, y)", "planar (x, y, phi)", "position", "pose"
 };
 TaskJacobian TaskSpaceJacobian(const RobotModel& model,
                                const ForwardKinematicsResult& fk,
@@ -63,9 +62,9 @@ enum class EulerConvention { kZyz, kRpy };
 
 /// Analytic Jacobian and the matrix relating it to the geometric one.
 struct AnalyticJacobianResult {
-  Eigen::MatrixXd J_A;             // 6 x n: [p_dot; phi_dot] per qd
+  Eigen::MatrixXd J_A;              // 6 x n: [p_dot; phi_dot] per qd
   Eigen::Matrix<double, 6, 6> T_A;  // J = T_A(phi) J_A, T_A = diag(1, T(phi))
-  EulerAngles phi;                 // orientation of the end effector
+  EulerAngles phi;                  // orientation of the end effector
   /// False at a representation singularity (det T(phi) = 0), where J_A does
   /// not exist; J_A is then left at zero.
   bool valid = false;

@@ -1,5 +1,7 @@
 #include "ident/model_file.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -7,8 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <regex>
-
-#include <yaml-cpp/yaml.h>
 
 #include "ident/dh.h"
 #include "ident/error.h"
@@ -26,14 +26,11 @@ class YamlFieldReader {
   [[noreturn]] void Fail(const YAML::Node& at,
                          const std::string& field,
                          const std::string& what) const {
-    const int line = at.IsDefined() && at.Mark().line >= 0
-                         ? at.Mark().line + 1
-                         : 0;
-    internal::ThrowInputError(line > 0 ? internal::StrCat(path_, ":", line,
-                                                          ": ", field, ": ",
-                                                          what)
-                                       : internal::StrCat(path_, ": ", field,
-                                                          ": ", what));
+    const int line =
+        at.IsDefined() && at.Mark().line >= 0 ? at.Mark().line + 1 : 0;
+    internal::ThrowInputError(
+        line > 0 ? internal::StrCat(path_, ":", line, ": ", field, ": ", what)
+                 : internal::StrCat(path_, ": ", field, ": ", what));
   }
 
   YAML::Node Required(const YAML::Node& map,
@@ -47,25 +44,29 @@ class YamlFieldReader {
   }
 
   double Number(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) Fail(node, field, "expected a number, got " + Kind(node));
+    if (!node.IsScalar())
+      Fail(node, field, "expected a number, got " + Kind(node));
     double value = 0.0;
     std::string lower = node.Scalar();
     for (char& ch : lower) ch = static_cast<char>(std::tolower(ch));
     if (lower == ".inf" || lower == "+.inf" || lower == "-.inf" ||
         lower == ".nan") {  // YAML's spellings of infinity and NaN
-      Fail(node, field, "expected a finite number, got '" + node.Scalar() + "'");
+      Fail(
+          node, field, "expected a finite number, got '" + node.Scalar() + "'");
     }
     if (!ParseModelNumber(node.Scalar(), &value)) {
       Fail(node, field, "expected a number, got '" + node.Scalar() + "'");
     }
     if (!std::isfinite(value)) {
-      Fail(node, field, "expected a finite number, got '" + node.Scalar() + "'");
+      Fail(
+          node, field, "expected a finite number, got '" + node.Scalar() + "'");
     }
     return value;
   }
 
   std::string String(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) Fail(node, field, "expected a string, got " + Kind(node));
+    if (!node.IsScalar())
+      Fail(node, field, "expected a string, got " + Kind(node));
     return node.Scalar();
   }
 
@@ -73,12 +74,16 @@ class YamlFieldReader {
                               const std::string& field,
                               int expected_size) const {
     if (!node.IsSequence()) {
-      Fail(node, field, "expected a list of " + std::to_string(expected_size) +
-                            " numbers, got " + Kind(node));
+      Fail(node,
+           field,
+           "expected a list of " + std::to_string(expected_size) +
+               " numbers, got " + Kind(node));
     }
     if (expected_size >= 0 && static_cast<int>(node.size()) != expected_size) {
-      Fail(node, field, "expected a list of " + std::to_string(expected_size) +
-                            " numbers, got " + std::to_string(node.size()));
+      Fail(node,
+           field,
+           "expected a list of " + std::to_string(expected_size) +
+               " numbers, got " + std::to_string(node.size()));
     }
     std::vector<double> out;
     for (size_t i = 0; i < node.size(); ++i) {
@@ -95,7 +100,8 @@ class YamlFieldReader {
       if (std::find(known.begin(), known.end(), key) == known.end()) {
         std::string list;
         for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-        Fail(kv.first, field.empty() ? key : field + "." + key,
+        Fail(kv.first,
+             field.empty() ? key : field + "." + key,
              "expected one of " + list + ", got unknown field '" + key + "'");
       }
     }
@@ -146,7 +152,8 @@ JointLimits ReadLimits(const YamlFieldReader& r,
     if (!node[key]) return;
     const double value = r.Number(node[key], field + "." + key);
     if (value <= 0.0) {
-      r.Fail(node[key], field + "." + key,
+      r.Fail(node[key],
+             field + "." + key,
              "expected a positive number, got " + node[key].Scalar());
     }
     *out = value;
@@ -175,7 +182,8 @@ DriveModel ReadDrive(const YamlFieldReader& r, const YAML::Node& node) {
     } else if (kind == "offset") {
       drive.offset = true;
     } else {
-      r.Fail(node[i], field,
+      r.Fail(node[i],
+             field,
              "expected rotor_inertia, viscous, coulomb or offset, got '" +
                  kind + "'");
     }
@@ -205,7 +213,8 @@ Eigen::MatrixXd ReadTransmission(const YamlFieldReader& r,
   const YAML::Node couplings = node["couplings"];
   if (couplings) {
     if (!couplings.IsSequence()) {
-      r.Fail(couplings, "transmission.couplings",
+      r.Fail(couplings,
+             "transmission.couplings",
              "expected a list of {motor, joint, ratio}");
     }
     for (size_t c = 0; c < couplings.size(); ++c) {
@@ -214,13 +223,14 @@ Eigen::MatrixXd ReadTransmission(const YamlFieldReader& r,
       const YAML::Node e = couplings[c];
       if (!e.IsMap()) r.Fail(e, field, "expected {motor, joint, ratio}");
       r.OnlyKnownKeys(e, field, {"motor", "joint", "ratio"});
-      const double motor = r.Number(r.Required(e, "motor", field + ".motor"),
-                                    field + ".motor");
-      const double joint = r.Number(r.Required(e, "joint", field + ".joint"),
-                                    field + ".joint");
+      const double motor =
+          r.Number(r.Required(e, "motor", field + ".motor"), field + ".motor");
+      const double joint =
+          r.Number(r.Required(e, "joint", field + ".joint"), field + ".joint");
       auto check_index = [&](double value, const char* key) {
         if (value != std::floor(value) || value < 1 || value > n) {
-          r.Fail(e[key], field + "." + key,
+          r.Fail(e[key],
+                 field + "." + key,
                  "expected a joint number from 1 to " + std::to_string(n) +
                      ", got " + e[key].Scalar());
         }
@@ -261,16 +271,19 @@ Eigen::Matrix<double, 10, 1> ReadLink(const YamlFieldReader& r,
     // clang-format on
     p = LinkParametersFromCom(m, Eigen::Vector3d(c[0], c[1], c[2]), I_c);
   } else {
-    r.Fail(node, field,
+    r.Fail(node,
+           field,
            "expected [m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] or "
            "{mass, com, inertia}");
   }
   if (p(0) < 0.0) {
-    r.Fail(node, field,
+    r.Fail(node,
+           field,
            internal::StrCat("expected a non-negative mass, got ", p(0)));
   }
   if (!IsPhysicallyValid(p, 1e-9)) {
-    r.Fail(node, field,
+    r.Fail(node,
+           field,
            "expected a physically valid body (inertia positive semidefinite, "
            "triangle inequalities), got one that is not");
   }
@@ -288,7 +301,8 @@ std::optional<DynamicParameters> ReadParameters(const YamlFieldReader& r,
   p.drive.setZero(4, n);
   const YAML::Node links = r.Required(node, "links", "parameters.links");
   if (!links.IsSequence() || static_cast<int>(links.size()) != n) {
-    r.Fail(links, "parameters.links",
+    r.Fail(links,
+           "parameters.links",
            "expected a list of " + std::to_string(n) + " links, got " +
                (links.IsSequence() ? std::to_string(links.size()) : "no list"));
   }
@@ -299,18 +313,20 @@ std::optional<DynamicParameters> ReadParameters(const YamlFieldReader& r,
   const YAML::Node drive = node["drive"];
   if (drive) {
     if (!drive.IsSequence() || static_cast<int>(drive.size()) != n) {
-      r.Fail(drive, "parameters.drive",
-             "expected a list of " + std::to_string(n) +
-                 " rows [Ia, fv, fc, fo], got " +
-                 (drive.IsSequence() ? std::to_string(drive.size())
-                                     : "no list"));
+      r.Fail(
+          drive,
+          "parameters.drive",
+          "expected a list of " + std::to_string(n) +
+              " rows [Ia, fv, fc, fo], got " +
+              (drive.IsSequence() ? std::to_string(drive.size()) : "no list"));
     }
     for (int i = 0; i < n; ++i) {
       const std::string field = "parameters.drive[" + std::to_string(i) + "]";
       const std::vector<double> v = r.Numbers(drive[i], field, 4);
       for (int k = 0; k < 3; ++k) {
         if (v[k] < 0.0) {
-          r.Fail(drive[i][k], field + "[" + std::to_string(k) + "]",
+          r.Fail(drive[i][k],
+                 field + "[" + std::to_string(k) + "]",
                  "expected a non-negative Ia, fv or fc, got " +
                      drive[i][k].Scalar());
         }
@@ -333,8 +349,8 @@ std::vector<Joint> ReadDhJoints(const YamlFieldReader& r,
     const std::string field = "joints[" + std::to_string(i) + "]";
     const YAML::Node j = joints[i];
     if (!j.IsMap()) r.Fail(j, field, "expected a map with type and DH row");
-    r.OnlyKnownKeys(j, field,
-                    {"name", "type", "a", "alpha", "d", "theta", "limits"});
+    r.OnlyKnownKeys(
+        j, field, {"name", "type", "a", "alpha", "d", "theta", "limits"});
     const std::string type_name =
         r.String(r.Required(j, "type", field + ".type"), field + ".type");
     JointType type;
@@ -343,7 +359,8 @@ std::vector<Joint> ReadDhJoints(const YamlFieldReader& r,
     } else if (type_name == "prismatic") {
       type = JointType::kPrismatic;
     } else {
-      r.Fail(j["type"], field + ".type",
+      r.Fail(j["type"],
+             field + ".type",
              "expected revolute or prismatic, got '" + type_name + "'");
     }
     DhRow row;
@@ -353,9 +370,8 @@ std::vector<Joint> ReadDhJoints(const YamlFieldReader& r,
     row.d = r.Number(r.Required(j, "d", field + ".d"), field + ".d");
     row.theta =
         r.Number(r.Required(j, "theta", field + ".theta"), field + ".theta");
-    const std::string name = j["name"]
-                                 ? r.String(j["name"], field + ".name")
-                                 : "j" + std::to_string(i + 1);
+    const std::string name = j["name"] ? r.String(j["name"], field + ".name")
+                                       : "j" + std::to_string(i + 1);
     Joint joint = JointFromDh(convention, type, row, name);
     joint.limits = ReadLimits(r, j["limits"], field + ".limits", type);
     out.push_back(joint);
@@ -371,15 +387,28 @@ RobotModel LoadYamlModel(const std::string& path,
   } catch (const YAML::BadFile&) {
     internal::ThrowInputError(path + ": cannot open the file");
   } catch (const YAML::Exception& e) {
-    internal::ThrowInputError(internal::StrCat(
-        path, ":", e.mark.line + 1, ": expected valid YAML, got a syntax error (",
-        e.msg, ")"));
+    internal::ThrowInputError(
+        internal::StrCat(path,
+                         ":",
+                         e.mark.line + 1,
+                         ": expected valid YAML, got a syntax error (",
+                         e.msg,
+                         ")"));
   }
   const YamlFieldReader r(path);
   if (!root.IsMap()) r.Fail(root, "model", "expected a map of model fields");
-  r.OnlyKnownKeys(root, "",
-                  {"name", "dh", "urdf", "root", "tip", "gravity", "joints",
-                   "drive", "transmission", "parameters"});
+  r.OnlyKnownKeys(root,
+                  "",
+                  {"name",
+                   "dh",
+                   "urdf",
+                   "root",
+                   "tip",
+                   "gravity",
+                   "joints",
+                   "drive",
+                   "transmission",
+                   "parameters"});
 
   RobotDescription d;
   if (root["urdf"]) {
@@ -395,20 +424,21 @@ RobotModel LoadYamlModel(const std::string& path,
             ? options.tip_link
             : (root["tip"] ? r.String(root["tip"], "tip") : "");
     if (root["joints"]) {
-      r.Fail(root["joints"], "joints",
+      r.Fail(root["joints"],
+             "joints",
              "expected either urdf or a DH joint list, got both");
     }
     d = ReadUrdf(urdf_path.string(), root_link, tip_link);
   } else {
-    const std::string dh =
-        r.String(r.Required(root, "dh", "dh"), "dh");
+    const std::string dh = r.String(r.Required(root, "dh", "dh"), "dh");
     DhConvention convention;
     if (dh == "standard") {
       convention = DhConvention::kStandard;
     } else if (dh == "modified") {
       convention = DhConvention::kModified;
     } else {
-      r.Fail(root["dh"], "dh", "expected standard or modified, got '" + dh + "'");
+      r.Fail(
+          root["dh"], "dh", "expected standard or modified, got '" + dh + "'");
     }
     d.dh = convention;
     d.joints = ReadDhJoints(r, root, convention);

@@ -92,8 +92,8 @@ void ComputeRegressor(const RobotModel& model,
                        {0, 0, 0, dw.x(), dw.y(), dw.z()}};
     for (int b = 0; b < 3; ++b) {
       for (int k = 0; k < 6; ++k) {
-        KB[b][k] += Sw[b][0] * Lw[0][k] + Sw[b][1] * Lw[1][k] +
-                    Sw[b][2] * Lw[2][k];
+        KB[b][k] +=
+            Sw[b][0] * Lw[0][k] + Sw[b][1] * Lw[1][k] + Sw[b][2] * Lw[2][k];
       }
     }
 
@@ -101,8 +101,8 @@ void ComputeRegressor(const RobotModel& model,
     // rows j > i are structurally zero (joint j comes after link i).
     double* y = &Y(0, 10 * i);
     for (int j = 0; j <= i; ++j) {
-      const double sj[6] = {s[0][j], s[1][j], s[2][j],
-                            s[3][j], s[4][j], s[5][j]};
+      const double sj[6] = {
+          s[0][j], s[1][j], s[2][j], s[3][j], s[4][j], s[5][j]};
       double c[10];
       for (int k = 0; k < 4; ++k) {
         c[k] = sj[0] * KA[0][k] + sj[1] * KA[1][k] + sj[2] * KA[2][k] +
@@ -124,15 +124,16 @@ void ComputeRegressor(const RobotModel& model,
   // scaled by u_k.qdd, u_k.qd, sign(u_k.qd) or 1.
   int col = 10 * n;
   for (int k = 0; k < n; ++k) {
-    const std::vector<std::pair<int, double>>& u = model.drive_direction_entries(k);
+    const std::vector<std::pair<int, double>>& u =
+        model.drive_direction_entries(k);
     double motor_qd = 0.0, motor_qdd = 0.0;
     for (const auto& [joint, weight] : u) {
       motor_qd += weight * qd(joint);
       motor_qdd += weight * qdd(joint);
     }
     const double scale[4] = {motor_qdd, motor_qd, Sign(motor_qd), 1.0};
-    const bool used[4] = {drive.rotor_inertia, drive.viscous, drive.coulomb,
-                          drive.offset};
+    const bool used[4] = {
+        drive.rotor_inertia, drive.viscous, drive.coulomb, drive.offset};
     for (int kind = 0; kind < 4; ++kind) {
       if (!used[kind]) continue;
       double* y = &Y(0, col++);
@@ -161,12 +162,22 @@ void ComputeObservationMatrix(const RobotModel& model,
                               Eigen::Ref<Eigen::MatrixXd> W) {
   const int n = model.num_joints();
   IDENT_THROW_UNLESS(Q.cols() == n && Qd.cols() == n && Qdd.cols() == n,
-                     "states: expected ", n, " columns, got ", Q.cols(), ", ",
-                     Qd.cols(), ", ", Qdd.cols());
+                     "states: expected ",
+                     n,
+                     " columns, got ",
+                     Q.cols(),
+                     ", ",
+                     Qd.cols(),
+                     ", ",
+                     Qdd.cols());
   IDENT_THROW_UNLESS(Q.rows() == Qd.rows() && Q.rows() == Qdd.rows(),
                      "states: expected as many velocities and accelerations "
                      "as positions, got ",
-                     Q.rows(), ", ", Qd.rows(), ", ", Qdd.rows());
+                     Q.rows(),
+                     ", ",
+                     Qd.rows(),
+                     ", ",
+                     Qdd.rows());
   IDENT_THROW_UNLESS(Q.allFinite() && Qd.allFinite() && Qdd.allFinite(),
                      "states: expected finite values");
   IDENT_DEMAND(W.rows() == Q.rows() * n && W.cols() == model.num_parameters());

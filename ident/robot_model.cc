@@ -53,22 +53,37 @@ const std::vector<std::string>& LinkParameterNames() {
 RobotModel::RobotModel(RobotDescription description)
     : d_(std::move(description)) {
   const int n = num_joints();
-  IDENT_THROW_UNLESS(n > 0, "model '", d_.name, "': expected at least one ",
+  IDENT_THROW_UNLESS(n > 0,
+                     "model '",
+                     d_.name,
+                     "': expected at least one ",
                      "joint, got none");
-  IDENT_THROW_UNLESS(d_.gravity.allFinite(), "model '", d_.name,
+  IDENT_THROW_UNLESS(d_.gravity.allFinite(),
+                     "model '",
+                     d_.name,
                      "': gravity: expected finite numbers");
   S_.resize(n);
   for (int i = 0; i < n; ++i) {
     Joint& j = d_.joints[i];
     const double norm = j.axis.norm();
-    IDENT_THROW_UNLESS(std::isfinite(norm) && norm > 1e-9, "model '", d_.name,
-                       "': joint '", j.name,
-                       "': expected a non-zero axis, got norm ", norm);
+    IDENT_THROW_UNLESS(std::isfinite(norm) && norm > 1e-9,
+                       "model '",
+                       d_.name,
+                       "': joint '",
+                       j.name,
+                       "': expected a non-zero axis, got norm ",
+                       norm);
     j.axis /= norm;
-    IDENT_THROW_UNLESS(j.limits.q_min <= j.limits.q_max, "model '", d_.name,
-                       "': joint '", j.name,
+    IDENT_THROW_UNLESS(j.limits.q_min <= j.limits.q_max,
+                       "model '",
+                       d_.name,
+                       "': joint '",
+                       j.name,
                        "': limits.q: expected min <= max, got [",
-                       j.limits.q_min, ", ", j.limits.q_max, "]");
+                       j.limits.q_min,
+                       ", ",
+                       j.limits.q_max,
+                       "]");
     const Eigen::Matrix3d& R = j.link_offset.linear();
     const Eigen::Vector3d& p = j.link_offset.translation();
     if (j.type == JointType::kRevolute) {
@@ -85,18 +100,33 @@ RobotModel::RobotModel(RobotDescription description)
     Nq_ = Eigen::MatrixXd::Identity(n, n);
   } else {
     Nq_ = d_.motor_from_joint;
-    IDENT_THROW_UNLESS(Nq_.rows() == n && Nq_.cols() == n, "model '", d_.name,
-                       "': transmission: expected a ", n, "x", n,
-                       " matrix, got ", Nq_.rows(), "x", Nq_.cols());
-    IDENT_THROW_UNLESS(Nq_.allFinite(), "model '", d_.name,
+    IDENT_THROW_UNLESS(Nq_.rows() == n && Nq_.cols() == n,
+                       "model '",
+                       d_.name,
+                       "': transmission: expected a ",
+                       n,
+                       "x",
+                       n,
+                       " matrix, got ",
+                       Nq_.rows(),
+                       "x",
+                       Nq_.cols());
+    IDENT_THROW_UNLESS(Nq_.allFinite(),
+                       "model '",
+                       d_.name,
                        "': transmission: expected finite numbers");
     for (int k = 0; k < n; ++k) {
-      IDENT_THROW_UNLESS(Nq_(k, k) != 0.0, "model '", d_.name,
+      IDENT_THROW_UNLESS(Nq_(k, k) != 0.0,
+                         "model '",
+                         d_.name,
                          "': transmission: expected a non-zero gear ratio for "
                          "joint ",
-                         k + 1, ", got 0");
+                         k + 1,
+                         ", got 0");
     }
-    IDENT_THROW_UNLESS(Nq_.fullPivLu().isInvertible(), "model '", d_.name,
+    IDENT_THROW_UNLESS(Nq_.fullPivLu().isInvertible(),
+                       "model '",
+                       d_.name,
                        "': transmission: expected an invertible coupling "
                        "matrix");
   }
@@ -111,11 +141,19 @@ RobotModel::RobotModel(RobotDescription description)
 
   if (d_.parameters) {
     const DynamicParameters& p = *d_.parameters;
-    IDENT_THROW_UNLESS(p.links.cols() == n, "model '", d_.name,
-                       "': parameters.links: expected ", n, " rows, got ",
+    IDENT_THROW_UNLESS(p.links.cols() == n,
+                       "model '",
+                       d_.name,
+                       "': parameters.links: expected ",
+                       n,
+                       " rows, got ",
                        p.links.cols());
-    IDENT_THROW_UNLESS(p.drive.cols() == n, "model '", d_.name,
-                       "': parameters.drive: expected ", n, " rows, got ",
+    IDENT_THROW_UNLESS(p.drive.cols() == n,
+                       "model '",
+                       d_.name,
+                       "': parameters.drive: expected ",
+                       n,
+                       " rows, got ",
                        p.drive.cols());
   }
 }
@@ -186,8 +224,6 @@ Eigen::Isometry3d RobotModel::JointTransform(int i, double q) const {
   return X;
 }
 
-
-
 Eigen::Matrix3d InertiaAboutOrigin(const Eigen::Matrix<double, 10, 1>& p) {
   Eigen::Matrix3d I;
   // clang-format off
@@ -205,8 +241,7 @@ bool IsPhysicallyValid(const Eigen::Matrix<double, 10, 1>& p,
   // positive semidefinite (Wensing et al. 2017).
   const Eigen::Matrix3d I = InertiaAboutOrigin(p);
   Eigen::Matrix4d J;
-  J.topLeftCorner<3, 3>() =
-      0.5 * I.trace() * Eigen::Matrix3d::Identity() - I;
+  J.topLeftCorner<3, 3>() = 0.5 * I.trace() * Eigen::Matrix3d::Identity() - I;
   J.topRightCorner<3, 1>() = p.segment<3>(1);
   J.bottomLeftCorner<1, 3>() = p.segment<3>(1).transpose();
   J(3, 3) = p(0);
@@ -216,9 +251,7 @@ bool IsPhysicallyValid(const Eigen::Matrix<double, 10, 1>& p,
 }
 
 Eigen::Matrix<double, 10, 1> LinkParametersFromCom(
-    double mass,
-    const Eigen::Vector3d& c,
-    const Eigen::Matrix3d& I_com) {
+    double mass, const Eigen::Vector3d& c, const Eigen::Matrix3d& I_com) {
   // Parallel axis theorem: I_O = I_C + m (c^T c 1 - c c^T).
   const Eigen::Matrix3d I =
       I_com + mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() -
@@ -229,15 +262,14 @@ Eigen::Matrix<double, 10, 1> LinkParametersFromCom(
 }
 
 Eigen::Matrix<double, 10, 1> LinkParametersInFrame(
-    const Eigen::Matrix<double, 10, 1>& p,
-    const Eigen::Isometry3d& X_AB) {
+    const Eigen::Matrix<double, 10, 1>& p, const Eigen::Isometry3d& X_AB) {
   const double m = p(0);
   const Eigen::Matrix3d& R = X_AB.linear();
   const Eigen::Vector3d& t = X_AB.translation();
   const Eigen::Vector3d h_A = p.segment<3>(1);
   const Eigen::Matrix3d I_A = InertiaAboutOrigin(p);
-  // Shift to frame B's origin in A's axes: I_B' = I_A + S(t)S(h) + S(h - m t)S(t)
-  // (parallel axis theorem written with first moments, valid for m = 0),
+  // Shift to frame B's origin in A's axes: I_B' = I_A + S(t)S(h) + S(h - m
+  // t)S(t) (parallel axis theorem written with first moments, valid for m = 0),
   // then rotate into B's axes.
   auto S = [](const Eigen::Vector3d& v) {
     Eigen::Matrix3d M;

@@ -1,14 +1,13 @@
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 namespace ident {
 
@@ -186,9 +185,7 @@ bool IsPhysicallyValid(const Eigen::Matrix<double, 10, 1>& link,
 /// Standard parameters of a body from its mass, centre of mass c (link
 /// frame) and inertia about the centre of mass (link frame axes).
 Eigen::Matrix<double, 10, 1> LinkParametersFromCom(
-    double mass,
-    const Eigen::Vector3d& c,
-    const Eigen::Matrix3d& I_com);
+    double mass, const Eigen::Vector3d& c, const Eigen::Matrix3d& I_com);
 
 /// The same body's parameters expressed in frame B, given them in frame A
 /// and the pose X_AB of frame B in frame A.

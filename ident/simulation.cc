@@ -14,9 +14,12 @@ SimulationResult SimulateRk4(const RobotModel& model,
                              int num_steps) {
   const int n = model.num_joints();
   IDENT_THROW_UNLESS(dt > 0.0 && std::isfinite(dt),
-                     "simulation step: expected a positive time, got ", dt);
-  IDENT_THROW_UNLESS(num_steps >= 0, "simulation: expected a non-negative ",
-                     "number of steps, got ", num_steps);
+                     "simulation step: expected a positive time, got ",
+                     dt);
+  IDENT_THROW_UNLESS(num_steps >= 0,
+                     "simulation: expected a non-negative ",
+                     "number of steps, got ",
+                     num_steps);
   SimulationResult out;
   out.t.resize(num_steps + 1);
   out.q.resize(num_steps + 1, n);
@@ -24,8 +27,10 @@ SimulationResult SimulateRk4(const RobotModel& model,
   out.qdd.resize(num_steps + 1, n);
   out.tau.resize(num_steps + 1, n);
 
-  auto acceleration = [&](double t, const Eigen::VectorXd& q,
-                          const Eigen::VectorXd& qd, Eigen::VectorXd* tau) {
+  auto acceleration = [&](double t,
+                          const Eigen::VectorXd& q,
+                          const Eigen::VectorXd& qd,
+                          Eigen::VectorXd* tau) {
     *tau = torque(t, q, qd);
     return ForwardDynamics(model, params, q, qd, *tau);
   };

@@ -1,8 +1,7 @@
 #pragma once
 
-#include <functional>
-
 #include <Eigen/Core>
+#include <functional>
 
 #include "ident/robot_model.h"
 

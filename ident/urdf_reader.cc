@@ -1,10 +1,10 @@
 #include "ident/urdf_reader.h"
 
+#include <urdf_parser/urdf_parser.h>
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
-
-#include <urdf_parser/urdf_parser.h>
 
 #include "ident/error.h"
 
@@ -13,10 +13,11 @@ namespace {
 
 Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x,
-                                  pose.rotation.y, pose.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
+  X.linear() =
+      Eigen::Quaterniond(
+          pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
+          .normalized()
+          .toRotationMatrix();
   X.translation() << pose.position.x, pose.position.y, pose.position.z;
   return X;
 }
@@ -29,8 +30,10 @@ Eigen::Matrix<double, 10, 1> InertialInFrame(const urdf::Link& link,
   Eigen::Matrix<double, 10, 1> p = Eigen::Matrix<double, 10, 1>::Zero();
   if (!link.inertial) return p;
   const urdf::Inertial& in = *link.inertial;
-  IDENT_THROW_UNLESS(std::isfinite(in.mass) && in.mass >= 0.0, path,
-                     ": link '", link.name,
+  IDENT_THROW_UNLESS(std::isfinite(in.mass) && in.mass >= 0.0,
+                     path,
+                     ": link '",
+                     link.name,
                      "' inertial/mass: expected a non-negative number, got ",
                      in.mass);
   Eigen::Matrix3d I_c;
@@ -41,9 +44,12 @@ Eigen::Matrix<double, 10, 1> InertialInFrame(const urdf::Link& link,
   // clang-format on
   const Eigen::Isometry3d X_F_com = X_F_link * ToIsometry(in.origin);
   const Eigen::Matrix3d R = X_F_com.linear();
-  p = LinkParametersFromCom(in.mass, X_F_com.translation(),
-                            R * I_c * R.transpose());
-  IDENT_THROW_UNLESS(IsPhysicallyValid(p, 1e-9), path, ": link '", link.name,
+  p = LinkParametersFromCom(
+      in.mass, X_F_com.translation(), R * I_c * R.transpose());
+  IDENT_THROW_UNLESS(IsPhysicallyValid(p, 1e-9),
+                     path,
+                     ": link '",
+                     link.name,
                      "' inertial: expected a physically valid inertia "
                      "(positive definite, triangle inequalities), got one "
                      "that is not");
@@ -63,9 +69,12 @@ void MergeFixedSubtree(const urdf::Link& link,
   for (const auto& child_link : link.child_links) {
     const auto& j = child_link->parent_joint;
     if (j->type != urdf::Joint::FIXED || child_link->name == skip) continue;
-    MergeFixedSubtree(*child_link,
-                      X_F_link * ToIsometry(j->parent_to_joint_origin_transform),
-                      "", path, acc);
+    MergeFixedSubtree(
+        *child_link,
+        X_F_link * ToIsometry(j->parent_to_joint_origin_transform),
+        "",
+        path,
+        acc);
   }
 }
 
@@ -79,20 +88,26 @@ RobotDescription ReadUrdf(const std::string& path,
   std::stringstream text;
   text << file.rdbuf();
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(text.str());
-  IDENT_THROW_UNLESS(urdf != nullptr, path,
+  IDENT_THROW_UNLESS(urdf != nullptr,
+                     path,
                      ": expected a valid URDF document, got one urdfdom "
                      "cannot parse");
 
   const std::string root =
       root_link.empty() ? urdf->getRoot()->name : root_link;
-  IDENT_THROW_UNLESS(urdf->getLink(root) != nullptr, path, ": root link '",
-                     root, "': expected a link of the URDF, got none by that "
+  IDENT_THROW_UNLESS(urdf->getLink(root) != nullptr,
+                     path,
+                     ": root link '",
+                     root,
+                     "': expected a link of the URDF, got none by that "
                      "name");
   std::string tip = tip_link;
   if (tip.empty()) {
     auto link = urdf->getLink(root);
     while (!link->child_links.empty()) {
-      IDENT_THROW_UNLESS(link->child_links.size() == 1, path, ": link '",
+      IDENT_THROW_UNLESS(link->child_links.size() == 1,
+                         path,
+                         ": link '",
                          link->name,
                          "' branches: expected a tip link to be named "
                          "(option --tip or 'tip:' in the model YAML)");
@@ -100,14 +115,21 @@ RobotDescription ReadUrdf(const std::string& path,
     }
     tip = link->name;
   }
-  IDENT_THROW_UNLESS(urdf->getLink(tip) != nullptr, path, ": tip link '", tip,
+  IDENT_THROW_UNLESS(urdf->getLink(tip) != nullptr,
+                     path,
+                     ": tip link '",
+                     tip,
                      "': expected a link of the URDF, got none by that name");
 
   // Walk up from the tip to the root.
   std::vector<urdf::JointConstSharedPtr> chain;
   for (auto link = urdf->getLink(tip); link->name != root;) {
-    IDENT_THROW_UNLESS(link->parent_joint != nullptr, path, ": tip link '",
-                       tip, "': expected a descendant of root link '", root,
+    IDENT_THROW_UNLESS(link->parent_joint != nullptr,
+                       path,
+                       ": tip link '",
+                       tip,
+                       "': expected a descendant of root link '",
+                       root,
                        "', got a link outside its subtree");
     chain.push_back(link->parent_joint);
     link = urdf->getLink(link->parent_joint->parent_link_name);
@@ -136,7 +158,9 @@ RobotDescription ReadUrdf(const std::string& path,
     IDENT_THROW_UNLESS(uj.type == urdf::Joint::REVOLUTE ||
                            uj.type == urdf::Joint::CONTINUOUS ||
                            uj.type == urdf::Joint::PRISMATIC,
-                       path, ": joint '", uj.name,
+                       path,
+                       ": joint '",
+                       uj.name,
                        "': expected type revolute, continuous, prismatic or "
                        "fixed, got another (floating or planar)");
     Joint j;
@@ -145,10 +169,13 @@ RobotDescription ReadUrdf(const std::string& path,
                                                : JointType::kRevolute;
     j.placement = X_acc * origin;
     j.axis << uj.axis.x, uj.axis.y, uj.axis.z;
-    IDENT_THROW_UNLESS(j.axis.allFinite() && j.axis.norm() > 1e-9, path,
-                       ": joint '", uj.name,
+    IDENT_THROW_UNLESS(j.axis.allFinite() && j.axis.norm() > 1e-9,
+                       path,
+                       ": joint '",
+                       uj.name,
                        "' axis: expected a non-zero vector, got (",
-                       j.axis.transpose(), ")");
+                       j.axis.transpose(),
+                       ")");
     if (uj.limits && uj.type != urdf::Joint::CONTINUOUS) {
       j.limits.q_min = uj.limits->lower;
       j.limits.q_max = uj.limits->upper;
@@ -162,7 +189,12 @@ RobotDescription ReadUrdf(const std::string& path,
     links.push_back(Eigen::Matrix<double, 10, 1>::Zero());
     MergeFixedSubtree(*child, X_acc, next, path, &links.back());
   }
-  IDENT_THROW_UNLESS(!d.joints.empty(), path, ": chain '", root, "' to '", tip,
+  IDENT_THROW_UNLESS(!d.joints.empty(),
+                     path,
+                     ": chain '",
+                     root,
+                     "' to '",
+                     tip,
                      "': expected at least one moving joint, got none");
   d.tool = X_acc;
 

@@ -1,15 +1,15 @@
 #include "reports/robot_inspection.h"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
-#include <Eigen/SVD>
-
 #include "ident/chain_motion.h"
 #include "ident/dh.h"
+#include "ident/dynamic_bounds.h"
 #include "ident/dynamics.h"
 #include "ident/kinematics.h"
 
@@ -19,6 +19,8 @@ namespace {
 // Below this smallest singular value of J [m or rad per unit q] the state
 // is reported as singular.
 constexpr double kSingularValueThreshold = 1e-6;
+// Random configurations over the joint limits for the bounds of M, G, V.
+constexpr int kBoundSamples = 2000;
 
 nlohmann::json EulerJson(const EulerAngles& e) {
   return {{"angles", ToJson(Eigen::VectorXd(e.angles))},
@@ -81,7 +83,8 @@ nlohmann::json InspectRobot(const RobotModel& model, const RobotState& s) {
   nlohmann::json r;
   r["model"] = model.name();
   r["num_joints"] = n;
-  r["state"] = {{"q", ToJson(s.q)}, {"qd", ToJson(s.qd)}, {"qdd", ToJson(s.qdd)}};
+  r["state"] = {
+      {"q", ToJson(s.q)}, {"qd", ToJson(s.qd)}, {"qdd", ToJson(s.qdd)}};
 
   nlohmann::json dh = nlohmann::json::array();
   for (const Joint& j : model.joints()) {
@@ -97,7 +100,7 @@ nlohmann::json InspectRobot(const RobotModel& model, const RobotState& s) {
     dh.push_back(row);
   }
   r["dh"] = dh;
-  r["dh_convention"] = !model.dh()                               ? "none"
+  r["dh_convention"] = !model.dh()                              ? "none"
                        : *model.dh() == DhConvention::kStandard ? "standard"
                                                                 : "modified";
 
@@ -113,8 +116,8 @@ nlohmann::json InspectRobot(const RobotModel& model, const RobotState& s) {
   r["zyz"] = EulerJson(ZyzFromRotation(R));
   r["rpy"] = EulerJson(RpyFromRotation(R));
 
-  const Eigen::MatrixXd J = LinkJacobian(fk, model, n - 1,
-                                         fk.end_effector.translation());
+  const Eigen::MatrixXd J =
+      LinkJacobian(fk, model, n - 1, fk.end_effector.translation());
   r["jacobian"] = ToJson(J);
   for (const auto& [key, convention] :
        {std::pair{"analytic_jacobian_zyz", EulerConvention::kZyz},
@@ -136,7 +139,8 @@ nlohmann::json InspectRobot(const RobotModel& model, const RobotState& s) {
   r["singular"] = sv(sv.size() - 1) < kSingularValueThreshold;
 
   if (!model.parameters()) {
-    r["dynamics"] = "the model has no parameters: add 'parameters:' for M, C, G";
+    r["dynamics"] =
+        "the model has no parameters: add 'parameters:' for M, C, G";
     return r;
   }
   const DynamicParameters& p = *model.parameters();
@@ -168,6 +172,12 @@ nlohmann::json InspectRobot(const RobotModel& model, const RobotState& s) {
       {"Mdot_minus_2C_skew_error", (N + N.transpose()).cwiseAbs().maxCoeff()},
       {"equation_residual",
        (M * s.qdd + C * s.qd + F + G - tau).cwiseAbs().maxCoeff() / scale}};
+  const DynamicBounds b = EstimateDynamicBounds(model, p, kBoundSamples, 1);
+  r["bounds"] = {{"mu1", b.mu1},
+                 {"mu2", b.mu2},
+                 {"g_b", b.g_b},
+                 {"v_b", b.v_b},
+                 {"samples", b.num_samples}};
   return r;
 }
 
@@ -184,13 +194,19 @@ std::string FormatRobotInspection(const nlohmann::json& r) {
   for (const auto& row : r["dh"]) {
     char buf[160];
     if (row.contains("a")) {
-      std::snprintf(buf, sizeof buf, "  %-10s  %-9s %10.5g %10.5g %10.5g %10.5g\n",
+      std::snprintf(buf,
+                    sizeof buf,
+                    "  %-10s  %-9s %10.5g %10.5g %10.5g %10.5g\n",
                     row["name"].get<std::string>().c_str(),
-                    row["type"].get<std::string>().c_str(), row["a"].get<double>(),
-                    row["alpha"].get<double>(), row["d"].get<double>(),
+                    row["type"].get<std::string>().c_str(),
+                    row["a"].get<double>(),
+                    row["alpha"].get<double>(),
+                    row["d"].get<double>(),
                     row["theta"].get<double>());
     } else {
-      std::snprintf(buf, sizeof buf, "  %-10s  %-9s (from URDF)\n",
+      std::snprintf(buf,
+                    sizeof buf,
+                    "  %-10s  %-9s (from URDF)\n",
                     row["name"].get<std::string>().c_str(),
                     row["type"].get<std::string>().c_str());
     }
@@ -205,12 +221,15 @@ std::string FormatRobotInspection(const nlohmann::json& r) {
       << FormatMatrix(r["T"], "  ");
   out << "position " << FormatVector(r["position"]) << "\n";
   out << "ZYZ " << FormatVector(r["zyz"]["angles"])
-      << (r["zyz"]["singular"].get<bool>() ? "  (singular: theta = 0 or pi)" : "")
+      << (r["zyz"]["singular"].get<bool>() ? "  (singular: theta = 0 or pi)"
+                                           : "")
       << "\n";
   out << "RPY " << FormatVector(r["rpy"]["angles"])
-      << (r["rpy"]["singular"].get<bool>() ? "  (singular: pitch = +-pi/2)" : "")
+      << (r["rpy"]["singular"].get<bool>() ? "  (singular: pitch = +-pi/2)"
+                                           : "")
       << "\n\n";
-  out << "geometric Jacobian J = [J_v; J_w]\n" << FormatMatrix(r["jacobian"], "  ");
+  out << "geometric Jacobian J = [J_v; J_w]\n"
+      << FormatMatrix(r["jacobian"], "  ");
   for (const char* key : {"analytic_jacobian_zyz", "analytic_jacobian_rpy"}) {
     out << key << "\n";
     if (r[key].is_null()) {
@@ -225,7 +244,8 @@ std::string FormatRobotInspection(const nlohmann::json& r) {
   if (r.contains("det_J")) {
     out << "det J = " << r["det_J"].get<double>() << "\n";
   }
-  out << "singular values of the task Jacobian " << FormatVector(r["singular_values"])
+  out << "singular values of the task Jacobian "
+      << FormatVector(r["singular_values"])
       << (r["singular"].get<bool>() ? "  -> SINGULAR configuration"
                                     : "  -> not singular")
       << "\n\n";
@@ -249,6 +269,12 @@ std::string FormatRobotInspection(const nlohmann::json& r) {
                                                : "NOT positive definite")
       << "), Mdot - 2C skew to " << c["Mdot_minus_2C_skew_error"].get<double>()
       << ", equation residual " << c["equation_residual"].get<double>() << "\n";
+  const auto& b = r["bounds"];
+  out << "bounds over the joint limits (" << b["samples"].get<int>()
+      << " samples): mu1 = " << b["mu1"].get<double>()
+      << ", mu2 = " << b["mu2"].get<double>()
+      << " (mu1 I <= M <= mu2 I), |G| <= g_b = " << b["g_b"].get<double>()
+      << ", |C qd| <= v_b |qd|^2 with v_b = " << b["v_b"].get<double>() << "\n";
   return out.str();
 }
 
@@ -293,7 +319,8 @@ nlohmann::json DescribeBaseParameters(const RobotModel& model,
   r["singular_value_gap"] = {
       {"smallest_kept", base.smallest_kept_singular_value},
       {"largest_dropped", base.largest_dropped_singular_value},
-      {"scaling", "columns scaled to unit norm, values relative to the largest"}};
+      {"scaling",
+       "columns scaled to unit norm, values relative to the largest"}};
   r["rank_pivoted_qr"] = base.rank_pivoted_qr;
   r["rank_spqr"] = base.rank_spqr;
   r["spqr_same_span"] = base.spqr_same_span;
@@ -313,7 +340,8 @@ std::string FormatBaseParameters(const nlohmann::json& r) {
   }
   auto names = [](const nlohmann::json& list) {
     std::string s;
-    for (const auto& x : list) s += (s.empty() ? "" : " ") + x.get<std::string>();
+    for (const auto& x : list)
+      s += (s.empty() ? "" : " ") + x.get<std::string>();
     return s.empty() ? std::string("(none)") : s;
   };
   out << "identifiable alone: " << names(r["identifiable_alone"]) << "\n";
@@ -326,7 +354,8 @@ std::string FormatBaseParameters(const nlohmann::json& r) {
       << r["singular_value_gap"]["largest_dropped"].get<double>() << "\n";
   out << "rank by pivoted QR " << r["rank_pivoted_qr"].get<int>()
       << ", by SuiteSparseQR " << r["rank_spqr"].get<int>()
-      << (r["spqr_same_span"].get<bool>() ? " (same span)" : " (DIFFERENT span)")
+      << (r["spqr_same_span"].get<bool>() ? " (same span)"
+                                          : " (DIFFERENT span)")
       << "\n";
   return out.str();
 }

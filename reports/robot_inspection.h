@@ -1,9 +1,8 @@
 #pragma once
 
-#include <string>
-
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "ident/base_parameters.h"
 #include "ident/robot_model.h"

@@ -1,9 +1,9 @@
 #include "ident/base_parameters.h"
 
-#include <random>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "ident/regressor.h"
 #include "tests/test_support.h"
@@ -35,7 +35,8 @@ class BaseParameterCount : public ::testing::TestWithParam<CountCase> {};
 TEST_P(BaseParameterCount, MatchesThePublishedNumber) {
   const CountCase& c = GetParam();
   const RobotModel model = testing::WithDrive(
-      testing::WithGravity(testing::LoadDataset(c.dataset), c.gravity), c.drive);
+      testing::WithGravity(testing::LoadDataset(c.dataset), c.gravity),
+      c.drive);
   const BaseParameters base = ComputeBaseParameters(model);
   EXPECT_EQ(base.rank, c.expected_rank);
   EXPECT_EQ(base.rank_pivoted_qr, c.expected_rank);
@@ -44,7 +45,8 @@ TEST_P(BaseParameterCount, MatchesThePublishedNumber) {
   // The tolerance (1e-8) sits in a clear gap of the singular values.
   EXPECT_GT(base.smallest_kept_singular_value, 1e-6);
   EXPECT_LT(base.largest_dropped_singular_value, 1e-11);
-  RecordProperty("smallest_kept", std::to_string(base.smallest_kept_singular_value));
+  RecordProperty("smallest_kept",
+                 std::to_string(base.smallest_kept_singular_value));
   RecordProperty("largest_dropped",
                  std::to_string(base.largest_dropped_singular_value));
 }
@@ -110,14 +112,21 @@ INSTANTIATE_TEST_SUITE_P(AllModels,
 TEST(BaseParameters, CombinationsAreTheClassicalRegroupings) {
   // UArm II (standard DH, a = 0.2, gravity along the axes): link frame i sits
   // at the distal end of link i, so the masses regroup with a and a^2.
-  const RobotModel model = testing::WithDrive(testing::LoadDataset("uarm2"), kIa);
+  const RobotModel model =
+      testing::WithDrive(testing::LoadDataset("uarm2"), kIa);
   const BaseParameters base = ComputeBaseParameters(model);
   ASSERT_EQ(base.rank, 9);
   EXPECT_THAT(base.combinations,
               ::testing::ElementsAre(
                   "Izz1 + 0.04*m1 + 0.4*mx1 + 0.04*m2 + 0.04*m3 + Ia1",
-                  "mx2 + 0.2*m2 + 0.2*m3", "my2", "Izz2 - 0.04*m2 - 0.04*m3",
-                  "mx3 + 0.2*m3", "my3", "Izz3 - 0.04*m3", "Ia2", "Ia3"));
+                  "mx2 + 0.2*m2 + 0.2*m3",
+                  "my2",
+                  "Izz2 - 0.04*m2 - 0.04*m3",
+                  "mx3 + 0.2*m3",
+                  "my3",
+                  "Izz3 - 0.04*m3",
+                  "Ia2",
+                  "Ia3"));
   const auto& names = base.standard_names;
   auto status = [&](const std::string& name) {
     return base.identifiability[std::find(names.begin(), names.end(), name) -

@@ -1,8 +1,8 @@
 #include "ident/dynamics.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "ident/dynamic_bounds.h"
 #include "ident/simulation.h"
@@ -52,9 +52,9 @@ TEST_P(ShippedModelDynamics, CompositeRigidBodyEqualsNewtonEulerColumns) {
     const Eigen::VectorXd bias = InverseDynamics(*model_, p, q, zero, zero);
     Eigen::MatrixXd M_rnea(n, n);
     for (int j = 0; j < n; ++j) {
-      M_rnea.col(j) = InverseDynamics(*model_, p, q, zero,
-                                      Eigen::VectorXd::Unit(n, j)) -
-                      bias;
+      M_rnea.col(j) =
+          InverseDynamics(*model_, p, q, zero, Eigen::VectorXd::Unit(n, j)) -
+          bias;
     }
     ASSERT_TRUE(MatricesNear(MassMatrix(*model_, p, q), M_rnea, kTolerance));
   }
@@ -66,13 +66,15 @@ TEST_P(ShippedModelDynamics, MassMatrixDerivativesMatchFiniteDifferences) {
     const DynamicParameters p = testing::RandomParameters(*model_, &rng);
     Eigen::VectorXd q, qd, qdd;
     testing::RandomState(*model_, &rng, &q, &qd, &qdd);
-    const std::vector<Eigen::MatrixXd> dM = MassMatrixDerivatives(*model_, p, q);
+    const std::vector<Eigen::MatrixXd> dM =
+        MassMatrixDerivatives(*model_, p, q);
     for (int k = 0; k < model_->num_joints(); ++k) {
       Eigen::VectorXd qp = q, qm = q;
       qp(k) += kStep;
       qm(k) -= kStep;
       const Eigen::MatrixXd fd =
-          (MassMatrix(*model_, p, qp) - MassMatrix(*model_, p, qm)) / (2 * kStep);
+          (MassMatrix(*model_, p, qp) - MassMatrix(*model_, p, qm)) /
+          (2 * kStep);
       ASSERT_TRUE(MatricesNear(dM[k], fd, kFiniteDifferenceTolerance))
           << "dM/dq" << k + 1;
     }
@@ -108,11 +110,12 @@ TEST_P(ShippedModelDynamics, EquationTermsAddUpToNewtonEuler) {
     const Eigen::VectorXd lhs = CoriolisMatrix(*model_, p, q, qd) * qd +
                                 GravityTorque(*model_, p, q) +
                                 FrictionTorque(*model_, p, qd);
-    ASSERT_TRUE(MatricesNear(lhs, InverseDynamics(*model_, p, q, qd, zero),
-                             kTolerance));
+    ASSERT_TRUE(MatricesNear(
+        lhs, InverseDynamics(*model_, p, q, qd, zero), kTolerance));
     // And with M qdd, the whole equation.
     ASSERT_TRUE(MatricesNear(lhs + MassMatrix(*model_, p, q) * qdd,
-                             InverseDynamics(*model_, p, q, qd, qdd), kTolerance));
+                             InverseDynamics(*model_, p, q, qd, qdd),
+                             kTolerance));
   }
 }
 
@@ -123,7 +126,8 @@ TEST_P(ShippedModelDynamics, ForwardDynamicsInvertsInverseDynamics) {
     Eigen::VectorXd q, qd, qdd;
     testing::RandomState(*model_, &rng, &q, &qd, &qdd);
     const Eigen::VectorXd tau = InverseDynamics(*model_, p, q, qd, qdd);
-    ASSERT_TRUE(MatricesNear(ForwardDynamics(*model_, p, q, qd, tau), qdd, 1e-8));
+    ASSERT_TRUE(
+        MatricesNear(ForwardDynamics(*model_, p, q, qd, tau), qdd, 1e-8));
   }
 }
 
@@ -138,8 +142,9 @@ TEST_P(ShippedModelDynamics, GravityTorqueIsTheGradientOfPotentialEnergy) {
       Eigen::VectorXd qp = q, qm = q;
       qp(k) += kStep;
       qm(k) -= kStep;
-      gradient(k) = (PotentialEnergy(*model_, p, qp) -
-                     PotentialEnergy(*model_, p, qm)) / (2 * kStep);
+      gradient(k) =
+          (PotentialEnergy(*model_, p, qp) - PotentialEnergy(*model_, p, qm)) /
+          (2 * kStep);
     }
     ASSERT_TRUE(MatricesNear(GravityTorque(*model_, p, q), gradient, 1e-6));
   }
@@ -154,10 +159,10 @@ TEST_P(ShippedModelDynamics, Rk4SimulationConservesEnergy) {
   Eigen::VectorXd q, qd, qdd;
   testing::RandomState(*model_, &rng, &q, &qd, &qdd);
   const int n = model_->num_joints();
-  const TorqueLaw no_torque = [n](double, const Eigen::VectorXd&,
-                                  const Eigen::VectorXd&) {
-    return Eigen::VectorXd::Zero(n);
-  };
+  const TorqueLaw no_torque =
+      [n](double, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+        return Eigen::VectorXd::Zero(n);
+      };
   const SimulationResult sim =
       SimulateRk4(*model_, p, q, qd, no_torque, 1e-3, 2000);
   auto energy = [&](int k) {
@@ -166,7 +171,8 @@ TEST_P(ShippedModelDynamics, Rk4SimulationConservesEnergy) {
     return KineticEnergy(*model_, p, qk, qdk) + PotentialEnergy(*model_, p, qk);
   };
   const double E0 = energy(0);
-  const double scale = std::max(1.0, std::abs(E0)) + KineticEnergy(*model_, p, q, qd);
+  const double scale =
+      std::max(1.0, std::abs(E0)) + KineticEnergy(*model_, p, q, qd);
   double worst = 0.0;
   for (int k = 0; k < sim.t.size(); k += 50) {
     worst = std::max(worst, std::abs(energy(k) - E0));
@@ -185,14 +191,15 @@ TEST_P(ShippedModelDynamics, Rk4SimulationKeepsThePowerBalance) {
   Eigen::VectorXd q, qd, qdd;
   testing::RandomState(*model_, &rng, &q, &qd, &qdd);
   const int n = model_->num_joints();
-  const TorqueLaw torque = [n](double t, const Eigen::VectorXd&,
-                               const Eigen::VectorXd&) {
-    Eigen::VectorXd tau(n);
-    for (int i = 0; i < n; ++i) tau(i) = 0.5 * std::sin(2 * t + i);
-    return tau;
-  };
+  const TorqueLaw torque =
+      [n](double t, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+        Eigen::VectorXd tau(n);
+        for (int i = 0; i < n; ++i) tau(i) = 0.5 * std::sin(2 * t + i);
+        return tau;
+      };
   const int steps = 1000;  // even, for Simpson's rule
-  const SimulationResult sim = SimulateRk4(*model_, p, q, qd, torque, 1e-3, steps);
+  const SimulationResult sim =
+      SimulateRk4(*model_, p, q, qd, torque, 1e-3, steps);
   Eigen::VectorXd power(steps + 1);
   for (int k = 0; k <= steps; ++k) {
     const Eigen::VectorXd qdk = sim.qd.row(k).transpose();
@@ -226,9 +233,9 @@ TEST_P(ShippedModelDynamics, BoundsHoldAtFreshSamples) {
     Eigen::VectorXd q, qd, qdd;
     testing::RandomState(model, &rng, &q, &qd, &qdd);
     const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.num_joints());
-    const double v = RigidBodyInverseDynamics(model, p, q, qd, zero,
-                                              Eigen::Vector3d::Zero())
-                         .norm();
+    const double v =
+        RigidBodyInverseDynamics(model, p, q, qd, zero, Eigen::Vector3d::Zero())
+            .norm();
     exceeded += GravityTorque(model, p, q).norm() > b.g_b * 1.05;
     exceeded += v > b.v_b * qd.squaredNorm() * 1.05;
   }

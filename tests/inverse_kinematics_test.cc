@@ -1,9 +1,9 @@
 #include "ident/inverse_kinematics.h"
 
-#include <random>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "ident/kinematics.h"
 #include "tests/test_support.h"
@@ -21,7 +21,8 @@ TEST(TwoLinkIk, BothElbowsReachTheTarget) {
   std::uniform_real_distribution<double> angle(-M_PI, M_PI);
   for (int trial = 0; trial < 1000; ++trial) {
     const Eigen::Vector2d q(angle(rng), angle(rng));
-    const Eigen::Vector3d p = ForwardKinematics(model, q).end_effector.translation();
+    const Eigen::Vector3d p =
+        ForwardKinematics(model, q).end_effector.translation();
     const TwoLinkIkResult ik = TwoLinkInverseKinematics(1.0, 0.8, p.x(), p.y());
     ASSERT_TRUE(ik.reachable);
     for (const Eigen::Vector2d& solution : {ik.elbow_up, ik.elbow_down}) {
@@ -32,7 +33,8 @@ TEST(TwoLinkIk, BothElbowsReachTheTarget) {
     EXPECT_LE(ik.elbow_up(1), 0.0);
     EXPECT_GE(ik.elbow_down(1), 0.0);
     // One of the two is the configuration we started from.
-    const double d_up = std::abs(std::remainder(ik.elbow_up(1) - q(1), 2 * M_PI));
+    const double d_up =
+        std::abs(std::remainder(ik.elbow_up(1) - q(1), 2 * M_PI));
     const double d_down =
         std::abs(std::remainder(ik.elbow_down(1) - q(1), 2 * M_PI));
     ASSERT_LT(std::min(d_up, d_down), 1e-6);
@@ -67,7 +69,8 @@ TEST_P(NumericIk, ReachesRandomPosesOfThePanda) {
     const IkResult ik = SolveInverseKinematics(model, target, q0, options);
     if (!ik.converged) continue;
     ++converged;
-    const Eigen::Isometry3d reached = ForwardKinematics(model, ik.q).end_effector;
+    const Eigen::Isometry3d reached =
+        ForwardKinematics(model, ik.q).end_effector;
     ASSERT_TRUE(MatricesNear(reached.matrix(), target.matrix(), 1e-9));
   }
   EXPECT_GE(converged, 48);
@@ -89,8 +92,10 @@ TEST_P(NumericIk, ReachesRandomPointsOfThePlanarArm) {
     const IkResult ik = SolveInverseKinematics(model, target, q0, options);
     if (std::abs(std::sin(q(1))) < 0.05) continue;  // near a singularity
     ASSERT_TRUE(ik.converged) << ik.message;
-    ASSERT_TRUE(MatricesNear(ForwardKinematics(model, ik.q).end_effector.matrix(),
-                             target.matrix(), 1e-9));
+    ASSERT_TRUE(
+        MatricesNear(ForwardKinematics(model, ik.q).end_effector.matrix(),
+                     target.matrix(),
+                     1e-9));
   }
 }
 

@@ -1,9 +1,9 @@
 #include "ident/kinematics.h"
 
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "ident/dh.h"
 #include "ident/dynamics.h"
@@ -65,8 +65,8 @@ TEST_P(ShippedModelKinematics, GeometricJacobianMatchesFiniteDifferences) {
       const Eigen::Isometry3d Tm = ForwardKinematics(model, qm).end_effector;
       Eigen::Matrix<double, 6, 1> column;
       column << (Tp.translation() - Tm.translation()) / (2 * kStep),
-          AngularVelocityFromRotations(Tp.linear(), Tm.linear(), T.linear(),
-                                       kStep);
+          AngularVelocityFromRotations(
+              Tp.linear(), Tm.linear(), T.linear(), kStep);
       ASSERT_TRUE(MatricesNear(J.col(i), column, kFiniteDifferenceTolerance))
           << "joint " << i + 1;
     }
@@ -84,8 +84,8 @@ TEST_P(ShippedModelKinematics, AnalyticJacobianIsTheRateOfPositionAndAngles) {
       const AnalyticJacobianResult a = AnalyticJacobian(model, q, convention);
       if (!a.valid) continue;  // at a representation singularity
       // J = T_A(phi) J_A.
-      ASSERT_TRUE(MatricesNear(a.T_A * a.J_A, GeometricJacobian(model, q),
-                               1e-10));
+      ASSERT_TRUE(
+          MatricesNear(a.T_A * a.J_A, GeometricJacobian(model, q), 1e-10));
       // J_A qd = d/dt [p; phi] along q + t qd (unwrapped angle difference).
       auto pose = [&](const Eigen::VectorXd& x) {
         const Eigen::Isometry3d T = ForwardKinematics(model, x).end_effector;
@@ -118,8 +118,8 @@ TEST(Kinematics, PrismaticColumnIsTheAxisAlone) {
   const ForwardKinematicsResult fk = ForwardKinematics(model, q);
   const Eigen::MatrixXd J = GeometricJacobian(model, q);
   EXPECT_TRUE(MatricesNear(J.col(2).head<3>(), fk.axes[2], kTolerance));
-  EXPECT_TRUE(MatricesNear(J.col(2).tail<3>(), Eigen::Vector3d::Zero(),
-                           kTolerance));
+  EXPECT_TRUE(
+      MatricesNear(J.col(2).tail<3>(), Eigen::Vector3d::Zero(), kTolerance));
 }
 
 // One arm (RRR with a shoulder offset) written three ways. Standard DH:
@@ -129,8 +129,7 @@ TEST(Kinematics, PrismaticColumnIsTheAxisAlone) {
 class ThreeConventions : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string dir = ::testing::TempDir();
-    const std::string standard = dir + "/arm_standard.yaml";
+    const std::string standard = testing::UniqueTempPath("arm_standard.yaml");
     std::ofstream(standard) << R"(name: arm
 dh: standard
 gravity: [0, 0, -9.81]
@@ -139,7 +138,7 @@ joints:
   - {type: revolute, a: 0.4, alpha: 0,    d: 0,   theta: 0}
   - {type: revolute, a: 0.3, alpha: 0,    d: 0,   theta: 0}
 )";
-    const std::string urdf = dir + "/arm.urdf";
+    const std::string urdf = testing::UniqueTempPath("arm.urdf");
     std::ofstream(urdf) << R"(<robot name="arm">
   <link name="base"/>
   <link name="l1"/> <link name="l2"/> <link name="l3"/>
@@ -161,13 +160,18 @@ joints:
     RobotDescription m;
     m.name = "arm";
     m.dh = DhConvention::kModified;
-    m.joints = {
-        JointFromDh(DhConvention::kModified, JointType::kRevolute,
-                    {0, 0, 0.3, 0}, "j1"),
-        JointFromDh(DhConvention::kModified, JointType::kRevolute,
-                    {0, M_PI / 2, 0, 0}, "j2"),
-        JointFromDh(DhConvention::kModified, JointType::kRevolute,
-                    {0.4, 0, 0, 0}, "j3")};
+    m.joints = {JointFromDh(DhConvention::kModified,
+                            JointType::kRevolute,
+                            {0, 0, 0.3, 0},
+                            "j1"),
+                JointFromDh(DhConvention::kModified,
+                            JointType::kRevolute,
+                            {0, M_PI / 2, 0, 0},
+                            "j2"),
+                JointFromDh(DhConvention::kModified,
+                            JointType::kRevolute,
+                            {0.4, 0, 0, 0},
+                            "j3")};
     m.tool.translation() << 0.3, 0, 0;
     modified_.emplace(m);
   }
@@ -179,13 +183,15 @@ TEST_F(ThreeConventions, GiveTheSameEndEffectorPoses) {
   for (int trial = 0; trial < 200; ++trial) {
     Eigen::VectorXd q, qd, qdd;
     testing::RandomState(*standard_, &rng, &q, &qd, &qdd);
-    const Eigen::Matrix4d T = ForwardKinematics(*standard_, q).end_effector.matrix();
-    ASSERT_TRUE(MatricesNear(ForwardKinematics(*modified_, q).end_effector.matrix(),
-                             T, kTolerance));
-    ASSERT_TRUE(MatricesNear(ForwardKinematics(*urdf_, q).end_effector.matrix(),
-                             T, kTolerance));
+    const Eigen::Matrix4d T =
+        ForwardKinematics(*standard_, q).end_effector.matrix();
+    ASSERT_TRUE(MatricesNear(
+        ForwardKinematics(*modified_, q).end_effector.matrix(), T, kTolerance));
+    ASSERT_TRUE(MatricesNear(
+        ForwardKinematics(*urdf_, q).end_effector.matrix(), T, kTolerance));
     ASSERT_TRUE(MatricesNear(GeometricJacobian(*urdf_, q),
-                             GeometricJacobian(*standard_, q), kTolerance));
+                             GeometricJacobian(*standard_, q),
+                             kTolerance));
   }
 }
 
@@ -210,7 +216,8 @@ TEST_F(ThreeConventions, GiveTheSameJointTorques) {
   DynamicParameters p_mod = p_std, p_urdf = p_std;
   for (int i = 0; i < 3; ++i) {
     p_mod.links.col(i) = LinkParametersInFrame(
-        p_std.links.col(i), fk_std.link_poses[i].inverse() * fk_mod.link_poses[i]);
+        p_std.links.col(i),
+        fk_std.link_poses[i].inverse() * fk_mod.link_poses[i]);
     p_urdf.links.col(i) = LinkParametersInFrame(
         p_std.links.col(i),
         fk_std.link_poses[i].inverse() * fk_urdf.link_poses[i]);
@@ -219,10 +226,10 @@ TEST_F(ThreeConventions, GiveTheSameJointTorques) {
     Eigen::VectorXd q, qd, qdd;
     testing::RandomState(*standard_, &rng, &q, &qd, &qdd);
     const Eigen::VectorXd tau = InverseDynamics(*standard_, p_std, q, qd, qdd);
-    ASSERT_TRUE(MatricesNear(InverseDynamics(*modified_, p_mod, q, qd, qdd), tau,
-                             1e-11));
-    ASSERT_TRUE(MatricesNear(InverseDynamics(*urdf_, p_urdf, q, qd, qdd), tau,
-                             1e-11));
+    ASSERT_TRUE(MatricesNear(
+        InverseDynamics(*modified_, p_mod, q, qd, qdd), tau, 1e-11));
+    ASSERT_TRUE(
+        MatricesNear(InverseDynamics(*urdf_, p_urdf, q, qd, qdd), tau, 1e-11));
   }
 }
 
@@ -235,8 +242,8 @@ TEST(Kinematics, LinkParametersInFrameRoundTrips) {
   X.translation() << 0.1, -0.4, 0.25;
   const Eigen::Matrix<double, 10, 1> there =
       LinkParametersInFrame(p.links.col(0), X);
-  EXPECT_TRUE(MatricesNear(LinkParametersInFrame(there, X.inverse()),
-                           p.links.col(0), kTolerance));
+  EXPECT_TRUE(MatricesNear(
+      LinkParametersInFrame(there, X.inverse()), p.links.col(0), kTolerance));
   EXPECT_TRUE(IsPhysicallyValid(there));
 }
 

@@ -1,9 +1,9 @@
 #include "ident/model_file.h"
 
-#include <fstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <fstream>
 
 #include "ident/dynamics.h"
 #include "ident/kinematics.h"
@@ -14,11 +14,11 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-using ::testing::Not;
 using testing::MatricesNear;
+using ::testing::Not;
 
 std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name;
+  const std::string path = testing::UniqueTempPath(name);
   std::ofstream(path) << text;
   return path;
 }
@@ -62,8 +62,8 @@ TEST(ModelFile, ReadsEveryField) {
   EXPECT_DOUBLE_EQ(m.drive_directions()(1, 0), 0.25);  // 5 / 20
   ASSERT_TRUE(m.parameters().has_value());
   // {mass, com, inertia} becomes the standard parameters about the origin.
-  EXPECT_DOUBLE_EQ(m.parameters()->links(3, 1), 0.2);    // mz = m * cz
-  EXPECT_DOUBLE_EQ(m.parameters()->links(4, 1), 0.03);   // Ixx + m cz^2
+  EXPECT_DOUBLE_EQ(m.parameters()->links(3, 1), 0.2);   // mz = m * cz
+  EXPECT_DOUBLE_EQ(m.parameters()->links(4, 1), 0.03);  // Ixx + m cz^2
   EXPECT_DOUBLE_EQ(m.parameters()->drive(3, 1), 0.8);
   EXPECT_EQ(m.ParameterNames()[19], "Izz2");
   EXPECT_EQ(m.ParameterNames()[20], "Ia1");
@@ -128,9 +128,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadModelCase{"not_a_number",
                      Broken("d: 0.1", "d: abc"),
                      {"joints[0].d: expected a number, got 'abc'"}},
-        BadModelCase{"negative_mass",
-                     Broken("[1, 0, 0, 0, 0.1", "[-1, 0, 0, 0, 0.1"),
-                     {":12: parameters.links[0]: expected a non-negative mass, got -1"}},
+        BadModelCase{
+            "negative_mass",
+            Broken("[1, 0, 0, 0, 0.1", "[-1, 0, 0, 0, 0.1"),
+            {":12: parameters.links[0]: expected a non-negative mass, got -1"}},
         BadModelCase{"invalid_inertia",
                      Broken("inertia: [0.01, 0, 0.01, 0, 0, 0.01]",
                             "inertia: [0.01, 0, 0.01, 0, 0, 0.05]"),
@@ -200,16 +201,16 @@ TEST(UrdfModel, MergesFixedLinksAndAcceptsAnyAxis) {
   const RobotModel m = LoadRobotModel(path, options);
   ASSERT_EQ(m.num_joints(), 2);
   EXPECT_EQ(m.joint(1).type, JointType::kPrismatic);
-  EXPECT_TRUE(MatricesNear(m.joint(0).axis, Eigen::Vector3d(0, 1, 1).normalized(),
-                           1e-15));
+  EXPECT_TRUE(MatricesNear(
+      m.joint(0).axis, Eigen::Vector3d(0, 1, 1).normalized(), 1e-15));
   EXPECT_DOUBLE_EQ(m.joint(0).limits.tau_max, 30.0);
   EXPECT_DOUBLE_EQ(m.joint(1).limits.q_max, 0.3);
   // Link 1 carries the upper arm and the fixed sensor: mass 2.5 kg, first
   // moment 2*(0,0,0.2) + 0.5*(0, 0.1, 0.3) + 0.5*Rz(90)(0.05,0,0).
   const auto p1 = m.parameters()->links.col(0);
   EXPECT_DOUBLE_EQ(p1(0), 2.5);
-  EXPECT_TRUE(MatricesNear(p1.segment<3>(1), Eigen::Vector3d(0, 0.075, 0.55),
-                           1e-15));
+  EXPECT_TRUE(
+      MatricesNear(p1.segment<3>(1), Eigen::Vector3d(0, 0.075, 0.55), 1e-15));
   // Merging is exact: the composite's torques are those of the parts.
   EXPECT_TRUE(IsPhysicallyValid(p1));
 }
@@ -217,9 +218,10 @@ TEST(UrdfModel, MergesFixedLinksAndAcceptsAnyAxis) {
 TEST(UrdfModel, BranchingTreeWithoutTipIsAnError) {
   const std::string path = WriteFile("branched2.urdf", kBranchedUrdf);
   EXPECT_THAT([&] { LoadRobotModel(path); },
-              ::testing::ThrowsMessage<InputError>(AllOf(
-                  HasSubstr(path), HasSubstr("link 'upper' branches"),
-                  HasSubstr("expected a tip link to be named"))));
+              ::testing::ThrowsMessage<InputError>(
+                  AllOf(HasSubstr(path),
+                        HasSubstr("link 'upper' branches"),
+                        HasSubstr("expected a tip link to be named"))));
 }
 
 TEST(UrdfModel, UnknownTipIsNamed) {
@@ -227,19 +229,19 @@ TEST(UrdfModel, UnknownTipIsNamed) {
   ModelLoadOptions options;
   options.tip_link = "hand";
   EXPECT_THAT([&] { LoadRobotModel(path, options); },
-              ::testing::ThrowsMessage<InputError>(AllOf(
-                  HasSubstr(path), HasSubstr("tip link 'hand': expected a link "
-                                             "of the URDF, got none"))));
+              ::testing::ThrowsMessage<InputError>(
+                  AllOf(HasSubstr(path),
+                        HasSubstr("tip link 'hand': expected a link "
+                                  "of the URDF, got none"))));
 }
 
 TEST(UrdfModel, YamlBesideUrdfAddsGravityAndDrive) {
-  WriteFile("arm_for_yaml.urdf", kBranchedUrdf);
-  const std::string yaml = WriteFile("arm_for_yaml.yaml", R"(name: urdf_arm
-urdf: arm_for_yaml.urdf
-tip: lower
-gravity: [0, -9.81, 0]
-drive: [viscous]
-)");
+  const std::string urdf = WriteFile("arm_for_yaml.urdf", kBranchedUrdf);
+  const std::string urdf_name = urdf.substr(urdf.rfind('/') + 1);
+  const std::string yaml = WriteFile("arm_for_yaml.yaml",
+                                     "name: urdf_arm\nurdf: " + urdf_name +
+                                         "\ntip: lower\ngravity: [0, -9.81, "
+                                         "0]\ndrive: [viscous]\n");
   const RobotModel m = LoadRobotModel(yaml);
   EXPECT_EQ(m.name(), "urdf_arm");
   EXPECT_EQ(m.num_joints(), 2);
@@ -248,7 +250,8 @@ drive: [viscous]
 }
 
 TEST(UrdfModel, MalformedUrdfIsAnError) {
-  const std::string path = WriteFile("broken.urdf", "<robot name='x'><link></robot>");
+  const std::string path =
+      WriteFile("broken.urdf", "<robot name='x'><link></robot>");
   EXPECT_THAT([&] { LoadRobotModel(path); },
               ::testing::ThrowsMessage<InputError>(HasSubstr(path)));
 }

@@ -1,9 +1,9 @@
 // The lecture's closed forms for the planar 2-link arm and the UArm II,
 // with the physics right where the slides carry sign typos.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "ident/dynamics.h"
 #include "ident/kinematics.h"
@@ -15,9 +15,9 @@ namespace {
 using testing::MatricesNear;
 
 constexpr double kTolerance = 1e-12;
-constexpr double kA1 = 1.0, kA2 = 0.8;           // planar2 link lengths
-constexpr double kM1 = 2.0, kM2 = 1.5;           // masses
-constexpr double kL1 = 0.5, kL2 = 0.4;           // joint to centre of mass
+constexpr double kA1 = 1.0, kA2 = 0.8;  // planar2 link lengths
+constexpr double kM1 = 2.0, kM2 = 1.5;  // masses
+constexpr double kL1 = 0.5, kL2 = 0.4;  // joint to centre of mass
 constexpr double kI1 = 2.0 / 12, kI2 = 1.5 * 0.64 / 12;  // Izz about c.o.m.
 constexpr double kG = 9.81;
 
@@ -52,8 +52,8 @@ TEST_F(Planar2ClosedForm, ForwardKinematics) {
     ASSERT_TRUE(MatricesNear(fk.matrix(), T, kTolerance));
     // phi = q1 + q2: the rotation about z0 of the end effector.
     const EulerAngles rpy = RpyFromRotation(fk.linear());
-    ASSERT_NEAR(std::remainder(rpy.angles(2) - (q1 + q2), 2 * M_PI), 0.0,
-                kTolerance);
+    ASSERT_NEAR(
+        std::remainder(rpy.angles(2) - (q1 + q2), 2 * M_PI), 0.0, kTolerance);
   }
 }
 
@@ -76,8 +76,8 @@ TEST_F(Planar2ClosedForm, JacobiansAndDeterminant) {
     ASSERT_TRUE(MatricesNear(J.row(0), J_A.row(0), kTolerance));
     ASSERT_TRUE(MatricesNear(J.row(1), J_A.row(1), kTolerance));
     ASSERT_TRUE(MatricesNear(J.row(5), J_A.row(2), kTolerance));
-    ASSERT_TRUE(MatricesNear(J.middleRows(2, 3), Eigen::MatrixXd::Zero(3, 2),
-                             kTolerance));
+    ASSERT_TRUE(MatricesNear(
+        J.middleRows(2, 3), Eigen::MatrixXd::Zero(3, 2), kTolerance));
     const ForwardKinematicsResult fk = ForwardKinematics(*model_, q);
     const TaskJacobian task = TaskSpaceJacobian(*model_, fk, J);
     ASSERT_EQ(task.J.rows(), 2);
@@ -96,7 +96,8 @@ TEST_F(Planar2ClosedForm, InertiaMatrix) {
     Eigen::Matrix2d M;
     M << M11, M12, M12, M22;
     ASSERT_TRUE(MatricesNear(
-        MassMatrix(*model_, params_, Eigen::Vector2d(angle_(rng_), q2)), M,
+        MassMatrix(*model_, params_, Eigen::Vector2d(angle_(rng_), q2)),
+        M,
         kTolerance));
   }
 }
@@ -114,17 +115,18 @@ TEST_F(Planar2ClosedForm, CoriolisCentrifugalAndGravity) {
     Eigen::Matrix2d C;
     C << -h * qd(1), -h * (qd(0) + qd(1)), h * qd(0), 0;
     const double c1 = std::cos(q(0)), c12 = std::cos(q(0) + q(1));
-    const Eigen::Vector2d G((kM1 * kL1 + kM2 * kA1) * kG * c1 + kM2 * kL2 * kG * c12,
-                            kM2 * kL2 * kG * c12);
+    const Eigen::Vector2d G(
+        (kM1 * kL1 + kM2 * kA1) * kG * c1 + kM2 * kL2 * kG * c12,
+        kM2 * kL2 * kG * c12);
     const Eigen::MatrixXd C_model = CoriolisMatrix(*model_, params_, q, qd);
     ASSERT_TRUE(MatricesNear(C_model, C, kTolerance));
     ASSERT_TRUE(MatricesNear(C_model * qd, V, kTolerance));
     ASSERT_TRUE(MatricesNear(GravityTorque(*model_, params_, q), G, 1e-11));
     // tau = M qdd + V + G.
     const Eigen::Vector2d qdd(rate_(rng_), rate_(rng_));
-    ASSERT_TRUE(MatricesNear(
-        InverseDynamics(*model_, params_, q, qd, qdd),
-        MassMatrix(*model_, params_, q) * qdd + V + G, 1e-11));
+    ASSERT_TRUE(MatricesNear(InverseDynamics(*model_, params_, q, qd, qdd),
+                             MassMatrix(*model_, params_, q) * qdd + V + G,
+                             1e-11));
   }
 }
 
@@ -150,9 +152,10 @@ TEST(UArm2Exercise, JacobianDeterminantAndNoGravityTorque) {
     ASSERT_TRUE(MatricesNear(task.J, J, kTolerance));
     ASSERT_NEAR(task.J.determinant(), a * a * std::sin(q(1)), kTolerance);
     ASSERT_TRUE(MatricesNear(GravityTorque(model, *model.parameters(), q),
-                             Eigen::Vector3d::Zero(), kTolerance));
-    ASSERT_NEAR(fk.end_effector.translation().x(), a * (c1 + c12 + c123),
-                kTolerance);
+                             Eigen::Vector3d::Zero(),
+                             kTolerance));
+    ASSERT_NEAR(
+        fk.end_effector.translation().x(), a * (c1 + c12 + c123), kTolerance);
   }
 }
 

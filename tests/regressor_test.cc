@@ -1,9 +1,9 @@
 #include "ident/regressor.h"
 
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "ident/dynamics.h"
 #include "ident/model_file.h"
@@ -45,7 +45,7 @@ std::vector<RobotModel> ModelsUnderTest() {
   for (const std::string& name : testing::ShippedModels()) {
     models.push_back(testing::WithDrive(testing::LoadDataset(name), all));
   }
-  const std::string urdf = ::testing::TempDir() + "/tilted.urdf";
+  const std::string urdf = testing::UniqueTempPath("tilted.urdf");
   std::ofstream(urdf) << kTiltedUrdf;
   models.push_back(testing::WithDrive(LoadRobotModel(urdf), all));
   return models;
@@ -65,9 +65,11 @@ TEST(Regressor, TimesParametersEqualsInverseDynamicsAtRandomStates) {
       const Eigen::VectorXd tau = InverseDynamics(model, p, q, qd, qdd);
       const double error = (Y * model.ToVector(p) - tau).norm() / tau.norm();
       worst = std::max(worst, error);
-      ASSERT_LE(error, kRelativeTolerance) << model.name() << " trial " << trial;
+      ASSERT_LE(error, kRelativeTolerance)
+          << model.name() << " trial " << trial;
     }
-    RecordProperty(model.name() + "_worst_relative_error", std::to_string(worst));
+    RecordProperty(model.name() + "_worst_relative_error",
+                   std::to_string(worst));
   }
 }
 
@@ -122,11 +124,12 @@ TEST(Regressor, ObservationMatrixStacksTheStates) {
   const Eigen::MatrixXd W = ObservationMatrix(model, Q, Qd, Qdd);
   ASSERT_EQ(W.rows(), 30);
   for (int s = 0; s < 5; ++s) {
-    EXPECT_TRUE(MatricesNear(
-        W.middleRows(6 * s, 6),
-        Regressor(model, Q.row(s).transpose(), Qd.row(s).transpose(),
-                  Qdd.row(s).transpose()),
-        0.0));
+    EXPECT_TRUE(MatricesNear(W.middleRows(6 * s, 6),
+                             Regressor(model,
+                                       Q.row(s).transpose(),
+                                       Qd.row(s).transpose(),
+                                       Qdd.row(s).transpose()),
+                             0.0));
   }
 }
 

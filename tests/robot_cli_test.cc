@@ -1,10 +1,11 @@
 // The `robot` executable, run for real: exit codes, JSON keys, errors.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <fstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "tests/test_support.h"
@@ -21,9 +22,13 @@ struct RunResult {
 };
 
 RunResult RunRobot(const std::string& args) {
-  const std::string err_path = ::testing::TempDir() + "/robot_stderr.txt";
-  const std::string command = std::string(IDENT_BINARY_DIR) + "/ident/robot " +
-                              args + " 2>" + err_path;
+  // One file per process and call: ctest runs the test cases in parallel.
+  static int calls = 0;
+  const std::string err_path = ::testing::TempDir() + "/robot_stderr_" +
+                               std::to_string(getpid()) + "_" +
+                               std::to_string(calls++) + ".txt";
+  const std::string command =
+      std::string(IDENT_BINARY_DIR) + "/ident/robot " + args + " 2>" + err_path;
   RunResult r;
   FILE* pipe = popen(command.c_str(), "r");
   std::array<char, 4096> buffer;
@@ -39,12 +44,22 @@ RunResult RunRobot(const std::string& args) {
 }
 
 TEST(RobotCli, JsonHasTheDesignKeys) {
-  const RunResult r = RunRobot(testing::DatasetPath("uarm2/model.yaml") +
-                          " --q 0.3,0.5,-0.4 --qd 0.1,0.2,0.3 --qdd 1,0,0 --json");
+  const RunResult r =
+      RunRobot(testing::DatasetPath("uarm2/model.yaml") +
+               " --q 0.3,0.5,-0.4 --qd 0.1,0.2,0.3 --qdd 1,0,0 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  for (const char* key : {"dh", "transforms", "T", "jacobian", "M", "C", "G",
-                          "friction", "tau", "qdd", "singular_values"}) {
+  for (const char* key : {"dh",
+                          "transforms",
+                          "T",
+                          "jacobian",
+                          "M",
+                          "C",
+                          "G",
+                          "friction",
+                          "tau",
+                          "qdd",
+                          "singular_values"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["transforms"].size(), 3u);
@@ -57,7 +72,8 @@ TEST(RobotCli, JsonHasTheDesignKeys) {
 }
 
 TEST(RobotCli, TextShowsTheLectureExercise) {
-  const RunResult r = RunRobot(testing::DatasetPath("uarm2/model.yaml") + " --q 0,0,0");
+  const RunResult r =
+      RunRobot(testing::DatasetPath("uarm2/model.yaml") + " --q 0,0,0");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("DH table"));
   EXPECT_THAT(r.out, HasSubstr("H_2^3"));
@@ -81,7 +97,9 @@ TEST(RobotCli, BaseParametersAsJson) {
 
 TEST(RobotCli, BadUsageExitsTwo) {
   EXPECT_EQ(RunRobot("").exit_code, 2);
-  EXPECT_EQ(RunRobot(testing::DatasetPath("uarm2/model.yaml") + " --bogus").exit_code, 2);
+  EXPECT_EQ(
+      RunRobot(testing::DatasetPath("uarm2/model.yaml") + " --bogus").exit_code,
+      2);
   EXPECT_EQ(RunRobot("/nonexistent.yaml").exit_code, 2);  // CLI::ExistingFile
 }
 
@@ -92,15 +110,16 @@ TEST(RobotCli, BadInputExitsOneWithOneLine) {
   EXPECT_EQ(wrong_size.err, "robot: error: --q: expected 3 values, got 2\n");
   EXPECT_TRUE(wrong_size.out.empty());
 
-  const std::string bad = ::testing::TempDir() + "/bad_model.yaml";
+  const std::string bad = testing::UniqueTempPath("bad_model.yaml");
   std::ofstream(bad) << "name: x\ndh: standard\ngravity: [0, 0, -9.81]\n"
                         "joints:\n  - {type: helical, a: 0, alpha: 0, d: 0, "
                         "theta: 0}\n";
   const RunResult r = RunRobot(bad);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err, "robot: error: " + bad +
-                       ":5: joints[0].type: expected revolute or prismatic, "
-                       "got 'helical'\n");
+  EXPECT_EQ(r.err,
+            "robot: error: " + bad +
+                ":5: joints[0].type: expected revolute or prismatic, "
+                "got 'helical'\n");
 }
 
 TEST(RobotCli, HelpExitsZero) {

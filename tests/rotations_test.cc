@@ -1,8 +1,8 @@
 #include "ident/rotations.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "tests/test_support.h"
 
@@ -20,8 +20,8 @@ constexpr double kFiniteDifferenceTolerance = 1e-8;
 TEST(Rotations, ElementaryRotationsAreProperAndTurnTheRightWay) {
   const double a = 0.3;
   for (const Eigen::Matrix3d& R : {Rx(a), Ry(a), Rz(a)}) {
-    EXPECT_TRUE(MatricesNear(R * R.transpose(), Eigen::Matrix3d::Identity(),
-                             kTolerance));
+    EXPECT_TRUE(MatricesNear(
+        R * R.transpose(), Eigen::Matrix3d::Identity(), kTolerance));
     EXPECT_NEAR(R.determinant(), 1.0, kTolerance);
   }
   // A positive angle turns x towards y about z, y towards z about x, z
@@ -29,20 +29,21 @@ TEST(Rotations, ElementaryRotationsAreProperAndTurnTheRightWay) {
   EXPECT_GT((Rz(a) * Eigen::Vector3d::UnitX()).y(), 0.0);
   EXPECT_GT((Rx(a) * Eigen::Vector3d::UnitY()).z(), 0.0);
   EXPECT_GT((Ry(a) * Eigen::Vector3d::UnitZ()).x(), 0.0);
-  EXPECT_TRUE(MatricesNear(Rz(a), AxisAngleRotation(Eigen::Vector3d::UnitZ(), a),
-                           kTolerance));
+  EXPECT_TRUE(MatricesNear(
+      Rz(a), AxisAngleRotation(Eigen::Vector3d::UnitZ(), a), kTolerance));
 }
 
 TEST(Rotations, HomogeneousInverseUndoesTheTransform) {
   const Eigen::Matrix4d T =
       Homogeneous(Rx(0.2) * Rz(-1.1), Eigen::Vector3d(0.3, -2.0, 0.5));
-  EXPECT_TRUE(MatricesNear(T * InverseHomogeneous(T),
-                           Eigen::Matrix4d::Identity(), kTolerance));
+  EXPECT_TRUE(MatricesNear(
+      T * InverseHomogeneous(T), Eigen::Matrix4d::Identity(), kTolerance));
 }
 
 TEST(Rotations, ZyzRoundTripOverRandomAngles) {
   std::mt19937 rng(42);
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI), tilt(0.01, M_PI - 0.01);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI),
+      tilt(0.01, M_PI - 0.01);
   for (int trial = 0; trial < 1000; ++trial) {
     const Eigen::Vector3d a(angle(rng), tilt(rng), angle(rng));
     const EulerAngles e = ZyzFromRotation(RotationFromZyz(a));
@@ -65,7 +66,8 @@ TEST(Rotations, RpyRoundTripOverRandomAngles) {
 
 TEST(Rotations, ZyzSingularCasesKeepTheRotation) {
   for (const double theta : {0.0, M_PI}) {
-    const Eigen::Matrix3d R = RotationFromZyz(Eigen::Vector3d(0.7, theta, -0.2));
+    const Eigen::Matrix3d R =
+        RotationFromZyz(Eigen::Vector3d(0.7, theta, -0.2));
     const EulerAngles e = ZyzFromRotation(R);
     EXPECT_TRUE(e.singular);
     EXPECT_EQ(e.angles(0), 0.0);
@@ -84,20 +86,21 @@ TEST(Rotations, RpySingularCasesKeepTheRotation) {
 
 // omega = T(phi) phi_dot, checked against the angular velocity of the matrix
 // itself, S(omega) = dR/dt R^T, by central differences.
-void ExpectRateMatrixMatches(Eigen::Matrix3d (*rotation)(const Eigen::Vector3d&),
-                             Eigen::Matrix3d (*rate)(const Eigen::Vector3d&)) {
+void ExpectRateMatrixMatches(
+    Eigen::Matrix3d (*rotation)(const Eigen::Vector3d&),
+    Eigen::Matrix3d (*rate)(const Eigen::Vector3d&)) {
   std::mt19937 rng(44);
   std::uniform_real_distribution<double> u(-1.2, 1.2);
   for (int trial = 0; trial < 100; ++trial) {
     const Eigen::Vector3d phi(u(rng), u(rng) + 1.5, u(rng));
     const Eigen::Vector3d phi_dot(u(rng), u(rng), u(rng));
-    const Eigen::Matrix3d R_dot = (rotation(phi + kStep * phi_dot) -
-                                   rotation(phi - kStep * phi_dot)) /
-                                  (2 * kStep);
+    const Eigen::Matrix3d R_dot =
+        (rotation(phi + kStep * phi_dot) - rotation(phi - kStep * phi_dot)) /
+        (2 * kStep);
     const Eigen::Matrix3d W = R_dot * rotation(phi).transpose();
     const Eigen::Vector3d omega(W(2, 1), W(0, 2), W(1, 0));
-    ASSERT_TRUE(MatricesNear(rate(phi) * phi_dot, omega,
-                             kFiniteDifferenceTolerance));
+    ASSERT_TRUE(
+        MatricesNear(rate(phi) * phi_dot, omega, kFiniteDifferenceTolerance));
   }
 }
 
@@ -110,15 +113,19 @@ TEST(Rotations, RpyRateMatrixGivesTheAngularVelocity) {
 }
 
 TEST(Rotations, RateMatricesAreSingularWhereTheAnglesAre) {
-  EXPECT_NEAR(ZyzRateMatrix(Eigen::Vector3d(0.3, 0.0, 0.2)).determinant(), 0.0,
+  EXPECT_NEAR(ZyzRateMatrix(Eigen::Vector3d(0.3, 0.0, 0.2)).determinant(),
+              0.0,
               kTolerance);
   EXPECT_NEAR(RpyRateMatrix(Eigen::Vector3d(0.3, M_PI / 2, 0.2)).determinant(),
-              0.0, kTolerance);
+              0.0,
+              kTolerance);
   // det T = -sin(theta) for ZYZ, cos(pitch) for RPY.
   EXPECT_NEAR(ZyzRateMatrix(Eigen::Vector3d(0.3, 0.5, 0.2)).determinant(),
-              -std::sin(0.5), kTolerance);
+              -std::sin(0.5),
+              kTolerance);
   EXPECT_NEAR(RpyRateMatrix(Eigen::Vector3d(0.3, 0.5, 0.2)).determinant(),
-              std::cos(0.5), kTolerance);
+              std::cos(0.5),
+              kTolerance);
 }
 
 }  // namespace

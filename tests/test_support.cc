@@ -1,5 +1,7 @@
 #include "tests/test_support.h"
 
+#include <unistd.h>
+
 #include <sstream>
 
 #include "ident/model_file.h"
@@ -31,10 +33,9 @@ namespace ident::testing {
     return ::testing::AssertionSuccess();
   }
   return ::testing::AssertionFailure()
-         << "worst entry (" << wi << ", " << wj << "): " << a(wi, wj)
-         << " vs " << b(wi, wj) << ", difference "
-         << std::abs(a(wi, wj) - b(wi, wj)) << " > tolerance " << tol
-         << " * max(1, |b|)";
+         << "worst entry (" << wi << ", " << wj << "): " << a(wi, wj) << " vs "
+         << b(wi, wj) << ", difference " << std::abs(a(wi, wj) - b(wi, wj))
+         << " > tolerance " << tol << " * max(1, |b|)";
 }
 
 std::string DatasetPath(const std::string& relative) {
@@ -58,12 +59,12 @@ DynamicParameters RandomParameters(const RobotModel& model, std::mt19937* rng) {
                                     m * (x * x + z * z) / 12,
                                     m * (x * x + y * y) / 12);
     const Eigen::Quaterniond rotation =
-        Eigen::Quaterniond(u(*rng) - 0.5, u(*rng) - 0.5, u(*rng) - 0.5,
-                           u(*rng) - 0.5)
+        Eigen::Quaterniond(
+            u(*rng) - 0.5, u(*rng) - 0.5, u(*rng) - 0.5, u(*rng) - 0.5)
             .normalized();
     const Eigen::Matrix3d R = rotation.toRotationMatrix();
-    const Eigen::Vector3d c(0.4 * u(*rng) - 0.2, 0.4 * u(*rng) - 0.2,
-                            0.4 * u(*rng) - 0.2);
+    const Eigen::Vector3d c(
+        0.4 * u(*rng) - 0.2, 0.4 * u(*rng) - 0.2, 0.4 * u(*rng) - 0.2);
     p.links.col(i) =
         LinkParametersFromCom(m, c, R * principal.asDiagonal() * R.transpose());
     p.drive.col(i) << 0.01 + 0.5 * u(*rng), u(*rng), u(*rng), u(*rng) - 0.5;
@@ -87,6 +88,10 @@ void RandomState(const RobotModel& model,
     (*qd)(i) = normal(*rng);
     (*qdd)(i) = normal(*rng);
   }
+}
+
+std::string UniqueTempPath(const std::string& name) {
+  return ::testing::TempDir() + "/" + std::to_string(getpid()) + "_" + name;
 }
 
 const std::vector<std::string>& ShippedModels() {

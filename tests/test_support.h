@@ -1,11 +1,11 @@
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
 #include <cstdint>
 #include <random>
 #include <string>
-
-#include <Eigen/Core>
-#include <gtest/gtest.h>
 
 #include "ident/error.h"
 #include "ident/robot_model.h"
@@ -34,6 +34,10 @@ void RandomState(const RobotModel& model,
                  Eigen::VectorXd* q,
                  Eigen::VectorXd* qd,
                  Eigen::VectorXd* qdd);
+
+/// A path in the test temporary folder unique to this process: ctest runs
+/// test cases in parallel, each in its own process.
+std::string UniqueTempPath(const std::string& name);
 
 /// Every shipped model.
 const std::vector<std::string>& ShippedModels();

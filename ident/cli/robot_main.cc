@@ -12,8 +12,13 @@ Eigen::VectorXd StateVector(const std::vector<double>& values,
                             int n,
                             const char* name) {
   if (values.empty()) return Eigen::VectorXd::Zero(n);
-  IDENT_THROW_UNLESS(static_cast<int>(values.size()) == n, "--", name,
-                     ": expected ", n, " values, got ", values.size());
+  IDENT_THROW_UNLESS(static_cast<int>(values.size()) == n,
+                     "--",
+                     name,
+                     ": expected ",
+                     n,
+                     " values, got ",
+                     values.size());
   return Eigen::Map<const Eigen::VectorXd>(values.data(), n);
 }
 
@@ -35,13 +40,15 @@ int main(int argc, char** argv) {
   app.add_option("--q", q, "joint positions [rad or m], comma separated")
       ->delimiter(',')
       ->allow_extra_args(false);
-  app.add_option("--qd", qd, "joint velocities")->delimiter(',')
+  app.add_option("--qd", qd, "joint velocities")
+      ->delimiter(',')
       ->allow_extra_args(false);
-  app.add_option("--qdd", qdd, "joint accelerations")->delimiter(',')
+  app.add_option("--qdd", qdd, "joint accelerations")
+      ->delimiter(',')
       ->allow_extra_args(false);
   app.add_flag("--base", base, "print the base parameters instead");
-  app.add_option("--seed", base_options.seed,
-                 "seed of the random states used for --base");
+  app.add_option(
+      "--seed", base_options.seed, "seed of the random states used for --base");
   app.add_flag("--json", json, "print JSON instead of text");
   app.add_option("--root", load.root_link, "URDF root link");
   app.add_option("--tip", load.tip_link, "URDF tip link");
