@@ -7,6 +7,7 @@ add_library(ident
   error.cc
   inverse_kinematics.cc
   kinematics.cc
+  log_reader.cc
   model_file.cc
   regressor.cc
   robot_model.cc

@@ -1,0 +1,204 @@
+#include "ident/log_reader.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "tests/test_support.h"
+
+namespace ident {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::MatricesNear;
+
+std::string WriteLog(const std::string& name, const std::string& text) {
+  const std::string path = testing::UniqueTempPath(name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+class LogReaderTest : public ::testing::Test {
+ protected:
+  RobotModel planar2_ = testing::LoadDataset("planar2");
+};
+
+TEST_F(LogReaderTest, ReadsTheDefaultColumns) {
+  const std::string path = WriteLog("good.csv",
+                                    "t,q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2\n"
+                                    "0.0,0.1,0.2,1,2,10,20,5,6\n"
+                                    "0.01, 0.15 ,0.25,1.5,2.5,15,25,5.5,6.5\r\n"
+                                    "0.02,+0.2,3e-1,2,3,20,30,6,7\n");
+  const JointLog log = ReadJointLog(path, planar2_);
+  ASSERT_EQ(log.num_samples(), 3);
+  EXPECT_TRUE(log.has_velocity && log.has_acceleration && log.has_torque);
+  EXPECT_DOUBLE_EQ(log.t(2), 0.02);
+  EXPECT_DOUBLE_EQ(log.q(1, 0), 0.15);
+  EXPECT_DOUBLE_EQ(log.q(2, 1), 0.3);
+  EXPECT_DOUBLE_EQ(log.qdd(1, 1), 25);
+  EXPECT_DOUBLE_EQ(log.tau(2, 0), 6);
+}
+
+TEST_F(LogReaderTest, MapsColumnsConvertsDegreesAndUsesASamplePeriod) {
+  const std::string path =
+      WriteLog("ros.csv",
+               "position_0,position_1,effort_0,effort_1,comment\n"
+               "90,180,1,2,7\n"
+               "45,-90,3,4,8\n");
+  LogFormat format;
+  format.time_column = "";
+  format.sample_period = 0.001;
+  format.position_pattern = "position_{i0}";
+  format.torque_pattern = "effort_{i0}";
+  format.degrees = true;
+  format.ignore_unknown_columns = true;
+  const JointLog log = ReadJointLog(path, planar2_, format);
+  ASSERT_EQ(log.num_samples(), 2);
+  EXPECT_FALSE(log.has_velocity);
+  EXPECT_DOUBLE_EQ(log.t(1), 0.001);
+  EXPECT_DOUBLE_EQ(log.q(0, 0), M_PI / 2);
+  EXPECT_DOUBLE_EQ(log.q(1, 1), -M_PI / 2);
+  EXPECT_DOUBLE_EQ(log.tau(1, 1), 4);
+}
+
+TEST_F(LogReaderTest, ReadsInBlocks) {
+  std::string text = "t,q1,q2\n";
+  for (int k = 0; k < 1000; ++k) {
+    text += std::to_string(0.001 * k) + "," + std::to_string(k) + ",0\n";
+  }
+  LogReader reader(WriteLog("blocks.csv", text), planar2_);
+  JointLog block;
+  Eigen::Index total = 0, blocks = 0;
+  while (const Eigen::Index rows = reader.ReadBlock(300, &block)) {
+    EXPECT_DOUBLE_EQ(block.q(0, 0), static_cast<double>(total));
+    total += rows;
+    ++blocks;
+  }
+  EXPECT_EQ(total, 1000);
+  EXPECT_EQ(blocks, 4);
+}
+
+TEST(Tx40Recording, ReadsMotorSideAt5kHz) {
+  const RobotModel model = testing::LoadDataset("tx40");
+  const std::string dir = std::string(IDENT_SHARED_DATA_DIR) + "/tx40/";
+  LogFormat format;
+  format.time_column = "";
+  format.sample_period = 0.0002;  // 5 kHz
+  format.position_pattern = "Joint_{i}";
+  format.torque_pattern = "Joint_{i}";
+  format.torque_path = dir + "curr_data.csv";
+  format.motor_side = true;
+  // The recording's joint zero differs from the DH zero (its README).
+  format.position_offsets = {0, -M_PI / 2, M_PI / 2, 0, 0, 0};
+  const JointLog log = ReadJointLog(dir + "pos_read_data.csv", model, format);
+  ASSERT_EQ(log.num_samples(), 45000);
+  EXPECT_NEAR(log.t(44999), 44999 * 0.0002, 1e-12);
+  EXPECT_TRUE(
+      MatricesNear(log.q.row(0).transpose(), Eigen::VectorXd::Zero(6), 0.05))
+      << log.q.row(0);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_LT(log.tau.col(j).cwiseAbs().maxCoeff(), 100.0) << "joint " << j + 1;
+    EXPECT_GT(log.tau.col(j).cwiseAbs().maxCoeff(), 50.0) << "joint " << j + 1;
+  }
+}
+
+// Malformed logs: one line naming the file, the line and the column, what
+// was expected and what was found.
+struct BadLogCase {
+  const char* name;
+  std::string text;
+  std::string expected;  // after "<path>"
+};
+
+class BadLog : public ::testing::TestWithParam<BadLogCase> {};
+
+TEST_P(BadLog, GivesOneLineNamingFileLineAndColumn) {
+  const BadLogCase& c = GetParam();
+  const RobotModel model = testing::LoadDataset("planar2");
+  const std::string path = WriteLog(std::string(c.name) + ".csv", c.text);
+  try {
+    ReadJointLog(path, model);
+    FAIL() << "no error for " << c.name;
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_THAT(message, HasSubstr(path + c.expected));
+    EXPECT_EQ(message.find('\n'), std::string::npos);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases,
+    BadLog,
+    ::testing::Values(
+        BadLogCase{"empty",
+                   "",
+                   ":1: expected a header row of column names, "
+                   "got an empty file"},
+        BadLogCase{"no_header",
+                   "0,0.1,0.2\n0.1,0.2,0.3\n",
+                   ":1: expected a header row of column names, got a row of "
+                   "numbers"},
+        BadLogCase{"unknown_column",
+                   "t,q1,q2,speed\n0,1,2,3\n",
+                   ":1: column 'speed': expected a known column (t, q1..tau2), "
+                   "got an unknown one"},
+        BadLogCase{"duplicate_column",
+                   "t,q1,q2,q1\n0,1,2,3\n",
+                   ":1: column 'q1': expected unique column names, got it "
+                   "twice (columns 2 and 4)"},
+        BadLogCase{"too_many_joints",
+                   "t,q1,q2,q3\n0,1,2,3\n",
+                   ":1: column 'q3': expected 2 joints as in model 'planar2', "
+                   "got a column for joint 3"},
+        BadLogCase{"too_few_joints",
+                   "t,q1\n0,1\n",
+                   ":1: expected column 'q2' (2 joints), got none by that "
+                   "name"},
+        BadLogCase{"partial_velocities",
+                   "t,q1,q2,qd1\n0,1,2,3\n",
+                   ":1: expected column 'qd2' (2 joints), got none"},
+        BadLogCase{"no_time",
+                   "q1,q2\n1,2\n",
+                   ":1: expected a time column 't' or a sample period, got "
+                   "neither"},
+        BadLogCase{"non_numeric",
+                   "t,q1,q2\n0,1,2\n0.1,abc,2\n",
+                   ":3: column 'q1': expected a number, got 'abc'"},
+        BadLogCase{"nan",
+                   "t,q1,q2\n0,1,2\n0.1,1,nan\n",
+                   ":3: column 'q2': expected a finite number, got 'nan'"},
+        BadLogCase{"inf",
+                   "t,q1,q2\n0,1,2\n0.1,-inf,2\n",
+                   ":3: column 'q1': expected a finite number, got '-inf'"},
+        BadLogCase{"time_not_increasing",
+                   "t,q1,q2\n0,1,2\n0.1,1,2\n0.1,1,2\n",
+                   ":4: column 't': expected time to increase, got 0.1 after "
+                   "0.1"},
+        BadLogCase{"short_row",
+                   "t,q1,q2\n0,1,2\n0.1,1\n0.2,1,2\n",
+                   ":3: expected 3 columns, got 2"},
+        BadLogCase{
+            "long_row", "t,q1,q2\n0,1,2,4\n", ":2: expected 3 columns, got 4"},
+        BadLogCase{"truncated_last_line",
+                   "t,q1,q2\n0,1,2\n0.1,1",
+                   ":3: truncated last line: expected 3 columns, got 2"},
+        BadLogCase{"empty_cell",
+                   "t,q1,q2\n0,,2\n",
+                   ":2: column 'q1': expected a number, got ''"},
+        BadLogCase{"header_only",
+                   "t,q1,q2\n",
+                   ": expected at least one data row, got only the header"}),
+    [](const ::testing::TestParamInfo<BadLogCase>& info) {
+      return std::string(info.param.name);
+    });
+
+TEST(BadLog, MissingFileIsNamed) {
+  const RobotModel model = testing::LoadDataset("planar2");
+  EXPECT_THAT([&] { ReadJointLog("/nonexistent/log.csv", model); },
+              ::testing::ThrowsMessage<InputError>(
+                  HasSubstr("/nonexistent/log.csv: cannot open the file")));
+}
+
+}  // namespace
+}  // namespace ident
