@@ -12,6 +12,7 @@ add_library(ident
   regressor.cc
   robot_model.cc
   rotations.cc
+  signal_processing.cc
   simulation.cc
   urdf_reader.cc
 )

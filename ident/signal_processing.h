@@ -1,0 +1,55 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace ident {
+
+/// One second-order section y = (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 +
+/// a2 z^-2) x (a first-order one has b2 = a2 = 0).
+struct BiquadSection {
+  double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0;
+};
+
+/// A digital low-pass as cascaded sections (numerically safer than one
+/// high-order polynomial).
+struct LowPassFilter {
+  std::vector<BiquadSection> sections;
+};
+
+/// Butterworth low-pass of the given order by the bilinear transform with
+/// the cut-off prewarped. With zero_phase = true the design is for the
+/// forward-backward use of ZeroPhaseFilter: the combined response, not each
+/// pass, has gain 1/sqrt(2) at cutoff_hz.
+/// @throws InputError unless 1 <= order <= 16 and 0 < cutoff < fs/2.
+LowPassFilter ButterworthLowPass(int order,
+                                 double cutoff_hz,
+                                 double sample_rate_hz,
+                                 bool zero_phase = true);
+
+/// Filters each column forward and then backward (no phase lag), with the
+/// ends padded by odd reflection and each pass started in the steady state
+/// of its first input, so that the ends carry no start-up transient.
+Eigen::MatrixXd ZeroPhaseFilter(const LowPassFilter& filter,
+                                const Eigen::Ref<const Eigen::MatrixXd>& x);
+
+/// First derivative of each column by central differences (second order;
+/// one-sided second-order differences at the ends). Uniform step dt.
+Eigen::MatrixXd CentralDifference(const Eigen::Ref<const Eigen::MatrixXd>& x,
+                                  double dt);
+
+/// The d-th derivative (d = 0, 1, 2) of each column by a Savitzky-Golay
+/// filter: least-squares polynomial of degree `degree` over `window` samples
+/// (odd), evaluated at each sample (shifted windows at the ends).
+/// @throws InputError unless window is odd, > degree, and <= rows.
+Eigen::MatrixXd SavitzkyGolay(const Eigen::Ref<const Eigen::MatrixXd>& x,
+                              double dt,
+                              int window,
+                              int degree,
+                              int derivative);
+
+/// The rows kept by decimation by `factor` (every factor-th from the first).
+Eigen::MatrixXd KeepEvery(const Eigen::Ref<const Eigen::MatrixXd>& x,
+                          int factor);
+
+}  // namespace ident
