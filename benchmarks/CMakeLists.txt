@@ -4,3 +4,9 @@ target_compile_options(dynamics_benchmark PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(dynamics_benchmark PRIVATE ident benchmark::benchmark)
 target_compile_definitions(dynamics_benchmark PRIVATE
   IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+
+add_executable(log_benchmark log_benchmark.cc)
+target_compile_options(log_benchmark PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(log_benchmark PRIVATE ident benchmark::benchmark)
+target_compile_definitions(log_benchmark PRIVATE
+  IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

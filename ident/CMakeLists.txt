@@ -1,4 +1,5 @@
 add_library(ident
+  atomic_file.cc
   base_parameters.cc
   chain_motion.cc
   dh.cc
@@ -8,6 +9,7 @@ add_library(ident
   inverse_kinematics.cc
   kinematics.cc
   log_reader.cc
+  measurement_simulation.cc
   model_file.cc
   regressor.cc
   robot_model.cc
@@ -30,3 +32,7 @@ target_link_libraries(ident
 add_executable(robot cli/robot_main.cc)
 target_compile_options(robot PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(robot PRIVATE reports CLI11::CLI11)
+
+add_executable(simulate cli/simulate_main.cc)
+target_compile_options(simulate PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(simulate PRIVATE reports CLI11::CLI11)

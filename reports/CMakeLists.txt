@@ -1,5 +1,6 @@
 add_library(reports
   robot_inspection.cc
+  simulation_sidecar.cc
 )
 target_compile_options(reports PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(reports PUBLIC ident nlohmann_json::nlohmann_json)

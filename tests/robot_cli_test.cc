@@ -1,10 +1,8 @@
 // The `robot` executable, run for real: exit codes, JSON keys, errors.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <array>
-#include <cstdio>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -15,32 +13,10 @@ namespace {
 
 using ::testing::HasSubstr;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using RunResult = testing::ProgramRun;
 
 RunResult RunRobot(const std::string& args) {
-  // One file per process and call: ctest runs the test cases in parallel.
-  static int calls = 0;
-  const std::string err_path = ::testing::TempDir() + "/robot_stderr_" +
-                               std::to_string(getpid()) + "_" +
-                               std::to_string(calls++) + ".txt";
-  const std::string command =
-      std::string(IDENT_BINARY_DIR) + "/ident/robot " + args + " 2>" + err_path;
-  RunResult r;
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer;
-  size_t got;
-  while ((got = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    r.out.append(buffer.data(), got);
-  }
-  const int status = pclose(pipe);
-  r.exit_code = WEXITSTATUS(status);
-  std::ifstream err(err_path);
-  r.err.assign(std::istreambuf_iterator<char>(err), {});
-  return r;
+  return testing::RunProgram("robot", args);
 }
 
 TEST(RobotCli, JsonHasTheDesignKeys) {

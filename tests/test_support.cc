@@ -1,7 +1,11 @@
 #include "tests/test_support.h"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "ident/model_file.h"
@@ -92,6 +96,27 @@ void RandomState(const RobotModel& model,
 
 std::string UniqueTempPath(const std::string& name) {
   return ::testing::TempDir() + "/" + std::to_string(getpid()) + "_" + name;
+}
+
+ProgramRun RunProgram(const std::string& program, const std::string& args) {
+  // One stderr file per process and call: ctest runs cases in parallel.
+  static int calls = 0;
+  const std::string err_path =
+      UniqueTempPath(program + "_stderr_" + std::to_string(calls++) + ".txt");
+  const std::string command = std::string(IDENT_BINARY_DIR) + "/ident/" +
+                              program + " " + args + " 2>" + err_path;
+  ProgramRun r;
+  FILE* pipe = popen(command.c_str(), "r");
+  char buffer[4096];
+  size_t got;
+  while ((got = fread(buffer, 1, sizeof buffer, pipe)) > 0) {
+    r.out.append(buffer, got);
+  }
+  const int status = pclose(pipe);
+  r.exit_code = WEXITSTATUS(status);
+  std::ifstream err(err_path);
+  r.err.assign(std::istreambuf_iterator<char>(err), {});
+  return r;
 }
 
 const std::vector<std::string>& ShippedModels() {

@@ -39,6 +39,16 @@ void RandomState(const RobotModel& model,
 /// test cases in parallel, each in its own process.
 std::string UniqueTempPath(const std::string& name);
 
+/// Result of running one of the toolkit's executables.
+struct ProgramRun {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+/// Runs build/ident/<program> with the (shell-quoted by the caller) args.
+ProgramRun RunProgram(const std::string& program, const std::string& args);
+
 /// Every shipped model.
 const std::vector<std::string>& ShippedModels();
 

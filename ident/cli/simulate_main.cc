@@ -1,0 +1,126 @@
+// simulate: turn a trajectory into the log a real robot would record.
+#include <iostream>
+
+#include "ident/atomic_file.h"
+#include "ident/cli/cli_common.h"
+#include "ident/model_file.h"
+#include "reports/simulation_sidecar.h"
+
+namespace {
+
+Eigen::VectorXd ToVector(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), v.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Simulate the log a robot would record along a trajectory (t, q, qd, "
+      "qdd), with the model's true parameters: open loop (inverse dynamics "
+      "at each row) or closed loop (PD + computed torque), plus sensor "
+      "noise. Writes the log CSV and a JSON sidecar beside it."};
+  std::string model_path, trajectory_path, output, nominal_path;
+  std::vector<double> kp, kd, q_noise, tau_noise, encoder_counts;
+  ident::SimulationOptions options;
+  ident::MeasurementNoise noise;
+  app.add_option("model", model_path, "model YAML with parameters (the truth)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("trajectory", trajectory_path, "trajectory CSV")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("-o,--output", output, "log CSV to write")->required();
+  app.add_flag("--closed-loop",
+               options.closed_loop,
+               "integrate forward dynamics under a tracking controller");
+  app.add_option("--kp", kp, "PD stiffness per joint [N m/rad]")
+      ->delimiter(',');
+  app.add_option("--kd", kd, "PD damping per joint [N m s/rad]")
+      ->delimiter(',');
+  app.add_option("--substeps",
+                 options.substeps,
+                 "RK4 steps per trajectory row (closed loop)");
+  app.add_option("--nominal",
+                 nominal_path,
+                 "model whose parameters the controller uses (closed loop)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--log-every",
+                 options.log_every,
+                 "write every k-th sample (logging below simulation rate)");
+  app.add_option("--q-noise",
+                 q_noise,
+                 "sigma of position noise, one or per "
+                 "joint [rad]")
+      ->delimiter(',');
+  app.add_option("--tau-noise",
+                 tau_noise,
+                 "sigma of torque noise, one or per joint [N m]")
+      ->delimiter(',');
+  app.add_option("--encoder-counts",
+                 encoder_counts,
+                 "encoder counts per revolution, one or per joint")
+      ->delimiter(',');
+  app.add_option("--outliers",
+                 noise.outlier_fraction,
+                 "fraction of samples with a torque outlier");
+  app.add_option(
+      "--outlier-size", noise.outlier_size, "outlier size in torque sigmas");
+  app.add_flag("--positions-only",
+               options.positions_only,
+               "omit qd and qdd from the log");
+  app.add_option("--seed", options.seed, "seed of the noise");
+  if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
+    return code;
+  }
+  return ident::RunFrontEnd("simulate", [&] {
+    const ident::RobotModel model = ident::LoadRobotModel(model_path);
+    IDENT_THROW_UNLESS(model.parameters().has_value(),
+                       model_path,
+                       ": parameters: expected the true parameters to "
+                       "simulate with, got none");
+    if (!nominal_path.empty()) {
+      const ident::RobotModel nominal = ident::LoadRobotModel(nominal_path);
+      IDENT_THROW_UNLESS(nominal.parameters().has_value() &&
+                             nominal.num_joints() == model.num_joints(),
+                         nominal_path,
+                         ": expected parameters for ",
+                         model.num_joints(),
+                         " joints");
+      options.nominal = *nominal.parameters();
+    }
+    options.kp = ToVector(kp);
+    options.kd = ToVector(kd);
+    noise.position_sigma = ToVector(q_noise);
+    noise.torque_sigma = ToVector(tau_noise);
+    noise.encoder_step.resize(encoder_counts.size());
+    for (size_t i = 0; i < encoder_counts.size(); ++i) {
+      IDENT_THROW_UNLESS(encoder_counts[i] > 0,
+                         "--encoder-counts: expected ",
+                         "positive counts per revolution, got ",
+                         encoder_counts[i]);
+      noise.encoder_step(i) = 2.0 * M_PI / encoder_counts[i];
+    }
+    const ident::JointLog trajectory =
+        ident::ReadJointLog(trajectory_path, model);
+    const ident::SimulatedLog result = ident::SimulateMeasurements(
+        model, *model.parameters(), trajectory, options, noise);
+    // The sidecar is written in full before the log is renamed into place,
+    // and follows it; a failure leaves neither.
+    const nlohmann::json sidecar = ident::SimulationSidecar(model_path,
+                                                            trajectory_path,
+                                                            model,
+                                                            *model.parameters(),
+                                                            options,
+                                                            noise,
+                                                            result);
+    ident::AtomicFileWriter json_file(ident::SidecarPath(output));
+    json_file.stream() << sidecar.dump(2) << "\n";
+    ident::WriteLogCsv(output, result.log);
+    json_file.Commit();
+    std::cerr << "simulate: wrote " << result.log.num_samples()
+              << " samples to " << output << " and "
+              << ident::SidecarPath(output) << "\n";
+    return 0;
+  });
+}
