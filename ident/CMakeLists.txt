@@ -8,6 +8,7 @@ add_library(ident
   error.cc
   inverse_kinematics.cc
   kinematics.cc
+  log_preparation.cc
   log_reader.cc
   measurement_simulation.cc
   model_file.cc

@@ -114,3 +114,64 @@ TEST(SimulateCli, MissingOutputIsBadUsage) {
 
 }  // namespace
 }  // namespace ident
+
+namespace ident {
+namespace {
+
+// Malformed trajectory files through the real executable: exit 1, one line
+// on stderr naming the file, the line and the column, nothing written.
+struct BadFileCase {
+  const char* name;
+  const char* text;
+  const char* expected;
+};
+
+class SimulateBadTrajectory : public ::testing::TestWithParam<BadFileCase> {};
+
+TEST_P(SimulateBadTrajectory, ExitsOneWithOneLine) {
+  const BadFileCase& c = GetParam();
+  const std::string dir = testing::UniqueTempPath(std::string("bad_") + c.name);
+  std::filesystem::create_directories(dir);
+  const std::string traj = dir + "/traj.csv";
+  std::ofstream(traj) << c.text;
+  const testing::ProgramRun r =
+      testing::RunProgram("simulate",
+                          testing::DatasetPath("planar2/model.yaml") + " " +
+                              traj + " -o " + dir + "/log.csv");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "simulate: error: " + traj + c.expected + "\n");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/log.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/log.json"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases,
+    SimulateBadTrajectory,
+    ::testing::Values(
+        BadFileCase{"empty",
+                    "",
+                    ":1: expected a header row of column names, got an empty "
+                    "file"},
+        BadFileCase{"nan",
+                    "t,q1,q2,qd1,qd2,qdd1,qdd2\n0,0,0,0,0,0,0\n"
+                    "0.1,0,0,nan,0,0,0\n",
+                    ":3: column 'qd1': expected a finite number, got 'nan'"},
+        BadFileCase{"time",
+                    "t,q1,q2,qd1,qd2,qdd1,qdd2\n0,0,0,0,0,0,0\n"
+                    "0,0,0,0,0,0,0\n",
+                    ":3: column 't': expected time to increase, got 0 after "
+                    "0"},
+        BadFileCase{"truncated",
+                    "t,q1,q2,qd1,qd2,qdd1,qdd2\n0,0,0,0,0,0,0\n"
+                    "0.1,0,0",
+                    ":3: truncated last line: expected 7 columns, got 3"},
+        BadFileCase{"duplicate",
+                    "t,q1,q2,q2\n0,0,0,0\n",
+                    ":1: column 'q2': expected unique column names, got it "
+                    "twice (columns 3 and 4)"}),
+    [](const ::testing::TestParamInfo<BadFileCase>& info) {
+      return std::string(info.param.name);
+    });
+
+}  // namespace
+}  // namespace ident

@@ -1,0 +1,106 @@
+#include "ident/log_preparation.h"
+
+#include <cmath>
+
+#include "ident/error.h"
+
+namespace ident {
+
+PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
+  const Eigen::Index N = log.num_samples();
+  IDENT_THROW_UNLESS(N >= 3, "log: expected at least 3 samples, got ", N);
+  const double dt = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
+  for (Eigen::Index k = 1; k < N; ++k) {
+    const double step = log.t(k) - log.t(k - 1);
+    IDENT_THROW_UNLESS(std::abs(step - dt) <= 1e-6 * dt,
+                       "log: sample ",
+                       k + 1,
+                       ": expected a uniform time step of ",
+                       dt,
+                       " s, got ",
+                       step,
+                       " s");
+  }
+  IDENT_THROW_UNLESS(options.decimation >= 1,
+                     "decimation: expected a factor ",
+                     ">= 1, got ",
+                     options.decimation);
+  IDENT_THROW_UNLESS(options.margin >= 0 && 2 * options.margin < N,
+                     "margin: expected 0 to ",
+                     (N - 1) / 2,
+                     " samples, got ",
+                     options.margin);
+  IDENT_THROW_UNLESS(options.min_speed >= 0,
+                     "minimum speed: expected >= 0, ",
+                     "got ",
+                     options.min_speed);
+
+  PreparedLog out;
+  out.sample_period = dt;
+  out.log = log;
+  const double rate = 1.0 / dt;
+  if (options.cutoff_hz > 0) {
+    const LowPassFilter f =
+        ButterworthLowPass(options.order, options.cutoff_hz, rate);
+    out.log.q = ZeroPhaseFilter(f, log.q);
+  }
+  if (options.derive_rates || !log.has_velocity || !log.has_acceleration) {
+    if (options.method == DerivativeMethod::kCentralDifference) {
+      out.log.qd = CentralDifference(out.log.q, dt);
+      out.log.qdd = CentralDifference(out.log.qd, dt);
+    } else {
+      const int w = options.savitzky_golay_window;
+      const int d = options.savitzky_golay_degree;
+      out.log.qd = SavitzkyGolay(out.log.q, dt, w, d, 1);
+      out.log.qdd = SavitzkyGolay(out.log.q, dt, w, d, 2);
+    }
+    out.log.has_velocity = out.log.has_acceleration = true;
+  }
+  if (options.decimation > 1) {
+    // Anti-alias at 80 % of the decimated Nyquist frequency.
+    out.decimation_filter = ButterworthLowPass(
+        options.order, 0.8 * 0.5 * rate / options.decimation, rate);
+  }
+  for (Eigen::Index k = options.margin; k < N - options.margin;
+       k += options.decimation) {
+    if (options.min_speed > 0 &&
+        out.log.qd.row(k).cwiseAbs().minCoeff() < options.min_speed) {
+      continue;
+    }
+    out.kept.push_back(k);
+  }
+  IDENT_THROW_UNLESS(!out.kept.empty(),
+                     "log preparation: expected samples ",
+                     "to remain after the margin, decimation and speed test, ",
+                     "got none");
+  return out;
+}
+
+Eigen::MatrixXd ParallelFilterAndSelect(
+    const PreparedLog& prepared,
+    int n,
+    const Eigen::Ref<const Eigen::MatrixXd>& stacked) {
+  const Eigen::Index N = prepared.log.num_samples();
+  IDENT_THROW_UNLESS(stacked.rows() == N * n,
+                     "stacked signal: expected ",
+                     N * n,
+                     " rows, got ",
+                     stacked.rows());
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(prepared.kept.size()) * n,
+                      stacked.cols());
+  for (int j = 0; j < n; ++j) {
+    // Rows of joint j, one per sample (a strided view of the stack).
+    Eigen::MatrixXd rows(N, stacked.cols());
+    for (Eigen::Index s = 0; s < N; ++s) rows.row(s) = stacked.row(s * n + j);
+    if (prepared.decimation_filter) {
+      rows = ZeroPhaseFilter(*prepared.decimation_filter, rows);
+    }
+    for (size_t k = 0; k < prepared.kept.size(); ++k) {
+      out.row(static_cast<Eigen::Index>(k) * n + j) =
+          rows.row(prepared.kept[k]);
+    }
+  }
+  return out;
+}
+
+}  // namespace ident

@@ -1,0 +1,60 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "ident/log_reader.h"
+#include "ident/signal_processing.h"
+
+namespace ident {
+
+enum class DerivativeMethod { kCentralDifference, kSavitzkyGolay };
+
+/// How a log is prepared for identification.
+struct PreparationOptions {
+  /// Zero-phase Butterworth low-pass on q (0: none) [Hz], and its order.
+  double cutoff_hz = 0.0;
+  int order = 4;
+  /// Velocities and accelerations: derived from the (filtered) positions
+  /// when the log has none, or always when `derive_rates` is set.
+  bool derive_rates = false;
+  DerivativeMethod method = DerivativeMethod::kCentralDifference;
+  int savitzky_golay_window = 11;  // samples, odd
+  int savitzky_golay_degree = 3;
+  /// Keep every k-th sample after the same anti-alias low-pass is applied to
+  /// the torques and to the regressor columns ("parallel filtering").
+  int decimation = 1;
+  /// Samples dropped at each end (after filtering, before decimation).
+  int margin = 0;
+  /// Drop samples where some |qd_i| is below this [rad/s or m/s]: sign(qd)
+  /// is ill-defined there (0: keep all).
+  double min_speed = 0.0;
+};
+
+/// A log ready for identification: full-rate states (filtered, with
+/// rates), the rows to keep, and the filter to apply in parallel to the
+/// torques and to the regressor before keeping them.
+struct PreparedLog {
+  JointLog log;                    // q, qd, qdd and tau at the full rate
+  std::vector<Eigen::Index> kept;  // rows that survive margin, decimation
+                                   // and the speed test, increasing
+  std::optional<LowPassFilter> decimation_filter;  // none when k = 1
+  double sample_period = 0.0;
+};
+
+/// Filters, differentiates and selects. The time step must be uniform
+/// (to 1e-6 relative).
+/// @throws InputError for a non-uniform or too short log, bad options.
+PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options);
+
+/// Applies the decimation filter of `prepared` to a signal stacked by sample
+/// (rows s*n .. s*n+n-1 of `stacked` belong to sample s, as in the
+/// observation matrix W or the torque vector) and keeps the rows of the
+/// kept samples. Applying it to W and to tau keeps tau = W beta exact.
+Eigen::MatrixXd ParallelFilterAndSelect(
+    const PreparedLog& prepared,
+    int n,
+    const Eigen::Ref<const Eigen::MatrixXd>& stacked);
+
+}  // namespace ident
