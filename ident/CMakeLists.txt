@@ -8,6 +8,7 @@ add_library(ident
   error.cc
   inverse_kinematics.cc
   kinematics.cc
+  least_squares.cc
   log_preparation.cc
   log_reader.cc
   measurement_simulation.cc

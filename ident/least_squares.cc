@@ -1,0 +1,96 @@
+#include "ident/least_squares.h"
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "ident/error.h"
+
+namespace ident {
+
+StreamingLeastSquares::StreamingLeastSquares(int num_unknowns)
+    : P_(num_unknowns),
+      R_(Eigen::MatrixXd::Zero(num_unknowns + 1, num_unknowns + 1)) {
+  IDENT_DEMAND(num_unknowns > 0);
+}
+
+void StreamingLeastSquares::AddRows(
+    const Eigen::Ref<const Eigen::MatrixXd>& A,
+    const Eigen::Ref<const Eigen::VectorXd>& b) {
+  IDENT_DEMAND(A.cols() == P_ && A.rows() == b.size());
+  if (A.rows() == 0) return;
+  if (!A.allFinite() || !b.allFinite()) {
+    finite_ = false;
+    return;
+  }
+  // QR of [R; A b]: its triangular factor is that of all rows so far.
+  Eigen::MatrixXd stacked(P_ + 1 + A.rows(), P_ + 1);
+  stacked.topRows(P_ + 1) = R_;
+  stacked.bottomLeftCorner(A.rows(), P_) = A;
+  stacked.bottomRightCorner(A.rows(), 1) = b;
+  Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(stacked);
+  R_ = qr.matrixQR().topRows(P_ + 1).triangularView<Eigen::Upper>();
+  rows_ += A.rows();
+}
+
+LeastSquaresSolution StreamingLeastSquares::Solve(double rank_tolerance) const {
+  LeastSquaresSolution s;
+  s.num_rows = rows_;
+  if (!finite_) {
+    s.termination_type = TerminationType::kNonFinite;
+    s.message = "the rows contain non-finite values";
+    return s;
+  }
+  const Eigen::MatrixXd R = R_.topLeftCorner(P_, P_);
+  const Eigen::VectorXd z = R_.topRightCorner(P_, 1);
+  s.residual_sum_of_squares = R_(P_, P_) * R_(P_, P_);
+  // Column norms of A are those of R (Q is orthogonal).
+  Eigen::VectorXd norms = R.colwise().norm();
+  Eigen::MatrixXd Rs = R;
+  for (int j = 0; j < P_; ++j) {
+    if (norms(j) > 0) Rs.col(j) /= norms(j);
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Rs, Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  s.condition_number = sv(P_ - 1) > 0 ? sv(0) / sv(P_ - 1)
+                                      : std::numeric_limits<double>::infinity();
+  if (rows_ < P_ || !(sv(P_ - 1) > rank_tolerance * sv(0))) {
+    s.termination_type = TerminationType::kRankDeficient;
+    // The null directions of the scaled A; an unknown with a share above
+    // 1 % of a null vector's weight is not determined.
+    for (int k = 0; k < P_; ++k) {
+      if (sv(k) > rank_tolerance * sv(0) && rows_ >= P_) continue;
+      const Eigen::VectorXd v = svd.matrixV().col(k);
+      for (int j = 0; j < P_; ++j) {
+        if (v(j) * v(j) > 0.01 &&
+            std::find(s.undetermined.begin(), s.undetermined.end(), j) ==
+                s.undetermined.end()) {
+          s.undetermined.push_back(j);
+        }
+      }
+    }
+    std::sort(s.undetermined.begin(), s.undetermined.end());
+    s.message = internal::StrCat("rank deficient: ",
+                                 s.undetermined.size(),
+                                 " unknowns are not determined by the data");
+    return s;
+  }
+  const auto U = R.triangularView<Eigen::Upper>();
+  s.x = U.solve(z);
+  const Eigen::MatrixXd R_inv = U.solve(Eigen::MatrixXd::Identity(P_, P_));
+  s.inverse_normal_matrix = R_inv * R_inv.transpose();
+  s.residual_variance =
+      rows_ > P_ ? s.residual_sum_of_squares / static_cast<double>(rows_ - P_)
+                 : 0.0;
+  if (!s.x.allFinite()) {
+    s.termination_type = TerminationType::kNonFinite;
+    s.message = "the solution is not finite";
+  } else {
+    s.message = "converged";
+  }
+  return s;
+}
+
+}  // namespace ident

@@ -1,0 +1,54 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace ident {
+
+enum class TerminationType { kConverged, kRankDeficient, kNonFinite };
+
+/// The solution of a linear least-squares problem min |A x - b|.
+struct LeastSquaresSolution {
+  TerminationType termination_type = TerminationType::kConverged;
+  std::string message;
+  Eigen::VectorXd x;
+  /// (A^T A)^-1: times sigma^2 it is the covariance of x.
+  Eigen::MatrixXd inverse_normal_matrix;
+  double residual_sum_of_squares = 0.0;
+  Eigen::Index num_rows = 0;
+  /// sigma^2 = |A x - b|^2 / (rows - unknowns).
+  double residual_variance = 0.0;
+  /// Condition number of A with its columns scaled to unit norm (the
+  /// scaling makes it independent of the parameters' units).
+  double condition_number = 0.0;
+  /// Unknowns the data cannot determine (kRankDeficient): those with a
+  /// large share in the null space of the column-scaled A.
+  std::vector<int> undetermined;
+};
+
+/// Least squares by QR, fed block by block: it keeps only the (P+1)x(P+1)
+/// triangular factor of [A b], so memory does not grow with the rows, and
+/// it never forms the normal equations.
+class StreamingLeastSquares {
+ public:
+  explicit StreamingLeastSquares(int num_unknowns);
+
+  /// Appends rows A x = b (weights, if any, already applied).
+  void AddRows(const Eigen::Ref<const Eigen::MatrixXd>& A,
+               const Eigen::Ref<const Eigen::VectorXd>& b);
+
+  /// Solves with what has been added. `rank_tolerance` is relative to the
+  /// largest singular value of the column-scaled A.
+  LeastSquaresSolution Solve(double rank_tolerance = 1e-10) const;
+
+  Eigen::Index num_rows() const { return rows_; }
+
+ private:
+  int P_;
+  Eigen::MatrixXd R_;  // (P+1) x (P+1), upper triangular factor of [A b]
+  Eigen::Index rows_ = 0;
+  bool finite_ = true;
+};
+
+}  // namespace ident
