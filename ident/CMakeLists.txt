@@ -6,6 +6,7 @@ add_library(ident
   dynamic_bounds.cc
   dynamics.cc
   error.cc
+  identification.cc
   inverse_kinematics.cc
   kinematics.cc
   least_squares.cc

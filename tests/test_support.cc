@@ -119,6 +119,51 @@ ProgramRun RunProgram(const std::string& program, const std::string& args) {
   return r;
 }
 
+JointLog FourierTrajectory(const RobotModel& model,
+                           double seconds,
+                           double rate_hz,
+                           int harmonics,
+                           std::uint32_t seed) {
+  const int n = model.num_joints();
+  const Eigen::Index N = static_cast<Eigen::Index>(seconds * rate_hz) + 1;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  const double wf = 2 * M_PI * 0.1;
+  Eigen::MatrixXd a(n, harmonics), b(n, harmonics);
+  for (int i = 0; i < n; ++i) {
+    for (int l = 0; l < harmonics; ++l) {
+      a(i, l) = normal(rng);
+      b(i, l) = normal(rng);
+    }
+  }
+  JointLog t;
+  t.t.resize(N);
+  t.q.setZero(N, n);
+  t.qd.setZero(N, n);
+  t.qdd.setZero(N, n);
+  t.has_velocity = t.has_acceleration = true;
+  for (Eigen::Index k = 0; k < N; ++k) t.t(k) = k / rate_hz;
+  for (int i = 0; i < n; ++i) {
+    for (int l = 1; l <= harmonics; ++l) {
+      const double w = wf * l;
+      for (Eigen::Index k = 0; k < N; ++k) {
+        const double s = std::sin(w * t.t(k)), c = std::cos(w * t.t(k));
+        t.q(k, i) += a(i, l - 1) * s + b(i, l - 1) * c;
+        t.qd(k, i) += w * (a(i, l - 1) * c - b(i, l - 1) * s);
+        t.qdd(k, i) -= w * w * (a(i, l - 1) * s + b(i, l - 1) * c);
+      }
+    }
+    const JointLimits& lim = model.joint(i).limits;
+    const double peak = t.q.col(i).cwiseAbs().maxCoeff();
+    const double scale = 0.25 * (lim.q_max - lim.q_min) / peak;
+    const double mid = 0.5 * (lim.q_max + lim.q_min);
+    t.q.col(i) = (t.q.col(i) * scale).array() + mid;
+    t.qd.col(i) *= scale;
+    t.qdd.col(i) *= scale;
+  }
+  return t;
+}
+
 const std::vector<std::string>& ShippedModels() {
   static const std::vector<std::string> kModels = {
       "planar2", "uarm2", "puma560", "stanford", "panda", "tx40"};

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "ident/error.h"
+#include "ident/log_reader.h"
 #include "ident/robot_model.h"
 
 namespace ident::testing {
@@ -48,6 +49,15 @@ struct ProgramRun {
 
 /// Runs build/ident/<program> with the (shell-quoted by the caller) args.
 ProgramRun RunProgram(const std::string& program, const std::string& args);
+
+/// A periodic trajectory: per joint a finite Fourier series of `harmonics`
+/// terms with seeded random coefficients (base frequency 0.1 Hz), scaled to
+/// half of the joint range around its middle; q, qd, qdd exact.
+JointLog FourierTrajectory(const RobotModel& model,
+                           double seconds,
+                           double rate_hz,
+                           int harmonics,
+                           std::uint32_t seed);
 
 /// Every shipped model.
 const std::vector<std::string>& ShippedModels();

@@ -1,0 +1,68 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "ident/base_parameters.h"
+#include "ident/least_squares.h"
+#include "ident/log_preparation.h"
+#include "ident/log_reader.h"
+#include "ident/robot_model.h"
+
+namespace ident {
+
+enum class EstimationMethod {
+  kOls,  // ordinary least squares by QR
+  kWls,  // weighted by the per-joint noise from the OLS residuals (Gautier)
+};
+
+struct IdentificationOptions {
+  EstimationMethod method = EstimationMethod::kWls;
+  PreparationOptions preparation;
+  BaseParametersOptions base;
+  /// Samples per block of the streaming QR.
+  int block_samples = 4096;
+  /// Relative singular value of the column-scaled W_b below which the log
+  /// is reported as not exciting the base parameters.
+  double rank_tolerance = 1e-8;
+};
+
+/// The outcome of identifying a log.
+struct IdentificationResult {
+  TerminationType termination_type = TerminationType::kConverged;
+  std::string message;
+  EstimationMethod method = EstimationMethod::kWls;
+  BaseParameters base;
+  /// Base parameter values and standard deviations (empty unless converged).
+  Eigen::VectorXd beta, beta_std;
+  /// Base parameters the log does not determine (kRankDeficient), by index.
+  std::vector<int> undetermined;
+  Eigen::Index samples = 0;  // samples used (after preparation)
+  /// Condition number of W_b with unit-norm columns (of the weighted W_b
+  /// for WLS).
+  double condition_number = 0.0;
+  Eigen::VectorXd joint_sigma;   // noise per joint from the OLS residuals
+  Eigen::VectorXd residual_rms;  // per joint [N m], of the final estimate
+  double relative_error = 0.0;   // |tau - W_b beta| / |tau|
+};
+
+/// Base parameters of `model` from a log: prepares it, builds the base
+/// regressor block by block and estimates beta by OLS or WLS.
+/// @throws InputError when the log lacks torques or preparation fails.
+IdentificationResult Identify(const RobotModel& model,
+                              const JointLog& log,
+                              const IdentificationOptions& options);
+
+/// Prediction errors of an estimate on another log.
+struct ValidationResult {
+  Eigen::Index samples = 0;
+  Eigen::VectorXd residual_rms;  // per joint
+  double relative_error = 0.0;
+};
+ValidationResult Validate(const RobotModel& model,
+                          const IdentificationResult& estimate,
+                          const JointLog& log,
+                          const PreparationOptions& preparation);
+
+}  // namespace ident

@@ -1,0 +1,176 @@
+#include "ident/identification.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "ident/measurement_simulation.h"
+#include "tests/test_support.h"
+
+namespace ident {
+namespace {
+
+// Open-loop log of a Fourier trajectory (exact qd, qdd in the log).
+SimulatedLog Simulate(const RobotModel& model,
+                      const MeasurementNoise& noise,
+                      std::uint32_t seed,
+                      double seconds = 20.0) {
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, seconds, 100.0, 5, 11);
+  SimulationOptions options;
+  options.seed = seed;
+  return SimulateMeasurements(
+      model, *model.parameters(), trajectory, options, noise);
+}
+
+Eigen::VectorXd TrueBase(const RobotModel& model, const BaseParameters& base) {
+  return base.K * model.ToVector(*model.parameters());
+}
+
+class NoiseFree : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(NoiseFree, RecoversEveryBaseParameter) {
+  const RobotModel model = testing::LoadDataset(GetParam());
+  const SimulatedLog sim = Simulate(model, {}, 1);
+  for (const EstimationMethod method :
+       {EstimationMethod::kOls, EstimationMethod::kWls}) {
+    IdentificationOptions options;
+    options.method = method;
+    const IdentificationResult r = Identify(model, sim.log, options);
+    ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
+    const Eigen::VectorXd truth = TrueBase(model, r.base);
+    for (int k = 0; k < r.base.rank; ++k) {
+      ASSERT_NEAR(r.beta(k), truth(k), 1e-8 * std::max(1.0, std::abs(truth(k))))
+          << r.base.combinations[k];
+    }
+    EXPECT_LT(r.relative_error, 1e-10);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Models,
+    NoiseFree,
+    ::testing::Values("planar2", "uarm2", "puma560", "panda", "tx40"));
+
+// Errors over their reported std behave like a standard normal, and the
+// spread over seeds agrees with the mean reported sigma.
+TEST(NoisyLogs, ErrorsAreWithinTheReportedUncertainty) {
+  for (const std::string name : {"puma560", "uarm2"}) {
+    const RobotModel model = testing::LoadDataset(name);
+    MeasurementNoise noise;
+    noise.torque_sigma = Eigen::VectorXd::Constant(
+        model.num_joints(), name == "uarm2" ? 0.002 : 0.5);
+    std::vector<double> z;
+    Eigen::MatrixXd errors, stds;
+    for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+      const SimulatedLog sim = Simulate(model, noise, seed);
+      const IdentificationResult r = Identify(model, sim.log, {});
+      ASSERT_EQ(r.termination_type, TerminationType::kConverged);
+      const Eigen::VectorXd e = r.beta - TrueBase(model, r.base);
+      if (errors.size() == 0) {
+        errors.resize(20, e.size());
+        stds.resize(20, e.size());
+      }
+      errors.row(seed - 1) = e.transpose();
+      stds.row(seed - 1) = r.beta_std.transpose();
+      for (int k = 0; k < e.size(); ++k) z.push_back(e(k) / r.beta_std(k));
+    }
+    int inside = 0;
+    double mean_z2 = 0.0;
+    for (double v : z) {
+      inside += std::abs(v) < 2.5;
+      mean_z2 += v * v / z.size();
+    }
+    EXPECT_GE(inside, 0.9 * z.size()) << name;
+    EXPECT_GT(mean_z2, 0.5) << name;
+    EXPECT_LT(mean_z2, 2.0) << name;
+    // Spread over seeds against the mean reported sigma (median ratio over
+    // the base parameters, within 25 %).
+    std::vector<double> ratios;
+    for (int k = 0; k < errors.cols(); ++k) {
+      const double spread = std::sqrt(errors.col(k).squaredNorm() / 20.0);
+      ratios.push_back(spread / stds.col(k).mean());
+    }
+    std::nth_element(
+        ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+    EXPECT_NEAR(ratios[ratios.size() / 2], 1.0, 0.25) << name;
+  }
+}
+
+TEST(NoisyLogs, WlsBeatsOlsWhenJointNoiseDiffersTenfold) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  MeasurementNoise noise;
+  noise.torque_sigma.resize(6);
+  noise.torque_sigma << 5.0, 0.5, 0.5, 0.05, 0.05, 0.05;
+  double ols_error = 0.0, wls_error = 0.0;
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    const SimulatedLog sim = Simulate(model, noise, seed);
+    IdentificationOptions options;
+    options.method = EstimationMethod::kOls;
+    const IdentificationResult ols = Identify(model, sim.log, options);
+    options.method = EstimationMethod::kWls;
+    const IdentificationResult wls = Identify(model, sim.log, options);
+    const Eigen::VectorXd truth = TrueBase(model, ols.base);
+    // Errors relative to each parameter's size, so that none dominates.
+    const Eigen::ArrayXd scale = truth.cwiseAbs().array().max(1e-3);
+    ols_error += ((ols.beta - truth).array() / scale).matrix().norm();
+    wls_error += ((wls.beta - truth).array() / scale).matrix().norm();
+  }
+  EXPECT_LT(wls_error, 0.5 * ols_error);
+}
+
+TEST(Identification, StreamingEqualsOneBlock) {
+  const RobotModel model = testing::LoadDataset("panda");
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(7, 0.1);
+  const SimulatedLog sim = Simulate(model, noise, 3);
+  IdentificationOptions options;
+  options.block_samples = 1 << 30;
+  const IdentificationResult whole = Identify(model, sim.log, options);
+  options.block_samples = 37;
+  const IdentificationResult streamed = Identify(model, sim.log, options);
+  ASSERT_EQ(whole.termination_type, TerminationType::kConverged);
+  EXPECT_TRUE(testing::MatricesNear(streamed.beta, whole.beta, 1e-10));
+  EXPECT_TRUE(testing::MatricesNear(streamed.beta_std, whole.beta_std, 1e-10));
+}
+
+TEST(Identification, AJointThatNeverMovesIsNamed) {
+  const RobotModel model = testing::LoadDataset("uarm2");
+  JointLog trajectory = testing::FourierTrajectory(model, 20.0, 100.0, 5, 11);
+  trajectory.q.col(2).setConstant(0.3);
+  trajectory.qd.col(2).setZero();
+  trajectory.qdd.col(2).setZero();
+  const SimulatedLog sim = SimulateMeasurements(
+      model, *model.parameters(), trajectory, SimulationOptions{}, {});
+  const IdentificationResult r = Identify(model, sim.log, {});
+  EXPECT_EQ(r.termination_type, TerminationType::kRankDeficient);
+  EXPECT_EQ(r.beta.size(), 0);
+  std::vector<std::string> names;
+  for (const int k : r.undetermined) names.push_back(r.base.combinations[k]);
+  // Joint 3 never turns: its rotor inertia and its friction are not seen.
+  EXPECT_THAT(names, ::testing::IsSupersetOf({"Ia3", "fv3", "fc3"}));
+}
+
+TEST(Identification, ValidationOnAnotherLog) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.2);
+  const IdentificationResult r =
+      Identify(model, Simulate(model, noise, 4).log, {});
+  const JointLog other = SimulateMeasurements(model,
+                                              *model.parameters(),
+                                              testing::FourierTrajectory(
+                                                  model, 10.0, 100.0, 4, 99),
+                                              {},
+                                              noise)
+                             .log;
+  const ValidationResult v = Validate(model, r, other, {});
+  EXPECT_EQ(v.samples, other.num_samples());
+  // Prediction errors close to the noise level.
+  EXPECT_LT(v.residual_rms.maxCoeff(), 0.25);
+  EXPECT_GT(v.residual_rms.minCoeff(), 0.15);
+}
+
+}  // namespace
+}  // namespace ident
