@@ -27,6 +27,7 @@ set(IDENT_WARNINGS -Wall -Wextra)
 
 
 add_subdirectory(ident)
+add_subdirectory(excitation)
 add_subdirectory(reports)
 
 if(BUILD_TESTING)

@@ -39,3 +39,11 @@ target_link_libraries(robot PRIVATE reports CLI11::CLI11)
 add_executable(simulate cli/simulate_main.cc)
 target_compile_options(simulate PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(simulate PRIVATE reports CLI11::CLI11)
+
+add_executable(identify cli/identify_main.cc)
+target_compile_options(identify PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(identify PRIVATE reports CLI11::CLI11)
+
+add_executable(excite cli/excite_main.cc)
+target_compile_options(excite PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(excite PRIVATE reports CLI11::CLI11)

@@ -6,6 +6,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <random>
 #include <sstream>
 
@@ -158,7 +159,10 @@ BaseParameters BaseParametersFromObservations(
     Eigen::VectorXd gamma = qr_b.solve(W.col(j));
     for (int k = 0; k < base.rank; ++k) {
       if (std::abs(gamma(k)) < kCoefficientZero) gamma(k) = 0.0;
-      base.K(k, j) = gamma(k);
+      // The coefficients are geometric constants (a, d, a^2, ...): drop the
+      // round-off of the least-squares solve beyond 12 digits.
+      base.K(k, j) =
+          std::stod(internal::StrCat(std::setprecision(12), gamma(k)));
     }
   }
 

@@ -84,20 +84,32 @@ class BaseRows {
   Eigen::Index next_ = 0;
 };
 
-// Per-joint sums of squared residuals of beta over all rows.
+// Per-joint sums of squared residuals of beta over all rows; optionally
+// keeps every `stride`-th sample's measured and predicted torque.
 Eigen::VectorXd JointResiduals(BaseRows* rows,
                                const Eigen::VectorXd& beta,
-                               double* tau_squared) {
+                               double* tau_squared,
+                               Eigen::Index stride = 0,
+                               std::vector<Eigen::VectorXd>* measured = nullptr,
+                               std::vector<Eigen::VectorXd>* predicted = nullptr) {
   const int n = rows->n();
   Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
   *tau_squared = 0.0;
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
+  Eigen::Index sample = 0;
   rows->Reset();
   while (rows->Next(&A, &b)) {
-    const Eigen::VectorXd e = b - A * beta;
+    const Eigen::VectorXd prediction = A * beta;
+    const Eigen::VectorXd e = b - prediction;
     for (Eigen::Index i = 0; i < e.size(); ++i) ss(i % n) += e(i) * e(i);
     *tau_squared += b.squaredNorm();
+    for (Eigen::Index s = 0; s < b.size() / n; ++s, ++sample) {
+      if (stride > 0 && sample % stride == 0) {
+        measured->push_back(b.segment(s * n, n));
+        predicted->push_back(prediction.segment(s * n, n));
+      }
+    }
   }
   return ss;
 }

@@ -45,6 +45,10 @@ struct IdentificationResult {
   Eigen::VectorXd joint_sigma;   // noise per joint from the OLS residuals
   Eigen::VectorXd residual_rms;  // per joint [N m], of the final estimate
   double relative_error = 0.0;   // |tau - W_b beta| / |tau|
+  /// Up to 1000 evenly spaced used samples, for plots: time, measured and
+  /// predicted torque (rows: samples, columns: joints).
+  Eigen::VectorXd plot_t;
+  Eigen::MatrixXd plot_measured, plot_predicted;
 };
 
 /// Base parameters of `model` from a log: prepares it, builds the base

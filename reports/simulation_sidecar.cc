@@ -10,7 +10,8 @@ std::string SidecarPath(const std::string& log_path) {
   return std::filesystem::path(log_path).replace_extension(".json").string();
 }
 
-nlohmann::json SimulationSidecar(const std::string& model_path,
+nlohmann::json SimulationSidecar(const std::string& log_path,
+                                 const std::string& model_path,
                                  const std::string& trajectory_path,
                                  const RobotModel& model,
                                  const DynamicParameters& truth,
@@ -18,9 +19,14 @@ nlohmann::json SimulationSidecar(const std::string& model_path,
                                  const MeasurementNoise& noise,
                                  const SimulatedLog& result) {
   nlohmann::json j;
-  j["model"] = std::filesystem::absolute(model_path).string();
+  const auto dir = std::filesystem::absolute(log_path).parent_path();
+  j["model"] =
+      std::filesystem::relative(std::filesystem::absolute(model_path), dir)
+          .string();
   j["model_name"] = model.name();
-  j["trajectory"] = std::filesystem::absolute(trajectory_path).string();
+  j["trajectory"] =
+      std::filesystem::relative(std::filesystem::absolute(trajectory_path), dir)
+          .string();
   // All drive kinds, whatever the model selects: the simulation used them.
   nlohmann::json values = nlohmann::json::object();
   const std::vector<std::string>& link_names = LinkParameterNames();

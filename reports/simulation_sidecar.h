@@ -11,7 +11,10 @@ namespace ident {
 /// The JSON written beside a simulated log: the model, the true parameters
 /// (by name), the noise and simulation settings and the seed, so that an
 /// accuracy test can score an estimate against the truth.
-nlohmann::json SimulationSidecar(const std::string& model_path,
+/// Paths are written relative to the log's folder, so that a shipped log
+/// and its sidecar move together.
+nlohmann::json SimulationSidecar(const std::string& log_path,
+                                 const std::string& model_path,
                                  const std::string& trajectory_path,
                                  const RobotModel& model,
                                  const DynamicParameters& truth,

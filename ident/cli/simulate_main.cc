@@ -107,7 +107,8 @@ int main(int argc, char** argv) {
         model, *model.parameters(), trajectory, options, noise);
     // The sidecar is written in full before the log is renamed into place,
     // and follows it; a failure leaves neither.
-    const nlohmann::json sidecar = ident::SimulationSidecar(model_path,
+    const nlohmann::json sidecar = ident::SimulationSidecar(output,
+                                                            model_path,
                                                             trajectory_path,
                                                             model,
                                                             *model.parameters(),

@@ -1,0 +1,77 @@
+// excite: an excitation trajectory for a model, exported for a controller.
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "excitation/fourier_trajectory.h"
+#include "ident/atomic_file.h"
+#include "ident/cli/cli_common.h"
+#include "ident/measurement_simulation.h"
+#include "ident/model_file.h"
+#include "reports/robot_inspection.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Write an excitation trajectory (finite Fourier series, at rest at both "
+      "ends, inside the q, qd, qdd limits) as a CSV at the controller rate "
+      "and its coefficients as JSON beside it. The trajectory is random "
+      "(seeded) and feasible; optimising its condition number is not "
+      "implemented yet."};
+  std::string model_path, output;
+  int harmonics = 5;
+  double period = 10.0, rate = 100.0;
+  std::uint32_t seed = 1;
+  app.add_option("model", model_path, "model YAML or URDF")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("-o,--output", output, "trajectory CSV to write")->required();
+  app.add_option("--harmonics", harmonics, "harmonics per joint (>= 2)");
+  app.add_option("--period", period, "period 2 pi / omega_f [s]");
+  app.add_option("--rate", rate, "controller rate of the CSV [Hz]");
+  app.add_option("--seed", seed, "seed of the coefficients");
+  if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
+    return code;
+  }
+  return ident::RunFrontEnd("excite", [&] {
+    IDENT_THROW_UNLESS(
+        period > 0, "--period: expected a positive time, got ", period);
+    IDENT_THROW_UNLESS(
+        rate > 0, "--rate: expected a positive rate, got ", rate);
+    const ident::RobotModel model = ident::LoadRobotModel(model_path);
+    const ident::FourierTrajectory trajectory = ident::RandomFeasibleTrajectory(
+        model, harmonics, 2 * M_PI / period, seed);
+    // Limits on a grid 10x denser than the exported one.
+    const int dense = static_cast<int>(10 * period * rate);
+    const ident::LimitMargins margins =
+        ident::CheckLimits(model, trajectory, dense);
+    IDENT_THROW_UNLESS(margins.Holds(),
+                       model_path,
+                       ": the trajectory breaks a limit on the dense grid "
+                       "(margins q ",
+                       margins.q,
+                       ", qd ",
+                       margins.qd,
+                       ", qdd ",
+                       margins.qdd,
+                       "); nothing written");
+    nlohmann::json j;
+    j["model"] = model.name();
+    j["omega_f"] = trajectory.omega_f;
+    j["period"] = trajectory.period();
+    j["rate"] = rate;
+    j["seed"] = seed;
+    j["optimised"] = false;
+    j["q0"] = ident::ToJson(trajectory.q0);
+    j["a"] = ident::ToJson(trajectory.a);
+    j["b"] = ident::ToJson(trajectory.b);
+    j["margins"] = {{"q", margins.q}, {"qd", margins.qd}, {"qdd", margins.qdd}};
+    const std::string json_path = output.substr(0, output.rfind('.')) + ".json";
+    ident::AtomicFileWriter json_file(json_path);
+    json_file.stream() << j.dump(2) << "\n";
+    ident::WriteLogCsv(output, trajectory.Sample(rate));
+    json_file.Commit();
+    std::cerr << "excite: wrote " << output << " and " << json_path
+              << " (margins q " << margins.q << ", qd " << margins.qd
+              << ", qdd " << margins.qdd << ")\n";
+    return 0;
+  });
+}

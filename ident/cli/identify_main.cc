@@ -1,0 +1,172 @@
+// identify: base parameters, their uncertainty and a report from a log.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "ident/atomic_file.h"
+#include "ident/cli/cli_common.h"
+#include "ident/model_file.h"
+#include "reports/identification_report.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// --model, else model.yaml beside the log, else the model its simulation
+// sidecar (log.json) names.
+std::string FindModel(const std::string& given, const std::string& log_path) {
+  if (!given.empty()) return given;
+  const fs::path dir = fs::path(log_path).parent_path();
+  if (fs::exists(dir / "model.yaml")) return (dir / "model.yaml").string();
+  const fs::path sidecar = fs::path(log_path).replace_extension(".json");
+  if (fs::exists(sidecar)) {
+    std::ifstream in(sidecar);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_object() && j.contains("model") && j["model"].is_string()) {
+      const fs::path model(j["model"].get<std::string>());
+      return (model.is_absolute() ? model : dir / model).string();
+    }
+  }
+  throw ident::InputError(log_path +
+                          ": expected a model (--model, model.yaml beside "
+                          "the log, or a sidecar naming one), found none");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Identify the base parameters of a robot from a log CSV (t, q, [qd, "
+      "qdd,] tau): OLS or WLS by QR, their standard deviations, the "
+      "condition number, residuals per joint; writes report.json and "
+      "report.html into the output folder."};
+  std::string log_path, model_path, out_dir, method = "wls", validate_path;
+  bool json = false;
+  ident::IdentificationOptions options;
+  ident::LogFormat format;
+  std::string savgol;
+  app.add_option("log", log_path, "log CSV")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--model", model_path, "model YAML or URDF")
+      ->check(CLI::ExistingFile);
+  app.add_option("-o,--output",
+                 out_dir,
+                 "output folder (default: <log stem>_identification beside "
+                 "the log)");
+  app.add_option("--method", method, "ols or wls")
+      ->check(CLI::IsMember({"ols", "wls"}));
+  app.add_flag("--json", json, "also print the report on stdout");
+  app.add_option("--validate",
+                 validate_path,
+                 "second log whose torques the estimate predicts")
+      ->check(CLI::ExistingFile);
+  app.add_option("--cutoff",
+                 options.preparation.cutoff_hz,
+                 "zero-phase Butterworth low-pass on q [Hz] (0: none)");
+  app.add_option("--order", options.preparation.order, "filter order");
+  app.add_flag("--derive",
+               options.preparation.derive_rates,
+               "derive qd, qdd from q even when the log has them");
+  app.add_option("--savitzky-golay",
+                 savgol,
+                 "derive with a Savitzky-Golay filter: WINDOW,DEGREE");
+  app.add_option("--decimate",
+                 options.preparation.decimation,
+                 "keep every k-th sample after parallel filtering");
+  app.add_option(
+      "--margin", options.preparation.margin, "samples dropped at each end");
+  app.add_option("--min-speed",
+                 options.preparation.min_speed,
+                 "drop samples with some |qd| below this");
+  app.add_option("--sample-period",
+                 format.sample_period,
+                 "sample period [s] when the log has no time column");
+  app.add_option(
+      "--time-column", format.time_column, "name of the time column");
+  app.add_option("--position-columns",
+                 format.position_pattern,
+                 "pattern of the position columns, e.g. position_{i0}");
+  app.add_option("--torque-columns",
+                 format.torque_pattern,
+                 "pattern of the torque columns");
+  app.add_option("--torque-file",
+                 format.torque_path,
+                 "torques in a second CSV with the same rows")
+      ->check(CLI::ExistingFile);
+  app.add_flag("--degrees", format.degrees, "angles in the log are degrees");
+  app.add_flag("--motor-side",
+               format.motor_side,
+               "positions and torques are motor side");
+  app.add_option("--position-offsets",
+                 format.position_offsets,
+                 "added to the joint positions after conversion")
+      ->delimiter(',');
+  app.add_flag("--ignore-unknown-columns",
+               format.ignore_unknown_columns,
+               "skip columns that match no pattern");
+  if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
+    return code;
+  }
+  return ident::RunFrontEnd("identify", [&] {
+    options.method = method == "ols" ? ident::EstimationMethod::kOls
+                                     : ident::EstimationMethod::kWls;
+    if (!savgol.empty()) {
+      options.preparation.method = ident::DerivativeMethod::kSavitzkyGolay;
+      IDENT_THROW_UNLESS(
+          std::sscanf(savgol.c_str(),
+                      "%d,%d",
+                      &options.preparation.savitzky_golay_window,
+                      &options.preparation.savitzky_golay_degree) == 2,
+          "--savitzky-golay: expected WINDOW,DEGREE, got '",
+          savgol,
+          "'");
+      options.preparation.derive_rates = true;
+    }
+    if (format.sample_period > 0) format.time_column = "";  // no t column
+    const ident::RobotModel model =
+        ident::LoadRobotModel(FindModel(model_path, log_path));
+    std::cerr << "identify: reading " << log_path << "\n";
+    const ident::JointLog log = ident::ReadJointLog(log_path, model, format);
+    std::cerr << "identify: " << log.num_samples() << " samples, estimating\n";
+    const ident::IdentificationResult result =
+        ident::Identify(model, log, options);
+    if (result.termination_type == ident::TerminationType::kRankDeficient) {
+      throw ident::InputError(log_path + ": " +
+                              ident::UndeterminedMessage(result));
+    }
+    IDENT_THROW_UNLESS(
+        result.termination_type == ident::TerminationType::kConverged,
+        log_path,
+        ": the estimate is not usable: ",
+        result.message);
+    std::optional<ident::ValidationResult> validation;
+    if (!validate_path.empty()) {
+      validation =
+          ident::Validate(model,
+                          result,
+                          ident::ReadJointLog(validate_path, model, format),
+                          options.preparation);
+    }
+    const nlohmann::json report =
+        ident::IdentificationReport(model, log_path, result, validation);
+    if (out_dir.empty()) {
+      const fs::path p(log_path);
+      out_dir =
+          (p.parent_path() / (p.stem().string() + "_identification")).string();
+    }
+    fs::create_directories(out_dir);
+    ident::AtomicFileWriter json_file(out_dir + "/report.json");
+    json_file.stream() << report.dump(2) << "\n";
+    ident::AtomicFileWriter html_file(out_dir + "/report.html");
+    html_file.stream() << ident::IdentificationHtml(report);
+    json_file.Commit();
+    html_file.Commit();
+    std::cout << (json ? report.dump(2) + "\n"
+                       : ident::IdentificationSummary(report) +
+                             "report: " + out_dir + "/report.json, " + out_dir +
+                             "/report.html\n");
+    return 0;
+  });
+}

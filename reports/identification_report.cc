@@ -1,0 +1,235 @@
+#include "reports/identification_report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "reports/robot_inspection.h"
+
+namespace ident {
+namespace {
+
+std::string Format(const char* format, double value) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, value);
+  return buf;
+}
+
+std::string Escape(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    switch (c) {
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// One SVG line chart of several series over x.
+std::string LineChart(const std::string& title,
+                      const std::vector<double>& x,
+                      const std::vector<std::vector<double>>& series,
+                      const std::vector<std::string>& colors,
+                      const std::vector<std::string>& labels) {
+  constexpr double W = 640, H = 200, L = 60, R = 10, T = 24, B = 24;
+  double x0 = x.empty() ? 0 : x.front(), x1 = x.empty() ? 1 : x.back();
+  double y0 = 0, y1 = 0;
+  bool first = true;
+  for (const auto& s : series) {
+    for (const double v : s) {
+      if (first) y0 = y1 = v, first = false;
+      y0 = std::min(y0, v);
+      y1 = std::max(y1, v);
+    }
+  }
+  if (x1 <= x0) x1 = x0 + 1;
+  if (y1 <= y0) y1 = y0 + 1;
+  auto px = [&](double v) { return L + (v - x0) / (x1 - x0) * (W - L - R); };
+  auto py = [&](double v) { return T + (y1 - v) / (y1 - y0) * (H - T - B); };
+  std::ostringstream out;
+  out << "<svg width='" << W << "' height='" << H
+      << "' xmlns='http://www.w3.org/2000/svg' style='background:#fff'>"
+      << "<text x='" << L << "' y='16' font-size='13'>" << Escape(title)
+      << "</text>"
+      << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R
+      << "' height='" << H - T - B << "' fill='none' stroke='#999'/>"
+      << "<text x='2' y='" << T + 10 << "' font-size='11'>"
+      << Format("%.3g", y1) << "</text><text x='2' y='" << H - B
+      << "' font-size='11'>" << Format("%.3g", y0) << "</text>"
+      << "<text x='" << L << "' y='" << H - 6 << "' font-size='11'>"
+      << Format("%.3g s", x0) << "</text><text x='" << W - R - 50 << "' y='"
+      << H - 6 << "' font-size='11'>" << Format("%.3g s", x1) << "</text>";
+  for (size_t s = 0; s < series.size(); ++s) {
+    out << "<polyline fill='none' stroke-width='1' stroke='" << colors[s]
+        << "' points='";
+    for (size_t k = 0; k < x.size() && k < series[s].size(); ++k) {
+      out << Format("%.1f", px(x[k])) << "," << Format("%.1f", py(series[s][k]))
+          << " ";
+    }
+    out << "'/><text x='" << W - R - 160 + 80 * s << "' y='16' font-size='11' "
+        << "fill='" << colors[s] << "'>" << Escape(labels[s]) << "</text>";
+  }
+  out << "</svg>";
+  return out.str();
+}
+
+}  // namespace
+
+std::string UndeterminedMessage(const IdentificationResult& result) {
+  std::string names;
+  for (const int k : result.undetermined) {
+    names += (names.empty() ? "" : "; ") + result.base.combinations[k];
+  }
+  return "the log does not excite the robot enough to determine " +
+         std::to_string(result.undetermined.size()) +
+         " base parameters: " + names;
+}
+
+nlohmann::json IdentificationReport(
+    const RobotModel& model,
+    const std::string& log_path,
+    const IdentificationResult& r,
+    const std::optional<ValidationResult>& validation) {
+  nlohmann::json j;
+  j["model"] = model.name();
+  j["log"] = log_path;
+  j["samples"] = r.samples;
+  j["method"] = r.method == EstimationMethod::kOls ? "ols" : "wls";
+  j["num_standard_parameters"] = r.base.num_standard_parameters;
+  j["rank"] = r.base.rank;
+  j["condition_number"] = r.condition_number;
+  j["condition_number_scaling"] =
+      r.method == EstimationMethod::kOls
+          ? "W_b with its columns scaled to unit norm"
+          : "weighted W_b with its columns scaled to unit norm";
+  nlohmann::json list = nlohmann::json::array();
+  for (int k = 0; k < r.base.rank; ++k) {
+    nlohmann::json combination = nlohmann::json::object();
+    for (int p = 0; p < r.base.num_standard_parameters; ++p) {
+      if (r.base.K(k, p) != 0.0)
+        combination[r.base.standard_names[p]] = r.base.K(k, p);
+    }
+    const double value = r.beta(k), std = r.beta_std(k);
+    list.push_back(
+        {{"name", r.base.standard_names[r.base.independent[k]] + "R"},
+         {"expression", r.base.combinations[k]},
+         {"combination", combination},
+         {"value", value},
+         {"std", std},
+         {"std_percent",
+          value != 0.0 ? nlohmann::json(100.0 * std / std::abs(value))
+                       : nlohmann::json(nullptr)}});
+  }
+  j["base_parameters"] = list;
+  j["joint_sigma"] = ToJson(r.joint_sigma);
+  j["residual_rms"] = ToJson(r.residual_rms);
+  j["relative_error"] = r.relative_error;
+  j["plot"] = {{"t", ToJson(r.plot_t)},
+               {"measured", ToJson(r.plot_measured)},
+               {"predicted", ToJson(r.plot_predicted)}};
+  if (validation) {
+    j["validation"] = {{"samples", validation->samples},
+                       {"residual_rms", ToJson(validation->residual_rms)},
+                       {"relative_error", validation->relative_error}};
+  }
+  return j;
+}
+
+std::string IdentificationSummary(const nlohmann::json& j) {
+  std::ostringstream out;
+  out << "identify: " << j["model"].get<std::string>() << ", "
+      << j["samples"].get<long>() << " samples, "
+      << j["method"].get<std::string>() << ": " << j["rank"].get<int>()
+      << " base parameters of " << j["num_standard_parameters"].get<int>()
+      << ", condition number "
+      << Format("%.4g", j["condition_number"].get<double>())
+      << ", relative error "
+      << Format("%.4g", j["relative_error"].get<double>())
+      << "\nresidual RMS per joint [N m]:";
+  for (const auto& v : j["residual_rms"])
+    out << " " << Format("%.4g", v.get<double>());
+  out << "\n";
+  if (j.contains("validation")) {
+    out << "validation: relative error "
+        << Format("%.4g", j["validation"]["relative_error"].get<double>())
+        << ", RMS per joint:";
+    for (const auto& v : j["validation"]["residual_rms"]) {
+      out << " " << Format("%.4g", v.get<double>());
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::string IdentificationHtml(const nlohmann::json& j) {
+  std::ostringstream out;
+  out << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>"
+      << Escape(j["model"].get<std::string>()) << " identification</title>"
+      << "<style>body{font-family:sans-serif;margin:24px;max-width:1000px}"
+      << "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:"
+      << "2px 8px;text-align:right}td.l{text-align:left}</style></head><body>";
+  out << "<h1>Identification of " << Escape(j["model"].get<std::string>())
+      << "</h1><p>Log <code>" << Escape(j["log"].get<std::string>())
+      << "</code>: " << j["samples"].get<long>() << " samples, method "
+      << j["method"].get<std::string>() << ", " << j["rank"].get<int>()
+      << " base parameters of " << j["num_standard_parameters"].get<int>()
+      << ", condition number "
+      << Format("%.4g", j["condition_number"].get<double>()) << " ("
+      << Escape(j["condition_number_scaling"].get<std::string>())
+      << "), relative error "
+      << Format("%.4g", j["relative_error"].get<double>()) << ".</p>";
+  // Torque plots per joint.
+  const std::vector<double> t = j["plot"]["t"].get<std::vector<double>>();
+  const auto& measured = j["plot"]["measured"];
+  const auto& predicted = j["plot"]["predicted"];
+  const size_t n = j["residual_rms"].size();
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<double> m, p, e;
+    for (size_t k = 0; k < t.size(); ++k) {
+      m.push_back(measured[k][i].get<double>());
+      p.push_back(predicted[k][i].get<double>());
+      e.push_back(m.back() - p.back());
+    }
+    out << "<h3>Joint " << i + 1 << ": residual RMS "
+        << Format("%.4g", j["residual_rms"][i].get<double>()) << " N m</h3>"
+        << LineChart("torque [N m]",
+                     t,
+                     {m, p},
+                     {"#1f77b4", "#d62728"},
+                     {"measured", "predicted"})
+        << "<br>"
+        << LineChart(
+               "residual [N m]", t, {e}, {"#555"}, {"measured - predicted"});
+  }
+  out << "<h2>Base parameters</h2><table><tr><th>#</th><th>combination</th>"
+      << "<th>value</th><th>std</th><th>%&sigma;</th><th></th></tr>";
+  int k = 1;
+  for (const auto& b : j["base_parameters"]) {
+    const double percent =
+        b["std_percent"].is_null() ? 0.0 : b["std_percent"].get<double>();
+    const double bar = std::min(200.0, 2.0 * percent);
+    out << "<tr><td>" << k++ << "</td><td class='l'>"
+        << Escape(b["expression"].get<std::string>()) << "</td><td>"
+        << Format("%.6g", b["value"].get<double>()) << "</td><td>"
+        << Format("%.3g", b["std"].get<double>()) << "</td><td>"
+        << (b["std_percent"].is_null() ? std::string("-")
+                                       : Format("%.3g", percent))
+        << "</td><td class='l'><svg width='200' height='10'><rect width='"
+        << Format("%.1f", bar) << "' height='10' fill='"
+        << (percent > 10 ? "#d62728" : "#2ca02c") << "'/></svg></td></tr>";
+  }
+  out << "</table></body></html>\n";
+  return out.str();
+}
+
+}  // namespace ident

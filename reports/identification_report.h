@@ -1,0 +1,33 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "ident/identification.h"
+#include "ident/robot_model.h"
+
+namespace ident {
+
+/// The report of an identification: the machine-readable truth, with the
+/// keys of DESIGN.md (model, samples, method, num_standard_parameters, rank,
+/// condition_number, base_parameters {name, combination, value, std,
+/// std_percent}, residual_rms, relative_error) and the plot series.
+nlohmann::json IdentificationReport(
+    const RobotModel& model,
+    const std::string& log_path,
+    const IdentificationResult& result,
+    const std::optional<ValidationResult>& validation);
+
+/// A self-contained HTML page made from the report: summary, measured
+/// against predicted torque and residuals per joint, and the base
+/// parameters with their %sigma (inline SVG, no scripts, no network).
+std::string IdentificationHtml(const nlohmann::json& report);
+
+/// A few lines for the terminal.
+std::string IdentificationSummary(const nlohmann::json& report);
+
+/// The base parameters the log cannot determine, as one line.
+std::string UndeterminedMessage(const IdentificationResult& result);
+
+}  // namespace ident
