@@ -1,0 +1,126 @@
+// The `identify` executable on the shipped simulated logs, run for real.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "ident/base_parameters.h"
+#include "ident/measurement_simulation.h"
+#include "tests/test_support.h"
+
+namespace ident {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+class ShippedLog : public ::testing::TestWithParam<std::string> {};
+
+// Known-answer test: the shipped log's estimate against the shipped truth.
+TEST_P(ShippedLog, IdentifiesWithinTheReportedUncertainty) {
+  const std::string out = testing::UniqueTempPath("id_" + GetParam());
+  const testing::ProgramRun r = testing::RunProgram(
+      "identify", testing::DatasetPath(GetParam() + "/log.csv") + " -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("base parameters of"));
+  ASSERT_TRUE(fs::exists(out + "/report.html"));
+  const nlohmann::json report = ReadJson(out + "/report.json");
+  for (const char* key : {"model",
+                          "samples",
+                          "method",
+                          "num_standard_parameters",
+                          "rank",
+                          "condition_number",
+                          "base_parameters",
+                          "residual_rms",
+                          "relative_error"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  EXPECT_EQ(report["method"], "wls");
+  // The truth from the model the log was simulated with (its sidecar).
+  const nlohmann::json sidecar =
+      ReadJson(testing::DatasetPath(GetParam() + "/log.json"));
+  const auto& truth = sidecar["true_parameters"];
+  int within = 0, total = 0;
+  for (const auto& b : report["base_parameters"]) {
+    double expected = 0.0;
+    for (const auto& [name, coefficient] : b["combination"].items()) {
+      expected += coefficient.get<double>() * truth[name].get<double>();
+    }
+    const double z =
+        (b["value"].get<double>() - expected) / b["std"].get<double>();
+    within += std::abs(z) < 3.5;
+    ++total;
+  }
+  EXPECT_GE(within, total - 1) << within << " of " << total;
+  // Residuals at the simulated noise level.
+  const double sigma = sidecar["noise"]["torque_sigma"][0].get<double>();
+  for (const auto& rms : report["residual_rms"]) {
+    EXPECT_NEAR(rms.get<double>(), sigma, 0.1 * sigma);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Datasets,
+                         ShippedLog,
+                         ::testing::Values("uarm2", "puma560", "panda"));
+
+TEST(IdentifyCli, JsonOnStdoutAndValidation) {
+  const std::string out = testing::UniqueTempPath("id_json");
+  const testing::ProgramRun r = testing::RunProgram(
+      "identify",
+      testing::DatasetPath("uarm2/log.csv") + " --method ols --json -o " + out +
+          " --validate " + testing::DatasetPath("uarm2/log.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "ols");
+  EXPECT_TRUE(j.contains("validation"));
+}
+
+TEST(IdentifyCli, ALogThatDoesNotExciteNamesTheParametersAndWritesNothing) {
+  const RobotModel model = testing::LoadDataset("uarm2");
+  JointLog trajectory = testing::FourierTrajectory(model, 10.0, 100.0, 5, 11);
+  trajectory.q.col(2).setConstant(0.2);  // joint 3 never moves
+  trajectory.qd.col(2).setZero();
+  trajectory.qdd.col(2).setZero();
+  const SimulatedLog sim = SimulateMeasurements(
+      model, *model.parameters(), trajectory, SimulationOptions{}, {});
+  const std::string log = testing::UniqueTempPath("still.csv");
+  WriteLogCsv(log, sim.log);
+  const std::string out = testing::UniqueTempPath("id_still");
+  const testing::ProgramRun r = testing::RunProgram(
+      "identify",
+      log + " --model " + testing::DatasetPath("uarm2/model.yaml") + " -o " +
+          out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err,
+              HasSubstr("does not excite the robot enough to determine"));
+  EXPECT_THAT(r.err, HasSubstr("Ia3"));
+  EXPECT_FALSE(fs::exists(out + "/report.json"));
+}
+
+TEST(IdentifyCli, MissingModelIsNamed) {
+  const std::string log = testing::UniqueTempPath("orphan.csv");
+  std::ofstream(log) << "t,q1,tau1\n0,0,0\n";
+  const testing::ProgramRun r = testing::RunProgram("identify", log);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("expected a model (--model, model.yaml beside"));
+}
+
+TEST(IdentifyCli, BadUsageExitsTwo) {
+  EXPECT_EQ(testing::RunProgram("identify", "").exit_code, 2);
+  EXPECT_EQ(
+      testing::RunProgram(
+          "identify", testing::DatasetPath("uarm2/log.csv") + " --method lasso")
+          .exit_code,
+      2);
+}
+
+}  // namespace
+}  // namespace ident
