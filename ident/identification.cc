@@ -8,52 +8,65 @@
 namespace ident {
 namespace {
 
-// Serves the rows of the base regressor W_b and the torques of a prepared
-// log, block by block and sample-major (row s*n + j is joint j of sample
-// s). Without decimation W_b is built per block, so memory stays bounded;
-// with decimation the same low-pass runs over tau and the full-rate W_b
-// (parallel filtering) before the kept rows are taken, in memory.
-class BaseRows {
+// A source of the base-regressor rows W_b and torques, block by block and
+// sample-major (row s*n + j is joint j of sample s).
+class RowSource {
  public:
-  BaseRows(const RobotModel& model,
-           const BaseParameters& base,
-           const PreparedLog& prepared,
-           int block_samples)
+  virtual ~RowSource() = default;
+  // The next block and the times of its samples; false at the end.
+  virtual bool Next(Eigen::MatrixXd* A,
+                    Eigen::VectorXd* b,
+                    Eigen::VectorXd* t) = 0;
+};
+
+// Rows of a prepared log in memory. Without decimation W_b is built per
+// block; with decimation the same low-pass runs over tau and the full-rate
+// W_b (parallel filtering) before the kept rows are taken.
+class PreparedRows : public RowSource {
+ public:
+  PreparedRows(const RobotModel& model,
+               const BaseParameters& base,
+               const PreparedLog& prepared,
+               int block_samples)
       : model_(model),
         base_(base),
         prepared_(prepared),
         block_(std::max(1, block_samples)),
         ws_(model),
         Y_(model.num_joints(), model.num_parameters()) {
+    const int n = model.num_joints();
     if (prepared.decimation_filter) {
       const JointLog& log = prepared.log;
       const Eigen::MatrixXd W =
           ObservationMatrix(model, log.q, log.qd, log.qdd);
       filtered_W_b_ =
-          ParallelFilterAndSelect(prepared, n(), BaseRegressor(base, W));
+          ParallelFilterAndSelect(prepared, n, BaseRegressor(base, W));
       Eigen::MatrixXd tau(log.tau.size(), 1);
       for (Eigen::Index s = 0; s < log.num_samples(); ++s) {
-        tau.middleRows(s * n(), n()) = log.tau.row(s).transpose();
+        tau.middleRows(s * n, n) = log.tau.row(s).transpose();
       }
-      filtered_tau_ = ParallelFilterAndSelect(prepared, n(), tau);
+      filtered_tau_ = ParallelFilterAndSelect(prepared, n, tau);
     }
   }
 
-  int n() const { return model_.num_joints(); }
-  void Reset() { next_ = 0; }
-
-  // The next block; false at the end.
-  bool Next(Eigen::MatrixXd* A, Eigen::VectorXd* b) {
+  bool Next(Eigen::MatrixXd* A,
+            Eigen::VectorXd* b,
+            Eigen::VectorXd* t) override {
+    const int n = model_.num_joints();
     const Eigen::Index total = static_cast<Eigen::Index>(prepared_.kept.size());
     if (next_ >= total) return false;
     const Eigen::Index count = std::min<Eigen::Index>(block_, total - next_);
     const int r = base_.rank;
-    A->resize(count * n(), r);
-    b->resize(count * n());
+    t->resize(count);
+    for (Eigen::Index c = 0; c < count; ++c) {
+      (*t)(c) = prepared_.log.t(prepared_.kept[next_ + c]);
+    }
     if (prepared_.decimation_filter) {
-      *A = filtered_W_b_.middleRows(next_ * n(), count * n());
-      *b = filtered_tau_.middleRows(next_ * n(), count * n());
+      *A = filtered_W_b_.middleRows(next_ * n, count * n);
+      *b = filtered_tau_.middleRows(next_ * n, count * n);
     } else {
+      A->resize(count * n, r);
+      b->resize(count * n);
       const JointLog& log = prepared_.log;
       for (Eigen::Index c = 0; c < count; ++c) {
         const Eigen::Index s = prepared_.kept[next_ + c];
@@ -64,9 +77,9 @@ class BaseRows {
                          &ws_,
                          Y_);
         for (int k = 0; k < r; ++k) {
-          A->block(c * n(), k, n(), 1) = Y_.col(base_.independent[k]);
+          A->block(c * n, k, n, 1) = Y_.col(base_.independent[k]);
         }
-        b->segment(c * n(), n()) = log.tau.row(s).transpose();
+        b->segment(c * n, n) = log.tau.row(s).transpose();
       }
     }
     next_ += count;
@@ -84,60 +97,204 @@ class BaseRows {
   Eigen::Index next_ = 0;
 };
 
-// Per-joint sums of squared residuals of beta over all rows; optionally
-// keeps every `stride`-th sample's measured and predicted torque.
-Eigen::VectorXd JointResiduals(BaseRows* rows,
-                               const Eigen::VectorXd& beta,
-                               double* tau_squared,
-                               Eigen::Index stride = 0,
-                               std::vector<Eigen::VectorXd>* measured = nullptr,
-                               std::vector<Eigen::VectorXd>* predicted = nullptr) {
-  const int n = rows->n();
-  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
-  *tau_squared = 0.0;
-  Eigen::MatrixXd A;
-  Eigen::VectorXd b;
-  Eigen::Index sample = 0;
-  rows->Reset();
-  while (rows->Next(&A, &b)) {
-    const Eigen::VectorXd prediction = A * beta;
-    const Eigen::VectorXd e = b - prediction;
-    for (Eigen::Index i = 0; i < e.size(); ++i) ss(i % n) += e(i) * e(i);
-    *tau_squared += b.squaredNorm();
-    for (Eigen::Index s = 0; s < b.size() / n; ++s, ++sample) {
-      if (stride > 0 && sample % stride == 0) {
-        measured->push_back(b.segment(s * n, n));
-        predicted->push_back(prediction.segment(s * n, n));
+// Rows read straight from a log file block by block: memory stays bounded
+// whatever the log's length (no filtering, rates taken from the log).
+class StreamedRows : public RowSource {
+ public:
+  StreamedRows(const RobotModel& model,
+               const BaseParameters& base,
+               LogReader* reader,
+               double min_speed,
+               int block_samples)
+      : model_(model),
+        base_(base),
+        reader_(reader),
+        min_speed_(min_speed),
+        block_(std::max(1, block_samples)),
+        ws_(model),
+        Y_(model.num_joints(), model.num_parameters()) {}
+
+  bool Next(Eigen::MatrixXd* A,
+            Eigen::VectorXd* b,
+            Eigen::VectorXd* t) override {
+    const int n = model_.num_joints();
+    const int r = base_.rank;
+    const Eigen::Index rows = reader_->ReadBlock(block_, &block_log_);
+    if (rows == 0) return false;
+    A->resize(rows * n, r);
+    b->resize(rows * n);
+    t->resize(rows);
+    Eigen::Index used = 0;
+    for (Eigen::Index s = 0; s < rows; ++s) {
+      if (min_speed_ > 0 &&
+          block_log_.qd.row(s).cwiseAbs().minCoeff() < min_speed_) {
+        continue;
       }
+      ComputeRegressor(model_,
+                       block_log_.q.row(s).transpose(),
+                       block_log_.qd.row(s).transpose(),
+                       block_log_.qdd.row(s).transpose(),
+                       &ws_,
+                       Y_);
+      for (int k = 0; k < r; ++k) {
+        A->block(used * n, k, n, 1) = Y_.col(base_.independent[k]);
+      }
+      b->segment(used * n, n) = block_log_.tau.row(s).transpose();
+      (*t)(used) = block_log_.t(s);
+      ++used;
+    }
+    A->conservativeResize(used * n, r);
+    b->conservativeResize(used * n);
+    t->conservativeResize(used);
+    return true;
+  }
+
+ private:
+  const RobotModel& model_;
+  const BaseParameters& base_;
+  LogReader* reader_;
+  double min_speed_;
+  Eigen::Index block_;
+  RegressorWorkspace ws_;
+  Eigen::MatrixXd Y_;
+  JointLog block_log_;
+};
+
+// Per joint, the triangular factor of [W_b,j tau_j] over all its rows: one
+// pass over the data then gives OLS, the per-joint noise, WLS and the
+// per-joint residuals of any beta, since |tau_j - W_b,j beta|^2 =
+// |R_j [beta; -1]|^2.
+class JointFactors {
+ public:
+  JointFactors(int n, int r)
+      : n_(n),
+        r_(r),
+        factors_(n, StreamingLeastSquares(r)),
+        tau_squared_(Eigen::VectorXd::Zero(n)) {}
+
+  void Add(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+    const Eigen::Index m = b.size() / n_;
+    Eigen::MatrixXd Aj(m, r_);
+    Eigen::VectorXd bj(m);
+    for (int j = 0; j < n_; ++j) {
+      for (Eigen::Index s = 0; s < m; ++s) {
+        Aj.row(s) = A.row(s * n_ + j);
+        bj(s) = b(s * n_ + j);
+      }
+      factors_[j].AddRows(Aj, bj);
+      tau_squared_(j) += bj.squaredNorm();
+    }
+    samples_ += m;
+  }
+
+  LeastSquaresSolution Solve(const Eigen::VectorXd& weight,
+                             double tolerance) const {
+    StreamingLeastSquares all(r_);
+    for (int j = 0; j < n_; ++j) {
+      const Eigen::MatrixXd& R = factors_[j].factor();
+      all.AddRows(weight(j) * R.leftCols(r_),
+                  weight(j) * R.col(r_),
+                  factors_[j].num_rows());
+    }
+    return all.Solve(tolerance);
+  }
+
+  Eigen::VectorXd ResidualSquares(const Eigen::VectorXd& beta) const {
+    Eigen::VectorXd x(r_ + 1);
+    x << beta, -1.0;
+    Eigen::VectorXd ss(n_);
+    for (int j = 0; j < n_; ++j)
+      ss(j) = (factors_[j].factor() * x).squaredNorm();
+    return ss;
+  }
+
+  Eigen::Index samples() const { return samples_; }
+  const Eigen::VectorXd& tau_squared() const { return tau_squared_; }
+
+ private:
+  int n_, r_;
+  std::vector<StreamingLeastSquares> factors_;
+  Eigen::VectorXd tau_squared_;
+  Eigen::Index samples_ = 0;
+};
+
+// Keeps about 1000 evenly spaced samples of an unknown-length stream: every
+// `stride`-th, the stride doubling (and every other kept one dropped) when
+// 2000 are held.
+class PlotSamples {
+ public:
+  void Offer(const Eigen::MatrixXd& A,
+             const Eigen::VectorXd& b,
+             const Eigen::VectorXd& t,
+             int n,
+             Eigen::Index first_sample) {
+    for (Eigen::Index s = 0; s < b.size() / n; ++s) {
+      const Eigen::Index sample = first_sample + s;
+      if (sample % stride_ != 0) continue;
+      index_.push_back(sample);
+      t_.push_back(t(s));
+      A_.push_back(A.middleRows(s * n, n));
+      b_.push_back(b.segment(s * n, n));
+      if (index_.size() >= 2000) Thin();
     }
   }
-  return ss;
-}
+  void Fill(const Eigen::VectorXd& beta, IdentificationResult* r) const {
+    const Eigen::Index k = static_cast<Eigen::Index>(index_.size());
+    const Eigen::Index n = k ? b_[0].size() : 0;
+    r->plot_t.resize(k);
+    r->plot_measured.resize(k, n);
+    r->plot_predicted.resize(k, n);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      r->plot_t(i) = t_[i];
+      r->plot_measured.row(i) = b_[i].transpose();
+      r->plot_predicted.row(i) = (A_[i] * beta).transpose();
+    }
+  }
 
-}  // namespace
+ private:
+  void Thin() {
+    stride_ *= 2;
+    size_t out = 0;
+    for (size_t i = 0; i < index_.size(); ++i) {
+      if (index_[i] % stride_ != 0) continue;
+      index_[out] = index_[i];
+      t_[out] = t_[i];
+      A_[out] = A_[i];
+      b_[out] = b_[i];
+      ++out;
+    }
+    index_.resize(out);
+    t_.resize(out);
+    A_.resize(out);
+    b_.resize(out);
+  }
+  Eigen::Index stride_ = 1;
+  std::vector<Eigen::Index> index_;
+  std::vector<double> t_;
+  std::vector<Eigen::MatrixXd> A_;
+  std::vector<Eigen::VectorXd> b_;
+};
 
-IdentificationResult Identify(const RobotModel& model,
-                              const JointLog& log,
-                              const IdentificationOptions& options) {
-  IDENT_THROW_UNLESS(log.has_torque,
-                     "log: expected torque columns tau1..tau",
-                     model.num_joints(),
-                     ", got none");
-  const int n = model.num_joints();
+// One pass over the rows, then the estimates from the joint factors.
+IdentificationResult Estimate(RowSource* rows,
+                              const BaseParameters& base,
+                              int n,
+                              const IdentificationOptions& options,
+                              PlotSamples* plot) {
   IdentificationResult result;
   result.method = options.method;
-  result.base = ComputeBaseParameters(model, options.base);
+  result.base = base;
   const int r = result.base.rank;
-  const PreparedLog prepared = PrepareLog(log, options.preparation);
-  result.samples = static_cast<Eigen::Index>(prepared.kept.size());
-  BaseRows rows(model, result.base, prepared, options.block_samples);
-
-  // Ordinary least squares, streamed.
-  StreamingLeastSquares ols(r);
+  JointFactors factors(n, r);
   Eigen::MatrixXd A;
-  Eigen::VectorXd b;
-  while (rows.Next(&A, &b)) ols.AddRows(A, b);
-  LeastSquaresSolution solution = ols.Solve(options.rank_tolerance);
+  Eigen::VectorXd b, t;
+  while (rows->Next(&A, &b, &t)) {
+    plot->Offer(A, b, t, n, factors.samples());
+    factors.Add(A, b);
+  }
+  result.samples = factors.samples();
+  LeastSquaresSolution solution =
+      factors.Solve(Eigen::VectorXd::Ones(n), options.rank_tolerance);
   result.condition_number = solution.condition_number;
   if (solution.termination_type != TerminationType::kConverged) {
     result.termination_type = solution.termination_type;
@@ -145,30 +302,18 @@ IdentificationResult Identify(const RobotModel& model,
     result.message = solution.message;
     return result;
   }
-
   // Per-joint noise from the OLS residuals: sigma_j^2 = |rho_j|^2 / (N - r/n).
-  double tau_squared = 0.0;
-  const Eigen::VectorXd ss = JointResiduals(&rows, solution.x, &tau_squared);
   const double dof = std::max(1.0, result.samples - static_cast<double>(r) / n);
-  result.joint_sigma = (ss / dof).cwiseSqrt();
-
+  result.joint_sigma = (factors.ResidualSquares(solution.x) / dof).cwiseSqrt();
   if (options.method == EstimationMethod::kWls) {
     // An exact fit (noise-free data) leaves sigma_j = 0: floor it at the
     // round-off of the torques so that the weights stay finite.
-    const Eigen::VectorXd floor = Eigen::VectorXd::Constant(
-        n, 1e-14 * std::sqrt(tau_squared / (result.samples * n)) + 1e-300);
-    const Eigen::VectorXd weight =
-        result.joint_sigma.cwiseMax(floor).cwiseInverse();
-    StreamingLeastSquares wls(r);
-    rows.Reset();
-    while (rows.Next(&A, &b)) {
-      for (Eigen::Index i = 0; i < b.size(); ++i) {
-        A.row(i) *= weight(i % n);
-        b(i) *= weight(i % n);
-      }
-      wls.AddRows(A, b);
-    }
-    solution = wls.Solve(options.rank_tolerance);
+    const double tau_rms =
+        std::sqrt(factors.tau_squared().sum() / (result.samples * n));
+    const Eigen::VectorXd floor =
+        Eigen::VectorXd::Constant(n, 1e-14 * tau_rms + 1e-300);
+    solution = factors.Solve(result.joint_sigma.cwiseMax(floor).cwiseInverse(),
+                             options.rank_tolerance);
     result.condition_number = solution.condition_number;
     if (solution.termination_type != TerminationType::kConverged) {
       result.termination_type = solution.termination_type;
@@ -182,13 +327,80 @@ IdentificationResult Identify(const RobotModel& model,
   result.beta_std =
       (solution.residual_variance * solution.inverse_normal_matrix.diagonal())
           .cwiseSqrt();
-  const Eigen::VectorXd final_ss =
-      JointResiduals(&rows, result.beta, &tau_squared);
-  result.residual_rms =
-      (final_ss / static_cast<double>(result.samples)).cwiseSqrt();
+  const Eigen::VectorXd ss = factors.ResidualSquares(result.beta);
+  result.residual_rms = (ss / static_cast<double>(result.samples)).cwiseSqrt();
+  const double tau_squared = factors.tau_squared().sum();
   result.relative_error =
-      tau_squared > 0 ? std::sqrt(final_ss.sum() / tau_squared) : 0.0;
+      tau_squared > 0 ? std::sqrt(ss.sum() / tau_squared) : 0.0;
   result.message = "converged";
+  plot->Fill(result.beta, &result);
+  return result;
+}
+
+}  // namespace
+
+IdentificationResult Identify(const RobotModel& model,
+                              const JointLog& log,
+                              const IdentificationOptions& options) {
+  IDENT_THROW_UNLESS(log.has_torque,
+                     "log: expected torque columns tau1..tau",
+                     model.num_joints(),
+                     ", got none");
+  const BaseParameters base = ComputeBaseParameters(model, options.base);
+  const PreparedLog prepared = PrepareLog(log, options.preparation);
+  PreparedRows rows(model, base, prepared, options.block_samples);
+  PlotSamples plot;
+  return Estimate(&rows, base, model.num_joints(), options, &plot);
+}
+
+bool CanStream(const IdentificationOptions& options) {
+  const PreparationOptions& p = options.preparation;
+  return p.cutoff_hz == 0 && !p.derive_rates && p.decimation == 1 &&
+         p.margin == 0;
+}
+
+IdentificationResult IdentifyStreaming(const RobotModel& model,
+                                       const std::string& path,
+                                       const LogFormat& format,
+                                       const IdentificationOptions& options,
+                                       const ProgressCallback& progress) {
+  IDENT_THROW_UNLESS(CanStream(options),
+                     "streaming identification: expected "
+                     "no filtering, derivation, decimation or margin");
+  LogReader reader(path, model, format);
+  IDENT_THROW_UNLESS(reader.has_velocity() && reader.has_acceleration(),
+                     path,
+                     ": expected qd and qdd columns to stream (or prepare the "
+                     "log in memory to derive them)");
+  IDENT_THROW_UNLESS(reader.has_torque(), path, ": expected torque columns");
+  const BaseParameters base = ComputeBaseParameters(model, options.base);
+  StreamedRows rows(model,
+                    base,
+                    &reader,
+                    options.preparation.min_speed,
+                    options.block_samples);
+  // Report progress every block.
+  class WithProgress : public RowSource {
+   public:
+    WithProgress(RowSource* inner, const ProgressCallback& callback)
+        : inner_(inner), callback_(callback) {}
+    bool Next(Eigen::MatrixXd* A,
+              Eigen::VectorXd* b,
+              Eigen::VectorXd* t) override {
+      const bool more = inner_->Next(A, b, t);
+      if (more && callback_) callback_(seen_ += t->size());
+      return more;
+    }
+
+   private:
+    RowSource* inner_;
+    const ProgressCallback& callback_;
+    Eigen::Index seen_ = 0;
+  } source(&rows, progress);
+  PlotSamples plot;
+  IdentificationResult result =
+      Estimate(&source, base, model.num_joints(), options, &plot);
+  IDENT_THROW_UNLESS(result.samples > 0, path, ": expected samples, got none");
   return result;
 }
 
@@ -200,9 +412,17 @@ ValidationResult Validate(const RobotModel& model,
                      "validation: expected a converged estimate");
   IDENT_THROW_UNLESS(log.has_torque, "validation log: expected torque columns");
   const PreparedLog prepared = PrepareLog(log, preparation);
-  BaseRows rows(model, estimate.base, prepared, 4096);
+  PreparedRows rows(model, estimate.base, prepared, 4096);
+  const int n = model.num_joints();
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
   double tau_squared = 0.0;
-  const Eigen::VectorXd ss = JointResiduals(&rows, estimate.beta, &tau_squared);
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b, t;
+  while (rows.Next(&A, &b, &t)) {
+    const Eigen::VectorXd e = b - A * estimate.beta;
+    for (Eigen::Index i = 0; i < e.size(); ++i) ss(i % n) += e(i) * e(i);
+    tau_squared += b.squaredNorm();
+  }
   ValidationResult v;
   v.samples = static_cast<Eigen::Index>(prepared.kept.size());
   v.residual_rms = (ss / static_cast<double>(v.samples)).cwiseSqrt();

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,22 @@ struct IdentificationResult {
 IdentificationResult Identify(const RobotModel& model,
                               const JointLog& log,
                               const IdentificationOptions& options);
+
+/// Whether a log can be identified straight from its file (no filtering,
+/// derivation, decimation or margin: those need the whole log).
+bool CanStream(const IdentificationOptions& options);
+
+/// Called with the number of samples read so far.
+using ProgressCallback = std::function<void(Eigen::Index samples)>;
+
+/// Identify, reading the log file block by block: memory does not grow with
+/// the log. Gives the same estimate as Identify on the same samples.
+/// @pre CanStream(options); the log has qd, qdd and tau.
+IdentificationResult IdentifyStreaming(const RobotModel& model,
+                                       const std::string& path,
+                                       const LogFormat& format,
+                                       const IdentificationOptions& options,
+                                       const ProgressCallback& progress = {});
 
 /// Prediction errors of an estimate on another log.
 struct ValidationResult {

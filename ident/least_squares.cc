@@ -16,9 +16,9 @@ StreamingLeastSquares::StreamingLeastSquares(int num_unknowns)
   IDENT_DEMAND(num_unknowns > 0);
 }
 
-void StreamingLeastSquares::AddRows(
-    const Eigen::Ref<const Eigen::MatrixXd>& A,
-    const Eigen::Ref<const Eigen::VectorXd>& b) {
+void StreamingLeastSquares::AddRows(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                    const Eigen::Ref<const Eigen::VectorXd>& b,
+                                    Eigen::Index represented_rows) {
   IDENT_DEMAND(A.cols() == P_ && A.rows() == b.size());
   if (A.rows() == 0) return;
   if (!A.allFinite() || !b.allFinite()) {
@@ -32,7 +32,7 @@ void StreamingLeastSquares::AddRows(
   stacked.bottomRightCorner(A.rows(), 1) = b;
   Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(stacked);
   R_ = qr.matrixQR().topRows(P_ + 1).triangularView<Eigen::Upper>();
-  rows_ += A.rows();
+  rows_ += represented_rows >= 0 ? represented_rows : A.rows();
 }
 
 LeastSquaresSolution StreamingLeastSquares::Solve(double rank_tolerance) const {

@@ -34,9 +34,16 @@ class StreamingLeastSquares {
  public:
   explicit StreamingLeastSquares(int num_unknowns);
 
-  /// Appends rows A x = b (weights, if any, already applied).
+  /// Appends rows A x = b (weights, if any, already applied). The rows may
+  /// stand for more original rows (another accumulator's factor): pass how
+  /// many, for the degrees of freedom.
   void AddRows(const Eigen::Ref<const Eigen::MatrixXd>& A,
-               const Eigen::Ref<const Eigen::VectorXd>& b);
+               const Eigen::Ref<const Eigen::VectorXd>& b,
+               Eigen::Index represented_rows = -1);
+
+  /// The (P+1)x(P+1) triangular factor R of [A b] so far: any x has
+  /// |A x - b|^2 = |R [x; -1]|^2.
+  const Eigen::MatrixXd& factor() const { return R_; }
 
   /// Solves with what has been added. `rank_tolerance` is relative to the
   /// largest singular value of the column-scaled A.

@@ -135,6 +135,30 @@ TEST(Identification, StreamingEqualsOneBlock) {
   EXPECT_TRUE(testing::MatricesNear(streamed.beta_std, whole.beta_std, 1e-10));
 }
 
+TEST(Identification, StreamingFromTheFileEqualsInMemory) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.3);
+  const SimulatedLog sim = Simulate(model, noise, 5);
+  const std::string path = testing::UniqueTempPath("stream.csv");
+  WriteLogCsv(path, sim.log);
+  IdentificationOptions options;
+  options.block_samples = 100;
+  options.preparation.min_speed = 0.01;
+  ASSERT_TRUE(CanStream(options));
+  Eigen::Index last_progress = 0;
+  const IdentificationResult streamed = IdentifyStreaming(
+      model, path, {}, options, [&](Eigen::Index n) { last_progress = n; });
+  const IdentificationResult in_memory =
+      Identify(model, ReadJointLog(path, model), options);
+  ASSERT_EQ(streamed.termination_type, TerminationType::kConverged);
+  EXPECT_EQ(streamed.samples, in_memory.samples);
+  EXPECT_TRUE(testing::MatricesNear(streamed.beta, in_memory.beta, 1e-10));
+  EXPECT_TRUE(testing::MatricesNear(
+      streamed.residual_rms, in_memory.residual_rms, 1e-10));
+  EXPECT_EQ(last_progress, streamed.samples);
+}
+
 TEST(Identification, AJointThatNeverMovesIsNamed) {
   const RobotModel model = testing::LoadDataset("uarm2");
   JointLog trajectory = testing::FourierTrajectory(model, 20.0, 100.0, 5, 11);

@@ -127,11 +127,29 @@ int main(int argc, char** argv) {
     if (format.sample_period > 0) format.time_column = "";  // no t column
     const ident::RobotModel model =
         ident::LoadRobotModel(FindModel(model_path, log_path));
-    std::cerr << "identify: reading " << log_path << "\n";
-    const ident::JointLog log = ident::ReadJointLog(log_path, model, format);
-    std::cerr << "identify: " << log.num_samples() << " samples, estimating\n";
-    const ident::IdentificationResult result =
-        ident::Identify(model, log, options);
+    // Stream the file when nothing needs the whole log at once (filtering,
+    // derivation, decimation, margins): memory then stays bounded.
+    const bool stream = ident::CanStream(options) && [&] {
+      const ident::LogReader header(log_path, model, format);
+      return header.has_velocity() && header.has_acceleration();
+    }();
+    ident::IdentificationResult result;
+    if (stream) {
+      Eigen::Index reported = 0;
+      result = ident::IdentifyStreaming(
+          model, log_path, format, options, [&](Eigen::Index samples) {
+            if (samples - reported >= 200000) {
+              std::cerr << "identify: " << samples << " samples read\n";
+              reported = samples;
+            }
+          });
+    } else {
+      std::cerr << "identify: reading " << log_path << "\n";
+      const ident::JointLog log = ident::ReadJointLog(log_path, model, format);
+      std::cerr << "identify: " << log.num_samples()
+                << " samples, preparing and estimating\n";
+      result = ident::Identify(model, log, options);
+    }
     if (result.termination_type == ident::TerminationType::kRankDeficient) {
       throw ident::InputError(log_path + ": " +
                               ident::UndeterminedMessage(result));
