@@ -1,0 +1,96 @@
+// The real Staubli TX40 recording (../shared/data/tx40/), identified through
+// the real executable with the processing its README gives, against the
+// earlier published result (TX40_bp_5.csv).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "tests/test_support.h"
+
+namespace ident {
+namespace {
+
+using Combination = std::map<std::string, double>;
+
+// "Izz1 + 1.0*Ia1 - 0.225*m3" -> {Izz1: 1, Ia1: 1, m3: -0.225}, with the
+// published names fs (Coulomb) and off (offset) as ours, fc and fo.
+Combination Parse(const std::string& expression) {
+  Combination c;
+  static const std::regex term(
+      R"(([+-]?)\s*(?:([0-9.eE+-]+)\*)?([A-Za-z]+\d+))");
+  std::string rest = expression;
+  for (std::sregex_iterator it(rest.begin(), rest.end(), term), end; it != end;
+       ++it) {
+    const std::smatch& m = *it;
+    double value = m[2].matched ? std::stod(m[2].str()) : 1.0;
+    if (m[1].str() == "-") value = -value;
+    std::string name = m[3].str();
+    if (name.rfind("fs", 0) == 0) name = "fc" + name.substr(2);
+    if (name.rfind("off", 0) == 0) name = "fo" + name.substr(3);
+    c[name] = value;
+  }
+  return c;
+}
+
+bool Same(const Combination& a, const Combination& b) {
+  if (a.size() != b.size()) return false;
+  for (const auto& [name, value] : a) {
+    const auto it = b.find(name);
+    if (it == b.end() || std::abs(it->second - value) > 1e-3) return false;
+  }
+  return true;
+}
+
+TEST(Tx40Recording, MostBaseValuesAgreeWithThePublishedIdentification) {
+  const std::string dir = std::string(IDENT_SHARED_DATA_DIR) + "/tx40/";
+  const std::string out = testing::UniqueTempPath("tx40");
+  const testing::ProgramRun r = testing::RunProgram(
+      "identify",
+      dir + "pos_read_data.csv --model " +
+          testing::DatasetPath("tx40/model.yaml") +
+          " --sample-period 0.0002 --position-columns 'Joint_{i}' "
+          "--torque-columns 'Joint_{i}' --torque-file " +
+          dir +
+          "curr_data.csv --motor-side --cutoff 100 --derive --margin 20 "
+          "--decimate 100 --min-speed 0.02 -o " +
+          out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream report_file(out + "/report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  std::ifstream published(dir + "TX40_bp_5.csv");
+  std::string line;
+  int matched = 0, within = 0;
+  while (std::getline(published, line)) {
+    // expression, OLS value, OLS %sigma, WLS value, WLS %sigma
+    const size_t c4 = line.rfind(','), c3 = line.rfind(',', c4 - 1),
+                 c2 = line.rfind(',', c3 - 1), c1 = line.rfind(',', c2 - 1);
+    const Combination theirs = Parse(line.substr(0, c1));
+    const double wls = std::stod(line.substr(c3 + 1, c4 - c3 - 1));
+    for (const auto& b : report["base_parameters"]) {
+      Combination ours;
+      for (const auto& [name, value] : b["combination"].items()) {
+        ours[name] = value.get<double>();
+      }
+      if (!Same(ours, theirs)) continue;
+      ++matched;
+      within += std::abs(b["value"].get<double>() - wls) <=
+                3 * b["std"].get<double>();
+    }
+  }
+  // 57 of their 60 combinations are ours too (their three motor-6 coupling
+  // terms are our motor-6 drive parameters); 55 agree within 3 sigma, the
+  // other two being fv5 and fc6, which their coupling terms share.
+  EXPECT_EQ(matched, 57);
+  EXPECT_GE(within, 54);
+  RecordProperty("within_3_sigma", within);
+  for (const auto& rms : report["residual_rms"])
+    EXPECT_LT(rms.get<double>(), 2.0);
+}
+
+}  // namespace
+}  // namespace ident
