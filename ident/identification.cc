@@ -164,23 +164,37 @@ class StreamedRows : public RowSource {
 // pass over the data then gives OLS, the per-joint noise, WLS and the
 // per-joint residuals of any beta, since |tau_j - W_b,j beta|^2 =
 // |R_j [beta; -1]|^2.
+//
+// Joint j's rows are zero in the columns of links before j (Y is block
+// upper triangular), so each factor keeps only the columns that can be
+// non-zero for its joint: for a 7-joint arm this more than halves the QR
+// work, which dominates long logs.
 class JointFactors {
  public:
-  JointFactors(int n, int r)
-      : n_(n),
+  JointFactors(int r, std::vector<std::vector<int>> active)
+      : n_(static_cast<int>(active.size())),
         r_(r),
-        factors_(n, StreamingLeastSquares(r)),
-        tau_squared_(Eigen::VectorXd::Zero(n)) {}
+        active_(std::move(active)),
+        tau_squared_(Eigen::VectorXd::Zero(n_)) {
+    for (int j = 0; j < n_; ++j) {
+      factors_.emplace_back(std::max<int>(1, active_[j].size()));
+    }
+  }
 
   void Add(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
     const Eigen::Index m = b.size() / n_;
-    Eigen::MatrixXd Aj(m, r_);
-    Eigen::VectorXd bj(m);
+    using Strided = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<>>;
     for (int j = 0; j < n_; ++j) {
-      for (Eigen::Index s = 0; s < m; ++s) {
-        Aj.row(s) = A.row(s * n_ + j);
-        bj(s) = b(s * n_ + j);
+      // Rows j, j + n, ... of the active columns, column by column.
+      const std::vector<int>& cols = active_[j];
+      Eigen::MatrixXd Aj =
+          Eigen::MatrixXd::Zero(m, std::max<int>(1, cols.size()));
+      for (size_t k = 0; k < cols.size(); ++k) {
+        Aj.col(k) =
+            Strided(A.col(cols[k]).data() + j, m, Eigen::InnerStride<>(n_));
       }
+      const Eigen::VectorXd bj =
+          Strided(b.data() + j, m, Eigen::InnerStride<>(n_));
       factors_[j].AddRows(Aj, bj);
       tau_squared_(j) += bj.squaredNorm();
     }
@@ -192,19 +206,25 @@ class JointFactors {
     StreamingLeastSquares all(r_);
     for (int j = 0; j < n_; ++j) {
       const Eigen::MatrixXd& R = factors_[j].factor();
-      all.AddRows(weight(j) * R.leftCols(r_),
-                  weight(j) * R.col(r_),
-                  factors_[j].num_rows());
+      const std::vector<int>& cols = active_[j];
+      const int c = static_cast<int>(R.cols()) - 1;
+      Eigen::MatrixXd R_full = Eigen::MatrixXd::Zero(R.rows(), r_);
+      for (size_t k = 0; k < cols.size(); ++k) R_full.col(cols[k]) = R.col(k);
+      all.AddRows(
+          weight(j) * R_full, weight(j) * R.col(c), factors_[j].num_rows());
     }
     return all.Solve(tolerance);
   }
 
   Eigen::VectorXd ResidualSquares(const Eigen::VectorXd& beta) const {
-    Eigen::VectorXd x(r_ + 1);
-    x << beta, -1.0;
     Eigen::VectorXd ss(n_);
-    for (int j = 0; j < n_; ++j)
-      ss(j) = (factors_[j].factor() * x).squaredNorm();
+    for (int j = 0; j < n_; ++j) {
+      const Eigen::MatrixXd& R = factors_[j].factor();
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(R.cols());
+      for (size_t k = 0; k < active_[j].size(); ++k) x(k) = beta(active_[j][k]);
+      x(R.cols() - 1) = -1.0;
+      ss(j) = (R * x).squaredNorm();
+    }
     return ss;
   }
 
@@ -213,10 +233,32 @@ class JointFactors {
 
  private:
   int n_, r_;
+  std::vector<std::vector<int>> active_;
   std::vector<StreamingLeastSquares> factors_;
   Eigen::VectorXd tau_squared_;
   Eigen::Index samples_ = 0;
 };
+
+// For each joint, the base columns that can be non-zero in its rows: the
+// union of the non-zeros of Y at a few random states (structural zeros stay
+// exactly zero, everything else is non-zero at generic states).
+std::vector<std::vector<int>> ActiveColumns(const RobotModel& model,
+                                            const BaseParameters& base) {
+  const int n = model.num_joints();
+  Eigen::MatrixXd Q, Qd, Qdd;
+  RandomStates(model, 3, 12345, &Q, &Qd, &Qdd);
+  const Eigen::MatrixXd W =
+      BaseRegressor(base, ObservationMatrix(model, Q, Qd, Qdd));
+  std::vector<std::vector<int>> active(n);
+  for (int j = 0; j < n; ++j) {
+    for (int k = 0; k < base.rank; ++k) {
+      bool nonzero = false;
+      for (int s = 0; s < 3; ++s) nonzero |= W(s * n + j, k) != 0.0;
+      if (nonzero) active[j].push_back(k);
+    }
+  }
+  return active;
+}
 
 // Keeps about 1000 evenly spaced samples of an unknown-length stream: every
 // `stride`-th, the stride doubling (and every other kept one dropped) when
@@ -277,15 +319,16 @@ class PlotSamples {
 
 // One pass over the rows, then the estimates from the joint factors.
 IdentificationResult Estimate(RowSource* rows,
+                              const RobotModel& model,
                               const BaseParameters& base,
-                              int n,
                               const IdentificationOptions& options,
                               PlotSamples* plot) {
+  const int n = model.num_joints();
   IdentificationResult result;
   result.method = options.method;
   result.base = base;
   const int r = result.base.rank;
-  JointFactors factors(n, r);
+  JointFactors factors(r, ActiveColumns(model, base));
   Eigen::MatrixXd A;
   Eigen::VectorXd b, t;
   while (rows->Next(&A, &b, &t)) {
@@ -350,7 +393,7 @@ IdentificationResult Identify(const RobotModel& model,
   const PreparedLog prepared = PrepareLog(log, options.preparation);
   PreparedRows rows(model, base, prepared, options.block_samples);
   PlotSamples plot;
-  return Estimate(&rows, base, model.num_joints(), options, &plot);
+  return Estimate(&rows, model, base, options, &plot);
 }
 
 bool CanStream(const IdentificationOptions& options) {
@@ -398,8 +441,7 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
     Eigen::Index seen_ = 0;
   } source(&rows, progress);
   PlotSamples plot;
-  IdentificationResult result =
-      Estimate(&source, base, model.num_joints(), options, &plot);
+  IdentificationResult result = Estimate(&source, model, base, options, &plot);
   IDENT_THROW_UNLESS(result.samples > 0, path, ": expected samples, got none");
   return result;
 }
