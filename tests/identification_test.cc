@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 #include "ident/measurement_simulation.h"
@@ -56,7 +57,7 @@ INSTANTIATE_TEST_SUITE_P(
 // Errors over their reported std behave like a standard normal, and the
 // spread over seeds agrees with the mean reported sigma.
 TEST(NoisyLogs, ErrorsAreWithinTheReportedUncertainty) {
-  for (const std::string name : {"puma560", "uarm2"}) {
+  for (const std::string name : {"puma560", "panda", "uarm2"}) {
     const RobotModel model = testing::LoadDataset(name);
     MeasurementNoise noise;
     noise.torque_sigma = Eigen::VectorXd::Constant(
@@ -95,6 +96,14 @@ TEST(NoisyLogs, ErrorsAreWithinTheReportedUncertainty) {
     std::nth_element(
         ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
     EXPECT_NEAR(ratios[ratios.size() / 2], 1.0, 0.25) << name;
+    std::printf(
+        "%s: %d of %zu |z| < 2.5, mean z^2 %.3f, median spread/sigma "
+        "%.3f\n",
+        name.c_str(),
+        inside,
+        z.size(),
+        mean_z2,
+        ratios[ratios.size() / 2]);
   }
 }
 
