@@ -8,6 +8,30 @@
 namespace ident {
 namespace {
 
+// Writes sample s of a log as rows [row*n, row*n + n) of the base regressor
+// A and torques b.
+void WriteBaseRows(const RobotModel& model,
+                   const BaseParameters& base,
+                   const JointLog& log,
+                   Eigen::Index s,
+                   Eigen::Index row,
+                   RegressorWorkspace* ws,
+                   Eigen::MatrixXd* Y,
+                   Eigen::MatrixXd* A,
+                   Eigen::VectorXd* b) {
+  const int n = model.num_joints();
+  ComputeRegressor(model,
+                   log.q.row(s).transpose(),
+                   log.qd.row(s).transpose(),
+                   log.qdd.row(s).transpose(),
+                   ws,
+                   *Y);
+  for (int k = 0; k < base.rank; ++k) {
+    A->block(row * n, k, n, 1) = Y->col(base.independent[k]);
+  }
+  b->segment(row * n, n) = log.tau.row(s).transpose();
+}
+
 // A source of the base-regressor rows W_b and torques, block by block and
 // sample-major (row s*n + j is joint j of sample s).
 class RowSource {
@@ -67,19 +91,16 @@ class PreparedRows : public RowSource {
     } else {
       A->resize(count * n, r);
       b->resize(count * n);
-      const JointLog& log = prepared_.log;
       for (Eigen::Index c = 0; c < count; ++c) {
-        const Eigen::Index s = prepared_.kept[next_ + c];
-        ComputeRegressor(model_,
-                         log.q.row(s).transpose(),
-                         log.qd.row(s).transpose(),
-                         log.qdd.row(s).transpose(),
-                         &ws_,
-                         Y_);
-        for (int k = 0; k < r; ++k) {
-          A->block(c * n, k, n, 1) = Y_.col(base_.independent[k]);
-        }
-        b->segment(c * n, n) = log.tau.row(s).transpose();
+        WriteBaseRows(model_,
+                      base_,
+                      prepared_.log,
+                      prepared_.kept[next_ + c],
+                      c,
+                      &ws_,
+                      &Y_,
+                      A,
+                      b);
       }
     }
     next_ += count;
@@ -130,16 +151,7 @@ class StreamedRows : public RowSource {
           block_log_.qd.row(s).cwiseAbs().minCoeff() < min_speed_) {
         continue;
       }
-      ComputeRegressor(model_,
-                       block_log_.q.row(s).transpose(),
-                       block_log_.qd.row(s).transpose(),
-                       block_log_.qdd.row(s).transpose(),
-                       &ws_,
-                       Y_);
-      for (int k = 0; k < r; ++k) {
-        A->block(used * n, k, n, 1) = Y_.col(base_.independent[k]);
-      }
-      b->segment(used * n, n) = block_log_.tau.row(s).transpose();
+      WriteBaseRows(model_, base_, block_log_, s, used, &ws_, &Y_, A, b);
       (*t)(used) = block_log_.t(s);
       ++used;
     }
