@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "tests/test_support.h"
@@ -80,6 +81,10 @@ TEST_F(LogReaderTest, ReadsInBlocks) {
 }
 
 TEST(Tx40Recording, ReadsMotorSideAt5kHz) {
+  if (!std::filesystem::exists(std::string(IDENT_SHARED_DATA_DIR) + "/tx40")) {
+    GTEST_SKIP() << "the TX40 recording (../shared/data/tx40) is not beside "
+                    "this checkout";
+  }
   const RobotModel model = testing::LoadDataset("tx40");
   const std::string dir = std::string(IDENT_SHARED_DATA_DIR) + "/tx40/";
   LogFormat format;

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -47,6 +48,10 @@ bool Same(const Combination& a, const Combination& b) {
 }
 
 TEST(Tx40Recording, MostBaseValuesAgreeWithThePublishedIdentification) {
+  if (!std::filesystem::exists(std::string(IDENT_SHARED_DATA_DIR) + "/tx40")) {
+    GTEST_SKIP() << "the TX40 recording (../shared/data/tx40) is not beside "
+                    "this checkout";
+  }
   const std::string dir = std::string(IDENT_SHARED_DATA_DIR) + "/tx40/";
   const std::string out = testing::UniqueTempPath("tx40");
   const testing::ProgramRun r = testing::RunProgram(
