@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -103,6 +104,87 @@ TEST(RobotCli, HelpExitsZero) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_THAT(r.out, HasSubstr("--base"));
 }
+
+}  // namespace
+}  // namespace ident
+
+namespace ident {
+namespace {
+
+// Each kind of bad model file through the real executable: exit 1 and one
+// stderr line naming the file and the field.
+struct BadModelKind {
+  const char* name;
+  const char* extension;
+  const char* text;
+  const char* expected;  // after "<path>"
+  const char* extra_args;
+};
+
+class RobotBadModel : public ::testing::TestWithParam<BadModelKind> {};
+
+TEST_P(RobotBadModel, ExitsOneWithOneLineNamingFileAndField) {
+  const BadModelKind& c = GetParam();
+  const std::string path =
+      testing::UniqueTempPath(std::string("kind_") + c.name + c.extension);
+  std::ofstream(path) << c.text;
+  const testing::ProgramRun r =
+      testing::RunProgram("robot", path + " " + c.extra_args);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err.rfind("robot: error: " + path + c.expected, 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds,
+    RobotBadModel,
+    ::testing::Values(
+        BadModelKind{"missing_field",
+                     ".yaml",
+                     "name: x\ndh: standard\ngravity: [0, 0, -9.81]\njoints:\n"
+                     "  - {type: revolute, alpha: 0, d: 0, theta: 0}\n",
+                     ":5: joints[0].a: expected a value, got none",
+                     ""},
+        BadModelKind{"unknown_joint_type",
+                     ".yaml",
+                     "name: x\ndh: standard\ngravity: [0, 0, -9.81]\njoints:\n"
+                     "  - {type: ball, a: 0, alpha: 0, d: 0, theta: 0}\n",
+                     ":5: joints[0].type: expected revolute or prismatic",
+                     ""},
+        BadModelKind{"wrong_length",
+                     ".yaml",
+                     "name: x\ndh: standard\ngravity: [0, -9.81]\njoints:\n"
+                     "  - {type: revolute, a: 0, alpha: 0, d: 0, theta: 0}\n",
+                     ":3: gravity: expected a list of 3 numbers, got 2",
+                     ""},
+        BadModelKind{
+            "non_finite",
+            ".yaml",
+            "name: x\ndh: standard\ngravity: [0, 0, -9.81]\njoints:\n"
+            "  - {type: revolute, a: .nan, alpha: 0, d: 0, theta: 0}\n",
+            ":5: joints[0].a: expected a finite number, got '.nan'",
+            ""},
+        BadModelKind{"negative_mass",
+                     ".yaml",
+                     "name: x\ndh: standard\ngravity: [0, 0, -9.81]\njoints:\n"
+                     "  - {type: revolute, a: 0, alpha: 0, d: 0, theta: 0}\n"
+                     "parameters:\n  links:\n"
+                     "    - {mass: -2, com: [0, 0, 0], inertia: [1, 0, 1, 0, "
+                     "0, 1]}\n",
+                     ":8: parameters.links[0]: expected a non-negative mass, "
+                     "got -2",
+                     ""},
+        BadModelKind{"urdf_without_tip",
+                     ".urdf",
+                     "<robot name='r'><link name='base'/><link name='a'/>"
+                     "<joint name='j' type='revolute'><parent link='base'/>"
+                     "<child link='a'/><axis xyz='0 0 1'/><limit lower='-1' "
+                     "upper='1' effort='1' velocity='1'/></joint></robot>",
+                     ": tip link 'hand': expected a link of the URDF, got none",
+                     "--tip hand"}),
+    [](const ::testing::TestParamInfo<BadModelKind>& info) {
+      return std::string(info.param.name);
+    });
 
 }  // namespace
 }  // namespace ident
