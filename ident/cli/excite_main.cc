@@ -1,13 +1,35 @@
 // excite: an excitation trajectory for a model, exported for a controller.
+#include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "excitation/fourier_trajectory.h"
+#include "excitation/trajectory_quality.h"
 #include "ident/atomic_file.h"
 #include "ident/cli/cli_common.h"
 #include "ident/measurement_simulation.h"
 #include "ident/model_file.h"
 #include "reports/robot_inspection.h"
+
+namespace {
+
+nlohmann::json QualityJson(const ident::TrajectoryQuality& q) {
+  auto finite = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  return {{"condition_number", finite(q.condition_number)},
+          {"condition_number_scaling",
+           "base regressor over the samples, columns scaled to unit norm"},
+          {"log_det", finite(q.log_det)},
+          {"margins",
+           {{"q", finite(q.q_margin)},
+            {"qd", finite(q.qd_margin)},
+            {"qdd", finite(q.qdd_margin)},
+            {"tau", finite(q.tau_margin)}}},
+          {"samples", q.samples}};
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -16,14 +38,19 @@ int main(int argc, char** argv) {
       "and its coefficients as JSON beside it. The trajectory is random "
       "(seeded) and feasible; optimising its condition number is not "
       "implemented yet."};
-  std::string model_path, output;
+  std::string model_path, output, evaluate_path;
   int harmonics = 5;
   double period = 10.0, rate = 100.0;
   std::uint32_t seed = 1;
   app.add_option("model", model_path, "model YAML or URDF")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("-o,--output", output, "trajectory CSV to write")->required();
+  app.add_option("-o,--output", output, "trajectory CSV to write");
+  app.add_option("--evaluate",
+                 evaluate_path,
+                 "report the condition number and limit margins of an "
+                 "existing trajectory CSV instead")
+      ->check(CLI::ExistingFile);
   app.add_option("--harmonics", harmonics, "harmonics per joint (>= 2)");
   app.add_option("--period", period, "period 2 pi / omega_f [s]");
   app.add_option("--rate", rate, "controller rate of the CSV [Hz]");
@@ -31,7 +58,22 @@ int main(int argc, char** argv) {
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }
+  if (evaluate_path.empty() && output.empty()) {
+    std::fprintf(stderr,
+                 "excite: error: expected -o TRAJ.csv or --evaluate "
+                 "TRAJ.csv, got neither\n");
+    return 2;
+  }
   return ident::RunFrontEnd("excite", [&] {
+    if (!evaluate_path.empty()) {
+      const ident::RobotModel model = ident::LoadRobotModel(model_path);
+      const ident::TrajectoryQuality quality =
+          ident::EvaluateTrajectory(model,
+                                    ident::ComputeBaseParameters(model),
+                                    ident::ReadJointLog(evaluate_path, model));
+      std::cout << QualityJson(quality).dump(2) << "\n";
+      return 0;
+    }
     IDENT_THROW_UNLESS(
         period > 0, "--period: expected a positive time, got ", period);
     IDENT_THROW_UNLESS(
@@ -63,11 +105,15 @@ int main(int argc, char** argv) {
     j["q0"] = ident::ToJson(trajectory.q0);
     j["a"] = ident::ToJson(trajectory.a);
     j["b"] = ident::ToJson(trajectory.b);
-    j["margins"] = {{"q", margins.q}, {"qd", margins.qd}, {"qdd", margins.qdd}};
+    j["margins_dense_grid"] = {
+        {"q", margins.q}, {"qd", margins.qd}, {"qdd", margins.qdd}};
+    const ident::JointLog samples = trajectory.Sample(rate);
+    j["quality"] = QualityJson(ident::EvaluateTrajectory(
+        model, ident::ComputeBaseParameters(model), samples));
     const std::string json_path = output.substr(0, output.rfind('.')) + ".json";
     ident::AtomicFileWriter json_file(json_path);
     json_file.stream() << j.dump(2) << "\n";
-    ident::WriteLogCsv(output, trajectory.Sample(rate));
+    ident::WriteLogCsv(output, samples);
     json_file.Commit();
     std::cerr << "excite: wrote " << output << " and " << json_path
               << " (margins q " << margins.q << ", qd " << margins.qd

@@ -1,0 +1,131 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "excitation/fourier_trajectory.h"
+#include "excitation/trajectory_quality.h"
+#include "tests/test_support.h"
+
+namespace ident {
+namespace {
+
+using testing::MatricesNear;
+
+constexpr double kStep = 1e-5;
+// Central differences of a smooth series: h^2 truncation, eps/h round-off.
+constexpr double kFiniteDifferenceTolerance = 1e-7;
+
+TEST(FourierTrajectory, RatesAreTheDerivativesOfThePositions) {
+  const RobotModel model = testing::LoadDataset("panda");
+  const FourierTrajectory tr =
+      RandomFeasibleTrajectory(model, 5, 2 * M_PI / 10, 3);
+  const int n = model.num_joints();
+  Eigen::VectorXd q(n), qd(n), qdd(n), qp(n), qdp(n), qddp(n), qm(n), qdm(n),
+      qddm(n);
+  for (const double t : {0.3, 2.7, 6.1, 9.9}) {
+    tr.Evaluate(t, q, qd, qdd);
+    tr.Evaluate(t + kStep, qp, qdp, qddp);
+    tr.Evaluate(t - kStep, qm, qdm, qddm);
+    EXPECT_TRUE(
+        MatricesNear(qd, (qp - qm) / (2 * kStep), kFiniteDifferenceTolerance));
+    EXPECT_TRUE(MatricesNear(
+        qdd, (qdp - qdm) / (2 * kStep), kFiniteDifferenceTolerance));
+  }
+}
+
+TEST(FourierTrajectory, StartsAndEndsAtRestAndIsPeriodic) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  const FourierTrajectory tr =
+      RandomFeasibleTrajectory(model, 5, 2 * M_PI / 8, 4);
+  const int n = model.num_joints();
+  Eigen::VectorXd q0(n), qd0(n), qdd0(n), qT(n), qdT(n), qddT(n);
+  tr.Evaluate(0.0, q0, qd0, qdd0);
+  tr.Evaluate(tr.period(), qT, qdT, qddT);
+  EXPECT_TRUE(MatricesNear(qd0, Eigen::VectorXd::Zero(n), 1e-12));
+  EXPECT_TRUE(MatricesNear(qdd0, Eigen::VectorXd::Zero(n), 1e-12));
+  EXPECT_TRUE(MatricesNear(qdT, Eigen::VectorXd::Zero(n), 1e-12));
+  EXPECT_TRUE(MatricesNear(qT, q0, 1e-12));
+}
+
+TEST(FourierTrajectory, RandomTrajectoriesHoldTheLimitsOnADenseGrid) {
+  for (const std::string name : {"puma560", "panda", "stanford", "tx40"}) {
+    const RobotModel model = testing::LoadDataset(name);
+    for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+      const FourierTrajectory tr =
+          RandomFeasibleTrajectory(model, 5, 2 * M_PI / 10, seed);
+      // 10x denser than the 100 Hz export.
+      ASSERT_TRUE(CheckLimits(model, tr, 10000).Holds()) << name << " " << seed;
+    }
+  }
+}
+
+TEST(FourierTrajectory, SeedsDecide) {
+  const RobotModel model = testing::LoadDataset("uarm2");
+  const FourierTrajectory a = RandomFeasibleTrajectory(model, 4, 1.0, 7);
+  const FourierTrajectory b = RandomFeasibleTrajectory(model, 4, 1.0, 7);
+  const FourierTrajectory c = RandomFeasibleTrajectory(model, 4, 1.0, 8);
+  EXPECT_EQ(a.a, b.a);
+  EXPECT_EQ(a.b, b.b);
+  EXPECT_NE(a.a, c.a);
+}
+
+TEST(FourierTrajectory, ImpossibleLimitsAreAnError) {
+  RobotDescription d = testing::LoadDataset("uarm2").description();
+  d.joints[1].limits.qd_max = 0.0;
+  const RobotModel model(d);
+  EXPECT_THAT([&] { RandomFeasibleTrajectory(model, 5, 1.0, 1); },
+              ::testing::ThrowsMessage<InputError>(
+                  ::testing::HasSubstr("expected positive qd and qdd limits")));
+  EXPECT_THROW(
+      RandomFeasibleTrajectory(testing::LoadDataset("uarm2"), 1, 1.0, 1),
+      InputError);
+}
+
+TEST(TrajectoryQuality, AStillJointMakesTheRegressorSingular) {
+  const RobotModel model = testing::LoadDataset("uarm2");
+  const BaseParameters base = ComputeBaseParameters(model);
+  JointLog moving =
+      RandomFeasibleTrajectory(model, 5, 2 * M_PI / 10, 2).Sample(100);
+  const TrajectoryQuality good = EvaluateTrajectory(model, base, moving);
+  EXPECT_LT(good.condition_number, 1e3);
+  EXPECT_GT(good.q_margin, 0.0);
+  EXPECT_GT(good.tau_margin, 0.0);
+  moving.qd.col(2).setZero();
+  moving.qdd.col(2).setZero();
+  EXPECT_GT(EvaluateTrajectory(model, base, moving).condition_number, 1e8);
+}
+
+TEST(ExciteCli, SameSeedSameBytesAndEvaluation) {
+  std::vector<std::string> contents;
+  for (const char* seed : {"5", "5", "6"}) {
+    const std::string path = testing::UniqueTempPath(
+        "excite_" + std::to_string(contents.size()) + ".csv");
+    const testing::ProgramRun r =
+        testing::RunProgram("excite",
+                            testing::DatasetPath("panda/model.yaml") + " -o " +
+                                path + " --seed " + seed);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    contents.push_back(s.str());
+  }
+  EXPECT_EQ(contents[0], contents[1]);
+  EXPECT_NE(contents[0], contents[2]);
+  const testing::ProgramRun evaluate = testing::RunProgram(
+      "excite",
+      testing::DatasetPath("panda/model.yaml") + " --evaluate " +
+          testing::UniqueTempPath("excite_0.csv"));
+  EXPECT_EQ(evaluate.exit_code, 0) << evaluate.err;
+  EXPECT_THAT(evaluate.out, ::testing::HasSubstr("condition_number"));
+  EXPECT_EQ(
+      testing::RunProgram("excite", testing::DatasetPath("panda/model.yaml"))
+          .exit_code,
+      2);
+}
+
+}  // namespace
+}  // namespace ident
