@@ -32,18 +32,14 @@ target_link_libraries(ident
           ${IDENT_SPQR_LIBRARY} ${IDENT_CHOLMOD_LIBRARY}
           ${IDENT_SUITESPARSECONFIG_LIBRARY})
 
-add_executable(robot cli/robot_main.cc)
-target_compile_options(robot PRIVATE ${IDENT_WARNINGS})
-target_link_libraries(robot PRIVATE reports CLI11::CLI11)
+# The front ends: thin mains over the reports library.
+function(ident_executable name)
+  add_executable(${name} cli/${name}_main.cc)
+  target_compile_options(${name} PRIVATE ${IDENT_WARNINGS})
+  target_link_libraries(${name} PRIVATE reports CLI11::CLI11)
+endfunction()
 
-add_executable(simulate cli/simulate_main.cc)
-target_compile_options(simulate PRIVATE ${IDENT_WARNINGS})
-target_link_libraries(simulate PRIVATE reports CLI11::CLI11)
-
-add_executable(identify cli/identify_main.cc)
-target_compile_options(identify PRIVATE ${IDENT_WARNINGS})
-target_link_libraries(identify PRIVATE reports CLI11::CLI11)
-
-add_executable(excite cli/excite_main.cc)
-target_compile_options(excite PRIVATE ${IDENT_WARNINGS})
-target_link_libraries(excite PRIVATE reports CLI11::CLI11)
+ident_executable(robot)
+ident_executable(simulate)
+ident_executable(identify)
+ident_executable(excite)

@@ -348,15 +348,18 @@ IdentificationResult Estimate(RowSource* rows,
     factors.Add(A, b);
   }
   result.samples = factors.samples();
-  LeastSquaresSolution solution =
-      factors.Solve(Eigen::VectorXd::Ones(n), options.rank_tolerance);
-  result.condition_number = solution.condition_number;
-  if (solution.termination_type != TerminationType::kConverged) {
+  // Records a solve; false when it did not converge (the result says why).
+  auto usable = [&result](const LeastSquaresSolution& solution) {
+    result.condition_number = solution.condition_number;
+    if (solution.termination_type == TerminationType::kConverged) return true;
     result.termination_type = solution.termination_type;
     result.undetermined = solution.undetermined;
     result.message = solution.message;
-    return result;
-  }
+    return false;
+  };
+  LeastSquaresSolution solution =
+      factors.Solve(Eigen::VectorXd::Ones(n), options.rank_tolerance);
+  if (!usable(solution)) return result;
   // Per-joint noise from the OLS residuals: sigma_j^2 = |rho_j|^2 / (N - r/n).
   const double dof = std::max(1.0, result.samples - static_cast<double>(r) / n);
   result.joint_sigma = (factors.ResidualSquares(solution.x) / dof).cwiseSqrt();
@@ -369,13 +372,7 @@ IdentificationResult Estimate(RowSource* rows,
         Eigen::VectorXd::Constant(n, 1e-14 * tau_rms + 1e-300);
     solution = factors.Solve(result.joint_sigma.cwiseMax(floor).cwiseInverse(),
                              options.rank_tolerance);
-    result.condition_number = solution.condition_number;
-    if (solution.termination_type != TerminationType::kConverged) {
-      result.termination_type = solution.termination_type;
-      result.undetermined = solution.undetermined;
-      result.message = solution.message;
-      return result;
-    }
+    if (!usable(solution)) return result;
   }
   result.beta = solution.x;
   // Covariance sigma^2 (W^T W)^-1 of the (weighted) problem.
