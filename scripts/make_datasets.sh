@@ -8,7 +8,7 @@ build="${IDENT_BUILD_DIR:-$root/build}"
 make_log() {  # model, torque sigma
   local dir="$root/datasets/$1"
   "$build/ident/excite" "$dir/model.yaml" -o "$dir/trajectory.csv" \
-    --period 10 --harmonics 5 --rate 100 --seed 1
+    --period 10 --harmonics 5 --rate 100 --seed 1 --random
   "$build/ident/simulate" "$dir/model.yaml" "$dir/trajectory.csv" \
     -o "$dir/log.csv" --tau-noise "$2" --seed 1
 }

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "excitation/excitation_design.h"
 #include "excitation/fourier_trajectory.h"
 #include "excitation/trajectory_quality.h"
 #include "ident/atomic_file.h"
@@ -42,6 +43,8 @@ int main(int argc, char** argv) {
   int harmonics = 5;
   double period = 10.0, rate = 100.0;
   std::uint32_t seed = 1;
+  bool random = false;
+  ident::ExcitationOptions design;
   app.add_option("model", model_path, "model YAML or URDF")
       ->required()
       ->check(CLI::ExistingFile);
@@ -54,7 +57,19 @@ int main(int argc, char** argv) {
   app.add_option("--harmonics", harmonics, "harmonics per joint (>= 2)");
   app.add_option("--period", period, "period 2 pi / omega_f [s]");
   app.add_option("--rate", rate, "controller rate of the CSV [Hz]");
-  app.add_option("--seed", seed, "seed of the coefficients");
+  app.add_option("--seed", seed, "seed of the coefficients (and restarts)");
+  app.add_flag("--random",
+               random,
+               "write a random feasible trajectory, not an optimised one");
+  std::string criterion = "cond";
+  app.add_option("--criterion", criterion, "cond or logdet")
+      ->check(CLI::IsMember({"cond", "logdet"}));
+  app.add_option("--grid",
+                 design.grid,
+                 "states per period on which the criterion is evaluated");
+  app.add_option("--restarts", design.restarts, "optimisation restarts");
+  app.add_option(
+      "--iterations", design.max_iterations, "L-BFGS iterations per restart");
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }
@@ -79,8 +94,29 @@ int main(int argc, char** argv) {
     IDENT_THROW_UNLESS(
         rate > 0, "--rate: expected a positive rate, got ", rate);
     const ident::RobotModel model = ident::LoadRobotModel(model_path);
-    const ident::FourierTrajectory trajectory = ident::RandomFeasibleTrajectory(
-        model, harmonics, 2 * M_PI / period, seed);
+    ident::FourierTrajectory trajectory;
+    if (random) {
+      trajectory = ident::RandomFeasibleTrajectory(
+          model, harmonics, 2 * M_PI / period, seed);
+    } else {
+      design.harmonics = harmonics;
+      design.criterion = criterion == "logdet"
+                             ? ident::ExcitationCriterion::kLogDet
+                             : ident::ExcitationCriterion::kConditionNumber;
+      design.period = period;
+      design.seed = seed;
+      const ident::ExcitationResult result = ident::DesignExcitation(
+          model, design, [](int restart, int iteration, double cost) {
+            if (iteration % 10 == 0) {
+              std::fprintf(stderr,
+                           "excite: restart %d, iteration %d, cost %.4f\n",
+                           restart + 1,
+                           iteration,
+                           cost);
+            }
+          });
+      trajectory = result.trajectory;
+    }
     // Limits on a grid 10x denser than the exported one.
     const int dense = static_cast<int>(10 * period * rate);
     const ident::LimitMargins margins =
@@ -101,7 +137,12 @@ int main(int argc, char** argv) {
     j["period"] = trajectory.period();
     j["rate"] = rate;
     j["seed"] = seed;
-    j["optimised"] = false;
+    j["optimised"] = !random;
+    j["criterion"] = random ? "none (random)"
+                     : criterion == "logdet"
+                         ? "-log det of the unit-column base regressor"
+                         : "log condition number of the unit-column base "
+                           "regressor";
     j["q0"] = ident::ToJson(trajectory.q0);
     j["a"] = ident::ToJson(trajectory.a);
     j["b"] = ident::ToJson(trajectory.b);

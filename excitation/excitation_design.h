@@ -1,0 +1,64 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "excitation/fourier_trajectory.h"
+#include "ident/robot_model.h"
+
+namespace ident {
+
+enum class ExcitationCriterion {
+  kConditionNumber,  // log of the condition number (minimised)
+  kLogDet,           // -log det, D-optimality (minimised)
+};
+
+struct ExcitationOptions {
+  ExcitationCriterion criterion = ExcitationCriterion::kConditionNumber;
+  int harmonics = 5;
+  double period = 10.0;  // 2 pi / omega_f [s]
+  /// States per period on which the criterion is evaluated.
+  int grid = 200;
+  int restarts = 3;
+  int max_iterations = 100;
+  std::uint32_t seed = 1;
+  /// Weight of the squared limit violations (relative to each limit).
+  double penalty = 1e4;
+};
+
+struct ExcitationResult {
+  FourierTrajectory trajectory;
+  /// The criterion reached on the grid (log cond, or -log det), without the
+  /// limit penalty.
+  double criterion = 0.0;
+  int iterations = 0;
+  std::string message;
+};
+
+/// Called after each iteration: restart, iteration, cost (with penalty).
+using ExcitationProgress =
+    std::function<void(int restart, int iteration, double cost)>;
+
+/// Designs a finite Fourier series trajectory (rest at the ends, inside the
+/// q, qd, qdd limits) that minimises the condition number (or maximises the
+/// log det) of the column-scaled base regressor on a time grid, by L-BFGS
+/// (Ceres) from `restarts` seeded random feasible starts. The gradient is
+/// analytic through the series and the regressor's state derivatives (central
+/// differences of the regressor per state, exact in qdd), not differences of
+/// the whole criterion. The result is scaled back inside the limits if the
+/// penalty left it outside.
+/// @throws InputError for impossible limits or options.
+ExcitationResult DesignExcitation(const RobotModel& model,
+                                  const ExcitationOptions& options,
+                                  const ExcitationProgress& progress = {});
+
+/// The criterion (with the limit penalty) of a trajectory's coefficients,
+/// and its gradient with respect to [a (column-major); b] when asked:
+/// what DesignExcitation minimises, exposed for tests.
+double ExcitationCost(const RobotModel& model,
+                      const ExcitationOptions& options,
+                      const FourierTrajectory& trajectory,
+                      Eigen::VectorXd* gradient);
+
+}  // namespace ident
