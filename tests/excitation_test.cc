@@ -106,7 +106,7 @@ TEST(ExciteCli, SameSeedSameBytesAndEvaluation) {
     const testing::ProgramRun r =
         testing::RunProgram("excite",
                             testing::DatasetPath("panda/model.yaml") + " -o " +
-                                path + " --seed " + seed);
+                                path + " --random --seed " + seed);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::ifstream in(path);
     std::stringstream s;
