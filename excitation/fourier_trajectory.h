@@ -50,7 +50,7 @@ LimitMargins CheckLimits(const RobotModel& model,
 
 /// A random (seeded) trajectory at rest at the ends, centred in the joint
 /// ranges and scaled down until q, qd and qdd limits hold with 5 % margin
-/// on a grid of 20 points per sample of the highest harmonic.
+/// on a grid of 40 points per period of the highest harmonic.
 /// @throws InputError if the limits are impossible (a zero velocity limit,
 /// an empty range).
 FourierTrajectory RandomFeasibleTrajectory(const RobotModel& model,

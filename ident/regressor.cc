@@ -35,8 +35,8 @@ void ComputeRegressor(const RobotModel& model,
   const int n = model.num_joints();
   ComputeChainMotion(model, q, qd, qdd, model.gravity(), &ws->links);
   // Component b of the axis of joint j is s[b][j].
-  double* s[9];
-  for (int b = 0; b < 9; ++b) s[b] = ws->axes.col(b).data();
+  double* s[6];
+  for (int b = 0; b < 6; ++b) s[b] = ws->axes.col(b).data();
   const Eigen::Index stride = Y.outerStride();
   for (int i = 0; i < n; ++i) {
     const LinkMotion& L = ws->links[i];

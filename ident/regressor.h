@@ -12,12 +12,12 @@ namespace ident {
 class RegressorWorkspace {
  public:
   explicit RegressorWorkspace(const RobotModel& model)
-      : links(model.num_joints()), axes(model.num_joints(), 9) {}
+      : links(model.num_joints()), axes(model.num_joints(), 6) {}
   std::vector<LinkMotion> links;
   // Row j: the motion subspace (sw, sv) of joint j expressed in the current
-  // link frame (columns 0-5), and scratch (6-8). Stored by component so that
-  // the work for all joints j runs down contiguous memory, as Y's columns do.
-  Eigen::Matrix<double, Eigen::Dynamic, 9> axes;
+  // link frame, stored by component so that the work for all joints j runs
+  // down contiguous memory, as Y's columns do.
+  Eigen::Matrix<double, Eigen::Dynamic, 6> axes;
 };
 
 /// The regressor Y(q, qd, qdd), n x num_parameters(), with

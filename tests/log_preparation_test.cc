@@ -10,28 +10,16 @@
 namespace ident {
 namespace {
 
-// Open-loop log of a multi-sine motion at 1 kHz.
+// Open-loop log of a Fourier trajectory at 1 kHz for 3 s.
 SimulatedLog OpenLoopLog(const RobotModel& model, bool positions_only) {
-  const int n = model.num_joints();
-  const Eigen::Index N = 3001;
-  JointLog t;
-  t.t.resize(N);
-  t.q.resize(N, n);
-  t.qd.resize(N, n);
-  t.qdd.resize(N, n);
-  t.has_velocity = t.has_acceleration = true;
-  for (Eigen::Index k = 0; k < N; ++k) {
-    t.t(k) = 1e-3 * k;
-    for (int i = 0; i < n; ++i) {
-      const double w = 2 * M_PI * (0.4 + 0.15 * i);
-      t.q(k, i) = 0.6 * std::sin(w * t.t(k) + i);
-      t.qd(k, i) = 0.6 * w * std::cos(w * t.t(k) + i);
-      t.qdd(k, i) = -0.6 * w * w * std::sin(w * t.t(k) + i);
-    }
-  }
   SimulationOptions options;
   options.positions_only = positions_only;
-  return SimulateMeasurements(model, *model.parameters(), t, options, {});
+  return SimulateMeasurements(
+      model,
+      *model.parameters(),
+      testing::FourierTrajectory(model, 3.0, 1000.0, 5, 21),
+      options,
+      {});
 }
 
 Eigen::MatrixXd Stack(const Eigen::MatrixXd& per_sample) {
@@ -43,6 +31,21 @@ Eigen::MatrixXd Stack(const Eigen::MatrixXd& per_sample) {
   return s;
 }
 
+// |W pi - tau| / |tau| over the kept rows, W and tau filtered in parallel.
+double KeptRelativeError(const RobotModel& model,
+                         const PreparedLog& p,
+                         size_t* kept_rows) {
+  const int n = model.num_joints();
+  const Eigen::MatrixXd W =
+      ObservationMatrix(model, p.log.q, p.log.qd, p.log.qdd);
+  const Eigen::MatrixXd W_kept = ParallelFilterAndSelect(p, n, W);
+  const Eigen::MatrixXd tau_kept =
+      ParallelFilterAndSelect(p, n, Stack(p.log.tau));
+  *kept_rows = static_cast<size_t>(W_kept.rows());
+  const Eigen::VectorXd pi = model.ToVector(*model.parameters());
+  return (W_kept * pi - tau_kept).norm() / tau_kept.norm();
+}
+
 TEST(LogPreparation, ParallelFilteringKeepsTauEqualToWTimesPi) {
   const RobotModel model = testing::LoadDataset("puma560");
   const SimulatedLog sim = OpenLoopLog(model, false);
@@ -51,15 +54,9 @@ TEST(LogPreparation, ParallelFilteringKeepsTauEqualToWTimesPi) {
   options.margin = 50;
   const PreparedLog p = PrepareLog(sim.log, options);
   ASSERT_TRUE(p.decimation_filter.has_value());
-  const Eigen::MatrixXd W =
-      ObservationMatrix(model, p.log.q, p.log.qd, p.log.qdd);
-  const Eigen::MatrixXd W_kept = ParallelFilterAndSelect(p, 6, W);
-  const Eigen::MatrixXd tau_kept =
-      ParallelFilterAndSelect(p, 6, Stack(p.log.tau));
-  EXPECT_EQ(W_kept.rows(), 6 * static_cast<Eigen::Index>(p.kept.size()));
-  const Eigen::VectorXd pi = model.ToVector(*model.parameters());
-  const double error = (W_kept * pi - tau_kept).norm() / tau_kept.norm();
-  EXPECT_LT(error, 1e-12);
+  size_t rows = 0;
+  EXPECT_LT(KeptRelativeError(model, p, &rows), 1e-12);
+  EXPECT_EQ(rows, 6 * p.kept.size());
 }
 
 TEST(LogPreparation, RatesDerivedFromFilteredPositionsPredictTheTorques) {
@@ -76,14 +73,9 @@ TEST(LogPreparation, RatesDerivedFromFilteredPositionsPredictTheTorques) {
     // or late, a Coulomb-sized torque error: leave those samples out.
     options.min_speed = 0.05;
     const PreparedLog p = PrepareLog(sim.log, options);
-    const Eigen::MatrixXd W =
-        ObservationMatrix(model, p.log.q, p.log.qd, p.log.qdd);
-    const Eigen::MatrixXd W_kept = ParallelFilterAndSelect(p, 3, W);
-    const Eigen::MatrixXd tau_kept =
-        ParallelFilterAndSelect(p, 3, Stack(p.log.tau));
-    const Eigen::VectorXd pi = model.ToVector(*model.parameters());
+    size_t rows = 0;
     // The derivatives of filtered positions are close, not exact.
-    EXPECT_LT((W_kept * pi - tau_kept).norm() / tau_kept.norm(), 1e-3);
+    EXPECT_LT(KeptRelativeError(model, p, &rows), 1e-3);
   }
 }
 

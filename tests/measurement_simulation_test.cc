@@ -15,32 +15,6 @@ namespace {
 
 using testing::MatricesNear;
 
-// A smooth multi-sine trajectory inside the limits, with exact qd, qdd.
-JointLog SineTrajectory(const RobotModel& model, double seconds, double rate) {
-  const int n = model.num_joints();
-  const Eigen::Index N = static_cast<Eigen::Index>(seconds * rate) + 1;
-  JointLog t;
-  t.t.resize(N);
-  t.q.resize(N, n);
-  t.qd.resize(N, n);
-  t.qdd.resize(N, n);
-  t.has_velocity = t.has_acceleration = true;
-  for (Eigen::Index k = 0; k < N; ++k) {
-    t.t(k) = k / rate;
-    for (int i = 0; i < n; ++i) {
-      const JointLimits& l = model.joint(i).limits;
-      const double mid = 0.5 * (l.q_min + l.q_max);
-      const double amp = 0.3 * (l.q_max - l.q_min) / 2;
-      const double w = 2 * M_PI * (0.3 + 0.1 * i);
-      const double s = std::sin(w * t.t(k) + i), c = std::cos(w * t.t(k) + i);
-      t.q(k, i) = mid + amp * s;
-      t.qd(k, i) = amp * w * c;
-      t.qdd(k, i) = -amp * w * w * s;
-    }
-  }
-  return t;
-}
-
 std::string Slurp(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -50,7 +24,8 @@ std::string Slurp(const std::string& path) {
 
 TEST(MeasurementSimulation, OpenLoopTorquesAreInverseDynamicsExactly) {
   const RobotModel model = testing::LoadDataset("puma560");
-  const JointLog trajectory = SineTrajectory(model, 2.0, 100.0);
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 2.0, 100.0, 5, 21);
   const SimulatedLog sim = SimulateMeasurements(
       model, *model.parameters(), trajectory, SimulationOptions{}, {});
   const std::string path = testing::UniqueTempPath("open_loop.csv");
@@ -72,7 +47,8 @@ TEST(MeasurementSimulation,
      ClosedLoopLogDifferentiatesBackToTheSimulatorsRates) {
   const RobotModel model = testing::LoadDataset("uarm2");
   const double rate = 1000.0;
-  const JointLog trajectory = SineTrajectory(model, 4.0, rate);
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 4.0, rate, 5, 21);
   SimulationOptions options;
   options.closed_loop = true;
   options.positions_only = true;
@@ -107,7 +83,8 @@ TEST(MeasurementSimulation,
 
 TEST(MeasurementSimulation, ModelMismatchShowsAsTrackingError) {
   const RobotModel model = testing::LoadDataset("panda");
-  const JointLog trajectory = SineTrajectory(model, 2.0, 500.0);
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 2.0, 500.0, 5, 21);
   SimulationOptions options;
   options.closed_loop = true;
   DynamicParameters nominal = *model.parameters();
@@ -127,7 +104,8 @@ TEST(MeasurementSimulation, ModelMismatchShowsAsTrackingError) {
 
 TEST(MeasurementSimulation, NoiseHasTheRequestedStatistics) {
   const RobotModel model = testing::LoadDataset("planar2");
-  const JointLog trajectory = SineTrajectory(model, 20.0, 1000.0);
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 20.0, 1000.0, 5, 21);
   MeasurementNoise noise;
   noise.torque_sigma = Eigen::Vector2d(0.5, 0.05);
   noise.position_sigma = Eigen::Vector2d(1e-3, 1e-3);
@@ -148,7 +126,8 @@ TEST(MeasurementSimulation, NoiseHasTheRequestedStatistics) {
 
 TEST(MeasurementSimulation, OutliersAreCountedAndSized) {
   const RobotModel model = testing::LoadDataset("planar2");
-  const JointLog trajectory = SineTrajectory(model, 10.0, 1000.0);
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 10.0, 1000.0, 5, 21);
   MeasurementNoise noise;
   noise.torque_sigma = Eigen::Vector2d(0.1, 0.1);
   noise.outlier_fraction = 0.05;
@@ -163,7 +142,8 @@ TEST(MeasurementSimulation, OutliersAreCountedAndSized) {
 
 TEST(MeasurementSimulation, SameSeedSameBytesAndLoggingBelowTheSimulationRate) {
   const RobotModel model = testing::LoadDataset("uarm2");
-  const JointLog trajectory = SineTrajectory(model, 1.0, 1000.0);
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 1.0, 1000.0, 5, 21);
   MeasurementNoise noise;
   noise.torque_sigma = Eigen::Vector3d::Constant(0.01);
   SimulationOptions options;
@@ -184,7 +164,7 @@ TEST(MeasurementSimulation, SameSeedSameBytesAndLoggingBelowTheSimulationRate) {
 
 TEST(MeasurementSimulation, TrajectoryWithoutRatesIsAnError) {
   const RobotModel model = testing::LoadDataset("planar2");
-  JointLog positions = SineTrajectory(model, 1.0, 100.0);
+  JointLog positions = testing::FourierTrajectory(model, 1.0, 100.0, 5, 21);
   positions.has_velocity = positions.has_acceleration = false;
   EXPECT_THAT(
       [&] {
