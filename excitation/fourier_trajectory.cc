@@ -119,8 +119,8 @@ FourierTrajectory RandomFeasibleTrajectory(const RobotModel& model,
     }
   }
   MakeRestAtEnds(&tr);
-  // The sampled grid resolves each period of the highest harmonic with 40 points; scale
-  // each joint so that its worst ratio to a limit is 0.95.
+  // The sampled grid resolves each period of the highest harmonic with 40
+  // points; scale each joint so that its worst ratio to a limit is 0.95.
   const int grid = 20 * harmonics * 2;
   Eigen::VectorXd q(n), qd(n), qdd(n);
   Eigen::VectorXd worst = Eigen::VectorXd::Zero(n);
