@@ -10,3 +10,9 @@ target_compile_options(log_benchmark PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(log_benchmark PRIVATE ident benchmark::benchmark)
 target_compile_definitions(log_benchmark PRIVATE
   IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+
+add_executable(excitation_benchmark excitation_benchmark.cc)
+target_compile_options(excitation_benchmark PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(excitation_benchmark PRIVATE excitation benchmark::benchmark)
+target_compile_definitions(excitation_benchmark PRIVATE
+  IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

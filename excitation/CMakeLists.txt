@@ -1,9 +1,10 @@
 find_package(Ceres 2.1 REQUIRED)
 
 add_library(excitation
+  coefficients_file.cc
   excitation_design.cc
   fourier_trajectory.cc
   trajectory_quality.cc
 )
 target_compile_options(excitation PRIVATE ${IDENT_WARNINGS})
-target_link_libraries(excitation PUBLIC ident PRIVATE Ceres::ceres)
+target_link_libraries(excitation PUBLIC ident PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)

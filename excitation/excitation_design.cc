@@ -13,59 +13,110 @@
 namespace ident {
 namespace {
 
-// Minus the D-optimality criterion of the column-scaled base regressor on a
-// time grid, plus a penalty on limit violations, as a function of the
-// Fourier coefficients x = [a (n x L, column-major); b (n x L)], which are
-// first projected onto "at rest at t = 0".
+// The smooth surrogate of 1/2 log(lambda_max / lambda_min) over the
+// eigenvalues of Ws^T Ws: 1/(2p) [log sum lambda^p + log sum lambda^-p],
+// which is above the exact value by at most log(r) / p. Returns the value
+// and writes d value / d lambda_i; p = inf gives the exact, non-smooth one.
+double SoftLogConditionNumber(const Eigen::VectorXd& lambda,
+                              double p,
+                              Eigen::VectorXd* dlambda) {
+  const Eigen::Index r = lambda.size();
+  const double lo = lambda(0), hi = lambda(r - 1);  // ascending
+  dlambda->setZero(r);
+  if (!std::isfinite(p)) {
+    (*dlambda)(r - 1) = 0.5 / hi;
+    (*dlambda)(0) = -0.5 / lo;
+    return 0.5 * std::log(hi / lo);
+  }
+  // Scaled by the extremes so that the powers cannot overflow.
+  const Eigen::ArrayXd up = (lambda.array() / hi).pow(p);
+  const Eigen::ArrayXd down = (lo / lambda.array()).pow(p);
+  const double s_up = up.sum(), s_down = down.sum();
+  *dlambda = 0.5 * (up / s_up - down / s_down).matrix();
+  dlambda->array() /= lambda.array();
+  return 0.5 * std::log(hi / lo) +
+         (std::log(s_up) + std::log(s_down)) / (2 * p);
+}
+
+// The criterion of the column-scaled base regressor on a time grid, plus a
+// penalty on limit violations, as a function of the Fourier coefficients
+// x = [a (n x L, column-major); b (n x L); q0 (n, only when the start is
+// free)]. a and b are first projected onto "at rest at t = 0"; with a fixed
+// start q_s, q0 = q_s + sum_l b_l / (omega_f l) so that q(0) = q_s.
 class Criterion : public ceres::FirstOrderFunction {
  public:
   Criterion(const RobotModel& model,
-            ExcitationCriterion kind,
+            const ExcitationOptions& options,
             const BaseParameters& base,
-            const Eigen::VectorXd& q0,
-            double omega_f,
-            int harmonics,
-            int grid,
-            double penalty)
+            double sharpness)
       : model_(model),
-        kind_(kind),
+        kind_(options.criterion),
         base_(base),
-        q0_(q0),
-        omega_(omega_f),
-        L_(harmonics),
-        grid_(grid),
-        penalty_(penalty),
+        start_(options.start),
+        omega_(2 * M_PI / options.period),
+        L_(options.harmonics),
+        grid_(options.grid),
+        penalty_(options.penalty),
+        sharpness_(sharpness),
         n_(model.num_joints()),
         ws_(model),
-        Y_(model.num_joints(), model.num_parameters()) {}
+        Y_(model.num_joints(), model.num_parameters()),
+        sin_(options.grid, options.harmonics),
+        cos_(options.grid, options.harmonics) {
+    const DriveModel& drive = model.drive();
+    if (drive.coulomb) {
+      const int offset = int(drive.rotor_inertia) + int(drive.viscous);
+      for (int k = 0; k < n_; ++k) {
+        coulomb_columns_.push_back(10 * n_ + k * drive.num_per_joint() +
+                                   offset);
+        // Below 5 % of the slowest coupled joint's limit the sign is smooth.
+        double speed = std::numeric_limits<double>::infinity();
+        for (const auto& [joint, weight] : model.drive_direction_entries(k)) {
+          speed = std::min(speed,
+                           model.joint(joint).limits.qd_max / std::abs(weight));
+        }
+        coulomb_speeds_.push_back(std::isfinite(speed) ? 0.05 * speed : 0.05);
+      }
+    }
+    const double T = 2 * M_PI / omega_;
+    for (int k = 0; k < grid_; ++k) {
+      // Off the rest points, where sign(qd) jumps.
+      const double t = T * (k + 0.5) / grid_;
+      for (int l = 1; l <= L_; ++l) {
+        sin_(k, l - 1) = std::sin(omega_ * l * t);
+        cos_(k, l - 1) = std::cos(omega_ * l * t);
+      }
+    }
+  }
 
-  int NumParameters() const override { return 2 * n_ * L_; }
+  int NumParameters() const override {
+    return 2 * n_ * L_ + (start_.size() == 0 ? n_ : 0);
+  }
 
   bool Evaluate(const double* parameters,
                 double* cost,
                 double* gradient) const override {
     const int n = n_, L = L_, r = base_.rank, G = grid_;
-    Eigen::Map<const Eigen::VectorXd> x_raw(parameters, NumParameters());
-    const Eigen::VectorXd x = Project(x_raw);
+    const Eigen::VectorXd x =
+        Project(Eigen::Map<const Eigen::VectorXd>(parameters, NumParameters()));
     const Eigen::Map<const Eigen::MatrixXd> a(x.data(), n, L);
     const Eigen::Map<const Eigen::MatrixXd> b(x.data() + n * L, n, L);
-    const double T = 2 * M_PI / omega_;
+    const Eigen::VectorXd q0 = Offset(x);
     // States on the grid.
     Eigen::MatrixXd Q(G, n), Qd(G, n), Qdd(G, n);
     for (int k = 0; k < G; ++k) {
-      const double t =
-          T * (k + 0.5) / G;  // off the rest points, where sign(qd) jumps
-      Eigen::VectorXd q = q0_, qd = Eigen::VectorXd::Zero(n),
-                      qdd = Eigen::VectorXd::Zero(n);
-      for (int l = 1; l <= L; ++l) {
-        const double w = omega_ * l, s = std::sin(w * t), c = std::cos(w * t);
-        q += (a.col(l - 1) * s - b.col(l - 1) * c) / w;
-        qd += a.col(l - 1) * c + b.col(l - 1) * s;
-        qdd += w * (-a.col(l - 1) * s + b.col(l - 1) * c);
+      for (int i = 0; i < n; ++i) {
+        double q = q0(i), qd = 0, qdd = 0;
+        for (int l = 1; l <= L; ++l) {
+          const double w = omega_ * l, s = sin_(k, l - 1), c = cos_(k, l - 1);
+          q += (a(i, l - 1) * s - b(i, l - 1) * c) / w;
+          qd += a(i, l - 1) * c + b(i, l - 1) * s;
+          qdd += w * (-a(i, l - 1) * s + b(i, l - 1) * c);
+        }
+        Q(k, i) = q;
+        Qd(k, i) = qd;
+        Qdd(k, i) = qdd;
       }
-      Q.row(k) = q.transpose();
-      Qd.row(k) = qd.transpose();
-      Qdd.row(k) = qdd.transpose();
     }
     Eigen::MatrixXd W(G * n, r);
     for (int k = 0; k < G; ++k) {
@@ -79,26 +130,14 @@ class Criterion : public ceres::FirstOrderFunction {
                                                              Ws);
     const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending
     if (!(lambda(0) > 0)) return false;
-    // f and df/dWs (then through the column scaling to df/dW).
+    // f, and df/dlambda; d lambda_i = 2 v_i^T Ws^T dWs v_i.
     double f = 0.0;
-    Eigen::MatrixXd G_s;
+    Eigen::VectorXd df_dlambda;
     if (kind_ == ExcitationCriterion::kConditionNumber) {
-      // 1/2 log(lambda_max / lambda_min), d lambda = 2 v^T Ws^T dWs v.
-      const Eigen::VectorXd v_min = eig.eigenvectors().col(0);
-      const Eigen::VectorXd v_max = eig.eigenvectors().col(r - 1);
-      f = 0.5 * std::log(lambda(r - 1) / lambda(0));
-      if (gradient != nullptr) {
-        G_s = (Ws * v_max) * v_max.transpose() / lambda(r - 1) -
-              (Ws * v_min) * v_min.transpose() / lambda(0);
-      }
+      f = SoftLogConditionNumber(lambda, sharpness_, &df_dlambda);
     } else {
-      // -log det(Ws^T Ws), d = -2 tr((Ws^T Ws)^-1 Ws^T dWs).
       f = -lambda.array().log().sum();
-      if (gradient != nullptr) {
-        G_s = -2.0 * Ws * eig.eigenvectors() *
-              lambda.cwiseInverse().asDiagonal() *
-              eig.eigenvectors().transpose();
-      }
+      df_dlambda = -lambda.cwiseInverse();
     }
     double pen = 0.0;
     // Gradients with respect to the grid states.
@@ -133,44 +172,45 @@ class Criterion : public ceres::FirstOrderFunction {
     *cost = f + penalty_ * pen;
     if (gradient == nullptr) return true;
 
+    const Eigen::MatrixXd G_s = 2.0 * Ws * eig.eigenvectors() *
+                                df_dlambda.asDiagonal() *
+                                eig.eigenvectors().transpose();
     // Column c of Ws is w_c / |w_c|: d u = (1 - u u^T) dw / |w|.
     Eigen::MatrixXd GW(G * n, r);
     for (int c = 0; c < r; ++c) {
       const auto u = Ws.col(c);
       GW.col(c) = (G_s.col(c) - u * u.dot(G_s.col(c))) / norms(c);
     }
-    constexpr double h = 1e-6;
+    // q and qd: forward differences of the regressor at each state (what
+    // the gradient needs is only a descent direction's accuracy, and a
+    // central difference would cost twice as much); qdd: Y is linear in it,
+    // so a unit step is exact.
+    constexpr double h = 1e-7;
     for (int k = 0; k < G; ++k) {
       const auto Gk = GW.middleRows(k * n, n);
+      const auto Wk = W.middleRows(k * n, n);
+      Eigen::RowVectorXd q = Q.row(k), qd = Qd.row(k), qdd = Qdd.row(k);
       for (int i = 0; i < n; ++i) {
-        Eigen::RowVectorXd q = Q.row(k), qd = Qd.row(k), qdd = Qdd.row(k);
-        // q and qd: central differences of the regressor at this state.
-        q(i) += h;
-        Eigen::MatrixXd plus = BaseRows(q, qd, qdd);
-        q(i) -= 2 * h;
-        gQ(k, i) +=
-            (Gk.cwiseProduct(plus - BaseRows(q, qd, qdd))).sum() / (2 * h);
-        q(i) += h;
-        qd(i) += h;
-        plus = BaseRows(q, qd, qdd);
-        qd(i) -= 2 * h;
-        gQd(k, i) +=
-            (Gk.cwiseProduct(plus - BaseRows(q, qd, qdd))).sum() / (2 * h);
-        qd(i) += h;
-        // qdd: Y is linear in it, so a unit step is exact.
+        const double hq = h * std::max(1.0, std::abs(q(i)));
+        const double hqd = h * std::max(1.0, std::abs(qd(i)));
+        q(i) += hq;
+        gQ(k, i) += Gk.cwiseProduct(BaseRows(q, qd, qdd) - Wk).sum() / hq;
+        q(i) = Q(k, i);
+        qd(i) += hqd;
+        gQd(k, i) += Gk.cwiseProduct(BaseRows(q, qd, qdd) - Wk).sum() / hqd;
+        qd(i) = Qd(k, i);
         qdd(i) += 1.0;
-        plus = BaseRows(q, qd, qdd);
-        qdd(i) -= 1.0;
-        gQdd(k, i) += (Gk.cwiseProduct(plus - W.middleRows(k * n, n))).sum();
+        gQdd(k, i) += Gk.cwiseProduct(BaseRows(q, qd, qdd) - Wk).sum();
+        qdd(i) = Qdd(k, i);
       }
     }
     // Through the series to the coefficients, then the projection.
+    const bool fixed_start = start_.size() != 0;
     Eigen::VectorXd g = Eigen::VectorXd::Zero(NumParameters());
+    const Eigen::VectorXd gQ_total = gQ.colwise().sum().transpose();
     for (int k = 0; k < G; ++k) {
-      const double t =
-          T * (k + 0.5) / G;  // off the rest points, where sign(qd) jumps
       for (int l = 1; l <= L; ++l) {
-        const double w = omega_ * l, s = std::sin(w * t), c = std::cos(w * t);
+        const double w = omega_ * l, s = sin_(k, l - 1), c = cos_(k, l - 1);
         for (int i = 0; i < n; ++i) {
           g(i + n * (l - 1)) +=
               gQ(k, i) * s / w + gQd(k, i) * c - gQdd(k, i) * w * s;
@@ -179,11 +219,22 @@ class Criterion : public ceres::FirstOrderFunction {
         }
       }
     }
+    for (int i = 0; i < n; ++i) {
+      if (fixed_start) {
+        // q0 = q_s + sum_l b_l / (omega l) moves every q with b.
+        for (int l = 1; l <= L; ++l) {
+          g(n * L + i + n * (l - 1)) += gQ_total(i) / (omega_ * l);
+        }
+      } else {
+        g(2 * n * L + i) = gQ_total(i);
+      }
+    }
     Eigen::Map<Eigen::VectorXd>(gradient, NumParameters()) = Project(g);
     return true;
   }
 
-  // Orthogonal projection onto sum_l a_il = 0 and sum_l l b_il = 0.
+  // Orthogonal projection of a and b onto sum_l a_il = 0 and
+  // sum_l l b_il = 0 (q0 untouched).
   Eigen::VectorXd Project(const Eigen::VectorXd& x) const {
     Eigen::VectorXd y = x;
     Eigen::Map<Eigen::MatrixXd> a(y.data(), n_, L_),
@@ -197,63 +248,130 @@ class Criterion : public ceres::FirstOrderFunction {
     return y;
   }
 
+  // q0 of projected coefficients.
+  Eigen::VectorXd Offset(const Eigen::VectorXd& x) const {
+    if (start_.size() == 0) return x.tail(n_);
+    Eigen::VectorXd q0 = start_;
+    for (int l = 1; l <= L_; ++l) {
+      q0 += Eigen::Map<const Eigen::VectorXd>(x.data() + n_ * L_ + n_ * (l - 1),
+                                              n_) /
+            (omega_ * l);
+    }
+    return q0;
+  }
+
+  Eigen::VectorXd Pack(const FourierTrajectory& tr) const {
+    Eigen::VectorXd x(NumParameters());
+    x.head(2 * n_ * L_) << Eigen::Map<const Eigen::VectorXd>(tr.a.data(),
+                                                             n_ * L_),
+        Eigen::Map<const Eigen::VectorXd>(tr.b.data(), n_ * L_);
+    if (start_.size() == 0) x.tail(n_) = tr.q0;
+    return x;
+  }
+
+  FourierTrajectory Unpack(const Eigen::VectorXd& raw) const {
+    const Eigen::VectorXd x = Project(raw);
+    FourierTrajectory tr;
+    tr.omega_f = omega_;
+    tr.a = Eigen::Map<const Eigen::MatrixXd>(x.data(), n_, L_);
+    tr.b = Eigen::Map<const Eigen::MatrixXd>(x.data() + n_ * L_, n_, L_);
+    tr.q0 = Offset(x);
+    return tr;
+  }
+
  private:
   Eigen::MatrixXd BaseRows(const Eigen::RowVectorXd& q,
                            const Eigen::RowVectorXd& qd,
                            const Eigen::RowVectorXd& qdd) const {
     ComputeRegressor(
         model_, q.transpose(), qd.transpose(), qdd.transpose(), &ws_, Y_);
+    // sign(u_k.qd) -> tanh(u_k.qd / v_k): the criterion on a grid would
+    // otherwise jump whenever a grid state's velocity changes sign, which
+    // stops the line search.
+    for (std::size_t k = 0; k < coulomb_columns_.size(); ++k) {
+      double motor_qd = 0.0;
+      for (const auto& [joint, weight] : model_.drive_direction_entries(k)) {
+        motor_qd += weight * qd(joint);
+      }
+      const double smooth = std::tanh(motor_qd / coulomb_speeds_[k]);
+      for (const auto& [joint, weight] : model_.drive_direction_entries(k)) {
+        Y_(joint, coulomb_columns_[k]) = smooth * weight;
+      }
+    }
     return BaseRegressor(base_, Y_);
   }
 
   const RobotModel& model_;
   ExcitationCriterion kind_;
   const BaseParameters& base_;
-  Eigen::VectorXd q0_;
+  Eigen::VectorXd start_;  // empty: q0 is free
   double omega_;
   int L_, grid_;
-  double penalty_;
+  double penalty_, sharpness_;
   int n_;
   mutable RegressorWorkspace ws_;
   mutable Eigen::MatrixXd Y_;
+  Eigen::MatrixXd sin_, cos_;         // grid x L
+  std::vector<int> coulomb_columns_;  // per motor, when the model has fc
+  std::vector<double> coulomb_speeds_;
 };
 
 class Progress : public ceres::IterationCallback {
  public:
-  Progress(const ExcitationProgress& callback, int restart)
-      : callback_(callback), restart_(restart) {}
+  // `done`: iterations of this restart's earlier stages.
+  Progress(const ExcitationProgress& callback, int restart, int done)
+      : callback_(callback), restart_(restart), done_(done) {}
   ceres::CallbackReturnType operator()(
       const ceres::IterationSummary& summary) override {
-    if (callback_) callback_(restart_, summary.iteration, -summary.cost);
+    if (callback_ && summary.iteration > 0) {
+      callback_(restart_, done_ + summary.iteration, summary.cost);
+    }
     return ceres::SOLVER_CONTINUE;
   }
 
  private:
   const ExcitationProgress& callback_;
-  int restart_;
+  int restart_, done_;
 };
+
+void CheckOptions(const RobotModel& model, const ExcitationOptions& options) {
+  IDENT_THROW_UNLESS(options.period > 0 && std::isfinite(options.period),
+                     "period: expected a positive time, got ",
+                     options.period);
+  IDENT_THROW_UNLESS(options.grid >= 10,
+                     "grid: expected at least 10 states, got ",
+                     options.grid);
+  IDENT_THROW_UNLESS(options.restarts >= 1,
+                     "restarts: expected at least 1, got ",
+                     options.restarts);
+  IDENT_THROW_UNLESS(options.max_iterations >= 1,
+                     "iterations: expected at least 1, got ",
+                     options.max_iterations);
+  if (options.start.size() != 0) {
+    IDENT_THROW_UNLESS(options.start.size() == model.num_joints(),
+                       "start: expected ",
+                       model.num_joints(),
+                       " joint values, got ",
+                       options.start.size());
+  }
+}
 
 }  // namespace
 
 double ExcitationCost(const RobotModel& model,
                       const ExcitationOptions& options,
                       const FourierTrajectory& trajectory,
+                      double sharpness,
                       Eigen::VectorXd* gradient) {
+  CheckOptions(model, options);
   const BaseParameters base = ComputeBaseParameters(model);
-  const int n = model.num_joints(), L = trajectory.num_harmonics();
-  const Criterion criterion(model,
-                            options.criterion,
-                            base,
-                            trajectory.q0,
-                            trajectory.omega_f,
-                            L,
-                            options.grid,
-                            options.penalty);
-  Eigen::VectorXd x(2 * n * L);
-  x << Eigen::Map<const Eigen::VectorXd>(trajectory.a.data(), n * L),
-      Eigen::Map<const Eigen::VectorXd>(trajectory.b.data(), n * L);
+  ExcitationOptions o = options;
+  o.harmonics = trajectory.num_harmonics();
+  o.period = trajectory.period();
+  const Criterion criterion(model, o, base, sharpness);
+  const Eigen::VectorXd x = criterion.Pack(trajectory);
   double cost = std::numeric_limits<double>::quiet_NaN();
-  if (gradient != nullptr) gradient->resize(2 * n * L);
+  if (gradient != nullptr) gradient->resize(x.size());
   criterion.Evaluate(
       x.data(), &cost, gradient != nullptr ? gradient->data() : nullptr);
   return cost;
@@ -262,77 +380,77 @@ double ExcitationCost(const RobotModel& model,
 ExcitationResult DesignExcitation(const RobotModel& model,
                                   const ExcitationOptions& options,
                                   const ExcitationProgress& progress) {
-  IDENT_THROW_UNLESS(options.period > 0,
-                     "period: expected a positive time, "
-                     "got ",
-                     options.period);
-  IDENT_THROW_UNLESS(options.grid >= 10,
-                     "grid: expected at least 10 states, "
-                     "got ",
-                     options.grid);
-  IDENT_THROW_UNLESS(options.restarts >= 1,
-                     "restarts: expected at least 1, "
-                     "got ",
-                     options.restarts);
+  CheckOptions(model, options);
   const double omega = 2 * M_PI / options.period;
   const BaseParameters base = ComputeBaseParameters(model);
-  const int n = model.num_joints(), L = options.harmonics;
+  // The condition number is minimised through smooth surrogates of rising
+  // sharpness (each from the last one's end): L-BFGS stalls on the exact,
+  // non-smooth max/min eigenvalue ratio.
+  const std::vector<double> sharpness =
+      options.criterion == ExcitationCriterion::kConditionNumber
+          ? std::vector<double>{4.0, 16.0, 64.0}
+          : std::vector<double>{std::numeric_limits<double>::infinity()};
   ExcitationResult best;
   best.criterion = std::numeric_limits<double>::infinity();
+  ExcitationOptions exact = options;
+  exact.penalty = 0.0;
+  const Criterion unpenalised(
+      model, exact, base, std::numeric_limits<double>::infinity());
   for (int restart = 0; restart < options.restarts; ++restart) {
     // Feasible random start (this also checks the limits and harmonics).
-    FourierTrajectory start = RandomFeasibleTrajectory(
-        model, L, omega, options.seed + 7919u * restart);
-    Eigen::VectorXd x(2 * n * L);
-    x << Eigen::Map<const Eigen::VectorXd>(start.a.data(), n * L),
-        Eigen::Map<const Eigen::VectorXd>(start.b.data(), n * L);
-    auto* criterion = new Criterion(model,
-                                    options.criterion,
-                                    base,
-                                    start.q0,
-                                    omega,
-                                    L,
-                                    options.grid,
-                                    options.penalty);
-    ceres::GradientProblem problem(criterion);
-    ceres::GradientProblemSolver::Options solver;
-    solver.line_search_direction_type = ceres::LBFGS;
-    solver.max_num_iterations = options.max_iterations;
-    solver.logging_type = ceres::SILENT;
-    Progress callback(progress, restart);
-    solver.callbacks.push_back(&callback);
-    ceres::GradientProblemSolver::Summary summary;
-    ceres::Solve(solver, problem, x.data(), &summary);
-    x = criterion->Project(x);
-    FourierTrajectory trajectory = start;
-    trajectory.a = Eigen::Map<const Eigen::MatrixXd>(x.data(), n, L);
-    trajectory.b = Eigen::Map<const Eigen::MatrixXd>(x.data() + n * L, n, L);
-    // Back inside the limits on a dense grid, joint by joint, if needed.
+    const FourierTrajectory start =
+        RandomFeasibleTrajectory(model,
+                                 options.harmonics,
+                                 omega,
+                                 options.seed + 7919u * restart,
+                                 options.start);
+    Eigen::VectorXd x = unpenalised.Pack(start);
+    int iterations = 0;
+    std::string message;
+    for (const double p : sharpness) {
+      ceres::GradientProblem problem(new Criterion(model, options, base, p));
+      ceres::GradientProblemSolver::Options solver;
+      solver.line_search_direction_type = ceres::LBFGS;
+      solver.max_num_iterations = std::max(
+          1, options.max_iterations / static_cast<int>(sharpness.size()));
+      solver.logging_type = ceres::SILENT;
+      solver.function_tolerance = 1e-12;
+      solver.parameter_tolerance = 1e-12;
+      Progress callback(progress, restart, iterations);
+      solver.callbacks.push_back(&callback);
+      ceres::GradientProblemSolver::Summary summary;
+      ceres::Solve(solver, problem, x.data(), &summary);
+      iterations += static_cast<int>(summary.iterations.size());
+      message = summary.BriefReport();
+    }
+    FourierTrajectory trajectory = unpenalised.Unpack(x);
+    // Back inside the limits on a dense grid if the penalty left it outside:
+    // shrink the motion about the centre (or about the fixed start).
     for (int attempt = 0; attempt < 20; ++attempt) {
-      const LimitMargins m = CheckLimits(model, trajectory, 20 * options.grid);
-      if (m.Holds()) break;
+      if (CheckLimits(model, trajectory, 20 * options.grid).Holds()) break;
       trajectory.a *= 0.97;
       trajectory.b *= 0.97;
+      if (options.start.size() != 0) {
+        trajectory.q0 = options.start;
+        for (int l = 1; l <= options.harmonics; ++l) {
+          trajectory.q0 += trajectory.b.col(l - 1) / (omega * l);
+        }
+      }
     }
     if (!CheckLimits(model, trajectory, 20 * options.grid).Holds()) continue;
-    // The criterion alone (no penalty) of what is exported.
-    Eigen::VectorXd y(2 * n * L);
-    y << Eigen::Map<const Eigen::VectorXd>(trajectory.a.data(), n * L),
-        Eigen::Map<const Eigen::VectorXd>(trajectory.b.data(), n * L);
-    const Criterion unpenalised(
-        model, options.criterion, base, start.q0, omega, L, options.grid, 0.0);
+    // The exact criterion (no penalty) of what is exported.
+    const Eigen::VectorXd y = unpenalised.Pack(trajectory);
     double value = 0.0;
     if (!unpenalised.Evaluate(y.data(), &value, nullptr)) continue;
     if (value < best.criterion) {
       best.trajectory = trajectory;
       best.criterion = value;
-      best.iterations = static_cast<int>(summary.iterations.size());
-      best.message = summary.BriefReport();
+      best.iterations = iterations;
+      best.message = message;
     }
   }
   IDENT_THROW_UNLESS(std::isfinite(best.criterion),
-                     "excitation design: no ",
-                     "restart ended inside the limits");
+                     "excitation design: no restart ended inside the limits");
   return best;
 }
 

@@ -17,14 +17,20 @@ enum class ExcitationCriterion {
 struct ExcitationOptions {
   ExcitationCriterion criterion = ExcitationCriterion::kConditionNumber;
   int harmonics = 5;
-  double period = 10.0;  // 2 pi / omega_f [s]
+  /// 2 pi / omega_f [s]. At 10 s random trajectories already sweep the
+  /// ranges within the rate limits; at 5 s design matters more.
+  double period = 5.0;
   /// States per period on which the criterion is evaluated.
   int grid = 200;
   int restarts = 3;
-  int max_iterations = 100;
+  /// L-BFGS iterations per restart, shared by the surrogate stages.
+  int max_iterations = 150;
   std::uint32_t seed = 1;
   /// Weight of the squared limit violations (relative to each limit).
   double penalty = 1e4;
+  /// Where the trajectory starts and ends (at rest); empty: free, the
+  /// series' offset q0 is optimised too.
+  Eigen::VectorXd start;
 };
 
 struct ExcitationResult {
@@ -43,22 +49,28 @@ using ExcitationProgress =
 /// Designs a finite Fourier series trajectory (rest at the ends, inside the
 /// q, qd, qdd limits) that minimises the condition number (or maximises the
 /// log det) of the column-scaled base regressor on a time grid, by L-BFGS
-/// (Ceres) from `restarts` seeded random feasible starts. The gradient is
-/// analytic through the series and the regressor's state derivatives (central
-/// differences of the regressor per state, exact in qdd), not differences of
-/// the whole criterion. The result is scaled back inside the limits if the
-/// penalty left it outside.
+/// (Ceres) from `restarts` seeded random feasible starts. The condition
+/// number is approached through smooth surrogates of rising sharpness (see
+/// ExcitationCost). The gradient is analytic through the series and the
+/// regressor's state derivatives (central differences of the regressor per
+/// state, exact in qdd), not differences of the whole criterion. The result
+/// is scaled back inside the limits if the penalty left it outside.
 /// @throws InputError for impossible limits or options.
 ExcitationResult DesignExcitation(const RobotModel& model,
                                   const ExcitationOptions& options,
                                   const ExcitationProgress& progress = {});
 
 /// The criterion (with the limit penalty) of a trajectory's coefficients,
-/// and its gradient with respect to [a (column-major); b] when asked:
-/// what DesignExcitation minimises, exposed for tests.
+/// and its gradient with respect to [a (column-major); b; q0 (only when
+/// options.start is empty)] when asked: what DesignExcitation minimises,
+/// exposed for tests. For the condition number, `sharpness` p gives the
+/// surrogate 1/(2p) [log sum lambda_i^p + log sum lambda_i^-p] of
+/// 1/2 log(lambda_max / lambda_min) (lambda: eigenvalues of Ws^T Ws), which
+/// it exceeds by at most log(rank) / p; p = infinity is the exact value.
 double ExcitationCost(const RobotModel& model,
                       const ExcitationOptions& options,
                       const FourierTrajectory& trajectory,
+                      double sharpness,
                       Eigen::VectorXd* gradient);
 
 }  // namespace ident

@@ -79,7 +79,8 @@ LimitMargins CheckLimits(const RobotModel& model,
 FourierTrajectory RandomFeasibleTrajectory(const RobotModel& model,
                                            int harmonics,
                                            double omega_f,
-                                           std::uint32_t seed) {
+                                           std::uint32_t seed,
+                                           const Eigen::VectorXd& start) {
   const int n = model.num_joints();
   IDENT_THROW_UNLESS(harmonics >= 2,
                      "harmonics: expected at least 2 (rest ",
@@ -103,6 +104,26 @@ FourierTrajectory RandomFeasibleTrajectory(const RobotModel& model,
                        model.joint(i).name,
                        "' limits: expected positive qd and qdd limits");
   }
+  const bool fixed_start = start.size() != 0;
+  if (fixed_start) {
+    IDENT_THROW_UNLESS(start.size() == n,
+                       "start: expected ",
+                       n,
+                       " joint values, got ",
+                       start.size());
+    for (int i = 0; i < n; ++i) {
+      const JointLimits& l = model.joint(i).limits;
+      IDENT_THROW_UNLESS(start(i) > l.q_min && start(i) < l.q_max,
+                         "start: joint '",
+                         model.joint(i).name,
+                         "' expected inside its position limits (",
+                         l.q_min,
+                         ", ",
+                         l.q_max,
+                         "), got ",
+                         start(i));
+    }
+  }
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal;
   FourierTrajectory tr;
@@ -119,6 +140,16 @@ FourierTrajectory RandomFeasibleTrajectory(const RobotModel& model,
     }
   }
   MakeRestAtEnds(&tr);
+  // With a fixed start, q0 puts q(0) there; scaling a and b then scales the
+  // motion about the start.
+  auto place_start = [&] {
+    if (!fixed_start) return;
+    tr.q0 = start;
+    for (int l = 1; l <= harmonics; ++l) {
+      tr.q0 += tr.b.col(l - 1) / (omega_f * l);
+    }
+  };
+  place_start();
   // The sampled grid resolves each period of the highest harmonic with 40
   // points; scale each joint so that its worst ratio to a limit is 0.95.
   const int grid = 20 * harmonics * 2;
@@ -128,8 +159,9 @@ FourierTrajectory RandomFeasibleTrajectory(const RobotModel& model,
     tr.Evaluate(tr.period() * k / grid, q, qd, qdd);
     for (int i = 0; i < n; ++i) {
       const JointLimits& l = model.joint(i).limits;
-      const double half = 0.5 * (l.q_max - l.q_min);
-      double ratio = std::abs(q(i) - tr.q0(i)) / half;
+      const double centre = fixed_start ? start(i) : tr.q0(i);
+      const double room = q(i) > centre ? l.q_max - centre : centre - l.q_min;
+      double ratio = std::abs(q(i) - centre) / room;
       if (std::isfinite(l.qd_max))
         ratio = std::max(ratio, std::abs(qd(i)) / l.qd_max);
       if (std::isfinite(l.qdd_max)) {
@@ -144,6 +176,7 @@ FourierTrajectory RandomFeasibleTrajectory(const RobotModel& model,
       tr.b.row(i) *= 0.95 / worst(i);
     }
   }
+  place_start();
   return tr;
 }
 

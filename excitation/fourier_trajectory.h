@@ -49,13 +49,16 @@ LimitMargins CheckLimits(const RobotModel& model,
                          int samples);
 
 /// A random (seeded) trajectory at rest at the ends, centred in the joint
-/// ranges and scaled down until q, qd and qdd limits hold with 5 % margin
-/// on a grid of 40 points per period of the highest harmonic.
+/// ranges (or starting at `start` when it is given) and scaled down until
+/// q, qd and qdd limits hold with 5 % margin on a grid of 40 points per
+/// period of the highest harmonic.
 /// @throws InputError if the limits are impossible (a zero velocity limit,
-/// an empty range).
-FourierTrajectory RandomFeasibleTrajectory(const RobotModel& model,
-                                           int harmonics,
-                                           double omega_f,
-                                           std::uint32_t seed);
+/// an empty range, a start outside the position limits).
+FourierTrajectory RandomFeasibleTrajectory(
+    const RobotModel& model,
+    int harmonics,
+    double omega_f,
+    std::uint32_t seed,
+    const Eigen::VectorXd& start = Eigen::VectorXd());
 
 }  // namespace ident

@@ -1,8 +1,12 @@
 #include "excitation/excitation_design.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "excitation/trajectory_quality.h"
 #include "ident/base_parameters.h"
@@ -11,64 +15,162 @@
 namespace ident {
 namespace {
 
-class CriterionGradient : public ::testing::TestWithParam<ExcitationCriterion> {
+struct GradientCase {
+  ExcitationCriterion criterion;
+  double sharpness;
+  bool fixed_start;
 };
 
+class CriterionGradient : public ::testing::TestWithParam<GradientCase> {};
+
 // The analytic gradient against central differences of the whole cost
-// (projected directions, since the cost only sees projected coefficients).
+// (the cost only sees projected coefficients, so both are projected).
 TEST_P(CriterionGradient, MatchesFiniteDifferences) {
   const RobotModel model = testing::LoadDataset("uarm2");
   ExcitationOptions options;
-  options.criterion = GetParam();
+  options.criterion = GetParam().criterion;
   options.grid = 40;
-  FourierTrajectory tr = RandomFeasibleTrajectory(model, 4, 2 * M_PI / 5, 3);
+  if (GetParam().fixed_start) options.start = Eigen::Vector3d(0.3, -0.5, 1.0);
+  FourierTrajectory tr =
+      RandomFeasibleTrajectory(model, 4, 2 * M_PI / 5, 3, options.start);
   // Push outside the limits a little so that the penalty is active too.
   tr.a *= 1.2;
   tr.b *= 1.2;
   Eigen::VectorXd g;
-  ExcitationCost(model, options, tr, &g);
+  ExcitationCost(model, options, tr, GetParam().sharpness, &g);
   const int n = tr.num_joints(), L = tr.num_harmonics();
+  ASSERT_EQ(g.size(), 2 * n * L + (GetParam().fixed_start ? 0 : n));
   constexpr double h = 1e-6;
-  for (int k = 0; k < 2 * n * L; k += 3) {
+  for (int k = 0; k < g.size(); k += 2) {
     FourierTrajectory plus = tr, minus = tr;
-    double* p = k < n * L ? plus.a.data() + k : plus.b.data() + k - n * L;
-    double* m = k < n * L ? minus.a.data() + k : minus.b.data() + k - n * L;
-    *p += h;
-    *m -= h;
-    const double fd = (ExcitationCost(model, options, plus, nullptr) -
-                       ExcitationCost(model, options, minus, nullptr)) /
+    auto entry = [&](FourierTrajectory& t) -> double& {
+      if (k < n * L) return t.a.data()[k];
+      if (k < 2 * n * L) return t.b.data()[k - n * L];
+      return t.q0(k - 2 * n * L);
+    };
+    entry(plus) += h;
+    entry(minus) -= h;
+    const double p = GetParam().sharpness;
+    const double fd = (ExcitationCost(model, options, plus, p, nullptr) -
+                       ExcitationCost(model, options, minus, p, nullptr)) /
                       (2 * h);
-    // The gradient is projected; so is the finite difference of f(P x).
     EXPECT_NEAR(g(k), fd, 1e-4 * std::max(1.0, std::abs(fd))) << "k = " << k;
   }
 }
 
+constexpr double kExact = std::numeric_limits<double>::infinity();
+
 INSTANTIATE_TEST_SUITE_P(
     Criteria,
     CriterionGradient,
-    ::testing::Values(ExcitationCriterion::kConditionNumber,
-                      ExcitationCriterion::kLogDet));
+    ::testing::Values(
+        GradientCase{ExcitationCriterion::kConditionNumber, kExact, false},
+        GradientCase{ExcitationCriterion::kConditionNumber, 8.0, false},
+        GradientCase{ExcitationCriterion::kConditionNumber, 64.0, true},
+        GradientCase{ExcitationCriterion::kLogDet, kExact, false},
+        GradientCase{ExcitationCriterion::kLogDet, kExact, true}));
 
-TEST(ExcitationDesign, ImprovesOnItsRandomStartInsideTheLimits) {
+// The surrogate bounds the exact log condition number from above, within
+// log(rank) / p.
+TEST(SoftConditionNumber, BoundsTheExactOneWithinItsGap) {
   const RobotModel model = testing::LoadDataset("puma560");
+  const FourierTrajectory tr =
+      RandomFeasibleTrajectory(model, 5, 2 * M_PI / 10, 2);
+  ExcitationOptions options;
+  options.penalty = 0.0;
+  const double exact = ExcitationCost(model, options, tr, kExact, nullptr);
+  const int rank = ComputeBaseParameters(model).rank;
+  for (const double p : {2.0, 8.0, 64.0}) {
+    const double soft = ExcitationCost(model, options, tr, p, nullptr);
+    EXPECT_GE(soft, exact);
+    EXPECT_LE(soft, exact + std::log(double(rank)) / p);
+  }
+}
+
+double ConditionNumber(const RobotModel& model,
+                       const BaseParameters& base,
+                       const FourierTrajectory& trajectory) {
+  return EvaluateTrajectory(model, base, trajectory.Sample(100))
+      .condition_number;
+}
+
+// The claim: at least 3x below the median of 100 random feasible
+// trajectories with the same harmonics and period, inside every limit on a
+// grid 10x denser than the 100 Hz export, with the default options (5
+// harmonics, period 5 s; at 10 s the ratio is about 2-3x, see the README).
+class ThreeTimesBetterThanRandom
+    : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ThreeTimesBetterThanRandom, OnTheShippedModel) {
+  const RobotModel model = testing::LoadDataset(GetParam());
   const BaseParameters base = ComputeBaseParameters(model);
+  const ExcitationOptions options;
+  std::vector<double> random;
+  for (std::uint32_t seed = 1; seed <= 100; ++seed) {
+    random.push_back(ConditionNumber(
+        model,
+        base,
+        RandomFeasibleTrajectory(
+            model, options.harmonics, 2 * M_PI / options.period, seed)));
+  }
+  std::sort(random.begin(), random.end());
+  const double median = 0.5 * (random[49] + random[50]);
+  const ExcitationResult result = DesignExcitation(model, options);
+  const double optimised = ConditionNumber(model, base, result.trajectory);
+  EXPECT_LE(3.0 * optimised, median) << optimised << " vs " << median;
+  EXPECT_TRUE(CheckLimits(model, result.trajectory, 5000).Holds());
+}
+
+INSTANTIATE_TEST_SUITE_P(Models,
+                         ThreeTimesBetterThanRandom,
+                         ::testing::Values("puma560", "panda"));
+
+TEST(ExcitationDesign, TheSameSeedGivesTheSameTrajectoryAnotherSeedAnother) {
+  const RobotModel model = testing::LoadDataset("uarm2");
   ExcitationOptions options;
   options.restarts = 1;
-  options.max_iterations = 60;
-  const ExcitationResult result = DesignExcitation(model, options);
-  const FourierTrajectory start = RandomFeasibleTrajectory(
-      model, options.harmonics, 2 * M_PI / options.period, options.seed);
-  const double optimised =
-      EvaluateTrajectory(model, base, result.trajectory.Sample(100))
-          .condition_number;
-  const double random =
-      EvaluateTrajectory(model, base, start.Sample(100)).condition_number;
-  EXPECT_LT(optimised, 0.8 * random) << optimised << " vs " << random;
-  // Limits hold on a grid 10x denser than a 100 Hz export.
-  EXPECT_TRUE(CheckLimits(model, result.trajectory, 10000).Holds());
-  // Same options, same trajectory.
+  options.max_iterations = 30;
+  const ExcitationResult first = DesignExcitation(model, options);
   const ExcitationResult again = DesignExcitation(model, options);
-  EXPECT_EQ(again.trajectory.a, result.trajectory.a);
+  EXPECT_EQ(again.trajectory.a, first.trajectory.a);
+  EXPECT_EQ(again.trajectory.b, first.trajectory.b);
+  EXPECT_EQ(again.trajectory.q0, first.trajectory.q0);
+  options.seed = 2;
+  const ExcitationResult other = DesignExcitation(model, options);
+  EXPECT_NE(other.trajectory.a, first.trajectory.a);
+  EXPECT_TRUE(CheckLimits(model, other.trajectory, 10000).Holds());
+}
+
+TEST(ExcitationDesign, AFixedStartIsWhereTheTrajectoryRestsAtBothEnds) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  ExcitationOptions options;
+  options.restarts = 1;
+  options.max_iterations = 30;
+  options.start.resize(6);
+  options.start << 0.5, 1.0, -1.0, 0.0, 0.3, 0.0;
+  const ExcitationResult result = DesignExcitation(model, options);
+  Eigen::VectorXd q(6), qd(6), qdd(6);
+  for (const double t : {0.0, result.trajectory.period()}) {
+    result.trajectory.Evaluate(t, q, qd, qdd);
+    EXPECT_TRUE(testing::MatricesNear(q, options.start, 1e-12)) << t;
+    EXPECT_TRUE(testing::MatricesNear(qd, Eigen::VectorXd::Zero(6), 1e-12));
+    EXPECT_TRUE(testing::MatricesNear(qdd, Eigen::VectorXd::Zero(6), 1e-12));
+  }
+  EXPECT_TRUE(CheckLimits(model, result.trajectory, 10000).Holds());
+}
+
+TEST(ExcitationDesign, AStartOutsideThePositionLimitsIsAnError) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  ExcitationOptions options;
+  options.start = Eigen::VectorXd::Zero(6);
+  options.start(1) = -2.0;  // j2 is limited to [-0.7854, 3.927]
+  EXPECT_THAT([&] { DesignExcitation(model, options); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(
+                  "start: joint 'j2' expected inside its position limits")));
+  options.start = Eigen::VectorXd::Zero(3);
+  EXPECT_THAT([&] { DesignExcitation(model, options); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(
+                  "start: expected 6 joint values, got 3")));
 }
 
 }  // namespace

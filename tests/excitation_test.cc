@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 
@@ -125,6 +126,62 @@ TEST(ExciteCli, SameSeedSameBytesAndEvaluation) {
       testing::RunProgram("excite", testing::DatasetPath("panda/model.yaml"))
           .exit_code,
       2);
+}
+
+// The optimised export, its coefficients JSON and its CSV: the JSON says the
+// same condition number as evaluating either file, the CSV starts at the
+// requested start, and the stderr shows progress.
+TEST(ExciteCli, OptimisedExportEvaluatesTheSameFromCsvAndJson) {
+  const std::string model = testing::DatasetPath("puma560/model.yaml");
+  const std::string csv = testing::UniqueTempPath("excite_opt.csv");
+  const std::string json = csv.substr(0, csv.size() - 4) + ".json";
+  const testing::ProgramRun run = testing::RunProgram(
+      "excite",
+      model + " -o " + csv +
+          " --restarts 1 --iterations 20 --start 0.5,1,-1,0,0.3,0");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, ::testing::HasSubstr("restart 1/1, iteration 10"));
+  const JointLog exported = ReadJointLog(csv, testing::LoadDataset("puma560"));
+  EXPECT_TRUE(testing::MatricesNear(
+      exported.q.row(0),
+      Eigen::RowVectorXd(
+          (Eigen::RowVectorXd(6) << 0.5, 1, -1, 0, 0.3, 0).finished()),
+      1e-12));
+  EXPECT_TRUE(testing::MatricesNear(
+      exported.qd.row(0), Eigen::RowVectorXd::Zero(6), 1e-12));
+  std::ifstream in(json);
+  const nlohmann::json written = nlohmann::json::parse(in);
+  const double reported = written["quality"]["condition_number"];
+  for (const std::string& path : {csv, json}) {
+    const testing::ProgramRun evaluate =
+        testing::RunProgram("excite", model + " --evaluate " + path);
+    ASSERT_EQ(evaluate.exit_code, 0) << evaluate.err;
+    const double evaluated =
+        nlohmann::json::parse(evaluate.out)["condition_number"];
+    EXPECT_NEAR(evaluated, reported, 1e-9 * reported) << path;
+  }
+}
+
+TEST(ExciteCli, BadCoefficientsAndStartsAreOneLineErrors) {
+  const std::string model = testing::DatasetPath("puma560/model.yaml");
+  const std::string bad = testing::UniqueTempPath("bad_coefficients.json");
+  std::ofstream(bad) << R"({"omega_f": 0.6, "q0": [0, 0, 0, 0, 0, 0],
+      "a": [[1, 2], [1, 2], [1, 2], [1, 2], [1, 2], [1, 2]],
+      "b": [[1, 2], [1, 2], [1, 2], [1, "x"], [1, 2], [1, 2]]})";
+  const testing::ProgramRun evaluate =
+      testing::RunProgram("excite", model + " --evaluate " + bad);
+  EXPECT_EQ(evaluate.exit_code, 1);
+  EXPECT_EQ(evaluate.err,
+            "excite: error: " + bad +
+                ": b[3][1]: expected a number, got string \"x\"\n");
+  const std::string out = testing::UniqueTempPath("never.csv");
+  const testing::ProgramRun start = testing::RunProgram(
+      "excite", model + " -o " + out + " --start 0,-2,0,0,0,0");
+  EXPECT_EQ(start.exit_code, 1);
+  EXPECT_THAT(start.err,
+              ::testing::HasSubstr("start: joint 'j2' expected inside its "
+                                   "position limits (-0.7854, 3.927), got -2"));
+  EXPECT_FALSE(std::ifstream(out).good());
 }
 
 }  // namespace

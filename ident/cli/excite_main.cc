@@ -3,6 +3,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "excitation/coefficients_file.h"
 #include "excitation/excitation_design.h"
 #include "excitation/fourier_trajectory.h"
 #include "excitation/trajectory_quality.h"
@@ -36,12 +37,12 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Write an excitation trajectory (finite Fourier series, at rest at both "
       "ends, inside the q, qd, qdd limits) as a CSV at the controller rate "
-      "and its coefficients as JSON beside it. The trajectory is random "
-      "(seeded) and feasible; optimising its condition number is not "
-      "implemented yet."};
+      "and its coefficients as JSON beside it, optimised for the condition "
+      "number (or log det) of the column-scaled base regressor, or random "
+      "and feasible with --random."};
   std::string model_path, output, evaluate_path;
   int harmonics = 5;
-  double period = 10.0, rate = 100.0;
+  double period = 5.0, rate = 100.0;
   std::uint32_t seed = 1;
   bool random = false;
   ident::ExcitationOptions design;
@@ -52,11 +53,18 @@ int main(int argc, char** argv) {
   app.add_option("--evaluate",
                  evaluate_path,
                  "report the condition number and limit margins of an "
-                 "existing trajectory CSV instead")
+                 "existing trajectory (CSV t,q,qd,qdd, or a coefficients "
+                 "JSON sampled at --rate) instead")
       ->check(CLI::ExistingFile);
   app.add_option("--harmonics", harmonics, "harmonics per joint (>= 2)");
   app.add_option("--period", period, "period 2 pi / omega_f [s]");
   app.add_option("--rate", rate, "controller rate of the CSV [Hz]");
+  std::vector<double> start;
+  app.add_option("--start",
+                 start,
+                 "start (and end) configuration q1,..,qn, at rest; default: "
+                 "free (the offset q0 is optimised)")
+      ->delimiter(',');
   app.add_option("--seed", seed, "seed of the coefficients (and restarts)");
   app.add_flag("--random",
                random,
@@ -82,10 +90,18 @@ int main(int argc, char** argv) {
   return ident::RunFrontEnd("excite", [&] {
     if (!evaluate_path.empty()) {
       const ident::RobotModel model = ident::LoadRobotModel(model_path);
-      const ident::TrajectoryQuality quality =
-          ident::EvaluateTrajectory(model,
-                                    ident::ComputeBaseParameters(model),
-                                    ident::ReadJointLog(evaluate_path, model));
+      const bool coefficients =
+          evaluate_path.size() >= 5 &&
+          evaluate_path.compare(evaluate_path.size() - 5, 5, ".json") == 0;
+      IDENT_THROW_UNLESS(
+          rate > 0, "--rate: expected a positive rate, got ", rate);
+      const ident::JointLog samples =
+          coefficients ? ident::ReadFourierCoefficients(evaluate_path,
+                                                        model.num_joints())
+                             .Sample(rate)
+                       : ident::ReadJointLog(evaluate_path, model);
+      const ident::TrajectoryQuality quality = ident::EvaluateTrajectory(
+          model, ident::ComputeBaseParameters(model), samples);
       std::cout << QualityJson(quality).dump(2) << "\n";
       return 0;
     }
@@ -94,11 +110,19 @@ int main(int argc, char** argv) {
     IDENT_THROW_UNLESS(
         rate > 0, "--rate: expected a positive rate, got ", rate);
     const ident::RobotModel model = ident::LoadRobotModel(model_path);
+    const Eigen::VectorXd start_q =
+        Eigen::Map<const Eigen::VectorXd>(start.data(), start.size());
+    IDENT_THROW_UNLESS(start.empty() || int(start.size()) == model.num_joints(),
+                       "--start: expected ",
+                       model.num_joints(),
+                       " comma-separated joint values, got ",
+                       start.size());
     ident::FourierTrajectory trajectory;
     if (random) {
       trajectory = ident::RandomFeasibleTrajectory(
-          model, harmonics, 2 * M_PI / period, seed);
+          model, harmonics, 2 * M_PI / period, seed, start_q);
     } else {
+      design.start = start_q;
       design.harmonics = harmonics;
       design.criterion = criterion == "logdet"
                              ? ident::ExcitationCriterion::kLogDet
@@ -106,11 +130,12 @@ int main(int argc, char** argv) {
       design.period = period;
       design.seed = seed;
       const ident::ExcitationResult result = ident::DesignExcitation(
-          model, design, [](int restart, int iteration, double cost) {
+          model, design, [&](int restart, int iteration, double cost) {
             if (iteration % 10 == 0) {
               std::fprintf(stderr,
-                           "excite: restart %d, iteration %d, cost %.4f\n",
+                           "excite: restart %d/%d, iteration %d, cost %.4f\n",
                            restart + 1,
+                           design.restarts,
                            iteration,
                            cost);
             }
@@ -137,6 +162,11 @@ int main(int argc, char** argv) {
     j["period"] = trajectory.period();
     j["rate"] = rate;
     j["seed"] = seed;
+    {
+      Eigen::VectorXd q(model.num_joints()), qd(q.size()), qdd(q.size());
+      trajectory.Evaluate(0.0, q, qd, qdd);
+      j["start"] = ident::ToJson(q);
+    }
     j["optimised"] = !random;
     j["criterion"] = random ? "none (random)"
                      : criterion == "logdet"
