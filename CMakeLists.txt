@@ -4,6 +4,22 @@ project(ident VERSION 0.1.0 LANGUAGES CXX)
 include(CTest)  # defines BUILD_TESTING
 
 option(IDENT_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(IDENT_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(IDENT_FUZZ "Build the libFuzzer targets (clang; implies sanitizers)" OFF)
+
+# Sanitizers apply to every target of ours, so that a report points into the
+# code that misbehaved; UBSan findings abort instead of printing and going on.
+if(IDENT_SANITIZE OR IDENT_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(IDENT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "IDENT_FUZZ needs clang (libFuzzer), got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -30,9 +46,11 @@ add_subdirectory(ident)
 add_subdirectory(excitation)
 add_subdirectory(reports)
 
-if(BUILD_TESTING)
+if(IDENT_FUZZ)
+  add_subdirectory(tests/fuzz)
+elseif(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
-if(IDENT_BUILD_BENCHMARKS)
+if(IDENT_BUILD_BENCHMARKS AND NOT IDENT_FUZZ)
   add_subdirectory(benchmarks)
 endif()

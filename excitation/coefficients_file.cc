@@ -65,6 +65,13 @@ FourierTrajectory ReadFourierCoefficients(const std::string& path,
   } catch (const nlohmann::json::parse_error& e) {
     internal::ThrowInputError(internal::StrCat(
         path, ": expected JSON, got a syntax error at byte ", e.byte));
+  } catch (const nlohmann::json::exception& e) {
+    // e.g. out_of_range for a number that overflows a double.
+    const std::string what = e.what();
+    internal::ThrowInputError(
+        internal::StrCat(path,
+                         ": expected JSON numbers, got ",
+                         what.substr(what.find(']') + 2)));
   }
   IDENT_THROW_UNLESS(j.is_object(),
                      path,

@@ -1,5 +1,6 @@
 add_library(ident
   atomic_file.cc
+  interrupt.cc
   base_parameters.cc
   chain_motion.cc
   dh.cc

@@ -171,9 +171,14 @@ SimulatedLog SimulateMeasurements(const RobotModel& model,
 }
 
 void WriteLogCsv(const std::string& path, const JointLog& log) {
-  const Eigen::Index n = log.q.cols();
   AtomicFileWriter file(path);
-  std::ostream& out = file.stream();
+  WriteLogCsv(file.stream(), log);
+  file.Commit();
+}
+
+void WriteLogCsv(std::ostream& out, const JointLog& log) {
+  const Eigen::Index n = log.q.cols();
+  out.precision(17);
   out << "t";
   for (Eigen::Index i = 1; i <= n; ++i) out << ",q" << i;
   if (log.has_velocity) {
@@ -200,7 +205,6 @@ void WriteLogCsv(const std::string& path, const JointLog& log) {
     }
     out << '\n';
   }
-  file.Commit();
 }
 
 }  // namespace ident

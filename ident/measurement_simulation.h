@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "ident/log_reader.h"
@@ -62,5 +63,7 @@ SimulatedLog SimulateMeasurements(const RobotModel& model,
 /// Writes a log CSV (t, q1..qn[, qd, qdd], tau1..taun) atomically, every
 /// number with 17 significant digits so that reading it back is exact.
 void WriteLogCsv(const std::string& path, const JointLog& log);
+/// The same CSV onto a stream (17 significant digits).
+void WriteLogCsv(std::ostream& out, const JointLog& log);
 
 }  // namespace ident

@@ -68,7 +68,19 @@ INSTANTIATE_TEST_SUITE_P(
         GradientCase{ExcitationCriterion::kConditionNumber, 8.0, false},
         GradientCase{ExcitationCriterion::kConditionNumber, 64.0, true},
         GradientCase{ExcitationCriterion::kLogDet, kExact, false},
-        GradientCase{ExcitationCriterion::kLogDet, kExact, true}));
+        GradientCase{ExcitationCriterion::kLogDet, kExact, true}),
+    [](const ::testing::TestParamInfo<GradientCase>& info) {
+      const GradientCase& c = info.param;
+      std::string name = c.criterion == ExcitationCriterion::kLogDet
+                             ? "LogDet"
+                             : "Cond";
+      if (c.criterion == ExcitationCriterion::kConditionNumber) {
+        name += std::isfinite(c.sharpness)
+                    ? "Soft" + std::to_string(int(c.sharpness))
+                    : "Exact";
+      }
+      return name + (c.fixed_start ? "FixedStart" : "FreeStart");
+    });
 
 // The surrogate bounds the exact log condition number from above, within
 // log(rank) / p.

@@ -6,12 +6,19 @@
 #include <string>
 
 #include "ident/error.h"
+#include "ident/interrupt.h"
 
 namespace ident {
 
 /// Parses the command line with the toolkit's exit codes: 0 after --help,
 /// 2 for bad usage. Returns -1 when the program should go on.
 inline int ParseCommandLine(CLI::App& app, int argc, char** argv) {
+  // One line, like the input errors: "<program>: usage: <what> (see --help)".
+  std::string program = argc > 0 ? argv[0] : "ident";
+  program = program.substr(program.find_last_of('/') + 1);
+  app.failure_message([program](const CLI::App*, const CLI::Error& e) {
+    return program + ": usage: " + e.what() + " (see --help)\n";
+  });
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -26,9 +33,11 @@ inline int ParseCommandLine(CLI::App& app, int argc, char** argv) {
 }
 
 /// Runs the body of a front end: bad input prints one line
-/// "<program>: error: <message>" and exits 1.
+/// "<program>: error: <message>" and exits 1; SIGINT/SIGTERM remove the
+/// unfinished outputs and exit 130/143.
 template <typename Body>
 int RunFrontEnd(const char* program, Body body) {
+  InstallInterruptHandler(program);
   try {
     return body();
   } catch (const InputError& e) {

@@ -184,8 +184,9 @@ int main(int argc, char** argv) {
     const std::string json_path = output.substr(0, output.rfind('.')) + ".json";
     ident::AtomicFileWriter json_file(json_path);
     json_file.stream() << j.dump(2) << "\n";
-    ident::WriteLogCsv(output, samples);
-    json_file.Commit();
+    ident::AtomicFileWriter csv_file(output);
+    ident::WriteLogCsv(csv_file.stream(), samples);
+    ident::CommitTogether({&csv_file, &json_file});
     std::cerr << "excite: wrote " << output << " and " << json_path
               << " (margins q " << margins.q << ", qd " << margins.qd
               << ", qdd " << margins.qdd << ")\n";

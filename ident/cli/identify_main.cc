@@ -179,8 +179,7 @@ int main(int argc, char** argv) {
     json_file.stream() << report.dump(2) << "\n";
     ident::AtomicFileWriter html_file(out_dir + "/report.html");
     html_file.stream() << ident::IdentificationHtml(report);
-    json_file.Commit();
-    html_file.Commit();
+    ident::CommitTogether({&json_file, &html_file});
     std::cout << (json ? report.dump(2) + "\n"
                        : ident::IdentificationSummary(report) +
                              "report: " + out_dir + "/report.json, " + out_dir +

@@ -105,8 +105,8 @@ int main(int argc, char** argv) {
         ident::ReadJointLog(trajectory_path, model);
     const ident::SimulatedLog result = ident::SimulateMeasurements(
         model, *model.parameters(), trajectory, options, noise);
-    // The sidecar is written in full before the log is renamed into place,
-    // and follows it; a failure leaves neither.
+    // The log and its sidecar are committed together: a failure or a
+    // signal leaves neither.
     const nlohmann::json sidecar = ident::SimulationSidecar(output,
                                                             model_path,
                                                             trajectory_path,
@@ -117,8 +117,9 @@ int main(int argc, char** argv) {
                                                             result);
     ident::AtomicFileWriter json_file(ident::SidecarPath(output));
     json_file.stream() << sidecar.dump(2) << "\n";
-    ident::WriteLogCsv(output, result.log);
-    json_file.Commit();
+    ident::AtomicFileWriter csv_file(output);
+    ident::WriteLogCsv(csv_file.stream(), result.log);
+    ident::CommitTogether({&csv_file, &json_file});
     std::cerr << "simulate: wrote " << result.log.num_samples()
               << " samples to " << output << " and "
               << ident::SidecarPath(output) << "\n";
