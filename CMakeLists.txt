@@ -30,6 +30,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(urdfdom REQUIRED)
+# urdfdom reports parse errors through console_bridge (a dependency of
+# liburdfdom-dev); the URDF reader captures them for its one-line message.
+find_library(IDENT_CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 # SuiteSparse 5.12 on Debian ships no CMake package: find SPQR and CHOLMOD.

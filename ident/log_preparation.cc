@@ -21,6 +21,10 @@ PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
                        step,
                        " s");
   }
+  IDENT_THROW_UNLESS(options.cutoff_hz >= 0 && std::isfinite(options.cutoff_hz),
+                     "cutoff: expected a frequency > 0 [Hz] (0: no filter), "
+                     "got ",
+                     options.cutoff_hz);
   IDENT_THROW_UNLESS(options.decimation >= 1,
                      "decimation: expected a factor ",
                      ">= 1, got ",

@@ -12,13 +12,19 @@ namespace {
 
 Eigen::VectorXd PerJoint(const Eigen::VectorXd& v, int n, const char* what) {
   if (v.size() == 0) return Eigen::VectorXd::Zero(n);
-  if (v.size() == 1) return Eigen::VectorXd::Constant(n, v(0));
-  IDENT_THROW_UNLESS(
-      v.size() == n, what, ": expected 1 or ", n, " values, got ", v.size());
-  IDENT_THROW_UNLESS((v.array() >= 0).all() && v.allFinite(),
+  IDENT_THROW_UNLESS(v.size() == 1 || v.size() == n,
                      what,
-                     ": expected non-negative finite values");
-  return v;
+                     ": expected 1 or ",
+                     n,
+                     " values, got ",
+                     v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    IDENT_THROW_UNLESS(v(i) >= 0 && std::isfinite(v(i)),
+                       what,
+                       ": expected non-negative finite values, got ",
+                       v(i));
+  }
+  return v.size() == 1 ? Eigen::VectorXd::Constant(n, v(0)) : v;
 }
 
 JointLog EveryKth(const JointLog& in, int k) {

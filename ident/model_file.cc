@@ -143,7 +143,13 @@ JointLimits ReadLimits(const YamlFieldReader& r,
   if (node["q"]) {
     const std::vector<double> q = r.Numbers(node["q"], field + ".q", 2);
     if (q[0] > q[1]) {
-      r.Fail(node["q"], field + ".q", "expected [min, max] with min <= max");
+      r.Fail(node["q"],
+             field + ".q",
+             internal::StrCat("expected [min, max] with min <= max, got [",
+                              q[0],
+                              ", ",
+                              q[1],
+                              "]"));
     }
     limits.q_min = q[0];
     limits.q_max = q[1];
@@ -342,7 +348,11 @@ std::vector<Joint> ReadDhJoints(const YamlFieldReader& r,
                                 DhConvention convention) {
   const YAML::Node joints = r.Required(root, "joints", "joints");
   if (!joints.IsSequence() || joints.size() == 0) {
-    r.Fail(joints, "joints", "expected a non-empty list of joints");
+    r.Fail(joints,
+           "joints",
+           joints.IsSequence()
+               ? "expected a non-empty list of joints, got an empty list"
+               : "expected a non-empty list of joints, got something else");
   }
   std::vector<Joint> out;
   for (size_t i = 0; i < joints.size(); ++i) {
@@ -396,7 +406,13 @@ RobotModel LoadYamlModel(const std::string& path,
                          ")"));
   }
   const YamlFieldReader r(path);
-  if (!root.IsMap()) r.Fail(root, "model", "expected a map of model fields");
+  if (!root.IsMap()) {
+    r.Fail(root,
+           "model",
+           root.IsNull()
+               ? "expected a map of model fields, got an empty file"
+               : "expected a map of model fields, got something else");
+  }
   r.OnlyKnownKeys(root,
                   "",
                   {"name",

@@ -1,5 +1,6 @@
 #include "ident/urdf_reader.h"
 
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -78,6 +79,29 @@ void MergeFixedSubtree(const urdf::Link& link,
   }
 }
 
+// urdfdom reports what it cannot parse through console_bridge, on stderr and
+// over several lines; this keeps the first error for our one-line message.
+class FirstErrorRecorder : public console_bridge::OutputHandler {
+ public:
+  FirstErrorRecorder() { console_bridge::useOutputHandler(this); }
+  ~FirstErrorRecorder() override {
+    console_bridge::restorePreviousOutputHandler();
+  }
+  void log(const std::string& text,
+           console_bridge::LogLevel level,
+           const char*,
+           int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first.empty()) {
+      first = text;
+      // One line: urdfdom's texts may hold newlines and padding.
+      std::replace(first.begin(), first.end(), '\n', ' ');
+      first.erase(0, first.find_first_not_of(' '));
+      first.erase(first.find_last_not_of(' ') + 1);
+    }
+  }
+  std::string first;
+};
+
 }  // namespace
 
 RobotDescription ReadUrdf(const std::string& path,
@@ -87,11 +111,19 @@ RobotDescription ReadUrdf(const std::string& path,
   IDENT_THROW_UNLESS(file.good(), path, ": cannot open the file");
   std::stringstream text;
   text << file.rdbuf();
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(text.str());
+  urdf::ModelInterfaceSharedPtr urdf;
+  std::string problem;
+  {
+    FirstErrorRecorder errors;
+    urdf = urdf::parseURDF(text.str());
+    problem = errors.first;
+  }
   IDENT_THROW_UNLESS(urdf != nullptr,
                      path,
                      ": expected a valid URDF document, got one urdfdom "
-                     "cannot parse");
+                     "cannot parse (",
+                     problem.empty() ? "no reason given" : problem,
+                     ")");
 
   const std::string root =
       root_link.empty() ? urdf->getRoot()->name : root_link;

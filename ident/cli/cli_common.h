@@ -32,6 +32,31 @@ inline int ParseCommandLine(CLI::App& app, int argc, char** argv) {
   return -1;
 }
 
+/// Option checks whose messages read like the toolkit's: "expected a
+/// number >= 0, got -5" (CLI11's own print the whole double range).
+inline CLI::Validator AtLeastZero() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double value = 0.0;
+        if (!CLI::detail::lexical_cast(text, value) || !(value >= 0)) {
+          return "expected a number >= 0, got " + text;
+        }
+        return {};
+      },
+      "NUMBER>=0");
+}
+inline CLI::Validator AboveZero() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double value = 0.0;
+        if (!CLI::detail::lexical_cast(text, value) || !(value > 0)) {
+          return "expected a number > 0, got " + text;
+        }
+        return {};
+      },
+      "NUMBER>0");
+}
+
 /// Runs the body of a front end: bad input prints one line
 /// "<program>: error: <message>" and exits 1; SIGINT/SIGTERM remove the
 /// unfinished outputs and exit 130/143.

@@ -83,8 +83,8 @@ int main(int argc, char** argv) {
   }
   if (evaluate_path.empty() && output.empty()) {
     std::fprintf(stderr,
-                 "excite: error: expected -o TRAJ.csv or --evaluate "
-                 "TRAJ.csv, got neither\n");
+                 "excite: usage: expected -o TRAJ.csv or --evaluate "
+                 "TRAJ.csv, got neither (see --help)\n");
     return 2;
   }
   return ident::RunFrontEnd("excite", [&] {

@@ -64,7 +64,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--cutoff",
                  options.preparation.cutoff_hz,
-                 "zero-phase Butterworth low-pass on q [Hz] (0: none)");
+                 "zero-phase Butterworth low-pass on q [Hz] (0: none)")
+      ->check(ident::AtLeastZero());
   app.add_option("--order", options.preparation.order, "filter order");
   app.add_flag("--derive",
                options.preparation.derive_rates,
@@ -74,12 +75,15 @@ int main(int argc, char** argv) {
                  "derive with a Savitzky-Golay filter: WINDOW,DEGREE");
   app.add_option("--decimate",
                  options.preparation.decimation,
-                 "keep every k-th sample after parallel filtering");
+                 "keep every k-th sample after parallel filtering")
+      ->check(ident::AboveZero());
   app.add_option(
-      "--margin", options.preparation.margin, "samples dropped at each end");
+         "--margin", options.preparation.margin, "samples dropped at each end")
+      ->check(ident::AtLeastZero());
   app.add_option("--min-speed",
                  options.preparation.min_speed,
-                 "drop samples with some |qd| below this");
+                 "drop samples with some |qd| below this")
+      ->check(ident::AtLeastZero());
   app.add_option("--sample-period",
                  format.sample_period,
                  "sample period [s] when the log has no time column");

@@ -103,6 +103,13 @@ int main(int argc, char** argv) {
     }
     const ident::JointLog trajectory =
         ident::ReadJointLog(trajectory_path, model);
+    IDENT_THROW_UNLESS(trajectory.has_velocity && trajectory.has_acceleration,
+                       trajectory_path,
+                       ": expected columns qd1..qd",
+                       model.num_joints(),
+                       " and qdd1..qdd",
+                       model.num_joints(),
+                       " (a trajectory), got positions only");
     const ident::SimulatedLog result = ident::SimulateMeasurements(
         model, *model.parameters(), trajectory, options, noise);
     // The log and its sidecar are committed together: a failure or a

@@ -1,0 +1,3 @@
+name: empty
+dh: standard
+joints: []

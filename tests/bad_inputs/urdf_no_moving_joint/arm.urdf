@@ -1,0 +1,1 @@
+<robot name="a"><link name="b"/><link name="c"/><joint name="j" type="fixed"><parent link="b"/><child link="c"/></joint></robot>
