@@ -16,3 +16,7 @@ target_compile_options(excitation_benchmark PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(excitation_benchmark PRIVATE excitation benchmark::benchmark)
 target_compile_definitions(excitation_benchmark PRIVATE
   IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+
+add_executable(long_log_writer long_log_writer.cc)
+target_compile_options(long_log_writer PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(long_log_writer PRIVATE excitation)

@@ -12,7 +12,7 @@ if [ ! -f "$dir/log.csv" ]; then
   # One period of samples/1000 s at 1 kHz, open loop, torque noise 0.2 N m.
   period=$(( samples / 1000 ))
   "$build/ident/excite" "$root/datasets/panda/model.yaml" -o "$dir/traj.csv" \
-    --period "$period" --rate 1000 --harmonics 5 --seed 1
+    --period "$period" --rate 1000 --harmonics 5 --seed 1 --random
   "$build/ident/simulate" "$root/datasets/panda/model.yaml" "$dir/traj.csv" \
     -o "$dir/log.csv" --tau-noise 0.2 --seed 1
   rm -f "$dir/traj.csv"

@@ -285,6 +285,10 @@ nlohmann::json DescribeBaseParameters(const RobotModel& model,
   r["rank"] = base.rank;
   r["num_standard_parameters"] = base.num_standard_parameters;
   nlohmann::json list = nlohmann::json::array();
+  // The nominal (CAD) base values, when the model carries parameters: what
+  // an identification is compared with.
+  Eigen::VectorXd nominal;
+  if (model.parameters()) nominal = base.K * model.ToVector(*model.parameters());
   for (int k = 0; k < base.rank; ++k) {
     nlohmann::json combination = nlohmann::json::object();
     for (int j = 0; j < base.num_standard_parameters; ++j) {
@@ -295,6 +299,7 @@ nlohmann::json DescribeBaseParameters(const RobotModel& model,
     list.push_back({{"name", base.standard_names[base.independent[k]] + "R"},
                     {"expression", base.combinations[k]},
                     {"combination", combination}});
+    if (nominal.size() > 0) list.back()["nominal_value"] = nominal(k);
   }
   r["base_parameters"] = list;
   nlohmann::json alone = nlohmann::json::array(),
