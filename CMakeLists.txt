@@ -34,6 +34,9 @@ find_package(urdfdom REQUIRED)
 # liburdfdom-dev); the URDF reader captures them for its one-line message.
 find_library(IDENT_CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Ceres: excitation design, robust and physically consistent fits (in few
+# translation units: excitation_design.cc, robust_fit.cc).
+find_package(Ceres 2.1 REQUIRED)
 
 # SuiteSparse 5.12 on Debian ships no CMake package: find SPQR and CHOLMOD.
 find_path(IDENT_SUITESPARSE_INCLUDE_DIR SuiteSparseQR.hpp

@@ -1,5 +1,3 @@
-find_package(Ceres 2.1 REQUIRED)
-
 add_library(excitation
   coefficients_file.cc
   excitation_design.cc

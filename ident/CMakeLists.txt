@@ -1,6 +1,5 @@
 add_library(ident
   atomic_file.cc
-  interrupt.cc
   base_parameters.cc
   chain_motion.cc
   dh.cc
@@ -8,6 +7,7 @@ add_library(ident
   dynamics.cc
   error.cc
   identification.cc
+  interrupt.cc
   inverse_kinematics.cc
   kinematics.cc
   least_squares.cc
@@ -17,6 +17,7 @@ add_library(ident
   model_file.cc
   regressor.cc
   robot_model.cc
+  robust_fit.cc
   rotations.cc
   signal_processing.cc
   simulation.cc
@@ -29,7 +30,7 @@ target_include_directories(ident SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS}
                            ${IDENT_SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(ident
   PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp ${urdfdom_LIBRARIES} ${IDENT_CONSOLE_BRIDGE_LIBRARY}
+  PRIVATE Ceres::ceres yaml-cpp ${urdfdom_LIBRARIES} ${IDENT_CONSOLE_BRIDGE_LIBRARY}
           ${IDENT_SPQR_LIBRARY} ${IDENT_CHOLMOD_LIBRARY}
           ${IDENT_SUITESPARSECONFIG_LIBRARY})
 

@@ -402,13 +402,70 @@ IdentificationResult Identify(const RobotModel& model,
   const PreparedLog prepared = PrepareLog(log, options.preparation);
   PreparedRows rows(model, base, prepared, options.block_samples);
   PlotSamples plot;
-  return Estimate(&rows, model, base, options, &plot);
+  if (options.loss == RobustLoss::kNone) {
+    return Estimate(&rows, model, base, options, &plot);
+  }
+  // Robust: from the OLS estimate (which also checks the rank), over the
+  // whole W_b and tau.
+  IdentificationOptions linear = options;
+  linear.method = EstimationMethod::kOls;
+  IdentificationResult result = Estimate(&rows, model, base, linear, &plot);
+  if (result.termination_type != TerminationType::kConverged) return result;
+  const int n = model.num_joints(), r = base.rank;
+  Eigen::MatrixXd W(result.samples * n, r);
+  Eigen::VectorXd tau(result.samples * n);
+  {
+    PreparedRows again(model, base, prepared, options.block_samples);
+    Eigen::MatrixXd A;
+    Eigen::VectorXd b, t;
+    Eigen::Index row = 0;
+    while (again.Next(&A, &b, &t)) {
+      W.middleRows(row, A.rows()) = A;
+      tau.segment(row, b.size()) = b;
+      row += A.rows();
+    }
+  }
+  Eigen::VectorXd scale = options.robust_scale;
+  if (scale.size() == 1) scale = Eigen::VectorXd::Constant(n, scale(0));
+  IDENT_THROW_UNLESS(scale.size() == 0 || scale.size() == n,
+                     "robust scale: expected 1 or ",
+                     n,
+                     " values, got ",
+                     scale.size());
+  IDENT_THROW_UNLESS((scale.array() > 0).all(),
+                     "robust scale: expected positive values");
+  const RobustFit fit =
+      FitRobustly(W, tau, n, result.beta, options.loss, scale);
+  if (!fit.converged) {
+    result.termination_type = TerminationType::kNonFinite;
+    result.message = std::string(RobustLossName(options.loss)) +
+                     " fit did not converge: " + fit.message;
+    return result;
+  }
+  result.beta = fit.beta;
+  result.beta_std = fit.beta_std;
+  const Eigen::VectorXd e = tau - W * result.beta;
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index i = 0; i < e.size(); ++i) ss(i % n) += e(i) * e(i);
+  result.residual_rms = (ss / static_cast<double>(result.samples)).cwiseSqrt();
+  const double tau_squared = tau.squaredNorm();
+  result.relative_error =
+      tau_squared > 0 ? std::sqrt(ss.sum() / tau_squared) : 0.0;
+  result.robust = RobustSummary{options.loss,
+                                RobustLossTuning(options.loss),
+                                fit.scale,
+                                fit.down_weighted,
+                                fit.rows,
+                                fit.iterations};
+  result.message = "converged";
+  plot.Fill(result.beta, &result);
+  return result;
 }
 
 bool CanStream(const IdentificationOptions& options) {
   const PreparationOptions& p = options.preparation;
   return p.cutoff_hz == 0 && !p.derive_rates && p.decimation == 1 &&
-         p.margin == 0;
+         p.margin == 0 && options.loss == RobustLoss::kNone;
 }
 
 IdentificationResult IdentifyStreaming(const RobotModel& model,

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "ident/log_preparation.h"
 #include "ident/log_reader.h"
 #include "ident/robot_model.h"
+#include "ident/robust_fit.h"
 
 namespace ident {
 
@@ -27,6 +29,20 @@ struct IdentificationOptions {
   /// Relative singular value of the column-scaled W_b below which the log
   /// is reported as not exciting the base parameters.
   double rank_tolerance = 1e-8;
+  /// Robust fitting (Ceres) from the OLS estimate, instead of `method`; the
+  /// noise scale per joint is `robust_scale` (one value, one per joint) or,
+  /// when empty, 1.4826 MAD of the OLS residuals. Needs the log in memory.
+  RobustLoss loss = RobustLoss::kNone;
+  Eigen::VectorXd robust_scale;
+};
+
+/// What a robust fit did.
+struct RobustSummary {
+  RobustLoss loss = RobustLoss::kNone;
+  double tuning = 0.0;    // c, in units of the scale
+  Eigen::VectorXd scale;  // per joint [N m]
+  Eigen::Index down_weighted = 0, rows = 0;
+  int iterations = 0;
 };
 
 /// The outcome of identifying a log.
@@ -50,6 +66,8 @@ struct IdentificationResult {
   /// predicted torque (rows: samples, columns: joints).
   Eigen::VectorXd plot_t;
   Eigen::MatrixXd plot_measured, plot_predicted;
+  /// Set when options.loss is not kNone.
+  std::optional<RobustSummary> robust;
 };
 
 /// Base parameters of `model` from a log: prepares it, builds the base
@@ -60,7 +78,8 @@ IdentificationResult Identify(const RobotModel& model,
                               const IdentificationOptions& options);
 
 /// Whether a log can be identified straight from its file (no filtering,
-/// derivation, decimation or margin: those need the whole log).
+/// derivation, decimation or margin, no robust loss: those need the whole
+/// log).
 bool CanStream(const IdentificationOptions& options);
 
 /// Called with the number of samples read so far.

@@ -161,7 +161,8 @@ SimulatedLog SimulateMeasurements(const RobotModel& model,
     if (noise.outlier_fraction > 0 && uniform(rng) < noise.outlier_fraction) {
       ++out.num_outliers;
       for (int i = 0; i < n; ++i) {
-        const double sign = uniform(rng) < 0.5 ? -1.0 : 1.0;
+        const double sign =
+            uniform(rng) < 0.5 && !noise.outliers_one_sided ? -1.0 : 1.0;
         measured.tau(k, i) += sign * noise.outlier_size * tau_sigma(i);
       }
     }

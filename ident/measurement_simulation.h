@@ -20,9 +20,11 @@ struct MeasurementNoise {
   /// the noise.
   Eigen::VectorXd encoder_step;
   /// Fraction of samples whose torque gets an outlier of
-  /// outlier_size * torque_sigma (random sign, per joint).
+  /// outlier_size * torque_sigma (random sign per joint, or all positive:
+  /// one-sided spikes, as from a contact or a saturating sensor).
   double outlier_fraction = 0.0;
   double outlier_size = 20.0;
+  bool outliers_one_sided = false;
 };
 
 struct SimulationOptions {

@@ -104,7 +104,23 @@ nlohmann::json IdentificationReport(
   j["model"] = model.name();
   j["log"] = log_path;
   j["samples"] = r.samples;
-  j["method"] = r.method == EstimationMethod::kOls ? "ols" : "wls";
+  j["method"] = r.robust ? RobustLossName(r.robust->loss)
+                : r.method == EstimationMethod::kOls ? "ols"
+                                                     : "wls";
+  if (r.robust) {
+    // How the robust loss treated the rows: the report says how many it
+    // down-weighted (beyond c scales) out of all.
+    j["robust"] = {{"loss", RobustLossName(r.robust->loss)},
+                   {"tuning_constant", r.robust->tuning},
+                   {"scale", ToJson(r.robust->scale)},
+                   {"scale_source",
+                    "per joint, 1.4826 MAD of the OLS "
+                    "residuals unless given"},
+                   {"down_weighted_rows", r.robust->down_weighted},
+                   {"rows", r.robust->rows},
+                   {"iterations", r.robust->iterations},
+                   {"std_source", "Ceres covariance at the solution"}};
+  }
   j["num_standard_parameters"] = r.base.num_standard_parameters;
   j["rank"] = r.base.rank;
   j["condition_number"] = r.condition_number;

@@ -21,6 +21,12 @@ struct GradientCase {
   bool fixed_start;
 };
 
+void PrintTo(const GradientCase& c, std::ostream* os) {
+  *os << (c.criterion == ExcitationCriterion::kLogDet ? "log det" : "cond")
+      << ", sharpness " << c.sharpness
+      << (c.fixed_start ? ", fixed start" : ", free start");
+}
+
 class CriterionGradient : public ::testing::TestWithParam<GradientCase> {};
 
 // The analytic gradient against central differences of the whole cost
@@ -71,9 +77,8 @@ INSTANTIATE_TEST_SUITE_P(
         GradientCase{ExcitationCriterion::kLogDet, kExact, true}),
     [](const ::testing::TestParamInfo<GradientCase>& info) {
       const GradientCase& c = info.param;
-      std::string name = c.criterion == ExcitationCriterion::kLogDet
-                             ? "LogDet"
-                             : "Cond";
+      std::string name =
+          c.criterion == ExcitationCriterion::kLogDet ? "LogDet" : "Cond";
       if (c.criterion == ExcitationCriterion::kConditionNumber) {
         name += std::isfinite(c.sharpness)
                     ? "Soft" + std::to_string(int(c.sharpness))

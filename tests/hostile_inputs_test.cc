@@ -22,8 +22,8 @@ SimulatedLog NoiseFreeLog(const RobotModel& model) {
 // A torque sensor biased by 1e6 N m on every joint: the offset columns take
 // it, the other base parameters do not move.
 TEST(HostileInputs, AHugeConstantTorqueOffsetGoesIntoTheOffsets) {
-  const RobotModel model = testing::WithDrive(testing::LoadDataset("puma560"),
-                                              DriveModel{true, true, true, true});
+  const RobotModel model = testing::WithDrive(
+      testing::LoadDataset("puma560"), DriveModel{true, true, true, true});
   SimulatedLog sim = NoiseFreeLog(model);
   constexpr double kBias = 1e6;
   sim.log.tau.array() += kBias;
@@ -35,7 +35,8 @@ TEST(HostileInputs, AHugeConstantTorqueOffsetGoesIntoTheOffsets) {
   const Eigen::VectorXd expected = r.base.K * model.ToVector(truth);
   for (int k = 0; k < r.base.rank; ++k) {
     // Round-off of a 1e6 bias: about 1e-16 * 1e6 in torque.
-    EXPECT_NEAR(r.beta(k), expected(k), 1e-6 * std::max(1.0, std::abs(expected(k))))
+    EXPECT_NEAR(
+        r.beta(k), expected(k), 1e-6 * std::max(1.0, std::abs(expected(k))))
         << r.base.combinations[k];
   }
   EXPECT_LT(r.relative_error, 1e-12);

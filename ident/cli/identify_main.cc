@@ -55,8 +55,11 @@ int main(int argc, char** argv) {
                  out_dir,
                  "output folder (default: <log stem>_identification beside "
                  "the log)");
-  app.add_option("--method", method, "ols or wls")
-      ->check(CLI::IsMember({"ols", "wls"}));
+  app.add_option("--method",
+                 method,
+                 "ols, wls, or a robust loss (huber, cauchy, tukey) fitted by "
+                 "Ceres from the OLS estimate")
+      ->check(CLI::IsMember({"ols", "wls", "huber", "cauchy", "tukey"}));
   app.add_flag("--json", json, "also print the report on stdout");
   app.add_option("--validate",
                  validate_path,
@@ -107,6 +110,12 @@ int main(int argc, char** argv) {
                  format.position_offsets,
                  "added to the joint positions after conversion")
       ->delimiter(',');
+  std::vector<double> robust_scale;
+  app.add_option("--robust-scale",
+                 robust_scale,
+                 "noise scale of the robust loss, one or per joint [N m] "
+                 "(default: 1.4826 MAD of the OLS residuals)")
+      ->delimiter(',');
   app.add_flag("--ignore-unknown-columns",
                format.ignore_unknown_columns,
                "skip columns that match no pattern");
@@ -114,8 +123,14 @@ int main(int argc, char** argv) {
     return code;
   }
   return ident::RunFrontEnd("identify", [&] {
-    options.method = method == "ols" ? ident::EstimationMethod::kOls
-                                     : ident::EstimationMethod::kWls;
+    options.method = method == "wls" ? ident::EstimationMethod::kWls
+                                     : ident::EstimationMethod::kOls;
+    options.loss = method == "huber"    ? ident::RobustLoss::kHuber
+                   : method == "cauchy" ? ident::RobustLoss::kCauchy
+                   : method == "tukey"  ? ident::RobustLoss::kTukey
+                                        : ident::RobustLoss::kNone;
+    options.robust_scale = Eigen::Map<const Eigen::VectorXd>(
+        robust_scale.data(), robust_scale.size());
     if (!savgol.empty()) {
       options.preparation.method = ident::DerivativeMethod::kSavitzkyGolay;
       IDENT_THROW_UNLESS(
