@@ -1,5 +1,6 @@
 #include "ident/identification.h"
 
+#include <Eigen/QR>
 #include <cmath>
 
 #include "ident/error.h"
@@ -389,6 +390,55 @@ IdentificationResult Estimate(RowSource* rows,
   return result;
 }
 
+// The consistent fit on the same weighting as the linear estimate: W and
+// tau reduced by QR to R beta - z.
+ConsistentSummary FitConsistentlyToRows(const RobotModel& model,
+                                        const BaseParameters& base,
+                                        const Eigen::MatrixXd& W,
+                                        const Eigen::VectorXd& tau,
+                                        const IdentificationResult& linear,
+                                        const IdentificationOptions& options) {
+  const int n = model.num_joints();
+  Eigen::VectorXd weight = Eigen::VectorXd::Ones(n);
+  if (linear.method == EstimationMethod::kWls) {
+    const double floor = 1e-14 * std::max(1.0, tau.cwiseAbs().maxCoeff());
+    weight = linear.joint_sigma.cwiseMax(floor).cwiseInverse();
+  }
+  Eigen::MatrixXd Ww = W;
+  Eigen::VectorXd tw = tau;
+  for (Eigen::Index i = 0; i < W.rows(); ++i) {
+    Ww.row(i) *= weight(i % n);
+    tw(i) *= weight(i % n);
+  }
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Ww);
+  const Eigen::Index r = W.cols();
+  const Eigen::MatrixXd R =
+      qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+  const Eigen::VectorXd z = (qr.householderQ().transpose() * tw).head(r);
+  const ConsistentFit fit = FitConsistently(model,
+                                            base,
+                                            R,
+                                            z,
+                                            model.parameters(),
+                                            model.parameters(),
+                                            options.consistent);
+  ConsistentSummary summary;
+  summary.converged = fit.converged;
+  summary.message = fit.message;
+  summary.parameters = fit.parameters;
+  summary.beta = fit.beta;
+  summary.iterations = fit.iterations;
+  const double tau_norm = tau.norm();
+  summary.relative_error =
+      tau_norm > 0 ? (tau - W * fit.beta).norm() / tau_norm : 0.0;
+  summary.all_links_valid = true;
+  for (int i = 0; i < n; ++i) {
+    summary.all_links_valid &= IsPhysicallyValid(
+        Eigen::Matrix<double, 10, 1>(fit.parameters.links.col(i)), 1e-9);
+  }
+  return summary;
+}
+
 }  // namespace
 
 IdentificationResult Identify(const RobotModel& model,
@@ -402,13 +452,13 @@ IdentificationResult Identify(const RobotModel& model,
   const PreparedLog prepared = PrepareLog(log, options.preparation);
   PreparedRows rows(model, base, prepared, options.block_samples);
   PlotSamples plot;
-  if (options.loss == RobustLoss::kNone) {
+  if (options.loss == RobustLoss::kNone && !options.physically_consistent) {
     return Estimate(&rows, model, base, options, &plot);
   }
   // Robust: from the OLS estimate (which also checks the rank), over the
   // whole W_b and tau.
   IdentificationOptions linear = options;
-  linear.method = EstimationMethod::kOls;
+  if (options.loss != RobustLoss::kNone) linear.method = EstimationMethod::kOls;
   IdentificationResult result = Estimate(&rows, model, base, linear, &plot);
   if (result.termination_type != TerminationType::kConverged) return result;
   const int n = model.num_joints(), r = base.rank;
@@ -425,6 +475,11 @@ IdentificationResult Identify(const RobotModel& model,
       row += A.rows();
     }
   }
+  if (options.physically_consistent) {
+    result.consistent =
+        FitConsistentlyToRows(model, base, W, tau, result, options);
+  }
+  if (options.loss == RobustLoss::kNone) return result;
   Eigen::VectorXd scale = options.robust_scale;
   if (scale.size() == 1) scale = Eigen::VectorXd::Constant(n, scale(0));
   IDENT_THROW_UNLESS(scale.size() == 0 || scale.size() == n,
@@ -465,7 +520,8 @@ IdentificationResult Identify(const RobotModel& model,
 bool CanStream(const IdentificationOptions& options) {
   const PreparationOptions& p = options.preparation;
   return p.cutoff_hz == 0 && !p.derive_rates && p.decimation == 1 &&
-         p.margin == 0 && options.loss == RobustLoss::kNone;
+         p.margin == 0 && options.loss == RobustLoss::kNone &&
+         !options.physically_consistent;
 }
 
 IdentificationResult IdentifyStreaming(const RobotModel& model,

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ident/base_parameters.h"
+#include "ident/consistent_fit.h"
 #include "ident/least_squares.h"
 #include "ident/log_preparation.h"
 #include "ident/log_reader.h"
@@ -34,6 +35,22 @@ struct IdentificationOptions {
   /// when empty, 1.4826 MAD of the OLS residuals. Needs the log in memory.
   RobustLoss loss = RobustLoss::kNone;
   Eigen::VectorXd robust_scale;
+  /// Also fit physically consistent standard parameters (log-Cholesky, by
+  /// Ceres) to the same weighted data, pulled towards the model's nominal
+  /// parameters with consistent.prior_weight. Needs the log in memory.
+  bool physically_consistent = false;
+  ConsistentFitOptions consistent;
+};
+
+/// The physically consistent estimate beside the unconstrained one.
+struct ConsistentSummary {
+  bool converged = false;
+  std::string message;
+  DynamicParameters parameters;  // full standard parameters, every link valid
+  Eigen::VectorXd beta;          // their base projection
+  double relative_error = 0.0;   // |tau - W_b beta| / |tau|, unweighted
+  bool all_links_valid = false;
+  int iterations = 0;
 };
 
 /// What a robust fit did.
@@ -68,6 +85,8 @@ struct IdentificationResult {
   Eigen::MatrixXd plot_measured, plot_predicted;
   /// Set when options.loss is not kNone.
   std::optional<RobustSummary> robust;
+  /// Set when options.physically_consistent.
+  std::optional<ConsistentSummary> consistent;
 };
 
 /// Base parameters of `model` from a log: prepares it, builds the base
@@ -78,8 +97,8 @@ IdentificationResult Identify(const RobotModel& model,
                               const IdentificationOptions& options);
 
 /// Whether a log can be identified straight from its file (no filtering,
-/// derivation, decimation or margin, no robust loss: those need the whole
-/// log).
+/// derivation, decimation or margin, no robust or consistent fit: those
+/// need the whole log).
 bool CanStream(const IdentificationOptions& options);
 
 /// Called with the number of samples read so far.

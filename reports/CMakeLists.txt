@@ -1,7 +1,9 @@
 add_library(reports
   identification_report.cc
+  model_export.cc
   robot_inspection.cc
   simulation_sidecar.cc
 )
 target_compile_options(reports PRIVATE ${IDENT_WARNINGS})
-target_link_libraries(reports PUBLIC ident excitation nlohmann_json::nlohmann_json)
+target_link_libraries(reports PUBLIC ident excitation nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp)

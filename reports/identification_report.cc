@@ -147,6 +147,33 @@ nlohmann::json IdentificationReport(
                        : nlohmann::json(nullptr)}});
   }
   j["base_parameters"] = list;
+  if (r.consistent) {
+    // The physically consistent estimate: full standard parameters, its
+    // base projection, and the cost of consistency in relative error.
+    const ConsistentSummary& c = *r.consistent;
+    nlohmann::json links = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < c.parameters.links.cols(); ++i) {
+      links.push_back(ToJson(Eigen::VectorXd(c.parameters.links.col(i))));
+    }
+    nlohmann::json drive = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < c.parameters.drive.cols(); ++i) {
+      drive.push_back(ToJson(Eigen::VectorXd(c.parameters.drive.col(i))));
+    }
+    j["physically_consistent"] = {
+        {"converged", c.converged},
+        {"all_links_valid", c.all_links_valid},
+        {"relative_error", c.relative_error},
+        {"unconstrained_relative_error", r.relative_error},
+        {"base_values", ToJson(c.beta)},
+        {"links", links},
+        {"links_order",
+         "m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz (inertia "
+         "at the link frame origin)"},
+        {"drive", drive},
+        {"drive_order", "Ia, fv, fc, fo"},
+        {"iterations", c.iterations},
+        {"message", c.message}};
+  }
   j["joint_sigma"] = ToJson(r.joint_sigma);
   j["residual_rms"] = ToJson(r.residual_rms);
   j["relative_error"] = r.relative_error;

@@ -8,6 +8,7 @@
 
 #include "ident/base_parameters.h"
 #include "ident/measurement_simulation.h"
+#include "ident/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {
@@ -120,6 +121,50 @@ TEST(IdentifyCli, BadUsageExitsTwo) {
           "identify", testing::DatasetPath("uarm2/log.csv") + " --method lasso")
           .exit_code,
       2);
+}
+
+}  // namespace
+}  // namespace ident
+
+namespace ident {
+namespace {
+
+// --export-model: the identified model YAML loads back, every link valid,
+// and gives the torques of the consistent parameters in the report; the
+// report gives the cost of consistency beside the unconstrained fit.
+TEST(IdentifyCli, ExportsAPhysicallyConsistentModelThatLoadsBack) {
+  const std::string out = testing::UniqueTempPath("consistent_out");
+  const std::string exported = testing::UniqueTempPath("identified.yaml");
+  const testing::ProgramRun run =
+      testing::RunProgram("identify",
+                          testing::DatasetPath("puma560/log.csv") + " -o " +
+                              out + " --export-model " + exported);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::ifstream in(out + "/report.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  const nlohmann::json& c = report["physically_consistent"];
+  EXPECT_TRUE(c["all_links_valid"].get<bool>());
+  const double consistent = c["relative_error"],
+               free = report["relative_error"];
+  EXPECT_LE(consistent, 1.01 * free);
+  const RobotModel model = LoadRobotModel(exported);
+  ASSERT_TRUE(model.parameters().has_value());
+  const DynamicParameters& p = *model.parameters();
+  for (int i = 0; i < model.num_joints(); ++i) {
+    EXPECT_TRUE(
+        IsPhysicallyValid(Eigen::Matrix<double, 10, 1>(p.links.col(i)), 1e-9));
+    for (int k = 0; k < 10; ++k) {
+      EXPECT_EQ(p.links(k, i), c["links"][i][k].get<double>());
+    }
+  }
+  // Its base projection is the report's consistent base values.
+  const BaseParameters base = ComputeBaseParameters(model);
+  const Eigen::VectorXd beta = base.K * model.ToVector(p);
+  for (int k = 0; k < base.rank; ++k) {
+    EXPECT_NEAR(beta(k),
+                c["base_values"][k].get<double>(),
+                1e-12 * std::max(1.0, std::abs(beta(k))));
+  }
 }
 
 }  // namespace

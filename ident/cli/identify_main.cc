@@ -8,6 +8,7 @@
 #include "ident/cli/cli_common.h"
 #include "ident/model_file.h"
 #include "reports/identification_report.h"
+#include "reports/model_export.h"
 
 namespace fs = std::filesystem;
 
@@ -110,6 +111,20 @@ int main(int argc, char** argv) {
                  format.position_offsets,
                  "added to the joint positions after conversion")
       ->delimiter(',');
+  app.add_flag("--physically-consistent",
+               options.physically_consistent,
+               "also fit full standard parameters with every link physically "
+               "consistent (log-Cholesky, Ceres) and report their cost");
+  app.add_option("--prior-weight",
+                 options.consistent.prior_weight,
+                 "pull the consistent fit towards the model's nominal "
+                 "parameters with this weight")
+      ->check(ident::AtLeastZero());
+  std::string export_model;
+  app.add_option("--export-model",
+                 export_model,
+                 "write the model YAML with the physically consistent "
+                 "parameters (implies --physically-consistent)");
   std::vector<double> robust_scale;
   app.add_option("--robust-scale",
                  robust_scale,
@@ -143,6 +158,7 @@ int main(int argc, char** argv) {
           "'");
       options.preparation.derive_rates = true;
     }
+    if (!export_model.empty()) options.physically_consistent = true;
     if (format.sample_period > 0) format.time_column = "";  // no t column
     const ident::RobotModel model =
         ident::LoadRobotModel(FindModel(model_path, log_path));
@@ -193,12 +209,29 @@ int main(int argc, char** argv) {
       out_dir =
           (p.parent_path() / (p.stem().string() + "_identification")).string();
     }
+    std::string exported;
+    if (!export_model.empty()) {
+      IDENT_THROW_UNLESS(result.consistent && result.consistent->converged &&
+                             result.consistent->all_links_valid,
+                         "--export-model: the physically consistent fit did "
+                         "not converge (",
+                         result.consistent ? result.consistent->message : "",
+                         "); nothing written");
+      exported = ident::ModelYamlWithParameters(FindModel(model_path, log_path),
+                                                result.consistent->parameters);
+    }
     fs::create_directories(out_dir);
     ident::AtomicFileWriter json_file(out_dir + "/report.json");
     json_file.stream() << report.dump(2) << "\n";
     ident::AtomicFileWriter html_file(out_dir + "/report.html");
     html_file.stream() << ident::IdentificationHtml(report);
-    ident::CommitTogether({&json_file, &html_file});
+    if (export_model.empty()) {
+      ident::CommitTogether({&json_file, &html_file});
+    } else {
+      ident::AtomicFileWriter model_file(export_model);
+      model_file.stream() << exported;
+      ident::CommitTogether({&json_file, &html_file, &model_file});
+    }
     std::cout << (json ? report.dump(2) + "\n"
                        : ident::IdentificationSummary(report) +
                              "report: " + out_dir + "/report.json, " + out_dir +

@@ -1,0 +1,17 @@
+#pragma once
+
+#include <string>
+
+#include "ident/robot_model.h"
+
+namespace ident {
+
+/// The model YAML at `model_path` with its `parameters:` replaced by
+/// `parameters` (links as [m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] at
+/// the link frame origin, drive rows [Ia, fv, fc, fo]), every number with 17
+/// significant digits so that it reads back exactly. Comments are not kept.
+/// @throws InputError if the model is not a YAML file.
+std::string ModelYamlWithParameters(const std::string& model_path,
+                                    const DynamicParameters& parameters);
+
+}  // namespace ident
