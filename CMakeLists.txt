@@ -33,6 +33,8 @@ find_package(urdfdom REQUIRED)
 # urdfdom reports parse errors through console_bridge (a dependency of
 # liburdfdom-dev); the URDF reader captures them for its one-line message.
 find_library(IDENT_CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)
+# urdfdom writes URDF through TinyXML (a dependency of liburdfdom-dev).
+find_library(IDENT_TINYXML_LIBRARY tinyxml REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # Ceres: excitation design, robust and physically consistent fits (in few
 # translation units: excitation_design.cc, robust_fit.cc).

@@ -48,6 +48,10 @@ void AtomicFileWriter::Install() {
 void AtomicFileWriter::Commit() { CommitTogether({this}); }
 
 void CommitTogether(std::initializer_list<AtomicFileWriter*> files) {
+  CommitTogether(std::vector<AtomicFileWriter*>(files));
+}
+
+void CommitTogether(const std::vector<AtomicFileWriter*>& files) {
   for (AtomicFileWriter* file : files) file->Finish();
   const internal::SignalsHeld held;
   for (AtomicFileWriter* file : files) file->Install();

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 namespace ident {
 
@@ -26,7 +27,7 @@ class AtomicFileWriter {
   void Commit();
 
  private:
-  friend void CommitTogether(std::initializer_list<AtomicFileWriter*>);
+  friend void CommitTogether(const std::vector<AtomicFileWriter*>&);
   void Finish();   // flush, check and close; throws on a write error
   void Install();  // rename into place
 
@@ -42,5 +43,6 @@ class AtomicFileWriter {
 /// before) none.
 /// @throws InputError on a write or rename failure.
 void CommitTogether(std::initializer_list<AtomicFileWriter*> files);
+void CommitTogether(const std::vector<AtomicFileWriter*>& files);
 
 }  // namespace ident

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "ident/error.h"
+#include "ident/urdf_reader.h"
 
 namespace ident {
 
@@ -55,6 +56,34 @@ std::string ModelYamlWithParameters(const std::string& model_path,
   out.SetDoublePrecision(17);
   out << root;
   return std::string(out.c_str()) + "\n";
+}
+
+std::string UrdfWithParameters(const std::string& model_path,
+                               const DynamicParameters& parameters) {
+  const bool urdf = model_path.size() >= 5 &&
+                    model_path.compare(model_path.size() - 5, 5, ".urdf") == 0;
+  if (urdf) return UrdfWithInertials(model_path, "", "", parameters.links);
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(model_path);
+  } catch (const YAML::Exception& e) {
+    internal::ThrowInputError(
+        internal::StrCat(model_path, ": expected a model YAML, got ", e.msg));
+  }
+  IDENT_THROW_UNLESS(root.IsMap() && root["urdf"] && root["urdf"].IsScalar(),
+                     model_path,
+                     ": expected a model from a URDF ('urdf:') to export a "
+                     "URDF, got a DH model");
+  auto text = [&](const char* key) {
+    return root[key] && root[key].IsScalar() ? root[key].as<std::string>()
+                                             : std::string();
+  };
+  std::filesystem::path path(text("urdf"));
+  if (path.is_relative()) {
+    path = std::filesystem::path(model_path).parent_path() / path;
+  }
+  return UrdfWithInertials(
+      path.string(), text("root"), text("tip"), parameters.links);
 }
 
 }  // namespace ident

@@ -14,4 +14,12 @@ namespace ident {
 std::string ModelYamlWithParameters(const std::string& model_path,
                                     const DynamicParameters& parameters);
 
+/// The URDF behind a model (the file itself, or the `urdf:` a model YAML
+/// names, with its `root:` and `tip:`) with the chain's inertials replaced
+/// by `parameters.links` (see UrdfWithInertials); drive parameters have no
+/// place in a URDF.
+/// @throws InputError if the model is a DH table, or as UrdfWithInertials.
+std::string UrdfWithParameters(const std::string& model_path,
+                               const DynamicParameters& parameters);
+
 }  // namespace ident

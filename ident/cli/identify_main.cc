@@ -125,6 +125,11 @@ int main(int argc, char** argv) {
                  export_model,
                  "write the model YAML with the physically consistent "
                  "parameters (implies --physically-consistent)");
+  std::string export_urdf;
+  app.add_option("--export-urdf",
+                 export_urdf,
+                 "write the model's URDF with the physically consistent "
+                 "inertials (implies --physically-consistent)");
   std::vector<double> robust_scale;
   app.add_option("--robust-scale",
                  robust_scale,
@@ -158,7 +163,9 @@ int main(int argc, char** argv) {
           "'");
       options.preparation.derive_rates = true;
     }
-    if (!export_model.empty()) options.physically_consistent = true;
+    if (!export_model.empty() || !export_urdf.empty()) {
+      options.physically_consistent = true;
+    }
     if (format.sample_period > 0) format.time_column = "";  // no t column
     const ident::RobotModel model =
         ident::LoadRobotModel(FindModel(model_path, log_path));
@@ -209,29 +216,44 @@ int main(int argc, char** argv) {
       out_dir =
           (p.parent_path() / (p.stem().string() + "_identification")).string();
     }
-    std::string exported;
-    if (!export_model.empty()) {
-      IDENT_THROW_UNLESS(result.consistent && result.consistent->converged &&
-                             result.consistent->all_links_valid,
-                         "--export-model: the physically consistent fit did "
-                         "not converge (",
-                         result.consistent ? result.consistent->message : "",
-                         "); nothing written");
-      exported = ident::ModelYamlWithParameters(FindModel(model_path, log_path),
-                                                result.consistent->parameters);
+    std::string exported, exported_urdf;
+    if (!export_model.empty() || !export_urdf.empty()) {
+      IDENT_THROW_UNLESS(
+          result.consistent && result.consistent->converged &&
+              result.consistent->all_links_valid,
+          "--export-model/--export-urdf: the physically consistent fit did "
+          "not converge (",
+          result.consistent ? result.consistent->message : "",
+          "); nothing written");
+      const std::string found = FindModel(model_path, log_path);
+      if (!export_model.empty()) {
+        exported = ident::ModelYamlWithParameters(
+            found, result.consistent->parameters);
+      }
+      if (!export_urdf.empty()) {
+        exported_urdf =
+            ident::UrdfWithParameters(found, result.consistent->parameters);
+      }
     }
     fs::create_directories(out_dir);
     ident::AtomicFileWriter json_file(out_dir + "/report.json");
     json_file.stream() << report.dump(2) << "\n";
     ident::AtomicFileWriter html_file(out_dir + "/report.html");
     html_file.stream() << ident::IdentificationHtml(report);
-    if (export_model.empty()) {
-      ident::CommitTogether({&json_file, &html_file});
-    } else {
-      ident::AtomicFileWriter model_file(export_model);
-      model_file.stream() << exported;
-      ident::CommitTogether({&json_file, &html_file, &model_file});
+    // The exports, when asked for, are committed with the report.
+    std::optional<ident::AtomicFileWriter> model_file, urdf_file;
+    std::vector<ident::AtomicFileWriter*> files = {&json_file, &html_file};
+    if (!export_model.empty()) {
+      model_file.emplace(export_model);
+      model_file->stream() << exported;
+      files.push_back(&*model_file);
     }
+    if (!export_urdf.empty()) {
+      urdf_file.emplace(export_urdf);
+      urdf_file->stream() << exported_urdf;
+      files.push_back(&*urdf_file);
+    }
+    ident::CommitTogether(files);
     std::cout << (json ? report.dump(2) + "\n"
                        : ident::IdentificationSummary(report) +
                              "report: " + out_dir + "/report.json, " + out_dir +

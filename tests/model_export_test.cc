@@ -1,0 +1,125 @@
+// Exported models read back to what was exported: the model YAML with new
+// parameters, and a URDF with new inertials (fixed links merged).
+#include "reports/model_export.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+
+#include "ident/dynamics.h"
+#include "ident/measurement_simulation.h"
+#include "ident/model_file.h"
+#include "ident/urdf_reader.h"
+#include "tests/test_support.h"
+
+namespace ident {
+namespace {
+
+// Fixed links in the chain and a fixed side branch (a sensor), whose
+// inertia the reader merges into the moving links.
+const char* kUrdf = R"(<robot name="exported">
+  <link name="base"/>
+  <link name="a"><inertial><origin xyz="0 0 0.1"/><mass value="2"/>
+    <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.01"/></inertial></link>
+  <link name="sensor"><inertial><mass value="0.2"/>
+    <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <link name="b"/>
+  <link name="c"><inertial><origin xyz="0.1 0 0"/><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="flange"><inertial><mass value="0.1"/>
+    <inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+    <origin xyz="0 0 0.2" rpy="0.1 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/></joint>
+  <joint name="to_sensor" type="fixed"><parent link="a"/><child link="sensor"/>
+    <origin xyz="0.05 0 0"/></joint>
+  <joint name="to_b" type="fixed"><parent link="a"/><child link="b"/>
+    <origin xyz="0 0 0.3" rpy="0 0.3 0"/></joint>
+  <joint name="j2" type="revolute"><parent link="b"/><child link="c"/>
+    <origin xyz="0 0.1 0"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/></joint>
+  <joint name="tool" type="fixed"><parent link="c"/><child link="flange"/>
+    <origin xyz="0.2 0 0"/></joint>
+</robot>
+)";
+
+TEST(ModelExport, AUrdfWithNewInertialsReadsBackToThemAndTheirTorques) {
+  const std::string path = testing::UniqueTempPath("export_in.urdf");
+  std::ofstream(path) << kUrdf;
+  ModelLoadOptions chain;
+  chain.tip_link = "flange";
+  const RobotModel model = LoadRobotModel(path, chain);
+  std::mt19937 rng(11);
+  DynamicParameters p = testing::RandomParameters(model, &rng);
+  p.drive.setZero();
+  const std::string exported = testing::UniqueTempPath("export_out.urdf");
+  std::ofstream(exported) << UrdfWithInertials(path, "", "flange", p.links);
+  const RobotModel back = LoadRobotModel(exported, chain);
+  ASSERT_EQ(back.num_joints(), model.num_joints());
+  EXPECT_TRUE(testing::MatricesNear(back.parameters()->links, p.links, 1e-12));
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q, qd, qdd;
+    testing::RandomState(model, &rng, &q, &qd, &qdd);
+    EXPECT_TRUE(testing::MatricesNear(
+        InverseDynamics(back, *back.parameters(), q, qd, qdd),
+        InverseDynamics(model, p, q, qd, qdd),
+        1e-12));
+  }
+}
+
+TEST(ModelExport, AModelYamlWithNewParametersReadsBackToThem) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  std::mt19937 rng(12);
+  DynamicParameters p = testing::RandomParameters(model, &rng);
+  p.drive = p.drive.cwiseAbs();
+  const std::string exported = testing::UniqueTempPath("export.yaml");
+  std::ofstream(exported) << ModelYamlWithParameters(
+      testing::DatasetPath("puma560/model.yaml"), p);
+  const RobotModel back = LoadRobotModel(exported);
+  EXPECT_EQ(back.parameters()->links, p.links);
+  EXPECT_EQ(back.parameters()->drive, p.drive);
+  EXPECT_EQ(back.num_joints(), model.num_joints());
+}
+
+// identify --export-urdf on a log of the URDF arm: the URDF read back gives
+// the consistent estimate's torques, and so fits the log as well as it.
+TEST(ModelExport, IdentifyWritesAUrdfOfTheConsistentEstimate) {
+  const std::string urdf = testing::UniqueTempPath("arm_identify.urdf");
+  std::ofstream(urdf) << kUrdf;
+  const std::string yaml = testing::UniqueTempPath("arm_identify.yaml");
+  std::ofstream(yaml) << "name: exported\nurdf: " << urdf
+                      << "\ntip: flange\ngravity: [0, 0, -9.81]\n";
+  const RobotModel model = LoadRobotModel(yaml);
+  std::mt19937 rng(13);
+  DynamicParameters truth = testing::RandomParameters(model, &rng);
+  truth.drive.setZero();
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 20.0, 100.0, 5, 11);
+  const SimulatedLog sim =
+      SimulateMeasurements(model, truth, trajectory, {}, {});
+  const std::string log = testing::UniqueTempPath("arm_identify_log.csv");
+  WriteLogCsv(log, sim.log);
+  const std::string out = testing::UniqueTempPath("arm_identify_out");
+  const std::string exported = testing::UniqueTempPath("arm_identified.urdf");
+  const testing::ProgramRun run =
+      testing::RunProgram("identify",
+                          log + " --model " + yaml + " --method ols -o " + out +
+                              " --export-urdf " + exported);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  ModelLoadOptions chain;
+  chain.tip_link = "flange";
+  const RobotModel back = LoadRobotModel(exported, chain);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q, qd, qdd;
+    testing::RandomState(model, &rng, &q, &qd, &qdd);
+    // Noise-free: the consistent estimate reproduces the true torques.
+    EXPECT_TRUE(testing::MatricesNear(
+        InverseDynamics(back, *back.parameters(), q, qd, qdd),
+        InverseDynamics(model, truth, q, qd, qdd),
+        1e-6));
+  }
+}
+
+}  // namespace
+}  // namespace ident
