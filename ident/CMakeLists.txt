@@ -14,6 +14,7 @@ add_library(ident
   least_squares.cc
   log_preparation.cc
   log_reader.cc
+  nonlinear_friction.cc
   measurement_simulation.cc
   model_file.cc
   regressor.cc

@@ -452,7 +452,8 @@ IdentificationResult Identify(const RobotModel& model,
   const PreparedLog prepared = PrepareLog(log, options.preparation);
   PreparedRows rows(model, base, prepared, options.block_samples);
   PlotSamples plot;
-  if (options.loss == RobustLoss::kNone && !options.physically_consistent) {
+  if (options.loss == RobustLoss::kNone && !options.physically_consistent &&
+      options.friction == FrictionModel::kLinear) {
     return Estimate(&rows, model, base, options, &plot);
   }
   // Robust: from the OLS estimate (which also checks the rank), over the
@@ -474,6 +475,26 @@ IdentificationResult Identify(const RobotModel& model,
       tau.segment(row, b.size()) = b;
       row += A.rows();
     }
+  }
+  if (options.friction != FrictionModel::kLinear) {
+    IDENT_THROW_UNLESS(options.preparation.decimation == 1,
+                       "friction model: expected no decimation (the curves "
+                       "are fitted on the samples as logged), got ",
+                       options.preparation.decimation);
+    Eigen::MatrixXd qd(prepared.kept.size(), n);
+    for (size_t k = 0; k < prepared.kept.size(); ++k) {
+      qd.row(k) = prepared.log.qd.row(prepared.kept[k]);
+    }
+    const double floor = 1e-12 * std::max(1.0, tau.cwiseAbs().maxCoeff());
+    result.friction = FitNonlinearFriction(model,
+                                           base,
+                                           W,
+                                           tau,
+                                           qd,
+                                           result.beta,
+                                           result.joint_sigma.cwiseMax(floor),
+                                           options.friction);
+    result.friction_model = options.friction;
   }
   if (options.physically_consistent) {
     result.consistent =
@@ -521,7 +542,8 @@ bool CanStream(const IdentificationOptions& options) {
   const PreparationOptions& p = options.preparation;
   return p.cutoff_hz == 0 && !p.derive_rates && p.decimation == 1 &&
          p.margin == 0 && options.loss == RobustLoss::kNone &&
-         !options.physically_consistent;
+         !options.physically_consistent &&
+         options.friction == FrictionModel::kLinear;
 }
 
 IdentificationResult IdentifyStreaming(const RobotModel& model,

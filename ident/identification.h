@@ -11,6 +11,7 @@
 #include "ident/least_squares.h"
 #include "ident/log_preparation.h"
 #include "ident/log_reader.h"
+#include "ident/nonlinear_friction.h"
 #include "ident/robot_model.h"
 #include "ident/robust_fit.h"
 
@@ -40,6 +41,10 @@ struct IdentificationOptions {
   /// parameters with consistent.prior_weight. Needs the log in memory.
   bool physically_consistent = false;
   ConsistentFitOptions consistent;
+  /// Also fit per-joint Stribeck or sigmoid friction curves jointly with
+  /// the other base parameters (Ceres, from the linear estimate), reported
+  /// beside it. Needs the log in memory, without decimation.
+  FrictionModel friction = FrictionModel::kLinear;
 };
 
 /// The physically consistent estimate beside the unconstrained one.
@@ -87,6 +92,9 @@ struct IdentificationResult {
   std::optional<RobustSummary> robust;
   /// Set when options.physically_consistent.
   std::optional<ConsistentSummary> consistent;
+  /// Set when options.friction is not kLinear.
+  std::optional<FrictionFit> friction;
+  FrictionModel friction_model = FrictionModel::kLinear;
 };
 
 /// Base parameters of `model` from a log: prepares it, builds the base

@@ -147,6 +147,41 @@ nlohmann::json IdentificationReport(
                        : nlohmann::json(nullptr)}});
   }
   j["base_parameters"] = list;
+  if (r.friction) {
+    // The friction curves and the base parameters fitted with them.
+    const FrictionFit& f = *r.friction;
+    nlohmann::json joints = nlohmann::json::array();
+    const std::vector<std::string> names =
+        FrictionParameterNames(r.friction_model);
+    for (Eigen::Index j = 0; j < f.friction.rows(); ++j) {
+      nlohmann::json joint = nlohmann::json::object();
+      for (size_t k = 0; k < names.size(); ++k) {
+        joint[names[k]] = {
+            {"value", f.friction(j, k)},
+            {"std",
+             f.friction_std.size() ? nlohmann::json(f.friction_std(j, k))
+                                   : nlohmann::json(nullptr)}};
+      }
+      joints.push_back(joint);
+    }
+    nlohmann::json others = nlohmann::json::array();
+    for (size_t i = 0; i < f.kept.size(); ++i) {
+      others.push_back(
+          {{"name", r.base.standard_names[r.base.independent[f.kept[i]]] + "R"},
+           {"value", f.beta(i)},
+           {"std",
+            f.beta_std.size() ? nlohmann::json(f.beta_std(i))
+                              : nlohmann::json(nullptr)}});
+    }
+    j["friction"] = {{"model", FrictionModelName(r.friction_model)},
+                     {"converged", f.converged},
+                     {"message", f.message},
+                     {"joints", joints},
+                     {"base_parameters", others},
+                     {"relative_error", f.relative_error},
+                     {"residual_rms", ToJson(f.residual_rms)},
+                     {"std_source", "Ceres covariance at the solution"}};
+  }
   if (r.consistent) {
     // The physically consistent estimate: full standard parameters, its
     // base projection, and the cost of consistency in relative error.

@@ -125,6 +125,12 @@ int main(int argc, char** argv) {
                  export_model,
                  "write the model YAML with the physically consistent "
                  "parameters (implies --physically-consistent)");
+  std::string friction = "linear";
+  app.add_option("--friction",
+                 friction,
+                 "also fit per-joint friction curves jointly with the base "
+                 "parameters: stribeck or sigmoid (Ceres)")
+      ->check(CLI::IsMember({"linear", "stribeck", "sigmoid"}));
   std::string export_urdf;
   app.add_option("--export-urdf",
                  export_urdf,
@@ -166,6 +172,9 @@ int main(int argc, char** argv) {
     if (!export_model.empty() || !export_urdf.empty()) {
       options.physically_consistent = true;
     }
+    options.friction = friction == "stribeck"  ? ident::FrictionModel::kStribeck
+                       : friction == "sigmoid" ? ident::FrictionModel::kSigmoid
+                                               : ident::FrictionModel::kLinear;
     if (format.sample_period > 0) format.time_column = "";  // no t column
     const ident::RobotModel model =
         ident::LoadRobotModel(FindModel(model_path, log_path));
