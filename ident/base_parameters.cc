@@ -58,7 +58,10 @@ void CrossCheckWithSpqr(const Eigen::MatrixXd& Ws,
   if (base->rank_spqr < 0) return;
   // Same span: SPQR's leading columns together with ours still have the
   // common rank.
-  const auto& perm = spqr.colsPermutation().indices();
+  // colsPermutation() returns a Map by value: keep it alive while its
+  // indices are read (ASan found the dangling reference).
+  const auto permutation = spqr.colsPermutation();
+  const auto& perm = permutation.indices();
   Eigen::MatrixXd both(Ws.rows(), independent.size() + base->rank_spqr);
   for (size_t k = 0; k < independent.size(); ++k) {
     both.col(k) = Ws.col(independent[k]);
