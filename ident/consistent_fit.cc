@@ -44,8 +44,11 @@ void LinkFromLogCholesky(const T* theta, T* link) {
 
 template void LinkFromLogCholesky<double>(const double*, double*);
 
-Eigen::Matrix<double, 10, 1> LogCholeskyFromLink(
-    const Eigen::Matrix<double, 10, 1>& p) {
+namespace {
+
+// The pseudo-inertia J(p) = [Sigma h; h^T m] of link parameters p (m, h, I
+// at the origin), Sigma = tr(I)/2 1 - I; J is linear in p.
+Eigen::Matrix4d PseudoInertia(const Eigen::Matrix<double, 10, 1>& p) {
   Eigen::Matrix3d I;
   I << p(4), p(5), p(7), p(5), p(6), p(8), p(7), p(8), p(9);
   Eigen::Matrix4d J;
@@ -53,6 +56,14 @@ Eigen::Matrix<double, 10, 1> LogCholeskyFromLink(
   J.topRightCorner<3, 1>() = p.segment<3>(1);
   J.bottomLeftCorner<1, 3>() = p.segment<3>(1).transpose();
   J(3, 3) = p(0);
+  return J;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 10, 1> LogCholeskyFromLink(
+    const Eigen::Matrix<double, 10, 1>& p) {
+  const Eigen::Matrix4d J = PseudoInertia(p);
   // J = U U^T with U upper triangular: the Cholesky factor of J with its
   // rows and columns reversed.
   const Eigen::Matrix4d P = Eigen::Matrix4d::Identity().rowwise().reverse();
@@ -109,19 +120,6 @@ struct LinkPrior {
     return true;
   }
 };
-
-// J(p) of link parameters p (m, h, I at the origin), and its derivative
-// matrices A_k = dJ/dp_k (J is linear in p).
-Eigen::Matrix4d PseudoInertia(const Eigen::Matrix<double, 10, 1>& p) {
-  Eigen::Matrix3d I;
-  I << p(4), p(5), p(7), p(5), p(6), p(8), p(7), p(8), p(9);
-  Eigen::Matrix4d J;
-  J.topLeftCorner<3, 3>() = 0.5 * I.trace() * Eigen::Matrix3d::Identity() - I;
-  J.topRightCorner<3, 1>() = p.segment<3>(1);
-  J.bottomLeftCorner<1, 3>() = p.segment<3>(1).transpose();
-  J(3, 3) = p(0);
-  return J;
-}
 
 // A strictly consistent minimiser of |M pi - z|^2 (+ the prior), by a
 // primal barrier method: f_eps = data - eps sum_i log det J_i(pi) - eps
