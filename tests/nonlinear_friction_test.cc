@@ -50,16 +50,24 @@ INSTANTIATE_TEST_SUITE_P(Models,
                            return std::string(FrictionModelName(info.param));
                          });
 
-// PUMA 560 torques with Stribeck friction on every joint (breakaway 1.6x
-// Coulomb below 0.15 rad/s) and 0.2 N m noise.
-TEST(StribeckFriction, RecoveredWithinItsUncertaintyAndBetterInertia) {
+// PUMA 560 torques with friction curves on every joint and 0.2 N m noise:
+// Stribeck with a breakaway 1.6x Coulomb below 0.15 rad/s, or a sigmoid
+// whose slope at rest is 1 / (0.05 rad/s), shifted by 0.02 rad/s.
+class FrictionCurves : public ::testing::TestWithParam<FrictionModel> {};
+
+TEST_P(FrictionCurves, RecoveredWithinTheirUncertaintyAndBetterInertia) {
+  const FrictionModel kind = GetParam();
   const RobotModel model = testing::LoadDataset("puma560");
   const int n = model.num_joints();
   DynamicParameters rigid = *model.parameters();
-  Eigen::MatrixXd curves(n, 5);
+  Eigen::MatrixXd curves(n, FrictionParameterCount(kind));
   for (int j = 0; j < n; ++j) {
     const double fc = rigid.drive(2, j), fv = rigid.drive(1, j);
-    curves.row(j) << fc, 1.6 * fc, std::log(0.15), std::log(2.0), fv;
+    if (kind == FrictionModel::kStribeck) {
+      curves.row(j) << fc, 1.6 * fc, std::log(0.15), std::log(2.0), fv;
+    } else {
+      curves.row(j) << 2.0 * fc, 20.0, 0.02, fv;
+    }
     rigid.drive(1, j) = rigid.drive(2, j) = 0.0;  // the curves replace them
   }
   JointLog log = testing::FourierTrajectory(model, 60.0, 100.0, 5, 11);
@@ -74,7 +82,7 @@ TEST(StribeckFriction, RecoveredWithinItsUncertaintyAndBetterInertia) {
                                           log.qd.row(k).transpose(),
                                           log.qdd.row(k).transpose());
     for (int j = 0; j < n; ++j) {
-      tau(j) += FrictionTorque(FrictionModel::kStribeck,
+      tau(j) += FrictionTorque(kind,
                                Eigen::RowVectorXd(curves.row(j)).data(),
                                log.qd(k, j),
                                nullptr) +
@@ -84,17 +92,16 @@ TEST(StribeckFriction, RecoveredWithinItsUncertaintyAndBetterInertia) {
   }
   IdentificationOptions options;
   options.method = EstimationMethod::kOls;
-  options.friction = FrictionModel::kStribeck;
+  options.friction = kind;
   const IdentificationResult r = Identify(model, log, options);
   ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
   ASSERT_TRUE(r.friction.has_value());
   const FrictionFit& fit = *r.friction;
   ASSERT_TRUE(fit.converged) << fit.message;
   for (int j = 0; j < n; ++j) {
-    for (int k = 0; k < 5; ++k) {
+    for (int k = 0; k < curves.cols(); ++k) {
       EXPECT_NEAR(fit.friction(j, k), curves(j, k), 4 * fit.friction_std(j, k))
-          << "joint " << j + 1 << " "
-          << FrictionParameterNames(FrictionModel::kStribeck)[k];
+          << "joint " << j + 1 << " " << FrictionParameterNames(kind)[k];
     }
   }
   // The other base parameters: closer to the truth than the linear fit's.
@@ -108,6 +115,14 @@ TEST(StribeckFriction, RecoveredWithinItsUncertaintyAndBetterInertia) {
   EXPECT_LT(nonlinear, 0.5 * linear) << nonlinear << " vs " << linear;
   EXPECT_LT(fit.relative_error, r.relative_error);
 }
+
+INSTANTIATE_TEST_SUITE_P(Models,
+                         FrictionCurves,
+                         ::testing::Values(FrictionModel::kStribeck,
+                                           FrictionModel::kSigmoid),
+                         [](const auto& info) {
+                           return std::string(FrictionModelName(info.param));
+                         });
 
 }  // namespace
 }  // namespace ident
