@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +33,11 @@ Eigen::Matrix<double, 10, 1> LogCholeskyFromLink(
 struct ConsistentFitOptions {
   /// Weight of sum (pi - pi_nominal)^2 beside the data term (0: none).
   double prior_weight = 0.0;
+  /// Uncertainty by a seeded block bootstrap over the log: this many refits
+  /// on blocks of `bootstrap_block` samples drawn with replacement (0: none).
+  int bootstrap = 0;
+  int bootstrap_block = 100;
+  std::uint32_t bootstrap_seed = 1;
   int max_iterations = 3000;
 };
 

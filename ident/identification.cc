@@ -2,6 +2,7 @@
 
 #include <Eigen/QR>
 #include <cmath>
+#include <random>
 
 #include "ident/error.h"
 #include "ident/regressor.h"
@@ -404,24 +405,30 @@ ConsistentSummary FitConsistentlyToRows(const RobotModel& model,
     const double floor = 1e-14 * std::max(1.0, tau.cwiseAbs().maxCoeff());
     weight = linear.joint_sigma.cwiseMax(floor).cwiseInverse();
   }
-  Eigen::MatrixXd Ww = W;
-  Eigen::VectorXd tw = tau;
-  for (Eigen::Index i = 0; i < W.rows(); ++i) {
-    Ww.row(i) *= weight(i % n);
-    tw(i) *= weight(i % n);
-  }
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Ww);
-  const Eigen::Index r = W.cols();
-  const Eigen::MatrixXd R =
-      qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
-  const Eigen::VectorXd z = (qr.householderQ().transpose() * tw).head(r);
-  const ConsistentFit fit = FitConsistently(model,
-                                            base,
-                                            R,
-                                            z,
-                                            model.parameters(),
-                                            model.parameters(),
-                                            options.consistent);
+  const Eigen::Index samples = W.rows() / n;
+  // The fit of the (weighted) rows of the given samples, through the QR
+  // reduction R beta - z.
+  auto fit_samples = [&](const std::vector<Eigen::Index>& rows_of,
+                         const std::optional<DynamicParameters>& start) {
+    Eigen::MatrixXd Ww(rows_of.size() * n, W.cols());
+    Eigen::VectorXd tw(rows_of.size() * n);
+    for (size_t s = 0; s < rows_of.size(); ++s) {
+      for (int j = 0; j < n; ++j) {
+        Ww.row(s * n + j) = weight(j) * W.row(rows_of[s] * n + j);
+        tw(s * n + j) = weight(j) * tau(rows_of[s] * n + j);
+      }
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Ww);
+    const Eigen::Index r = W.cols();
+    const Eigen::MatrixXd R =
+        qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+    const Eigen::VectorXd z = (qr.householderQ().transpose() * tw).head(r);
+    return FitConsistently(
+        model, base, R, z, start, model.parameters(), options.consistent);
+  };
+  std::vector<Eigen::Index> all(samples);
+  for (Eigen::Index s = 0; s < samples; ++s) all[s] = s;
+  const ConsistentFit fit = fit_samples(all, model.parameters());
   ConsistentSummary summary;
   summary.converged = fit.converged;
   summary.message = fit.message;
@@ -435,6 +442,40 @@ ConsistentSummary FitConsistentlyToRows(const RobotModel& model,
   for (int i = 0; i < n; ++i) {
     summary.all_links_valid &= IsPhysicallyValid(
         Eigen::Matrix<double, 10, 1>(fit.parameters.links.col(i)), 1e-9);
+  }
+  // Block bootstrap: refits on blocks of samples drawn with replacement
+  // (blocks keep the noise's correlation in time), from the fit itself.
+  const ConsistentFitOptions& c = options.consistent;
+  if (c.bootstrap > 1 && fit.converged) {
+    const Eigen::Index block = std::max(1, c.bootstrap_block);
+    const Eigen::Index blocks = std::max<Eigen::Index>(1, samples / block);
+    std::mt19937 rng(c.bootstrap_seed);
+    std::uniform_int_distribution<Eigen::Index> pick(0, blocks - 1);
+    Eigen::MatrixXd betas(base.rank, c.bootstrap);
+    Eigen::MatrixXd standards(model.num_parameters(), c.bootstrap);
+    for (int b = 0; b < c.bootstrap; ++b) {
+      std::vector<Eigen::Index> rows_of;
+      for (Eigen::Index k = 0; k < blocks; ++k) {
+        const Eigen::Index first = pick(rng) * block;
+        for (Eigen::Index s = first; s < std::min(first + block, samples);
+             ++s) {
+          rows_of.push_back(s);
+        }
+      }
+      const ConsistentFit again = fit_samples(rows_of, fit.parameters);
+      betas.col(b) = again.beta;
+      standards.col(b) = model.ToVector(again.parameters);
+    }
+    auto spread = [](const Eigen::MatrixXd& x) {
+      const Eigen::VectorXd mean = x.rowwise().mean();
+      return ((x.colwise() - mean).rowwise().squaredNorm() /
+              std::max<Eigen::Index>(1, x.cols() - 1))
+          .cwiseSqrt()
+          .eval();
+    };
+    summary.beta_std = spread(betas);
+    summary.standard_std = spread(standards);
+    summary.bootstrap = c.bootstrap;
   }
   return summary;
 }

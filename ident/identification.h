@@ -53,7 +53,11 @@ struct ConsistentSummary {
   std::string message;
   DynamicParameters parameters;  // full standard parameters, every link valid
   Eigen::VectorXd beta;          // their base projection
-  double relative_error = 0.0;   // |tau - W_b beta| / |tau|, unweighted
+  /// Block-bootstrap std of beta and of the standard parameters (empty
+  /// without options.consistent.bootstrap).
+  Eigen::VectorXd beta_std, standard_std;
+  int bootstrap = 0;
+  double relative_error = 0.0;  // |tau - W_b beta| / |tau|, unweighted
   bool all_links_valid = false;
   int iterations = 0;
 };

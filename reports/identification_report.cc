@@ -200,6 +200,14 @@ nlohmann::json IdentificationReport(
         {"relative_error", c.relative_error},
         {"unconstrained_relative_error", r.relative_error},
         {"base_values", ToJson(c.beta)},
+        {"base_std",
+         c.bootstrap ? ToJson(c.beta_std) : nlohmann::json(nullptr)},
+        {"standard_std",
+         c.bootstrap ? ToJson(c.standard_std) : nlohmann::json(nullptr)},
+        {"std_source",
+         c.bootstrap
+             ? "block bootstrap, " + std::to_string(c.bootstrap) + " refits"
+             : std::string("none (use --bootstrap N)")},
         {"links", links},
         {"links_order",
          "m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz (inertia "

@@ -126,6 +126,39 @@ TEST_P(Consistent, OnNoisyDataItCostsUnderOnePercentOfRelativeError) {
   }
 }
 
+// The block bootstrap's std of the consistent base parameters is near the
+// least-squares std (narrower where consistency bounds a parameter: the
+// wrist's Ixz4 and Ixy5 come out at about half of it), and covers the
+// errors.
+TEST(ConsistentFit, BootstrapStdMatchesTheLeastSquaresOne) {
+  const RobotModel truth = testing::LoadDataset("puma560");
+  const RobotModel model = WithoutParameters(truth);
+  const JointLog trajectory =
+      testing::FourierTrajectory(truth, 20.0, 100.0, 5, 11);
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(truth.num_joints(), 0.2);
+  const SimulatedLog sim =
+      SimulateMeasurements(truth, *truth.parameters(), trajectory, {}, noise);
+  IdentificationOptions options;
+  options.method = EstimationMethod::kOls;
+  options.physically_consistent = true;
+  options.consistent.bootstrap = 25;
+  const IdentificationResult r = Identify(model, sim.log, options);
+  ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
+  const ConsistentSummary& c = *r.consistent;
+  ASSERT_EQ(c.bootstrap, 25);
+  ASSERT_EQ(c.beta_std.size(), r.base.rank);
+  const Eigen::VectorXd expected =
+      r.base.K * truth.ToVector(*truth.parameters());
+  for (int k = 0; k < r.base.rank; ++k) {
+    const double ratio = c.beta_std(k) / r.beta_std(k);
+    EXPECT_GT(ratio, 0.3) << r.base.combinations[k];
+    EXPECT_LT(ratio, 2.0) << r.base.combinations[k];
+    EXPECT_NEAR(c.beta(k), expected(k), 4 * c.beta_std(k))
+        << r.base.combinations[k];
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models,
                          Consistent,
                          ::testing::Values("uarm2", "puma560", "panda"));

@@ -120,6 +120,14 @@ int main(int argc, char** argv) {
                  "pull the consistent fit towards the model's nominal "
                  "parameters with this weight")
       ->check(ident::AtLeastZero());
+  app.add_option("--bootstrap",
+                 options.consistent.bootstrap,
+                 "std of the consistent fit from N block-bootstrap refits")
+      ->check(ident::AtLeastZero());
+  app.add_option("--bootstrap-block",
+                 options.consistent.bootstrap_block,
+                 "samples per bootstrap block")
+      ->check(ident::AboveZero());
   std::string export_model;
   app.add_option("--export-model",
                  export_model,
