@@ -222,6 +222,12 @@ ceres::CostFunction* MakeDataCost(const RobotModel& model,
 
 }  // namespace
 
+ceres::CostFunction* NewLinkPriorCost(
+    const Eigen::Matrix<double, 10, 1>& reference, double weight) {
+  return new ceres::AutoDiffCostFunction<LinkPrior, 10, 10>(
+      new LinkPrior{reference, weight});
+}
+
 ceres::CostFunction* NewConsistentDataCost(const RobotModel& model,
                                            const BaseParameters& base,
                                            const Eigen::MatrixXd& R,

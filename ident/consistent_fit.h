@@ -73,4 +73,9 @@ ceres::CostFunction* NewConsistentDataCost(const RobotModel& model,
                                            const Eigen::MatrixXd& R,
                                            const Eigen::VectorXd& z);
 
+/// sqrt(w) (pi(theta) - pi_ref) of one link (the prior and the proximal
+/// term of FitConsistently), exposed for the gradient checks.
+ceres::CostFunction* NewLinkPriorCost(
+    const Eigen::Matrix<double, 10, 1>& reference, double weight);
+
 }  // namespace ident

@@ -68,6 +68,19 @@ TEST(ConsistentFit, TheDataCostsJacobianMatchesFiniteDifferences) {
       << results.error_log;
 }
 
+TEST(ConsistentFit, ThePriorCostsJacobianMatchesFiniteDifferences) {
+  Link reference;
+  reference << 2, 0.1, -0.2, 0.05, 0.03, 0.001, 0.04, -0.002, 0.003, 0.02;
+  std::unique_ptr<ceres::CostFunction> cost(NewLinkPriorCost(reference, 3.0));
+  Link theta;
+  theta << 0.3, -0.5, 0.2, 0.1, 0.4, -0.3, 0.2, 0.1, -0.2, 0.3;
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker checker(cost.get(), no_manifolds, {});
+  ceres::GradientChecker::ProbeResults results;
+  const double* blocks[] = {theta.data()};
+  EXPECT_TRUE(checker.Probe(blocks, 1e-7, &results)) << results.error_log;
+}
+
 // The model to identify with, without its nominal parameters: the fit then
 // starts from unit-mass links, not from the truth.
 RobotModel WithoutParameters(const RobotModel& model) {
