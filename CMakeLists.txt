@@ -13,6 +13,12 @@ if(IDENT_SANITIZE OR IDENT_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan Eigen stops trusting glibc's 16-byte malloc alignment and
+  # switches to its own aligned allocator, while the prebuilt libceres.a
+  # keeps plain malloc: Eigen objects that cross between the two (Ceres'
+  # covariance, GradientChecker results) are then freed by the wrong one.
+  # glibc and ASan both return 16-byte aligned blocks, so say so.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(IDENT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
