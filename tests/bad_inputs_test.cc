@@ -32,22 +32,6 @@ std::vector<std::string> CaseNames() {
   return names;
 }
 
-std::string Contents(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> Listing(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    names.push_back(fs::relative(entry.path(), dir).string());
-  }
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
 void Replace(std::string* text,
              const std::string& from,
              const std::string& to) {
@@ -75,8 +59,8 @@ TEST_P(BadInput, GivesItsOneLineErrorAndWritesNothing) {
   for (const char* name : kEarlierOutputs) {
     std::ofstream(out / name) << "earlier " << name << "\n";
   }
-  const std::vector<std::string> out_before = Listing(out);
-  const std::vector<std::string> case_before = Listing(dir);
+  const std::vector<std::string> out_before = testing::ListFolder(out);
+  const std::vector<std::string> case_before = testing::ListFolder(dir);
 
   auto substitute = [&](std::string text) {
     Replace(&text, "{case}", dir.string());
@@ -84,9 +68,9 @@ TEST_P(BadInput, GivesItsOneLineErrorAndWritesNothing) {
     Replace(&text, "{out}", out.string());
     return text;
   };
-  std::string command = Contents(dir / "command");
+  std::string command = testing::FileContents(dir / "command");
   command = substitute(command.substr(0, command.find('\n')));
-  std::istringstream expected(Contents(dir / "expected"));
+  std::istringstream expected(testing::FileContents(dir / "expected"));
   int expected_exit = -1;
   std::string expected_line;
   expected >> expected_exit;
@@ -99,11 +83,12 @@ TEST_P(BadInput, GivesItsOneLineErrorAndWritesNothing) {
       testing::RunProgram(command.substr(0, space), command.substr(space + 1));
   EXPECT_EQ(run.exit_code, expected_exit) << run.err;
   EXPECT_EQ(run.err, expected_line + "\n");
-  EXPECT_EQ(Listing(out), out_before);
+  EXPECT_EQ(testing::ListFolder(out), out_before);
   for (const char* name : kEarlierOutputs) {
-    EXPECT_EQ(Contents(out / name), std::string("earlier ") + name + "\n");
+    EXPECT_EQ(testing::FileContents(out / name),
+              std::string("earlier ") + name + "\n");
   }
-  EXPECT_EQ(Listing(dir), case_before);
+  EXPECT_EQ(testing::ListFolder(dir), case_before);
   fs::remove_all(out);
 }
 

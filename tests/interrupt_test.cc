@@ -28,22 +28,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Contents(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> Listing(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    names.push_back(entry.path().filename().string());
-  }
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
 // A child that writes part of a file, then gets the signal.
 int ExitCodeOfWriterInterruptedBy(int signal, const std::string& path) {
   const pid_t pid = fork();
@@ -64,7 +48,7 @@ TEST(Interrupt, AWriterInterruptedLeavesNoFileAndExitsNonZero) {
   fs::create_directories(dir);
   EXPECT_EQ(ExitCodeOfWriterInterruptedBy(SIGINT, dir / "out.csv"), 130);
   EXPECT_EQ(ExitCodeOfWriterInterruptedBy(SIGTERM, dir / "out.csv"), 143);
-  EXPECT_TRUE(Listing(dir).empty());
+  EXPECT_TRUE(testing::ListFolder(dir).empty());
 }
 
 TEST(Interrupt, OutputsCommittedTogetherAllAppear) {
@@ -74,11 +58,12 @@ TEST(Interrupt, OutputsCommittedTogetherAllAppear) {
     AtomicFileWriter a((dir / "a.csv").string()), b((dir / "b.json").string());
     a.stream() << "a";
     b.stream() << "b";
-    EXPECT_TRUE(Listing(dir).size() == 2);  // the two temporaries
+    EXPECT_TRUE(testing::ListFolder(dir).size() == 2);  // the two temporaries
     CommitTogether({&a, &b});
   }
-  EXPECT_EQ(Listing(dir), (std::vector<std::string>{"a.csv", "b.json"}));
-  EXPECT_EQ(Contents(dir / "a.csv"), "a");
+  EXPECT_EQ(testing::ListFolder(dir),
+            (std::vector<std::string>{"a.csv", "b.json"}));
+  EXPECT_EQ(testing::FileContents(dir / "a.csv"), "a");
 }
 
 // Starts build/ident/<program> with stderr to a file.
@@ -114,7 +99,7 @@ int InterruptWhenItSays(pid_t pid,
   bool seen = false;
   for (int k = 0; k < 1200 && !seen; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    seen = Contents(err_path).find(text) != std::string::npos;
+    seen = testing::FileContents(err_path).find(text) != std::string::npos;
   }
   kill(pid, SIGINT);
   int status = 0;
@@ -134,11 +119,13 @@ TEST(Interrupt, ExciteInterruptedDuringTheDesignKeepsTheOldOutput) {
                            (dir / "traj.csv").string()},
                           err);
   EXPECT_EQ(InterruptWhenItSays(pid, err, "iteration 10,"), 130)
-      << Contents(err);
-  EXPECT_EQ(Listing(dir), std::vector<std::string>{"traj.csv"});
-  EXPECT_TRUE(Contents(dir / "traj.csv") == "an earlier trajectory\n");
-  EXPECT_NE(Contents(err).find("excite: interrupted (SIGINT); unfinished "
-                               "output files removed\n"),
+      << testing::FileContents(err);
+  EXPECT_EQ(testing::ListFolder(dir), std::vector<std::string>{"traj.csv"});
+  EXPECT_TRUE(testing::FileContents(dir / "traj.csv") ==
+              "an earlier trajectory\n");
+  EXPECT_NE(testing::FileContents(err).find(
+                "excite: interrupted (SIGINT); unfinished "
+                "output files removed\n"),
             std::string::npos);
 }
 
@@ -181,9 +168,11 @@ TEST(Interrupt, IdentifyInterruptedWhileStreamingWritesNothing) {
                            (dir / "out").string()},
                           err);
   EXPECT_EQ(InterruptWhenItSays(pid, err, " samples read"), 130)
-      << Contents(err);
-  EXPECT_EQ(Listing(dir / "out"), std::vector<std::string>{"report.json"});
-  EXPECT_TRUE(Contents(dir / "out" / "report.json") == "{\"earlier\": true}\n");
+      << testing::FileContents(err);
+  EXPECT_EQ(testing::ListFolder(dir / "out"),
+            std::vector<std::string>{"report.json"});
+  EXPECT_TRUE(testing::FileContents(dir / "out" / "report.json") ==
+              "{\"earlier\": true}\n");
   fs::remove(log);
 }
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "ident/error.h"
 #include "ident/log_reader.h"
@@ -39,6 +40,12 @@ void RandomState(const RobotModel& model,
 /// A path in the test temporary folder unique to this process: ctest runs
 /// test cases in parallel, each in its own process.
 std::string UniqueTempPath(const std::string& name);
+
+/// The whole file, or "" if it cannot be read.
+std::string FileContents(const std::string& path);
+
+/// Paths under `dir` (recursively), relative to it, sorted.
+std::vector<std::string> ListFolder(const std::string& dir);
 
 /// Result of running one of the toolkit's executables.
 struct ProgramRun {
