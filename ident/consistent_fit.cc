@@ -44,23 +44,6 @@ void LinkFromLogCholesky(const T* theta, T* link) {
 
 template void LinkFromLogCholesky<double>(const double*, double*);
 
-namespace {
-
-// The pseudo-inertia J(p) = [Sigma h; h^T m] of link parameters p (m, h, I
-// at the origin), Sigma = tr(I)/2 1 - I; J is linear in p.
-Eigen::Matrix4d PseudoInertia(const Eigen::Matrix<double, 10, 1>& p) {
-  Eigen::Matrix3d I;
-  I << p(4), p(5), p(7), p(5), p(6), p(8), p(7), p(8), p(9);
-  Eigen::Matrix4d J;
-  J.topLeftCorner<3, 3>() = 0.5 * I.trace() * Eigen::Matrix3d::Identity() - I;
-  J.topRightCorner<3, 1>() = p.segment<3>(1);
-  J.bottomLeftCorner<1, 3>() = p.segment<3>(1).transpose();
-  J(3, 3) = p(0);
-  return J;
-}
-
-}  // namespace
-
 Eigen::Matrix<double, 10, 1> LogCholeskyFromLink(
     const Eigen::Matrix<double, 10, 1>& p) {
   const Eigen::Matrix4d J = PseudoInertia(p);

@@ -234,17 +234,20 @@ Eigen::Matrix3d InertiaAboutOrigin(const Eigen::Matrix<double, 10, 1>& p) {
   return I;
 }
 
-bool IsPhysicallyValid(const Eigen::Matrix<double, 10, 1>& p,
-                       double tolerance) {
-  if (!p.allFinite() || p(0) < -tolerance) return false;
-  // Pseudo-inertia J = [Sigma h; h^T m], Sigma = tr(I)/2 * 1 - I, must be
-  // positive semidefinite (Wensing et al. 2017).
+Eigen::Matrix4d PseudoInertia(const Eigen::Matrix<double, 10, 1>& p) {
   const Eigen::Matrix3d I = InertiaAboutOrigin(p);
   Eigen::Matrix4d J;
   J.topLeftCorner<3, 3>() = 0.5 * I.trace() * Eigen::Matrix3d::Identity() - I;
   J.topRightCorner<3, 1>() = p.segment<3>(1);
   J.bottomLeftCorner<1, 3>() = p.segment<3>(1).transpose();
   J(3, 3) = p(0);
+  return J;
+}
+
+bool IsPhysicallyValid(const Eigen::Matrix<double, 10, 1>& p,
+                       double tolerance) {
+  if (!p.allFinite() || p(0) < -tolerance) return false;
+  const Eigen::Matrix4d J = PseudoInertia(p);
   const double scale = std::max(1.0, J.cwiseAbs().maxCoeff());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(J);
   return eig.eigenvalues().minCoeff() >= -tolerance * scale;

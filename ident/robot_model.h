@@ -196,4 +196,8 @@ Eigen::Matrix<double, 10, 1> LinkParametersInFrame(
 /// 3x3 inertia about the link origin from the 10-vector.
 Eigen::Matrix3d InertiaAboutOrigin(const Eigen::Matrix<double, 10, 1>& link);
 
+/// The pseudo-inertia J = [Sigma h; h^T m], Sigma = tr(I)/2 1 - I, of the
+/// link (Wensing et al. 2017): linear in the 10-vector, PSD for real bodies.
+Eigen::Matrix4d PseudoInertia(const Eigen::Matrix<double, 10, 1>& link);
+
 }  // namespace ident

@@ -83,6 +83,23 @@ std::string LineChart(const std::string& title,
   return out.str();
 }
 
+// "relative error X (<baseline> Y)", or why the fit is not to be trusted.
+std::string FitOutcome(const nlohmann::json& fit,
+                       double baseline_error,
+                       const std::string& baseline) {
+  std::ostringstream out;
+  out << "relative error " << Format("%.4g", fit["relative_error"].get<double>())
+      << " (" << baseline << " " << Format("%.4g", baseline_error) << ")";
+  if (!fit["converged"].get<bool>()) {
+    out << ", DID NOT CONVERGE: " << fit["message"].get<std::string>();
+  } else if (fit.contains("all_links_valid") &&
+             !fit["all_links_valid"].get<bool>()) {
+    out << ", NOT ALL LINKS PHYSICALLY VALID";
+  }
+  out << "\n";
+  return out.str();
+}
+
 }  // namespace
 
 std::string UndeterminedMessage(const IdentificationResult& result) {
@@ -245,6 +262,25 @@ std::string IdentificationSummary(const nlohmann::json& j) {
   for (const auto& v : j["residual_rms"])
     out << " " << Format("%.4g", v.get<double>());
   out << "\n";
+  // The nonlinear fits are summarised too: a fit that did not converge must
+  // be visible without opening the JSON.
+  if (j.contains("robust")) {
+    const nlohmann::json& r = j["robust"];
+    out << r["loss"].get<std::string>() << ": "
+        << r["down_weighted_rows"].get<long>() << " of "
+        << r["rows"].get<long>() << " rows down-weighted\n";
+  }
+  if (j.contains("friction")) {
+    const nlohmann::json& f = j["friction"];
+    out << "friction (" << f["model"].get<std::string>() << "): "
+        << FitOutcome(f, j["relative_error"].get<double>(), "linear friction");
+  }
+  if (j.contains("physically_consistent")) {
+    out << "physically consistent: "
+        << FitOutcome(j["physically_consistent"],
+                      j["relative_error"].get<double>(),
+                      "unconstrained");
+  }
   if (j.contains("validation")) {
     out << "validation: relative error "
         << Format("%.4g", j["validation"]["relative_error"].get<double>())

@@ -9,6 +9,7 @@
 #include "ident/base_parameters.h"
 #include "ident/measurement_simulation.h"
 #include "ident/model_file.h"
+#include "reports/identification_report.h"
 #include "tests/test_support.h"
 
 namespace ident {
@@ -16,6 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 nlohmann::json ReadJson(const std::string& path) {
   std::ifstream in(path);
@@ -147,6 +149,15 @@ TEST(IdentifyCli, ExportsAPhysicallyConsistentModelThatLoadsBack) {
   const double consistent = c["relative_error"],
                free = report["relative_error"];
   EXPECT_LE(consistent, 1.01 * free);
+  // The summary line says how the consistent fit went, and says it loudly
+  // when it did not converge.
+  EXPECT_THAT(run.out, HasSubstr("physically consistent: relative error"));
+  EXPECT_THAT(run.out, Not(HasSubstr("DID NOT CONVERGE")));
+  nlohmann::json stalled = report;
+  stalled["physically_consistent"]["converged"] = false;
+  stalled["physically_consistent"]["message"] = "iteration limit";
+  EXPECT_THAT(IdentificationSummary(stalled),
+              HasSubstr("DID NOT CONVERGE: iteration limit"));
   const RobotModel model = LoadRobotModel(exported);
   ASSERT_TRUE(model.parameters().has_value());
   const DynamicParameters& p = *model.parameters();
