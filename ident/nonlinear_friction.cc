@@ -45,13 +45,16 @@ double FrictionTorque(FrictionModel model,
     const double x = std::abs(v) / vs;
     const double xd = x > 0 ? std::pow(x, delta) : 0.0;
     const double E = std::exp(-xd);
+    // E x^delta tends to 0 as x^delta overflows; inf * 0 would give NaN and
+    // a NaN Jacobian stops Ceres where the Stribeck term has died out.
+    const double E_xd = std::isfinite(xd) ? E * xd : 0.0;
     if (g != nullptr) {
       g[0] = (1 - E) * s;
       g[1] = E * s;
       // d/dlog vs of -(|v|/vs)^delta is delta (|v|/vs)^delta.
-      g[2] = (fs - fc) * s * E * delta * xd;
+      g[2] = (fs - fc) * s * E_xd * delta;
       // d/dlog delta of -(x^delta) is -x^delta log(x) delta.
-      g[3] = x > 0 ? -(fs - fc) * s * E * xd * std::log(x) * delta : 0.0;
+      g[3] = x > 0 ? -(fs - fc) * s * E_xd * std::log(x) * delta : 0.0;
       g[4] = v;
     }
     return (fc + (fs - fc) * E) * s + fv * v;
@@ -216,10 +219,32 @@ FrictionFit FitNonlinearFriction(const RobotModel& model,
   options.parameter_tolerance = 1e-12;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  fit.converged = summary.IsSolutionUsable();
+  // An iteration limit is not convergence: the point may be far from it.
+  fit.converged = summary.termination_type == ceres::CONVERGENCE;
   fit.message = summary.BriefReport();
   fit.iterations = static_cast<int>(summary.iterations.size());
   fit.friction = phi.transpose();
+  // Residuals where the solver stopped, converged or not: the report
+  // compares them with the linear fit either way.
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+  double tau_squared = 0.0;
+  for (Eigen::Index s = 0; s < samples; ++s) {
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Index row = s * n + j;
+      double predicted =
+          FrictionTorque(friction, phi.col(j).data(), qd(s, j), nullptr);
+      for (int k = 0; k < r; ++k)
+        predicted += W(row, fit.kept[k]) * fit.beta(k);
+      const double e = tau(row) - predicted;
+      ss(j) += e * e;
+      tau_squared += tau(row) * tau(row);
+    }
+  }
+  fit.residual_rms =
+      (ss / static_cast<double>(std::max<Eigen::Index>(1, samples)))
+          .cwiseSqrt();
+  fit.relative_error =
+      tau_squared > 0 ? std::sqrt(ss.sum() / tau_squared) : 0.0;
   if (!fit.converged) return fit;
 
   ceres::Covariance::Options covariance_options;
@@ -249,26 +274,6 @@ FrictionFit FitNonlinearFriction(const RobotModel& model,
     fit.message = "the covariance at the friction fit is singular";
     return fit;
   }
-  // Residuals of the fit.
-  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
-  double tau_squared = 0.0;
-  for (Eigen::Index s = 0; s < samples; ++s) {
-    for (int j = 0; j < n; ++j) {
-      const Eigen::Index row = s * n + j;
-      double predicted =
-          FrictionTorque(friction, phi.col(j).data(), qd(s, j), nullptr);
-      for (int k = 0; k < r; ++k)
-        predicted += W(row, fit.kept[k]) * fit.beta(k);
-      const double e = tau(row) - predicted;
-      ss(j) += e * e;
-      tau_squared += tau(row) * tau(row);
-    }
-  }
-  fit.residual_rms =
-      (ss / static_cast<double>(std::max<Eigen::Index>(1, samples)))
-          .cwiseSqrt();
-  fit.relative_error =
-      tau_squared > 0 ? std::sqrt(ss.sum() / tau_squared) : 0.0;
   return fit;
 }
 

@@ -140,7 +140,8 @@ RobustFit FitRobustly(const Eigen::MatrixXd& W,
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   fit.iterations = static_cast<int>(summary.iterations.size());
-  fit.converged = summary.IsSolutionUsable();
+  // An iteration limit is not convergence: the point may be far from it.
+  fit.converged = summary.termination_type == ceres::CONVERGENCE;
   fit.message = summary.BriefReport();
   if (!fit.converged) return fit;
 

@@ -108,6 +108,25 @@ TEST(IdentifyCli, ALogThatDoesNotExciteNamesTheParametersAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out + "/report.json"));
 }
 
+// The UArm II log has plain Coulomb friction: a Stribeck curve's speed and
+// shape are not determined by it, the fit runs into its iteration limit, and
+// identify must say so rather than report the point it stopped at as an
+// estimate. Its residuals are still those of the point reached.
+TEST(IdentifyCli, AStribeckFitWithoutABreakawayIsReportedAsNotConverged) {
+  const std::string out = testing::UniqueTempPath("id_stribeck");
+  const testing::ProgramRun r = testing::RunProgram(
+      "identify",
+      testing::DatasetPath("uarm2/log.csv") + " --friction stribeck -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("friction (stribeck): relative error"));
+  EXPECT_THAT(r.out, HasSubstr("DID NOT CONVERGE"));
+  const nlohmann::json report = ReadJson(out + "/report.json");
+  EXPECT_FALSE(report["friction"]["converged"].get<bool>());
+  const double stopped = report["friction"]["relative_error"];
+  EXPECT_GT(stopped, 0.0);
+  EXPECT_LE(stopped, 1.01 * report["relative_error"].get<double>());
+}
+
 TEST(IdentifyCli, MissingModelIsNamed) {
   const std::string log = testing::UniqueTempPath("orphan.csv");
   std::ofstream(log) << "t,q1,tau1\n0,0,0\n";

@@ -42,6 +42,23 @@ TEST_P(FrictionJacobian, MatchesFiniteDifferences) {
   }
 }
 
+// Far out on a steep Stribeck curve (|v| / vs)^delta overflows: the curve is
+// then Coulomb plus viscous and its shape derivatives are 0, not inf * 0 =
+// NaN (a NaN Jacobian made Ceres stop with FAILURE on logs without a
+// Stribeck effect, where delta runs away).
+TEST(StribeckCurve, FiniteWhereTheBreakawayHasDiedOut) {
+  const double fc = 0.8, fs = 1.1, fv = 0.4;
+  const double phi[] = {fc, fs, std::log(0.1), std::log(3000.0), fv};
+  for (const double v : {-2.0, 1.5}) {
+    double g[5];
+    const double f = FrictionTorque(FrictionModel::kStribeck, phi, v, g);
+    EXPECT_DOUBLE_EQ(f, fc * (v > 0 ? 1 : -1) + fv * v);
+    EXPECT_EQ(g[2], 0.0);
+    EXPECT_EQ(g[3], 0.0);
+    EXPECT_DOUBLE_EQ(g[0], v > 0 ? 1 : -1);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models,
                          FrictionJacobian,
                          ::testing::Values(FrictionModel::kStribeck,
