@@ -88,8 +88,9 @@ std::string FitOutcome(const nlohmann::json& fit,
                        double baseline_error,
                        const std::string& baseline) {
   std::ostringstream out;
-  out << "relative error " << Format("%.4g", fit["relative_error"].get<double>())
-      << " (" << baseline << " " << Format("%.4g", baseline_error) << ")";
+  out << "relative error "
+      << Format("%.4g", fit["relative_error"].get<double>()) << " (" << baseline
+      << " " << Format("%.4g", baseline_error) << ")";
   if (!fit["converged"].get<bool>()) {
     out << ", DID NOT CONVERGE: " << fit["message"].get<std::string>();
   } else if (fit.contains("all_links_valid") &&
