@@ -8,49 +8,63 @@
 #include "ident/urdf_reader.h"
 
 namespace ident {
+namespace {
+
+// The same rule as LoadRobotModel: a .urdf file is a URDF, anything else a
+// model YAML.
+bool IsUrdfPath(const std::string& path) {
+  return std::filesystem::path(path).extension() == ".urdf";
+}
+
+YAML::Node ReadModelYaml(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    internal::ThrowInputError(
+        internal::StrCat(path, ": expected a model YAML, got ", e.msg));
+  }
+}
+
+// The URDF a model YAML names, found as the model loader finds it: relative
+// to the YAML's folder.
+std::filesystem::path UrdfNamedBy(const YAML::Node& root,
+                                  const std::string& model_path) {
+  return std::filesystem::path(model_path).parent_path() /
+         root["urdf"].as<std::string>();
+}
+
+// One flow-style row per column: the model file's layout of parameters.
+YAML::Node RowPerColumn(const Eigen::MatrixXd& columns) {
+  YAML::Node rows(YAML::NodeType::Sequence);
+  for (Eigen::Index i = 0; i < columns.cols(); ++i) {
+    YAML::Node row(YAML::NodeType::Sequence);
+    for (Eigen::Index k = 0; k < columns.rows(); ++k) {
+      row.push_back(columns(k, i));
+    }
+    row.SetStyle(YAML::EmitterStyle::Flow);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
 
 std::string ModelYamlWithParameters(const std::string& model_path,
                                     const DynamicParameters& parameters) {
-  const bool urdf = model_path.size() >= 5 &&
-                    model_path.compare(model_path.size() - 5, 5, ".urdf") == 0;
-  IDENT_THROW_UNLESS(!urdf,
+  IDENT_THROW_UNLESS(!IsUrdfPath(model_path),
                      model_path,
                      ": expected a YAML model to export into, got a URDF "
                      "(name it from a model YAML with 'urdf:')");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(model_path);
-  } catch (const YAML::Exception& e) {
-    internal::ThrowInputError(
-        internal::StrCat(model_path, ": expected a model YAML, got ", e.msg));
-  }
+  YAML::Node root = ReadModelYaml(model_path);
   // A URDF the model names stays found from wherever the export goes.
   if (root["urdf"] && root["urdf"].IsScalar()) {
-    const std::filesystem::path urdf_path(root["urdf"].as<std::string>());
-    if (urdf_path.is_relative()) {
-      root["urdf"] =
-          std::filesystem::absolute(
-              std::filesystem::path(model_path).parent_path() / urdf_path)
-              .lexically_normal()
-              .string();
-    }
-  }
-  YAML::Node links(YAML::NodeType::Sequence), drive(YAML::NodeType::Sequence);
-  for (Eigen::Index i = 0; i < parameters.links.cols(); ++i) {
-    YAML::Node row(YAML::NodeType::Sequence);
-    for (int k = 0; k < 10; ++k) row.push_back(parameters.links(k, i));
-    row.SetStyle(YAML::EmitterStyle::Flow);
-    links.push_back(row);
-  }
-  for (Eigen::Index i = 0; i < parameters.drive.cols(); ++i) {
-    YAML::Node row(YAML::NodeType::Sequence);
-    for (int k = 0; k < 4; ++k) row.push_back(parameters.drive(k, i));
-    row.SetStyle(YAML::EmitterStyle::Flow);
-    drive.push_back(row);
+    root["urdf"] = std::filesystem::absolute(UrdfNamedBy(root, model_path))
+                       .lexically_normal()
+                       .string();
   }
   YAML::Node p;
-  p["links"] = links;
-  p["drive"] = drive;
+  p["links"] = RowPerColumn(parameters.links);
+  p["drive"] = RowPerColumn(parameters.drive);
   root["parameters"] = p;
   YAML::Emitter out;
   out.SetDoublePrecision(17);
@@ -60,16 +74,10 @@ std::string ModelYamlWithParameters(const std::string& model_path,
 
 std::string UrdfWithParameters(const std::string& model_path,
                                const DynamicParameters& parameters) {
-  const bool urdf = model_path.size() >= 5 &&
-                    model_path.compare(model_path.size() - 5, 5, ".urdf") == 0;
-  if (urdf) return UrdfWithInertials(model_path, "", "", parameters.links);
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(model_path);
-  } catch (const YAML::Exception& e) {
-    internal::ThrowInputError(
-        internal::StrCat(model_path, ": expected a model YAML, got ", e.msg));
+  if (IsUrdfPath(model_path)) {
+    return UrdfWithInertials(model_path, "", "", parameters.links);
   }
+  YAML::Node root = ReadModelYaml(model_path);
   IDENT_THROW_UNLESS(root.IsMap() && root["urdf"] && root["urdf"].IsScalar(),
                      model_path,
                      ": expected a model from a URDF ('urdf:') to export a "
@@ -78,12 +86,10 @@ std::string UrdfWithParameters(const std::string& model_path,
     return root[key] && root[key].IsScalar() ? root[key].as<std::string>()
                                              : std::string();
   };
-  std::filesystem::path path(text("urdf"));
-  if (path.is_relative()) {
-    path = std::filesystem::path(model_path).parent_path() / path;
-  }
-  return UrdfWithInertials(
-      path.string(), text("root"), text("tip"), parameters.links);
+  return UrdfWithInertials(UrdfNamedBy(root, model_path).string(),
+                           text("root"),
+                           text("tip"),
+                           parameters.links);
 }
 
 }  // namespace ident
