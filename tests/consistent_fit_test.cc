@@ -89,15 +89,24 @@ RobotModel WithoutParameters(const RobotModel& model) {
   return RobotModel(d);
 }
 
+// 20 s of the model's Fourier test trajectory at 100 Hz, simulated from its
+// own parameters with Gaussian torque noise of `torque_sigma` [N m].
+SimulatedLog SimulatedTestLog(const RobotModel& truth, double torque_sigma) {
+  const JointLog trajectory =
+      testing::FourierTrajectory(truth, 20.0, 100.0, 5, 11);
+  MeasurementNoise noise;
+  noise.torque_sigma =
+      Eigen::VectorXd::Constant(truth.num_joints(), torque_sigma);
+  return SimulateMeasurements(
+      truth, *truth.parameters(), trajectory, {}, noise);
+}
+
 class Consistent : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Consistent, NoiseFreeDataGiveTheTrueBaseWithValidLinks) {
   const RobotModel truth = testing::LoadDataset(GetParam());
   const RobotModel model = WithoutParameters(truth);
-  const JointLog trajectory =
-      testing::FourierTrajectory(truth, 20.0, 100.0, 5, 11);
-  const SimulatedLog sim =
-      SimulateMeasurements(truth, *truth.parameters(), trajectory, {}, {});
+  const SimulatedLog sim = SimulatedTestLog(truth, 0.0);
   IdentificationOptions options;
   options.method = EstimationMethod::kOls;
   options.physically_consistent = true;
@@ -119,12 +128,7 @@ TEST_P(Consistent, NoiseFreeDataGiveTheTrueBaseWithValidLinks) {
 TEST_P(Consistent, OnNoisyDataItCostsUnderOnePercentOfRelativeError) {
   const RobotModel truth = testing::LoadDataset(GetParam());
   const RobotModel model = WithoutParameters(truth);
-  const JointLog trajectory =
-      testing::FourierTrajectory(truth, 20.0, 100.0, 5, 11);
-  MeasurementNoise noise;
-  noise.torque_sigma = Eigen::VectorXd::Constant(truth.num_joints(), 0.2);
-  const SimulatedLog sim =
-      SimulateMeasurements(truth, *truth.parameters(), trajectory, {}, noise);
+  const SimulatedLog sim = SimulatedTestLog(truth, 0.2);
   for (const EstimationMethod method :
        {EstimationMethod::kOls, EstimationMethod::kWls}) {
     IdentificationOptions options;
@@ -146,12 +150,7 @@ TEST_P(Consistent, OnNoisyDataItCostsUnderOnePercentOfRelativeError) {
 TEST(ConsistentFit, BootstrapStdMatchesTheLeastSquaresOne) {
   const RobotModel truth = testing::LoadDataset("puma560");
   const RobotModel model = WithoutParameters(truth);
-  const JointLog trajectory =
-      testing::FourierTrajectory(truth, 20.0, 100.0, 5, 11);
-  MeasurementNoise noise;
-  noise.torque_sigma = Eigen::VectorXd::Constant(truth.num_joints(), 0.2);
-  const SimulatedLog sim =
-      SimulateMeasurements(truth, *truth.parameters(), trajectory, {}, noise);
+  const SimulatedLog sim = SimulatedTestLog(truth, 0.2);
   IdentificationOptions options;
   options.method = EstimationMethod::kOls;
   options.physically_consistent = true;
