@@ -381,11 +381,12 @@ IdentificationResult Estimate(RowSource* rows,
   result.beta_std =
       (solution.residual_variance * solution.inverse_normal_matrix.diagonal())
           .cwiseSqrt();
-  const Eigen::VectorXd ss = factors.ResidualSquares(result.beta);
-  result.residual_rms = (ss / static_cast<double>(result.samples)).cwiseSqrt();
-  const double tau_squared = factors.tau_squared().sum();
-  result.relative_error =
-      tau_squared > 0 ? std::sqrt(ss.sum() / tau_squared) : 0.0;
+  const ResidualFigures figures =
+      FiguresFromResidualSquares(factors.ResidualSquares(result.beta),
+                                 factors.tau_squared().sum(),
+                                 result.samples);
+  result.residual_rms = figures.rms;
+  result.relative_error = figures.relative_error;
   result.message = "converged";
   plot->Fill(result.beta, &result);
   return result;
@@ -561,13 +562,12 @@ IdentificationResult Identify(const RobotModel& model,
   }
   result.beta = fit.beta;
   result.beta_std = fit.beta_std;
-  const Eigen::VectorXd e = tau - W * result.beta;
   Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
-  for (Eigen::Index i = 0; i < e.size(); ++i) ss(i % n) += e(i) * e(i);
-  result.residual_rms = (ss / static_cast<double>(result.samples)).cwiseSqrt();
-  const double tau_squared = tau.squaredNorm();
-  result.relative_error =
-      tau_squared > 0 ? std::sqrt(ss.sum() / tau_squared) : 0.0;
+  AddResidualSquares(tau - W * result.beta, &ss);
+  const ResidualFigures figures =
+      FiguresFromResidualSquares(ss, tau.squaredNorm(), result.samples);
+  result.residual_rms = figures.rms;
+  result.relative_error = figures.relative_error;
   result.robust = RobustSummary{options.loss,
                                 RobustLossTuning(options.loss),
                                 fit.scale,
@@ -646,14 +646,15 @@ ValidationResult Validate(const RobotModel& model,
   Eigen::MatrixXd A;
   Eigen::VectorXd b, t;
   while (rows.Next(&A, &b, &t)) {
-    const Eigen::VectorXd e = b - A * estimate.beta;
-    for (Eigen::Index i = 0; i < e.size(); ++i) ss(i % n) += e(i) * e(i);
+    AddResidualSquares(b - A * estimate.beta, &ss);
     tau_squared += b.squaredNorm();
   }
   ValidationResult v;
   v.samples = static_cast<Eigen::Index>(prepared.kept.size());
-  v.residual_rms = (ss / static_cast<double>(v.samples)).cwiseSqrt();
-  v.relative_error = tau_squared > 0 ? std::sqrt(ss.sum() / tau_squared) : 0.0;
+  const ResidualFigures figures =
+      FiguresFromResidualSquares(ss, tau_squared, v.samples);
+  v.residual_rms = figures.rms;
+  v.relative_error = figures.relative_error;
   return v;
 }
 

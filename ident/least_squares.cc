@@ -93,4 +93,25 @@ LeastSquaresSolution StreamingLeastSquares::Solve(double rank_tolerance) const {
   return s;
 }
 
+void AddResidualSquares(const Eigen::VectorXd& residuals,
+                        Eigen::VectorXd* squares_per_joint) {
+  const Eigen::Index n = squares_per_joint->size();
+  for (Eigen::Index i = 0; i < residuals.size(); ++i) {
+    (*squares_per_joint)(i % n) += residuals(i) * residuals(i);
+  }
+}
+
+ResidualFigures FiguresFromResidualSquares(
+    const Eigen::VectorXd& squares_per_joint,
+    double tau_squared,
+    Eigen::Index samples) {
+  ResidualFigures f;
+  f.rms = (squares_per_joint /
+           static_cast<double>(std::max<Eigen::Index>(1, samples)))
+              .cwiseSqrt();
+  f.relative_error =
+      tau_squared > 0 ? std::sqrt(squares_per_joint.sum() / tau_squared) : 0.0;
+  return f;
+}
+
 }  // namespace ident

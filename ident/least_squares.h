@@ -58,4 +58,22 @@ class StreamingLeastSquares {
   bool finite_ = true;
 };
 
+/// How well a fit explains torques stacked sample-major (row i belongs to
+/// joint i % n): RMS residual per joint and |e| / |tau| over all rows.
+struct ResidualFigures {
+  Eigen::VectorXd rms;
+  double relative_error = 0.0;
+};
+
+/// Adds the squares of `residuals` (sample-major) to their joints' sums.
+void AddResidualSquares(const Eigen::VectorXd& residuals,
+                        Eigen::VectorXd* squares_per_joint);
+
+/// The figures from per-joint sums of squared residuals, the sum of squared
+/// torques and the number of samples.
+ResidualFigures FiguresFromResidualSquares(
+    const Eigen::VectorXd& squares_per_joint,
+    double tau_squared,
+    Eigen::Index samples);
+
 }  // namespace ident

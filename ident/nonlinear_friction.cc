@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "ident/error.h"
+#include "ident/least_squares.h"
 
 namespace ident {
 
@@ -226,8 +227,7 @@ FrictionFit FitNonlinearFriction(const RobotModel& model,
   fit.friction = phi.transpose();
   // Residuals where the solver stopped, converged or not: the report
   // compares them with the linear fit either way.
-  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
-  double tau_squared = 0.0;
+  Eigen::VectorXd e(tau.size());
   for (Eigen::Index s = 0; s < samples; ++s) {
     for (int j = 0; j < n; ++j) {
       const Eigen::Index row = s * n + j;
@@ -235,16 +235,15 @@ FrictionFit FitNonlinearFriction(const RobotModel& model,
           FrictionTorque(friction, phi.col(j).data(), qd(s, j), nullptr);
       for (int k = 0; k < r; ++k)
         predicted += W(row, fit.kept[k]) * fit.beta(k);
-      const double e = tau(row) - predicted;
-      ss(j) += e * e;
-      tau_squared += tau(row) * tau(row);
+      e(row) = tau(row) - predicted;
     }
   }
-  fit.residual_rms =
-      (ss / static_cast<double>(std::max<Eigen::Index>(1, samples)))
-          .cwiseSqrt();
-  fit.relative_error =
-      tau_squared > 0 ? std::sqrt(ss.sum() / tau_squared) : 0.0;
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+  AddResidualSquares(e, &ss);
+  const ResidualFigures figures =
+      FiguresFromResidualSquares(ss, tau.squaredNorm(), samples);
+  fit.residual_rms = figures.rms;
+  fit.relative_error = figures.relative_error;
   if (!fit.converged) return fit;
 
   ceres::Covariance::Options covariance_options;
