@@ -184,8 +184,8 @@ int main(int argc, char** argv) {
                        : friction == "sigmoid" ? ident::FrictionModel::kSigmoid
                                                : ident::FrictionModel::kLinear;
     if (format.sample_period > 0) format.time_column = "";  // no t column
-    const ident::RobotModel model =
-        ident::LoadRobotModel(FindModel(model_path, log_path));
+    const std::string found_model = FindModel(model_path, log_path);
+    const ident::RobotModel model = ident::LoadRobotModel(found_model);
     // Stream the file when nothing needs the whole log at once (filtering,
     // derivation, decimation, margins): memory then stays bounded.
     const bool stream = ident::CanStream(options) && [&] {
@@ -242,14 +242,13 @@ int main(int argc, char** argv) {
           "not converge (",
           result.consistent ? result.consistent->message : "",
           "); nothing written");
-      const std::string found = FindModel(model_path, log_path);
       if (!export_model.empty()) {
         exported = ident::ModelYamlWithParameters(
-            found, result.consistent->parameters);
+            found_model, result.consistent->parameters);
       }
       if (!export_urdf.empty()) {
-        exported_urdf =
-            ident::UrdfWithParameters(found, result.consistent->parameters);
+        exported_urdf = ident::UrdfWithParameters(
+            found_model, result.consistent->parameters);
       }
     }
     fs::create_directories(out_dir);
