@@ -13,7 +13,10 @@ add_library(ident
   kinematics.cc
   least_squares.cc
   log_preparation.cc
+  log_resampling.cc
+  log_format.cc
   log_reader.cc
+  input_file.cc
   nonlinear_friction.cc
   measurement_simulation.cc
   model_file.cc
@@ -24,6 +27,7 @@ add_library(ident
   signal_processing.cc
   simulation.cc
   urdf_reader.cc
+  yaml_field_reader.cc
 )
 target_include_directories(ident PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_features(ident PUBLIC cxx_std_17)

@@ -2,6 +2,7 @@
 
 #include <Eigen/QR>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include "ident/error.h"
@@ -45,49 +46,45 @@ class RowSource {
                     Eigen::VectorXd* t) = 0;
 };
 
-// Rows of a prepared log in memory. Without decimation W_b is built per
-// block; with decimation the same low-pass runs over tau and the full-rate
-// W_b (parallel filtering) before the kept rows are taken.
+// Rows of a prepared log in memory, segment after segment. Without a
+// parallel filter W_b is built per block; with one (decimation, torque
+// cut-off) the same low-pass runs over tau and the segment's full-rate W_b
+// before the kept rows are taken.
 class PreparedRows : public RowSource {
  public:
   PreparedRows(const RobotModel& model,
                const BaseParameters& base,
-               const PreparedLog& prepared,
+               const PreparedSegments& prepared,
                int block_samples)
       : model_(model),
         base_(base),
         prepared_(prepared),
         block_(std::max(1, block_samples)),
         ws_(model),
-        Y_(model.num_joints(), model.num_parameters()) {
-    const int n = model.num_joints();
-    if (prepared.decimation_filter) {
-      const JointLog& log = prepared.log;
-      const Eigen::MatrixXd W =
-          ObservationMatrix(model, log.q, log.qd, log.qdd);
-      filtered_W_b_ =
-          ParallelFilterAndSelect(prepared, n, BaseRegressor(base, W));
-      Eigen::MatrixXd tau(log.tau.size(), 1);
-      for (Eigen::Index s = 0; s < log.num_samples(); ++s) {
-        tau.middleRows(s * n, n) = log.tau.row(s).transpose();
-      }
-      filtered_tau_ = ParallelFilterAndSelect(prepared, n, tau);
-    }
-  }
+        Y_(model.num_joints(), model.num_parameters()) {}
 
   bool Next(Eigen::MatrixXd* A,
             Eigen::VectorXd* b,
             Eigen::VectorXd* t) override {
+    while (segment_ < prepared_.segments.size() &&
+           next_ >= static_cast<Eigen::Index>(
+                        prepared_.segments[segment_].kept.size())) {
+      ++segment_;
+      next_ = 0;
+      filtered_ = false;
+    }
+    if (segment_ >= prepared_.segments.size()) return false;
+    const PreparedLog& segment = prepared_.segments[segment_];
     const int n = model_.num_joints();
-    const Eigen::Index total = static_cast<Eigen::Index>(prepared_.kept.size());
-    if (next_ >= total) return false;
+    const Eigen::Index total = static_cast<Eigen::Index>(segment.kept.size());
     const Eigen::Index count = std::min<Eigen::Index>(block_, total - next_);
     const int r = base_.rank;
     t->resize(count);
     for (Eigen::Index c = 0; c < count; ++c) {
-      (*t)(c) = prepared_.log.t(prepared_.kept[next_ + c]);
+      (*t)(c) = segment.log.t(segment.kept[next_ + c]);
     }
-    if (prepared_.decimation_filter) {
+    if (segment.parallel_filter) {
+      if (!filtered_) FilterSegment(segment);
       *A = filtered_W_b_.middleRows(next_ * n, count * n);
       *b = filtered_tau_.middleRows(next_ * n, count * n);
     } else {
@@ -96,8 +93,8 @@ class PreparedRows : public RowSource {
       for (Eigen::Index c = 0; c < count; ++c) {
         WriteBaseRows(model_,
                       base_,
-                      prepared_.log,
-                      prepared_.kept[next_ + c],
+                      segment.log,
+                      segment.kept[next_ + c],
                       c,
                       &ws_,
                       &Y_,
@@ -110,13 +107,29 @@ class PreparedRows : public RowSource {
   }
 
  private:
+  // W_b and tau of every sample of the segment, low-passed in parallel.
+  void FilterSegment(const PreparedLog& segment) {
+    const int n = model_.num_joints();
+    const Eigen::Index N = segment.log.num_samples();
+    Eigen::MatrixXd W_b(N * n, base_.rank);
+    Eigen::VectorXd tau(N * n);
+    for (Eigen::Index s = 0; s < N; ++s) {
+      WriteBaseRows(model_, base_, segment.log, s, s, &ws_, &Y_, &W_b, &tau);
+    }
+    filtered_W_b_ = ParallelFilterAndSelect(segment, n, W_b);
+    filtered_tau_ = ParallelFilterAndSelect(segment, n, tau);
+    filtered_ = true;
+  }
+
   const RobotModel& model_;
   const BaseParameters& base_;
-  const PreparedLog& prepared_;
+  const PreparedSegments& prepared_;
   Eigen::Index block_;
   RegressorWorkspace ws_;
   Eigen::MatrixXd Y_;
   Eigen::MatrixXd filtered_W_b_, filtered_tau_;
+  bool filtered_ = false;
+  size_t segment_ = 0;
   Eigen::Index next_ = 0;
 };
 
@@ -215,19 +228,18 @@ class JointFactors {
     samples_ += m;
   }
 
-  LeastSquaresSolution Solve(const Eigen::VectorXd& weight,
-                             double tolerance) const {
-    StreamingLeastSquares all(r_);
+  // Adds the weighted joint factors to a least-squares problem in all r
+  // base parameters.
+  void AddTo(const Eigen::VectorXd& weight, StreamingLeastSquares* all) const {
     for (int j = 0; j < n_; ++j) {
       const Eigen::MatrixXd& R = factors_[j].factor();
       const std::vector<int>& cols = active_[j];
       const int c = static_cast<int>(R.cols()) - 1;
       Eigen::MatrixXd R_full = Eigen::MatrixXd::Zero(R.rows(), r_);
       for (size_t k = 0; k < cols.size(); ++k) R_full.col(cols[k]) = R.col(k);
-      all.AddRows(
+      all->AddRows(
           weight(j) * R_full, weight(j) * R.col(c), factors_[j].num_rows());
     }
-    return all.Solve(tolerance);
   }
 
   Eigen::VectorXd ResidualSquares(const Eigen::VectorXd& beta) const {
@@ -331,8 +343,19 @@ class PlotSamples {
   std::vector<Eigen::VectorXd> b_;
 };
 
-// One pass over the rows, then the estimates from the joint factors.
-IdentificationResult Estimate(RowSource* rows,
+// The estimate from the joint factors of every log.
+LeastSquaresSolution SolveFactors(const std::vector<JointFactors>& logs,
+                                  int r,
+                                  const Eigen::VectorXd& weight,
+                                  double tolerance) {
+  StreamingLeastSquares all(r);
+  for (const JointFactors& f : logs) f.AddTo(weight, &all);
+  return all.Solve(tolerance);
+}
+
+// One pass over the rows of every log (a source each), then the estimates
+// from the joint factors, and the figures of each log.
+IdentificationResult Estimate(const std::vector<RowSource*>& sources,
                               const RobotModel& model,
                               const BaseParameters& base,
                               const IdentificationOptions& options,
@@ -342,14 +365,26 @@ IdentificationResult Estimate(RowSource* rows,
   result.method = options.method;
   result.base = base;
   const int r = result.base.rank;
-  JointFactors factors(r, ActiveColumns(model, base));
+  const std::vector<std::vector<int>> active = ActiveColumns(model, base);
+  std::vector<JointFactors> logs;
   Eigen::MatrixXd A;
   Eigen::VectorXd b, t;
-  while (rows->Next(&A, &b, &t)) {
-    plot->Offer(A, b, t, n, factors.samples());
-    factors.Add(A, b);
+  Eigen::Index samples = 0;
+  Eigen::VectorXd tau_squared = Eigen::VectorXd::Zero(n);
+  for (RowSource* rows : sources) {
+    logs.emplace_back(r, active);
+    while (rows->Next(&A, &b, &t)) {
+      plot->Offer(A, b, t, n, samples + logs.back().samples());
+      logs.back().Add(A, b);
+    }
+    samples += logs.back().samples();
+    tau_squared += logs.back().tau_squared();
   }
-  result.samples = factors.samples();
+  result.samples = samples;
+  for (const JointFactors& f : logs) {
+    result.logs.emplace_back();
+    result.logs.back().samples = f.samples();
+  }
   // Records a solve; false when it did not converge (the result says why).
   auto usable = [&result](const LeastSquaresSolution& solution) {
     result.condition_number = solution.condition_number;
@@ -359,21 +394,28 @@ IdentificationResult Estimate(RowSource* rows,
     result.message = solution.message;
     return false;
   };
-  LeastSquaresSolution solution =
-      factors.Solve(Eigen::VectorXd::Ones(n), options.rank_tolerance);
+  auto residual_squares = [&logs, n](const Eigen::VectorXd& beta) {
+    Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+    for (const JointFactors& f : logs) ss += f.ResidualSquares(beta);
+    return ss;
+  };
+  LeastSquaresSolution solution = SolveFactors(
+      logs, r, Eigen::VectorXd::Ones(n), options.rank_tolerance);
   if (!usable(solution)) return result;
   // Per-joint noise from the OLS residuals: sigma_j^2 = |rho_j|^2 / (N - r/n).
   const double dof = std::max(1.0, result.samples - static_cast<double>(r) / n);
-  result.joint_sigma = (factors.ResidualSquares(solution.x) / dof).cwiseSqrt();
+  result.joint_sigma = (residual_squares(solution.x) / dof).cwiseSqrt();
   if (options.method == EstimationMethod::kWls) {
     // An exact fit (noise-free data) leaves sigma_j = 0: floor it at the
     // round-off of the torques so that the weights stay finite.
     const double tau_rms =
-        std::sqrt(factors.tau_squared().sum() / (result.samples * n));
+        std::sqrt(tau_squared.sum() / (result.samples * n));
     const Eigen::VectorXd floor =
         Eigen::VectorXd::Constant(n, 1e-14 * tau_rms + 1e-300);
-    solution = factors.Solve(result.joint_sigma.cwiseMax(floor).cwiseInverse(),
-                             options.rank_tolerance);
+    solution = SolveFactors(logs,
+                            r,
+                            result.joint_sigma.cwiseMax(floor).cwiseInverse(),
+                            options.rank_tolerance);
     if (!usable(solution)) return result;
   }
   result.beta = solution.x;
@@ -381,12 +423,17 @@ IdentificationResult Estimate(RowSource* rows,
   result.beta_std =
       (solution.residual_variance * solution.inverse_normal_matrix.diagonal())
           .cwiseSqrt();
-  const ResidualFigures figures =
-      FiguresFromResidualSquares(factors.ResidualSquares(result.beta),
-                                 factors.tau_squared().sum(),
-                                 result.samples);
+  const ResidualFigures figures = FiguresFromResidualSquares(
+      residual_squares(result.beta), tau_squared.sum(), result.samples);
   result.residual_rms = figures.rms;
   result.relative_error = figures.relative_error;
+  for (size_t i = 0; i < logs.size(); ++i) {
+    const JointFactors& f = logs[i];
+    const ResidualFigures own = FiguresFromResidualSquares(
+        f.ResidualSquares(result.beta), f.tau_squared().sum(), f.samples());
+    result.logs[i].residual_rms = own.rms;
+    result.logs[i].relative_error = own.relative_error;
+  }
   result.message = "converged";
   plot->Fill(result.beta, &result);
   return result;
@@ -486,36 +533,78 @@ ConsistentSummary FitConsistentlyToRows(const RobotModel& model,
 IdentificationResult Identify(const RobotModel& model,
                               const JointLog& log,
                               const IdentificationOptions& options) {
-  IDENT_THROW_UNLESS(log.has_torque,
-                     "log: expected torque columns tau1..tau",
-                     model.num_joints(),
-                     ", got none");
+  return Identify(model, std::vector<JointLog>{log}, options);
+}
+
+IdentificationResult Identify(const RobotModel& model,
+                              const std::vector<JointLog>& logs,
+                              const IdentificationOptions& options) {
+  IDENT_THROW_UNLESS(!logs.empty(), "identify: expected a log, got none");
+  std::vector<PreparedSegments> prepared;
+  for (size_t i = 0; i < logs.size(); ++i) {
+    IDENT_THROW_UNLESS(logs[i].has_torque,
+                       "log ",
+                       i + 1,
+                       ": expected torque columns tau1..tau",
+                       model.num_joints(),
+                       ", got none");
+    prepared.push_back(PrepareSegments(logs[i], options.preparation));
+  }
   const BaseParameters base = ComputeBaseParameters(model, options.base);
-  const PreparedLog prepared = PrepareLog(log, options.preparation);
-  PreparedRows rows(model, base, prepared, options.block_samples);
+  // One row source per log, fresh for each pass.
+  auto sources = [&] {
+    std::vector<std::unique_ptr<PreparedRows>> rows;
+    for (const PreparedSegments& p : prepared) {
+      rows.push_back(std::make_unique<PreparedRows>(
+          model, base, p, options.block_samples));
+    }
+    return rows;
+  };
+  auto pointers = [](const std::vector<std::unique_ptr<PreparedRows>>& rows) {
+    std::vector<RowSource*> out;
+    for (const auto& r : rows) out.push_back(r.get());
+    return out;
+  };
+  // What preparation did to each log, beside its figures.
+  auto with_preparation = [&prepared](IdentificationResult result) {
+    for (size_t i = 0; i < result.logs.size(); ++i) {
+      LogFigures& log = result.logs[i];
+      log.prepared = true;
+      log.clock = prepared[i].clock;
+      log.segments = static_cast<int>(prepared[i].segments.size());
+      log.dropped_segments = prepared[i].dropped_segments;
+      log.dropped_samples = prepared[i].dropped_samples;
+    }
+    return result;
+  };
   PlotSamples plot;
+  const auto first_pass = sources();
   if (options.loss == RobustLoss::kNone && !options.physically_consistent &&
       options.friction == FrictionModel::kLinear) {
-    return Estimate(&rows, model, base, options, &plot);
+    return with_preparation(
+        Estimate(pointers(first_pass), model, base, options, &plot));
   }
   // Robust: from the OLS estimate (which also checks the rank), over the
   // whole W_b and tau.
   IdentificationOptions linear = options;
   if (options.loss != RobustLoss::kNone) linear.method = EstimationMethod::kOls;
-  IdentificationResult result = Estimate(&rows, model, base, linear, &plot);
+  IdentificationResult result = with_preparation(
+      Estimate(pointers(first_pass), model, base, linear, &plot));
   if (result.termination_type != TerminationType::kConverged) return result;
   const int n = model.num_joints(), r = base.rank;
   Eigen::MatrixXd W(result.samples * n, r);
   Eigen::VectorXd tau(result.samples * n);
   {
-    PreparedRows again(model, base, prepared, options.block_samples);
     Eigen::MatrixXd A;
     Eigen::VectorXd b, t;
     Eigen::Index row = 0;
-    while (again.Next(&A, &b, &t)) {
-      W.middleRows(row, A.rows()) = A;
-      tau.segment(row, b.size()) = b;
-      row += A.rows();
+    const auto second_pass = sources();
+    for (RowSource* again : pointers(second_pass)) {
+      while (again->Next(&A, &b, &t)) {
+        W.middleRows(row, A.rows()) = A;
+        tau.segment(row, b.size()) = b;
+        row += A.rows();
+      }
     }
   }
   if (options.friction != FrictionModel::kLinear) {
@@ -523,9 +612,14 @@ IdentificationResult Identify(const RobotModel& model,
                        "friction model: expected no decimation (the curves "
                        "are fitted on the samples as logged), got ",
                        options.preparation.decimation);
-    Eigen::MatrixXd qd(prepared.kept.size(), n);
-    for (size_t k = 0; k < prepared.kept.size(); ++k) {
-      qd.row(k) = prepared.log.qd.row(prepared.kept[k]);
+    Eigen::MatrixXd qd(result.samples, n);
+    Eigen::Index row = 0;
+    for (const PreparedSegments& p : prepared) {
+      for (const PreparedLog& segment : p.segments) {
+        for (const Eigen::Index k : segment.kept) {
+          qd.row(row++) = segment.log.qd.row(k);
+        }
+      }
     }
     const double floor = 1e-12 * std::max(1.0, tau.cwiseAbs().maxCoeff());
     result.friction = FitNonlinearFriction(model,
@@ -562,12 +656,23 @@ IdentificationResult Identify(const RobotModel& model,
   }
   result.beta = fit.beta;
   result.beta_std = fit.beta_std;
-  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
-  AddResidualSquares(tau - W * result.beta, &ss);
-  const ResidualFigures figures =
-      FiguresFromResidualSquares(ss, tau.squaredNorm(), result.samples);
+  // The figures of the robust estimate, overall and per log.
+  auto figures_of_rows = [&](Eigen::Index first_row, Eigen::Index rows) {
+    Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+    const auto t = tau.segment(first_row, rows);
+    AddResidualSquares(t - W.middleRows(first_row, rows) * result.beta, &ss);
+    return FiguresFromResidualSquares(ss, t.squaredNorm(), rows / n);
+  };
+  const ResidualFigures figures = figures_of_rows(0, tau.size());
   result.residual_rms = figures.rms;
   result.relative_error = figures.relative_error;
+  Eigen::Index first_row = 0;
+  for (LogFigures& log : result.logs) {
+    const ResidualFigures own = figures_of_rows(first_row, log.samples * n);
+    log.residual_rms = own.rms;
+    log.relative_error = own.relative_error;
+    first_row += log.samples * n;
+  }
   result.robust = RobustSummary{options.loss,
                                 RobustLossTuning(options.loss),
                                 fit.scale,
@@ -582,7 +687,8 @@ IdentificationResult Identify(const RobotModel& model,
 bool CanStream(const IdentificationOptions& options) {
   const PreparationOptions& p = options.preparation;
   return p.cutoff_hz == 0 && !p.derive_rates && p.decimation == 1 &&
-         p.margin == 0 && options.loss == RobustLoss::kNone &&
+         p.margin == 0 && p.torque_cutoff_hz == 0 &&
+         p.resampling.rate_hz == 0 && options.loss == RobustLoss::kNone &&
          !options.physically_consistent &&
          options.friction == FrictionModel::kLinear;
 }
@@ -592,42 +698,72 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
                                        const LogFormat& format,
                                        const IdentificationOptions& options,
                                        const ProgressCallback& progress) {
+  return IdentifyStreaming(
+      model, std::vector<std::string>{path}, format, options, progress);
+}
+
+IdentificationResult IdentifyStreaming(const RobotModel& model,
+                                       const std::vector<std::string>& paths,
+                                       const LogFormat& format,
+                                       const IdentificationOptions& options,
+                                       const ProgressCallback& progress) {
   IDENT_THROW_UNLESS(CanStream(options),
                      "streaming identification: expected "
-                     "no filtering, derivation, decimation or margin");
-  LogReader reader(path, model, format);
-  IDENT_THROW_UNLESS(reader.has_velocity() && reader.has_acceleration(),
-                     path,
-                     ": expected qd and qdd columns to stream (or prepare the "
-                     "log in memory to derive them)");
-  IDENT_THROW_UNLESS(reader.has_torque(), path, ": expected torque columns");
+                     "no filtering, derivation, resampling, decimation or "
+                     "margin");
+  IDENT_THROW_UNLESS(!paths.empty(), "identify: expected a log, got none");
+  std::vector<std::unique_ptr<LogReader>> readers;
+  for (const std::string& path : paths) {
+    readers.push_back(std::make_unique<LogReader>(path, model, format));
+    const LogReader& reader = *readers.back();
+    IDENT_THROW_UNLESS(reader.has_velocity() && reader.has_acceleration(),
+                       path,
+                       ": expected qd and qdd columns to stream (or prepare "
+                       "the log in memory to derive them)");
+    IDENT_THROW_UNLESS(reader.has_torque(), path, ": expected torque columns");
+  }
   const BaseParameters base = ComputeBaseParameters(model, options.base);
-  StreamedRows rows(model,
-                    base,
-                    &reader,
-                    options.preparation.min_speed,
-                    options.block_samples);
-  // Report progress every block.
+  // Report progress every block, counting over all logs.
   class WithProgress : public RowSource {
    public:
-    WithProgress(RowSource* inner, const ProgressCallback& callback)
-        : inner_(inner), callback_(callback) {}
+    WithProgress(std::unique_ptr<RowSource> inner,
+                 const ProgressCallback& callback,
+                 Eigen::Index* seen)
+        : inner_(std::move(inner)), callback_(callback), seen_(seen) {}
     bool Next(Eigen::MatrixXd* A,
               Eigen::VectorXd* b,
               Eigen::VectorXd* t) override {
       const bool more = inner_->Next(A, b, t);
-      if (more && callback_) callback_(seen_ += t->size());
+      if (more && callback_) callback_(*seen_ += t->size());
       return more;
     }
 
    private:
-    RowSource* inner_;
+    std::unique_ptr<RowSource> inner_;
     const ProgressCallback& callback_;
-    Eigen::Index seen_ = 0;
-  } source(&rows, progress);
+    Eigen::Index* seen_;
+  };
+  Eigen::Index seen = 0;
+  std::vector<std::unique_ptr<WithProgress>> sources;
+  std::vector<RowSource*> pointers;
+  for (const auto& reader : readers) {
+    sources.push_back(std::make_unique<WithProgress>(
+        std::make_unique<StreamedRows>(model,
+                                       base,
+                                       reader.get(),
+                                       options.preparation.min_speed,
+                                       options.block_samples),
+        progress,
+        &seen));
+    pointers.push_back(sources.back().get());
+  }
   PlotSamples plot;
-  IdentificationResult result = Estimate(&source, model, base, options, &plot);
-  IDENT_THROW_UNLESS(result.samples > 0, path, ": expected samples, got none");
+  IdentificationResult result = Estimate(pointers, model, base, options, &plot);
+  for (size_t i = 0; i < result.logs.size(); ++i) {
+    IDENT_THROW_UNLESS(result.logs[i].samples > 0,
+                       paths[i],
+                       ": expected samples, got none");
+  }
   return result;
 }
 
@@ -638,7 +774,7 @@ ValidationResult Validate(const RobotModel& model,
   IDENT_THROW_UNLESS(estimate.termination_type == TerminationType::kConverged,
                      "validation: expected a converged estimate");
   IDENT_THROW_UNLESS(log.has_torque, "validation log: expected torque columns");
-  const PreparedLog prepared = PrepareLog(log, preparation);
+  const PreparedSegments prepared = PrepareSegments(log, preparation);
   PreparedRows rows(model, estimate.base, prepared, 4096);
   const int n = model.num_joints();
   Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
@@ -650,7 +786,7 @@ ValidationResult Validate(const RobotModel& model,
     tau_squared += b.squaredNorm();
   }
   ValidationResult v;
-  v.samples = static_cast<Eigen::Index>(prepared.kept.size());
+  v.samples = prepared.num_kept();
   const ResidualFigures figures =
       FiguresFromResidualSquares(ss, tau_squared, v.samples);
   v.residual_rms = figures.rms;

@@ -71,6 +71,18 @@ struct RobustSummary {
   int iterations = 0;
 };
 
+/// How one of the logs was prepared and how well the estimate explains it.
+struct LogFigures {
+  Eigen::Index samples = 0;      // used, after preparation
+  Eigen::VectorXd residual_rms;  // per joint [N m]
+  double relative_error = 0.0;   // |tau - W_b beta| / |tau| over this log
+  /// Set for logs prepared in memory (not for streamed ones).
+  bool prepared = false;
+  ClockSummary clock;
+  int segments = 1, dropped_segments = 0;
+  Eigen::Index dropped_samples = 0;
+};
+
 /// The outcome of identifying a log.
 struct IdentificationResult {
   TerminationType termination_type = TerminationType::kConverged;
@@ -88,6 +100,8 @@ struct IdentificationResult {
   Eigen::VectorXd joint_sigma;   // noise per joint from the OLS residuals
   Eigen::VectorXd residual_rms;  // per joint [N m], of the final estimate
   double relative_error = 0.0;   // |tau - W_b beta| / |tau|
+  /// Per log, in the order given.
+  std::vector<LogFigures> logs;
   /// Up to 1000 evenly spaced used samples, for plots: time, measured and
   /// predicted torque (rows: samples, columns: joints).
   Eigen::VectorXd plot_t;
@@ -108,6 +122,12 @@ IdentificationResult Identify(const RobotModel& model,
                               const JointLog& log,
                               const IdentificationOptions& options);
 
+/// One estimate from several logs (experiments): each is prepared on its
+/// own and their rows are stacked; the result has figures per log.
+IdentificationResult Identify(const RobotModel& model,
+                              const std::vector<JointLog>& logs,
+                              const IdentificationOptions& options);
+
 /// Whether a log can be identified straight from its file (no filtering,
 /// derivation, decimation or margin, no robust or consistent fit: those
 /// need the whole log).
@@ -121,6 +141,12 @@ using ProgressCallback = std::function<void(Eigen::Index samples)>;
 /// @pre CanStream(options); the log has qd, qdd and tau.
 IdentificationResult IdentifyStreaming(const RobotModel& model,
                                        const std::string& path,
+                                       const LogFormat& format,
+                                       const IdentificationOptions& options,
+                                       const ProgressCallback& progress = {});
+/// The same over several log files, stacked.
+IdentificationResult IdentifyStreaming(const RobotModel& model,
+                                       const std::vector<std::string>& paths,
                                        const LogFormat& format,
                                        const IdentificationOptions& options,
                                        const ProgressCallback& progress = {});

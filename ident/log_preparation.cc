@@ -1,5 +1,6 @@
 #include "ident/log_preparation.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "ident/error.h"
@@ -34,6 +35,11 @@ PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
                      (N - 1) / 2,
                      " samples, got ",
                      options.margin);
+  IDENT_THROW_UNLESS(options.torque_cutoff_hz >= 0 &&
+                         std::isfinite(options.torque_cutoff_hz),
+                     "torque cutoff: expected a frequency > 0 [Hz] (0: no ",
+                     "filter), got ",
+                     options.torque_cutoff_hz);
   IDENT_THROW_UNLESS(options.min_speed >= 0,
                      "minimum speed: expected >= 0, ",
                      "got ",
@@ -60,10 +66,23 @@ PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
     }
     out.log.has_velocity = out.log.has_acceleration = true;
   }
+  // One low-pass for tau and W: the decimation's anti-alias (80 % of the
+  // decimated Nyquist frequency) or the torque cut-off, the lower one.
+  double parallel_cutoff = options.torque_cutoff_hz;
   if (options.decimation > 1) {
-    // Anti-alias at 80 % of the decimated Nyquist frequency.
-    out.decimation_filter = ButterworthLowPass(
-        options.order, 0.8 * 0.5 * rate / options.decimation, rate);
+    const double anti_alias = 0.8 * 0.5 * rate / options.decimation;
+    if (parallel_cutoff == 0 || anti_alias < parallel_cutoff) {
+      parallel_cutoff = anti_alias;
+    }
+  }
+  if (parallel_cutoff > 0) {
+    IDENT_THROW_UNLESS(parallel_cutoff < 0.5 * rate,
+                       "torque cutoff: expected below the Nyquist frequency ",
+                       0.5 * rate,
+                       " Hz, got ",
+                       parallel_cutoff);
+    out.parallel_filter =
+        ButterworthLowPass(options.order, parallel_cutoff, rate);
   }
   for (Eigen::Index k = options.margin; k < N - options.margin;
        k += options.decimation) {
@@ -96,14 +115,62 @@ Eigen::MatrixXd ParallelFilterAndSelect(
     // Rows of joint j, one per sample (a strided view of the stack).
     Eigen::MatrixXd rows(N, stacked.cols());
     for (Eigen::Index s = 0; s < N; ++s) rows.row(s) = stacked.row(s * n + j);
-    if (prepared.decimation_filter) {
-      rows = ZeroPhaseFilter(*prepared.decimation_filter, rows);
+    if (prepared.parallel_filter) {
+      rows = ZeroPhaseFilter(*prepared.parallel_filter, rows);
     }
     for (size_t k = 0; k < prepared.kept.size(); ++k) {
       out.row(static_cast<Eigen::Index>(k) * n + j) =
           rows.row(prepared.kept[k]);
     }
   }
+  return out;
+}
+
+Eigen::Index PreparedSegments::num_kept() const {
+  Eigen::Index kept = 0;
+  for (const PreparedLog& s : segments) {
+    kept += static_cast<Eigen::Index>(s.kept.size());
+  }
+  return kept;
+}
+
+Eigen::Index MinimumSegmentSamples(const PreparationOptions& options) {
+  // Below 16 samples a filter or a derivative is all ends.
+  Eigen::Index minimum = std::max(16, 2 * options.margin + 1);
+  if (options.method == DerivativeMethod::kSavitzkyGolay) {
+    minimum = std::max<Eigen::Index>(minimum, options.savitzky_golay_window);
+  }
+  return minimum;
+}
+
+PreparedSegments PrepareSegments(const JointLog& log,
+                                 const PreparationOptions& options) {
+  const UniformSegments uniform = ResampleUniformly(log, options.resampling);
+  PreparedSegments out;
+  out.clock = uniform.clock;
+  const Eigen::Index minimum = MinimumSegmentSamples(options);
+  Eigen::Index longest = 0;
+  for (const JointLog& segment : uniform.segments) {
+    longest = std::max(longest, segment.num_samples());
+    if (segment.num_samples() < minimum) {
+      ++out.dropped_segments;
+      out.dropped_samples += segment.num_samples();
+      continue;
+    }
+    out.segments.push_back(PrepareLog(segment, options));
+  }
+  IDENT_THROW_UNLESS(!out.segments.empty(),
+                     "log: expected a segment of at least ",
+                     minimum,
+                     " samples between gaps (steps above ",
+                     options.resampling.max_gap_steps,
+                     " median steps of ",
+                     out.clock.median_step,
+                     " s), got ",
+                     uniform.segments.size(),
+                     " segments of at most ",
+                     longest,
+                     " samples");
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ident/log_reader.h"
+#include "ident/log_resampling.h"
 #include "ident/signal_processing.h"
 
 namespace ident {
@@ -30,6 +31,12 @@ struct PreparationOptions {
   /// Drop samples where some |qd_i| is below this [rad/s or m/s]: sign(qd)
   /// is ill-defined there (0: keep all).
   double min_speed = 0.0;
+  /// Zero-phase Butterworth low-pass on the torques [Hz] (0: none), applied
+  /// in parallel to the regressor columns so that tau = W beta still holds;
+  /// with decimation the lower of the two cut-offs is used.
+  double torque_cutoff_hz = 0.0;
+  /// Irregular clocks and gaps (PrepareSegments).
+  ResamplingOptions resampling;
 };
 
 /// A log ready for identification: full-rate states (filtered, with
@@ -39,14 +46,38 @@ struct PreparedLog {
   JointLog log;                    // q, qd, qdd and tau at the full rate
   std::vector<Eigen::Index> kept;  // rows that survive margin, decimation
                                    // and the speed test, increasing
-  std::optional<LowPassFilter> decimation_filter;  // none when k = 1
+  /// Low-pass run over tau and W before the kept rows are taken: the
+  /// decimation anti-alias and the torque cut-off (none when neither).
+  std::optional<LowPassFilter> parallel_filter;
   double sample_period = 0.0;
 };
 
-/// Filters, differentiates and selects. The time step must be uniform
-/// (to 1e-6 relative).
+/// Filters, differentiates and selects one uniformly sampled segment. The
+/// time step must be uniform (to 1e-6 relative).
 /// @throws InputError for a non-uniform or too short log, bad options.
 PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options);
+
+/// A whole log prepared: split at its gaps, each segment resampled onto a
+/// uniform grid and prepared on its own (no filter or derivative crosses a
+/// gap).
+struct PreparedSegments {
+  std::vector<PreparedLog> segments;
+  ClockSummary clock;
+  /// Segments too short to prepare (fewer than MinimumSegmentSamples), and
+  /// their samples on the uniform grid.
+  int dropped_segments = 0;
+  Eigen::Index dropped_samples = 0;
+  Eigen::Index num_kept() const;
+};
+
+/// Samples a segment needs for the options (filter ends, margins,
+/// Savitzky-Golay window).
+Eigen::Index MinimumSegmentSamples(const PreparationOptions& options);
+
+/// ResampleUniformly, then PrepareLog on every segment long enough.
+/// @throws InputError when no segment is long enough, or as PrepareLog.
+PreparedSegments PrepareSegments(const JointLog& log,
+                                 const PreparationOptions& options);
 
 /// Applies the decimation filter of `prepared` to a signal stacked by sample
 /// (rows s*n .. s*n+n-1 of `stacked` belong to sample s, as in the

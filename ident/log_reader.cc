@@ -5,16 +5,32 @@
 #include <cmath>
 #include <map>
 
+#include "ident/input_file.h"
+#include <algorithm>
+
 #include "ident/error.h"
 
 namespace ident {
 namespace {
 
-enum class Role { kTime, kPosition, kVelocity, kAcceleration, kTorque, kSkip };
+// A log line longer than this is refused before it is held: rows of a few
+// hundred numbers are some kilobytes.
+constexpr std::size_t kMaxLogLineBytes = 1u << 20;
+
+enum class Role {
+  kTime,
+  kPosition,
+  kVelocity,
+  kAcceleration,
+  kTorque,
+  kCurrent,
+  kJointName,
+  kSkip
+};
 
 struct Column {
   Role role = Role::kSkip;
-  int joint = 0;
+  int joint = 0;  // of the log (the {i} of the pattern), 0-based
 };
 
 std::string Substitute(const std::string& pattern, int joint) {
@@ -30,6 +46,38 @@ std::string Substitute(const std::string& pattern, int joint) {
   return out;
 }
 
+std::vector<std::string> SplitOn(const std::string& text, char separator) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  for (size_t i = 0; i <= text.size(); ++i) {
+    if (i == text.size() || text[i] == separator) {
+      out.push_back(text.substr(start, i - start));
+      start = i + 1;
+    }
+  }
+  return out;
+}
+
+// The column names of one alternative of a pattern for n joints: an
+// explicit comma-separated list, or a name with {i}/{i0}.
+std::vector<std::string> JointColumnNames(const std::string& alternative,
+                                          int n) {
+  if (alternative.find(',') != std::string::npos) {
+    std::vector<std::string> names = SplitOn(alternative, ',');
+    IDENT_THROW_UNLESS(static_cast<int>(names.size()) == n,
+                       "log format: column list '",
+                       alternative,
+                       "': expected ",
+                       n,
+                       " names (one per joint), got ",
+                       names.size());
+    return names;
+  }
+  std::vector<std::string> names;
+  for (int i = 0; i < n; ++i) names.push_back(Substitute(alternative, i));
+  return names;
+}
+
 std::string Trim(std::string_view s) {
   size_t b = 0, e = s.size();
   while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
@@ -39,19 +87,52 @@ std::string Trim(std::string_view s) {
   return std::string(s.substr(b, e - b));
 }
 
-// Splits one CSV line into fields (no quoting: logs are numbers).
-void Split(const std::string& line, std::vector<std::string_view>* fields) {
+// A header name without RFC 4180 quotes ("a ""b""" -> a "b").
+std::string Unquote(const std::string& name) {
+  if (name.size() < 2 || name.front() != '"' || name.back() != '"') {
+    return name;
+  }
+  std::string out;
+  for (size_t i = 1; i + 1 < name.size(); ++i) {
+    out.push_back(name[i]);
+    if (name[i] == '"' && name[i + 1] == '"') ++i;
+  }
+  return out;
+}
+
+// Splits one CSV line into fields (no quoting in data rows: logs are
+// numbers).
+void Split(const std::string& line,
+           char delimiter,
+           std::vector<std::string_view>* fields) {
   fields->clear();
   size_t start = 0;
   for (size_t i = 0; i <= line.size(); ++i) {
-    if (i == line.size() || line[i] == ',') {
+    if (i == line.size() || line[i] == delimiter) {
       fields->emplace_back(line.data() + start, i - start);
       start = i + 1;
     }
   }
 }
 
-bool ParseDouble(std::string_view text, double* value) {
+// Splits a header line, where names may be quoted (and hold delimiters).
+std::vector<std::string> SplitHeader(const std::string& line, char delimiter) {
+  std::vector<std::string> names;
+  std::string current;
+  bool quoted = false;
+  for (size_t i = 0; i <= line.size(); ++i) {
+    if (i == line.size() || (!quoted && line[i] == delimiter)) {
+      names.push_back(Unquote(Trim(current)));
+      current.clear();
+      continue;
+    }
+    if (line[i] == '"') quoted = !quoted;
+    current.push_back(line[i]);
+  }
+  return names;
+}
+
+std::string_view TrimView(std::string_view text) {
   while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) {
     text.remove_prefix(1);
   }
@@ -59,11 +140,46 @@ bool ParseDouble(std::string_view text, double* value) {
          (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) {
     text.remove_suffix(1);
   }
+  return text;
+}
+
+bool ParseDouble(std::string_view text, double* value) {
+  text = TrimView(text);
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
   if (text.empty()) return false;
   const auto [end, error] =
       std::from_chars(text.data(), text.data() + text.size(), *value);
   return error == std::errc() && end == text.data() + text.size();
+}
+
+bool ParseInteger(std::string_view text, long long* value) {
+  text = TrimView(text);
+  if (text.empty()) return false;
+  const auto [end, error] =
+      std::from_chars(text.data(), text.data() + text.size(), *value);
+  return error == std::errc() && end == text.data() + text.size();
+}
+
+const char* RoleName(Role role) {
+  switch (role) {
+    case Role::kTime:
+      return "time";
+    case Role::kPosition:
+      return "position";
+    case Role::kVelocity:
+      return "velocity";
+    case Role::kAcceleration:
+      return "acceleration";
+    case Role::kTorque:
+      return "torque";
+    case Role::kCurrent:
+      return "current";
+    case Role::kJointName:
+      return "joint name";
+    case Role::kSkip:
+      break;
+  }
+  return "unused";
 }
 
 }  // namespace
@@ -72,28 +188,46 @@ bool ParseDouble(std::string_view text, double* value) {
 struct LogReader::File {
   std::string path;
   std::ifstream in;
+  char delimiter = ',';
   std::vector<std::string> names;
   std::vector<Column> columns;
+  // Per role, the column names of the pattern alternative in use (for
+  // messages) and how many of them the header has.
+  std::map<Role, std::vector<std::string>> chosen;
+  std::map<Role, int> found;
   long line = 0;  // last line read, 1-based
+  bool pending = false;  // text holds the first data row (no header)
   std::string text;
   std::vector<std::string_view> fields;
 
   // Reads the next data line into fields; false at the end of the file.
+  // Blank lines are allowed at the end only.
   bool Next() {
-    if (!std::getline(in, text)) return false;
-    ++line;
+    if (pending) {
+      pending = false;
+    } else {
+      if (!ReadBoundedLine(in, path, line + 1, kMaxLogLineBytes, &text)) {
+        return false;
+      }
+      ++line;
+    }
     const bool truncated = in.eof();  // the last line lacks its newline
     if (Trim(text).empty()) {
-      IDENT_THROW_UNLESS(truncated && in.peek() == EOF,
-                         path,
-                         ":",
-                         line,
-                         ": expected a row of ",
-                         names.size(),
-                         " numbers, got an empty line");
+      const long blank = line;
+      std::string rest;
+      while (ReadBoundedLine(in, path, line + 1, kMaxLogLineBytes, &rest)) {
+        ++line;
+        IDENT_THROW_UNLESS(Trim(rest).empty(),
+                           path,
+                           ":",
+                           blank,
+                           ": expected a row of ",
+                           names.size(),
+                           " numbers, got an empty line");
+      }
       return false;
     }
-    Split(text, &fields);
+    Split(text, delimiter, &fields);
     if (fields.size() != names.size()) {
       IDENT_THROW_UNLESS(!truncated,
                          path,
@@ -114,76 +248,122 @@ struct LogReader::File {
     return true;
   }
 
+  [[noreturn]] void BadCell(size_t c, const char* expected) const {
+    internal::ThrowInputError(internal::StrCat(path,
+                                               ":",
+                                               line,
+                                               ": column '",
+                                               names[c],
+                                               "': expected ",
+                                               expected,
+                                               ", got '",
+                                               Trim(fields[c]),
+                                               "'"));
+  }
+
   double Cell(size_t c) const {
     double value = 0.0;
-    if (!ParseDouble(fields[c], &value)) {
-      internal::ThrowInputError(internal::StrCat(path,
-                                                 ":",
-                                                 line,
-                                                 ": column '",
-                                                 names[c],
-                                                 "': expected a number, got '",
-                                                 Trim(fields[c]),
-                                                 "'"));
-    }
-    if (!std::isfinite(value)) {
-      internal::ThrowInputError(
-          internal::StrCat(path,
-                           ":",
-                           line,
-                           ": column '",
-                           names[c],
-                           "': expected a finite number, got '",
-                           Trim(fields[c]),
-                           "'"));
-    }
+    if (!ParseDouble(fields[c], &value)) BadCell(c, "a number");
+    if (!std::isfinite(value)) BadCell(c, "a finite number");
     return value;
   }
 };
 
 namespace {
 
-// Reads the header and assigns a role to every column.
+// Column c of the header matches `name` (or "#c").
+int FindColumn(const std::vector<std::string>& names, const std::string& name) {
+  if (name.size() > 1 && name[0] == '#' &&
+      name.find_first_not_of("0123456789", 1) == std::string::npos &&
+      name.size() < 10) {
+    const int index = std::stoi(name.substr(1));
+    return index < static_cast<int>(names.size()) ? index : -1;
+  }
+  const auto it = std::find(names.begin(), names.end(), name);
+  return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+}
+
+// Assigns columns of the header to one role: the first alternative of the
+// pattern whose columns are all there, else the one with the most.
+void AssignRole(LogReader::File* f,
+                Role role,
+                const std::string& pattern,
+                int count) {
+  if (pattern.empty()) return;
+  std::vector<std::string> best;
+  int best_found = 0;
+  for (const std::string& alternative : SplitOn(pattern, '|')) {
+    const std::vector<std::string> names =
+        role == Role::kTime ? std::vector<std::string>{alternative}
+                            : JointColumnNames(alternative, count);
+    int found = 0;
+    for (const std::string& name : names) found += FindColumn(f->names, name) >= 0;
+    if (best.empty() || found > best_found) {
+      best = names;
+      best_found = found;
+    }
+    if (found == static_cast<int>(names.size())) break;
+  }
+  f->chosen[role] = best;
+  f->found[role] = best_found;
+  for (size_t i = 0; i < best.size(); ++i) {
+    const int c = FindColumn(f->names, best[i]);
+    if (c < 0) continue;
+    Column& column = f->columns[c];
+    IDENT_THROW_UNLESS(column.role == Role::kSkip,
+                       f->path,
+                       ":1: column '",
+                       f->names[c],
+                       "': expected one use, got it as ",
+                       RoleName(column.role),
+                       " and as ",
+                       RoleName(role));
+    column = {role, static_cast<int>(i)};
+  }
+}
+
+// Reads the header (or takes the format's names for a headerless file) and
+// assigns a role to every column.
 std::unique_ptr<LogReader::File> OpenLog(const std::string& path,
                                          const RobotModel& model,
                                          const LogFormat& format,
                                          bool torques_only) {
+  CheckInputFile(path);
   auto f = std::make_unique<LogReader::File>();
   f->path = path;
-  f->in.open(path);
+  f->delimiter = format.delimiter;
+  f->in.open(path, std::ios::binary);
   IDENT_THROW_UNLESS(f->in.good(), path, ": cannot open the file");
-  IDENT_THROW_UNLESS(std::getline(f->in, f->text) && !Trim(f->text).empty(),
+  const bool any =
+      ReadBoundedLine(f->in, path, 1, kMaxLogLineBytes, &f->text);
+  if (f->text.rfind("\xEF\xBB\xBF", 0) == 0) f->text.erase(0, 3);  // BOM
+  IDENT_THROW_UNLESS(any && !Trim(f->text).empty(),
                      path,
                      ":1: expected a header row of column names, got ",
-                     "an empty file");
+                     any ? "an empty line" : "an empty file");
   f->line = 1;
-  Split(f->text, &f->fields);
+  const std::vector<std::string> header = SplitHeader(f->text, f->delimiter);
   int numeric = 0;
-  for (const std::string_view field : f->fields) {
-    f->names.push_back(Trim(field));
+  for (const std::string& field : header) {
     double unused;
     numeric += ParseDouble(field, &unused);
   }
-  IDENT_THROW_UNLESS(numeric < static_cast<int>(f->names.size()),
-                     path,
-                     ":1: expected a header row of column names, got a row "
-                     "of numbers");
-
-  const int n = model.num_joints();
-  std::map<std::string, Column> expected;
-  if (!torques_only && !format.time_column.empty()) {
-    expected[format.time_column] = {Role::kTime, 0};
-  }
-  for (int i = 0; i < n; ++i) {
-    if (!torques_only) {
-      expected[Substitute(format.position_pattern, i)] = {Role::kPosition, i};
-      expected[Substitute(format.velocity_pattern, i)] = {Role::kVelocity, i};
-      expected[Substitute(format.acceleration_pattern, i)] = {
-          Role::kAcceleration, i};
-    }
-    if (torques_only || format.torque_path.empty()) {
-      expected[Substitute(format.torque_pattern, i)] = {Role::kTorque, i};
-    }
+  if (numeric == static_cast<int>(header.size())) {
+    IDENT_THROW_UNLESS(!format.headerless_names.empty(),
+                       path,
+                       ":1: expected a header row of column names, got a row "
+                       "of numbers (a file without a header needs a log "
+                       "format that names its columns)");
+    IDENT_THROW_UNLESS(header.size() == format.headerless_names.size(),
+                       path,
+                       ":1: expected ",
+                       format.headerless_names.size(),
+                       " columns (the log format's names), got ",
+                       header.size());
+    f->names = format.headerless_names;
+    f->pending = true;
+  } else {
+    f->names = header;
   }
   std::map<std::string, int> seen;
   for (size_t c = 0; c < f->names.size(); ++c) {
@@ -199,68 +379,111 @@ std::unique_ptr<LogReader::File> OpenLog(const std::string& path,
                        c + 1,
                        ")");
     seen[name] = static_cast<int>(c);
-    const auto it = expected.find(name);
-    if (it != expected.end()) {
-      f->columns.push_back(it->second);
-      continue;
-    }
+  }
+  f->columns.assign(f->names.size(), Column{});
+
+  const int n = model.num_joints();
+  if (!torques_only) {
+    AssignRole(f.get(), Role::kTime, format.time_column, 1);
+    AssignRole(f.get(), Role::kPosition, format.position_pattern, n);
+    AssignRole(f.get(), Role::kVelocity, format.velocity_pattern, n);
+    AssignRole(f.get(), Role::kAcceleration, format.acceleration_pattern, n);
+    AssignRole(f.get(), Role::kCurrent, format.current_pattern, n);
+    AssignRole(f.get(), Role::kJointName, format.joint_name_pattern, n);
+  }
+  if (torques_only || (format.torque_path.empty() &&
+                       format.current_pattern.empty())) {
+    AssignRole(f.get(), Role::kTorque, format.torque_pattern, n);
+  }
+  for (size_t c = 0; c < f->names.size(); ++c) {
+    if (f->columns[c].role != Role::kSkip) continue;
+    const std::string& name = f->names[c];
     // A joint column past the model's joints names the mismatch.
-    for (int i = n; i < n + 64; ++i) {
-      for (const std::string* pattern : {&format.position_pattern,
-                                         &format.velocity_pattern,
-                                         &format.acceleration_pattern,
-                                         &format.torque_pattern}) {
-        IDENT_THROW_UNLESS(name != Substitute(*pattern, i),
-                           path,
-                           ":1: column '",
-                           name,
-                           "': expected ",
-                           n,
-                           " joints as in model '",
-                           model.name(),
-                           "', got a ",
-                           "column for joint ",
-                           i + 1);
+    for (const auto& [role, names] : f->chosen) {
+      if (role == Role::kTime || names.empty()) continue;
+      for (const std::string& alternative :
+           SplitOn(role == Role::kPosition   ? format.position_pattern
+                   : role == Role::kVelocity ? format.velocity_pattern
+                   : role == Role::kAcceleration
+                       ? format.acceleration_pattern
+                   : role == Role::kTorque    ? format.torque_pattern
+                   : role == Role::kCurrent   ? format.current_pattern
+                                              : format.joint_name_pattern,
+                   '|')) {
+        if (alternative.find(',') != std::string::npos) continue;
+        for (int i = n; i < n + 64; ++i) {
+          IDENT_THROW_UNLESS(name != Substitute(alternative, i),
+                             path,
+                             ":1: column '",
+                             name,
+                             "': expected ",
+                             n,
+                             " joints as in model '",
+                             model.name(),
+                             "', got a column for joint ",
+                             i + 1);
+        }
       }
     }
-    IDENT_THROW_UNLESS(
-        format.ignore_unknown_columns,
+    if (format.ignore_unknown_columns) continue;
+    const auto first = [&](Role role) {
+      const auto it = f->chosen.find(role);
+      return it == f->chosen.end() || it->second.empty()
+                 ? std::string()
+                 : it->second.front();
+    };
+    const auto last = [&](Role role) {
+      const auto it = f->chosen.find(role);
+      return it == f->chosen.end() || it->second.empty()
+                 ? std::string()
+                 : it->second.back();
+    };
+    const Role tau_role =
+        f->chosen.count(Role::kTorque) ? Role::kTorque : Role::kCurrent;
+    const std::string time = first(Role::kTime);
+    internal::ThrowInputError(internal::StrCat(
         path,
         ":1: column '",
         name,
         "': expected a known column (",
-        format.time_column.empty() ? "" : format.time_column + ", ",
-        Substitute(format.position_pattern, 0),
+        time.empty() ? "" : time + ", ",
+        torques_only ? first(Role::kTorque) : first(Role::kPosition),
         "..",
-        Substitute(format.torque_pattern, n - 1),
-        "), got an unknown one");
-    f->columns.push_back({Role::kSkip, 0});
+        last(tau_role),
+        "), got an unknown one"));
   }
   return f;
 }
 
 // Whether all n joints of a role are present; throws if only some are.
-bool HasAll(const LogReader::File& f,
-            Role role,
-            int n,
-            const std::string& pattern) {
-  std::vector<bool> present(n, false);
-  for (const Column& c : f.columns) {
-    if (c.role == role) present[c.joint] = true;
-  }
-  int count = 0;
-  for (bool p : present) count += p;
-  if (count == 0) return false;
-  for (int i = 0; i < n; ++i) {
-    IDENT_THROW_UNLESS(present[i],
+bool HasAll(const LogReader::File& f, Role role) {
+  const auto found = f.found.find(role);
+  if (found == f.found.end() || found->second == 0) return false;
+  const std::vector<std::string>& names = f.chosen.at(role);
+  for (const std::string& name : names) {
+    IDENT_THROW_UNLESS(FindColumn(f.names, name) >= 0,
                        f.path,
                        ":1: expected column '",
-                       Substitute(pattern, i),
+                       name,
                        "' (",
-                       n,
+                       names.size(),
                        " joints), got none by that name");
   }
   return true;
+}
+
+// The index of each model joint name, for matching a log's joint names.
+int ModelJointByName(const RobotModel& model, const std::string& name) {
+  for (int i = 0; i < model.num_joints(); ++i) {
+    if (model.joint(i).name == name) return i;
+  }
+  return -1;
+}
+
+std::string ModelJointNames(const RobotModel& model) {
+  std::string list;
+  for (const Joint& j : model.joints()) list += (list.empty() ? "" : ", ") + j.name;
+  return list;
 }
 
 }  // namespace
@@ -277,37 +500,105 @@ LogReader::LogReader(const std::string& path,
                      " values, got ",
                      format.position_offsets.size());
   main_ = OpenLog(path, model, format, false);
-  IDENT_THROW_UNLESS(
-      HasAll(*main_, Role::kPosition, n, format.position_pattern),
-      path,
-      ":1: expected position columns ",
-      Substitute(format.position_pattern, 0),
-      "..",
-      Substitute(format.position_pattern, n - 1),
-      ", got none");
-  has_velocity_ = HasAll(*main_, Role::kVelocity, n, format.velocity_pattern);
-  has_acceleration_ =
-      HasAll(*main_, Role::kAcceleration, n, format.acceleration_pattern);
-  for (const Column& c : main_->columns) has_time_ |= c.role == Role::kTime;
+  IDENT_THROW_UNLESS(HasAll(*main_, Role::kPosition),
+                     path,
+                     ":1: expected position columns ",
+                     main_->chosen.count(Role::kPosition)
+                         ? main_->chosen[Role::kPosition].front() + ".." +
+                               main_->chosen[Role::kPosition].back()
+                         : std::string("(none in the log format)"),
+                     ", got none");
+  has_velocity_ = HasAll(*main_, Role::kVelocity);
+  has_acceleration_ = HasAll(*main_, Role::kAcceleration);
+  has_time_ = HasAll(*main_, Role::kTime);
+  IDENT_THROW_UNLESS(!(has_time_ && format.sample_period > 0.0),
+                     path,
+                     ":1: expected a time column '",
+                     main_->chosen[Role::kTime].front(),
+                     "' or a sample period, got both (drop the sample period "
+                     "or the column)");
   IDENT_THROW_UNLESS(has_time_ || format.sample_period > 0.0,
                      path,
                      ":1: expected a time column '",
                      format.time_column,
                      "' or a sample period, got neither");
-  if (format.torque_path.empty()) {
-    has_torque_ = HasAll(*main_, Role::kTorque, n, format.torque_pattern);
+  if (!format.current_pattern.empty()) {
+    IDENT_THROW_UNLESS(HasAll(*main_, Role::kCurrent),
+                       path,
+                       ":1: expected current columns ",
+                       main_->chosen[Role::kCurrent].front(),
+                       "..",
+                       main_->chosen[Role::kCurrent].back(),
+                       ", got none");
+    const std::vector<double>& k = format.torque_constants.empty()
+                                       ? model.torque_constants()
+                                       : format.torque_constants;
+    IDENT_THROW_UNLESS(!k.empty(),
+                       path,
+                       ": the log gives currents: expected torque constants ",
+                       "(--torque-constants, the log format's or the model's "
+                       "torque_constants), got none");
+    IDENT_THROW_UNLESS(static_cast<int>(k.size()) == n,
+                       "torque constants: expected ",
+                       n,
+                       " values, got ",
+                       k.size());
+    for (double v : k) {
+      IDENT_THROW_UNLESS(v > 0 && std::isfinite(v),
+                         "torque constants: expected positive numbers ",
+                         "[N m/A], got ",
+                         v);
+    }
+    torque_constants_ = Eigen::Map<const Eigen::VectorXd>(k.data(), n);
+    from_currents_ = has_torque_ = true;
+  } else if (format.torque_path.empty()) {
+    has_torque_ = HasAll(*main_, Role::kTorque);
   } else {
     torques_ = OpenLog(format.torque_path, model, format, true);
-    IDENT_THROW_UNLESS(
-        HasAll(*torques_, Role::kTorque, n, format.torque_pattern),
-        format.torque_path,
-        ":1: expected torque columns ",
-        Substitute(format.torque_pattern, 0),
-        "..",
-        Substitute(format.torque_pattern, n - 1),
-        ", got none");
+    IDENT_THROW_UNLESS(HasAll(*torques_, Role::kTorque),
+                       format.torque_path,
+                       ":1: expected torque columns ",
+                       torques_->chosen[Role::kTorque].front(),
+                       "..",
+                       torques_->chosen[Role::kTorque].back(),
+                       ", got none");
     has_torque_ = true;
   }
+  // The model joint of each log joint: by name when the format orders the
+  // joints, else the same.
+  model_joint_.resize(n);
+  for (int i = 0; i < n; ++i) model_joint_[i] = i;
+  if (!format.joint_order.empty()) {
+    IDENT_THROW_UNLESS(static_cast<int>(format.joint_order.size()) == n,
+                       "joint order: expected ",
+                       n,
+                       " joint names, got ",
+                       format.joint_order.size());
+    std::vector<bool> used(n, false);
+    for (int i = 0; i < n; ++i) {
+      const int j = ModelJointByName(model, format.joint_order[i]);
+      IDENT_THROW_UNLESS(j >= 0 && !used[j],
+                         "joint order: joint ",
+                         i + 1,
+                         ": expected a ",
+                         j >= 0 ? "different" : "",
+                         " joint of model '",
+                         model.name(),
+                         "' (",
+                         ModelJointNames(model),
+                         "), got '",
+                         format.joint_order[i],
+                         "'");
+      used[j] = true;
+      model_joint_[i] = j;
+    }
+  }
+  IDENT_THROW_UNLESS(format.joint_name_pattern.empty() ||
+                         HasAll(*main_, Role::kJointName),
+                     path,
+                     ":1: expected joint name columns ",
+                     format.joint_name_pattern,
+                     ", got none");
 }
 
 LogReader::~LogReader() = default;
@@ -344,51 +635,7 @@ Eigen::Index LogReader::ReadBlock(Eigen::Index max_rows, JointLog* block) {
                          ", got only ",
                          samples_read_);
     }
-    for (size_t c = 0; c < main_->columns.size(); ++c) {
-      const Column& col = main_->columns[c];
-      switch (col.role) {
-        case Role::kTime:
-          block->t(rows) = main_->Cell(c);
-          break;
-        case Role::kPosition:
-          block->q(rows, col.joint) = main_->Cell(c);
-          break;
-        case Role::kVelocity:
-          block->qd(rows, col.joint) = main_->Cell(c);
-          break;
-        case Role::kAcceleration:
-          block->qdd(rows, col.joint) = main_->Cell(c);
-          break;
-        case Role::kTorque:
-          block->tau(rows, col.joint) = main_->Cell(c);
-          break;
-        case Role::kSkip:
-          break;
-      }
-    }
-    if (torques_) {
-      for (size_t c = 0; c < torques_->columns.size(); ++c) {
-        const Column& col = torques_->columns[c];
-        if (col.role == Role::kTorque) {
-          block->tau(rows, col.joint) = torques_->Cell(c);
-        }
-      }
-    }
-    if (has_time_) {
-      IDENT_THROW_UNLESS(samples_read_ == 0 || block->t(rows) > last_time_,
-                         main_->path,
-                         ":",
-                         main_->line,
-                         ": column '",
-                         format_.time_column,
-                         "': expected time to increase, got ",
-                         block->t(rows),
-                         " after ",
-                         last_time_);
-    } else {
-      block->t(rows) = samples_read_ * format_.sample_period;
-    }
-    last_time_ = block->t(rows);
+    ReadRow(rows, block);
     ++samples_read_;
   }
   block->t.conservativeResize(rows);
@@ -398,6 +645,121 @@ Eigen::Index LogReader::ReadBlock(Eigen::Index max_rows, JointLog* block) {
   if (has_torque_) block->tau.conservativeResize(rows, n);
   ConvertToJointSide(block, rows);
   return rows;
+}
+
+void LogReader::ReadRow(Eigen::Index row, JointLog* block) {
+  const LogFormat& f = format_;
+  File& m = *main_;
+  if (!f.joint_name_pattern.empty()) CheckJointNames();
+  for (size_t c = 0; c < m.columns.size(); ++c) {
+    const Column& col = m.columns[c];
+    const int j = model_joint_[col.joint];
+    switch (col.role) {
+      case Role::kTime: {
+        // Integer stamps (nanoseconds since an epoch) keep every digit by
+        // being counted from the first one before scaling.
+        long long stamp = 0;
+        if (samples_read_ == 0) {
+          integer_time_ = f.time_scale != 1.0 && ParseInteger(m.fields[c], &stamp);
+          time_origin_ = integer_time_ ? stamp : 0;
+        }
+        if (integer_time_) {
+          if (!ParseInteger(m.fields[c], &stamp)) m.BadCell(c, "an integer time stamp");
+          block->t(row) = static_cast<double>(stamp - time_origin_) * f.time_scale;
+        } else {
+          block->t(row) = m.Cell(c) * f.time_scale;
+        }
+        break;
+      }
+      case Role::kPosition:
+        block->q(row, j) = m.Cell(c) * f.position_scale;
+        break;
+      case Role::kVelocity:
+        block->qd(row, j) = m.Cell(c) * f.velocity_scale;
+        break;
+      case Role::kAcceleration:
+        block->qdd(row, j) = m.Cell(c) * f.acceleration_scale;
+        break;
+      case Role::kTorque:
+        block->tau(row, j) = m.Cell(c) * f.torque_scale;
+        break;
+      case Role::kCurrent:
+        block->tau(row, j) = m.Cell(c) * f.current_scale;
+        break;
+      case Role::kJointName:
+      case Role::kSkip:
+        break;
+    }
+  }
+  if (torques_) {
+    for (size_t c = 0; c < torques_->columns.size(); ++c) {
+      const Column& col = torques_->columns[c];
+      if (col.role == Role::kTorque) {
+        block->tau(row, model_joint_[col.joint]) =
+            torques_->Cell(c) * f.torque_scale;
+      }
+    }
+  }
+  if (has_time_) {
+    IDENT_THROW_UNLESS(std::isfinite(block->t(row)),
+                       m.path,
+                       ":",
+                       m.line,
+                       ": column '",
+                       m.chosen[Role::kTime].front(),
+                       "': expected a finite time, got ",
+                       block->t(row));
+    IDENT_THROW_UNLESS(samples_read_ == 0 || block->t(row) > last_time_,
+                       m.path,
+                       ":",
+                       m.line,
+                       ": column '",
+                       m.chosen[Role::kTime].front(),
+                       "': expected time to increase, got ",
+                       block->t(row),
+                       " after ",
+                       last_time_);
+  } else {
+    block->t(row) = static_cast<double>(samples_read_) * f.sample_period;
+  }
+  last_time_ = block->t(row);
+}
+
+// The log's joint names on this row: on the first, they fix the model
+// joint of each column; later rows must repeat them.
+void LogReader::CheckJointNames() {
+  File& m = *main_;
+  const int n = model_.num_joints();
+  std::vector<std::string> names(n);
+  std::vector<size_t> column_of(n);
+  for (size_t c = 0; c < m.columns.size(); ++c) {
+    if (m.columns[c].role != Role::kJointName) continue;
+    names[m.columns[c].joint] = Unquote(Trim(m.fields[c]));
+    column_of[m.columns[c].joint] = c;
+  }
+  if (joint_names_.empty()) {
+    std::vector<bool> used(n, false);
+    for (int i = 0; i < n; ++i) {
+      const int j = ModelJointByName(model_, names[i]);
+      if (j < 0 || used[j]) {
+        m.BadCell(column_of[i],
+                  (std::string(j < 0 ? "a joint of model '" : "a joint not yet named, of model '") +
+                   model_.name() + "' (" + ModelJointNames(model_) + ")")
+                      .c_str());
+      }
+      used[j] = true;
+      model_joint_[i] = j;
+    }
+    joint_names_ = names;
+    return;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (names[i] != joint_names_[i]) {
+      m.BadCell(column_of[i],
+                ("'" + joint_names_[i] + "' as on the first row (the joint "
+                 "order must not change)").c_str());
+    }
+  }
 }
 
 void LogReader::ConvertToJointSide(JointLog* block, Eigen::Index rows) const {
@@ -420,7 +782,14 @@ void LogReader::ConvertToJointSide(JointLog* block, Eigen::Index rows) const {
     block->q = block->q * Nq_inv_T;
     if (has_velocity_) block->qd = block->qd * Nq_inv_T;
     if (has_acceleration_) block->qdd = block->qdd * Nq_inv_T;
-    if (has_torque_) block->tau = block->tau * Nq;
+    if (has_torque_ && !from_currents_) block->tau = block->tau * Nq;
+  }
+  if (from_currents_) {
+    // tau_motor = k i, then to the joint side: tau = Nq^T tau_motor.
+    block->tau = (block->tau.array().rowwise() *
+                  torque_constants_.transpose().array())
+                     .matrix() *
+                 model_.motor_from_joint();
   }
   if (!format_.position_offsets.empty()) {
     block->q.rowwise() += Eigen::Map<const Eigen::RowVectorXd>(

@@ -6,34 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "ident/log_format.h"
 #include "ident/robot_model.h"
 
 namespace ident {
-
-/// How a log CSV names and scales its columns. Column patterns carry "{i}"
-/// for the 1-based joint number or "{i0}" for the 0-based one (ROS-style
-/// "position_{i0}").
-struct LogFormat {
-  /// Time column [s]; when the file has none, sample_period must be set.
-  std::string time_column = "t";
-  double sample_period = 0.0;
-  std::string position_pattern = "q{i}";
-  std::string velocity_pattern = "qd{i}";
-  std::string acceleration_pattern = "qdd{i}";
-  std::string torque_pattern = "tau{i}";
-  /// Torques in a second CSV with the same number of rows (e.g. the TX40's
-  /// curr_data.csv); its columns follow torque_pattern.
-  std::string torque_path;
-  /// Angles (and their rates) in degrees: converted once, on reading.
-  bool degrees = false;
-  /// Positions (and rates) and torques are motor side: converted through the
-  /// model's transmission, q = Nq^-1 q_motor and tau = Nq^T tau_motor.
-  bool motor_side = false;
-  /// Added to the joint positions after conversion (one per joint, or none).
-  std::vector<double> position_offsets;
-  /// Columns that match no pattern are an error unless this is set.
-  bool ignore_unknown_columns = false;
-};
 
 /// Samples of a log, joint side, SI units; row k is sample k.
 struct JointLog {
@@ -70,13 +46,24 @@ class LogReader {
 
  private:
   void ConvertToJointSide(JointLog* block, Eigen::Index rows) const;
+  void ReadRow(Eigen::Index row, JointLog* block);
+  void CheckJointNames();
+
+  // Model joint of each log joint (the {i} of the patterns).
+  std::vector<int> model_joint_;
+  // Torque per ampere per model joint, when the log gives currents.
+  Eigen::VectorXd torque_constants_;
 
   const RobotModel& model_;
   LogFormat format_;
   std::unique_ptr<File> main_, torques_;
   bool has_velocity_ = false, has_acceleration_ = false, has_torque_ = false;
   bool has_time_ = false;
+  bool from_currents_ = false;
   double last_time_ = 0.0;
+  long long time_origin_ = 0;  // first integer time stamp
+  bool integer_time_ = false;
+  std::vector<std::string> joint_names_;  // of the first row (ROS logs)
   Eigen::Index samples_read_ = 0;
 };
 

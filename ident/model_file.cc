@@ -13,120 +13,10 @@
 #include "ident/dh.h"
 #include "ident/error.h"
 #include "ident/urdf_reader.h"
+#include "ident/yaml_field_reader.h"
 
 namespace ident {
 namespace {
-
-// Reads fields of one YAML file and reports errors as
-// "file:line: field: expected ..., got ...".
-class YamlFieldReader {
- public:
-  explicit YamlFieldReader(std::string path) : path_(std::move(path)) {}
-
-  [[noreturn]] void Fail(const YAML::Node& at,
-                         const std::string& field,
-                         const std::string& what) const {
-    const int line =
-        at.IsDefined() && at.Mark().line >= 0 ? at.Mark().line + 1 : 0;
-    internal::ThrowInputError(
-        line > 0 ? internal::StrCat(path_, ":", line, ": ", field, ": ", what)
-                 : internal::StrCat(path_, ": ", field, ": ", what));
-  }
-
-  YAML::Node Required(const YAML::Node& map,
-                      const std::string& key,
-                      const std::string& field) const {
-    const YAML::Node node = map[key];
-    if (!node.IsDefined() || node.IsNull()) {
-      Fail(map, field, "expected a value, got none (missing field)");
-    }
-    return node;
-  }
-
-  double Number(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar())
-      Fail(node, field, "expected a number, got " + Kind(node));
-    double value = 0.0;
-    std::string lower = node.Scalar();
-    for (char& ch : lower) ch = static_cast<char>(std::tolower(ch));
-    if (lower == ".inf" || lower == "+.inf" || lower == "-.inf" ||
-        lower == ".nan") {  // YAML's spellings of infinity and NaN
-      Fail(
-          node, field, "expected a finite number, got '" + node.Scalar() + "'");
-    }
-    if (!ParseModelNumber(node.Scalar(), &value)) {
-      Fail(node, field, "expected a number, got '" + node.Scalar() + "'");
-    }
-    if (!std::isfinite(value)) {
-      Fail(
-          node, field, "expected a finite number, got '" + node.Scalar() + "'");
-    }
-    return value;
-  }
-
-  std::string String(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar())
-      Fail(node, field, "expected a string, got " + Kind(node));
-    return node.Scalar();
-  }
-
-  std::vector<double> Numbers(const YAML::Node& node,
-                              const std::string& field,
-                              int expected_size) const {
-    if (!node.IsSequence()) {
-      Fail(node,
-           field,
-           "expected a list of " + std::to_string(expected_size) +
-               " numbers, got " + Kind(node));
-    }
-    if (expected_size >= 0 && static_cast<int>(node.size()) != expected_size) {
-      Fail(node,
-           field,
-           "expected a list of " + std::to_string(expected_size) +
-               " numbers, got " + std::to_string(node.size()));
-    }
-    std::vector<double> out;
-    for (size_t i = 0; i < node.size(); ++i) {
-      out.push_back(Number(node[i], field + "[" + std::to_string(i) + "]"));
-    }
-    return out;
-  }
-
-  void OnlyKnownKeys(const YAML::Node& map,
-                     const std::string& field,
-                     const std::vector<std::string>& known) const {
-    for (const auto& kv : map) {
-      const std::string key = kv.first.Scalar();
-      if (std::find(known.begin(), known.end(), key) == known.end()) {
-        std::string list;
-        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-        Fail(kv.first,
-             field.empty() ? key : field + "." + key,
-             "expected one of " + list + ", got unknown field '" + key + "'");
-      }
-    }
-  }
-
-  const std::string& path() const { return path_; }
-
- private:
-  static std::string Kind(const YAML::Node& node) {
-    switch (node.Type()) {
-      case YAML::NodeType::Sequence:
-        return "a list";
-      case YAML::NodeType::Map:
-        return "a map";
-      case YAML::NodeType::Null:
-        return "nothing";
-      case YAML::NodeType::Scalar:
-        return "'" + node.Scalar() + "'";
-      default:
-        return "nothing";
-    }
-  }
-
-  std::string path_;
-};
 
 JointLimits ReadLimits(const YamlFieldReader& r,
                        const YAML::Node& node,
@@ -391,20 +281,7 @@ std::vector<Joint> ReadDhJoints(const YamlFieldReader& r,
 
 RobotModel LoadYamlModel(const std::string& path,
                          const ModelLoadOptions& options) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    internal::ThrowInputError(path + ": cannot open the file");
-  } catch (const YAML::Exception& e) {
-    internal::ThrowInputError(
-        internal::StrCat(path,
-                         ":",
-                         e.mark.line + 1,
-                         ": expected valid YAML, got a syntax error (",
-                         e.msg,
-                         ")"));
-  }
+  const YAML::Node root = LoadYamlFile(path);
   const YamlFieldReader r(path);
   if (!root.IsMap()) {
     r.Fail(root,
@@ -424,6 +301,7 @@ RobotModel LoadYamlModel(const std::string& path,
                    "joints",
                    "drive",
                    "transmission",
+                   "torque_constants",
                    "parameters"});
 
   RobotDescription d;
@@ -466,6 +344,18 @@ RobotModel LoadYamlModel(const std::string& path,
   const int n = static_cast<int>(d.joints.size());
   d.drive = ReadDrive(r, root["drive"]);
   d.motor_from_joint = ReadTransmission(r, root["transmission"], n);
+  if (root["torque_constants"]) {
+    d.torque_constants =
+        r.Numbers(root["torque_constants"], "torque_constants", n);
+    for (int i = 0; i < n; ++i) {
+      if (!(d.torque_constants[i] > 0)) {
+        r.Fail(root["torque_constants"][i],
+               "torque_constants[" + std::to_string(i) + "]",
+               "expected a positive number [N m/A], got " +
+                   root["torque_constants"][i].Scalar());
+      }
+    }
+  }
   if (root["parameters"]) {
     d.parameters = ReadParameters(r, root["parameters"], n);
   }

@@ -87,6 +87,9 @@ struct RobotDescription {
   /// Nq with q_motor = Nq * q_joint (diagonal gear ratios plus couplings);
   /// empty means identity (direct drive).
   Eigen::MatrixXd motor_from_joint;
+  /// Motor torque per ampere, motor side [N m/A] (empty: none given), for
+  /// logs that record currents.
+  std::vector<double> torque_constants;
   std::optional<DynamicParameters> parameters;
 };
 
@@ -117,6 +120,9 @@ class RobotModel {
   const Eigen::Isometry3d& tool() const { return d_.tool; }
   const DriveModel& drive() const { return d_.drive; }
   const Eigen::MatrixXd& motor_from_joint() const { return Nq_; }
+  const std::vector<double>& torque_constants() const {
+    return d_.torque_constants;
+  }
   const std::optional<DynamicParameters>& parameters() const {
     return d_.parameters;
   }

@@ -113,14 +113,60 @@ std::string UndeterminedMessage(const IdentificationResult& result) {
          " base parameters: " + names;
 }
 
+namespace {
+
+// What preparation did to one log's clock and segments.
+nlohmann::json PreparationJson(const LogFigures& log) {
+  if (!log.prepared) return {{"streamed", true}};
+  return {{"resampled", log.clock.resampled},
+          {"median_step", log.clock.median_step},
+          {"largest_step", log.clock.largest_step},
+          {"sample_period", log.clock.sample_period},
+          {"gaps", log.clock.gaps},
+          {"segments", log.segments},
+          {"dropped_segments", log.dropped_segments},
+          {"dropped_samples", log.dropped_samples}};
+}
+
+}  // namespace
+
 nlohmann::json IdentificationReport(
     const RobotModel& model,
-    const std::string& log_path,
+    const std::vector<std::string>& log_paths,
     const IdentificationResult& r,
-    const std::optional<ValidationResult>& validation) {
+    const std::optional<ValidationResult>& validation,
+    const PreparationOptions& preparation) {
   nlohmann::json j;
   j["model"] = model.name();
-  j["log"] = log_path;
+  j["log"] = log_paths.empty() ? std::string() : log_paths[0];
+  j["logs"] = nlohmann::json::array();
+  bool resampled = false;
+  int segments = 0, gaps = 0;
+  double largest_step = 0.0;
+  for (size_t i = 0; i < r.logs.size(); ++i) {
+    const LogFigures& log = r.logs[i];
+    j["logs"].push_back(
+        {{"path", i < log_paths.size() ? log_paths[i] : std::string()},
+         {"samples", log.samples},
+         {"residual_rms", ToJson(log.residual_rms)},
+         {"relative_error", log.relative_error},
+         {"preparation", PreparationJson(log)}});
+    resampled |= log.prepared && log.clock.resampled;
+    segments += log.segments;
+    gaps += log.clock.gaps;
+    largest_step = std::max(largest_step, log.clock.largest_step);
+  }
+  j["preparation"] = {
+      {"cutoff_hz", preparation.cutoff_hz},
+      {"torque_cutoff_hz", preparation.torque_cutoff_hz},
+      {"decimation", preparation.decimation},
+      {"derived_rates", preparation.derive_rates},
+      {"resample_rate_hz", preparation.resampling.rate_hz},
+      {"max_gap_steps", preparation.resampling.max_gap_steps},
+      {"resampled", resampled},
+      {"segments", segments},
+      {"gaps", gaps},
+      {"largest_step", largest_step}};
   j["samples"] = r.samples;
   j["method"] = r.robust ? RobustLossName(r.robust->loss)
                 : r.method == EstimationMethod::kOls ? "ols"
@@ -281,6 +327,19 @@ std::string IdentificationSummary(const nlohmann::json& j) {
         << FitOutcome(j["physically_consistent"],
                       j["relative_error"].get<double>(),
                       "unconstrained");
+  }
+  const nlohmann::json& p = j["preparation"];
+  if (p["resampled"].get<bool>() || p["gaps"].get<int>() > 0) {
+    out << "clock: " << (p["resampled"].get<bool>() ? "resampled, " : "")
+        << p["segments"].get<int>() << " segments, largest step "
+        << Format("%.4g", p["largest_step"].get<double>()) << " s\n";
+  }
+  if (j["logs"].size() > 1) {
+    for (const auto& log : j["logs"]) {
+      out << "log " << log["path"].get<std::string>() << ": "
+          << log["samples"].get<long>() << " samples, relative error "
+          << Format("%.4g", log["relative_error"].get<double>()) << "\n";
+    }
   }
   if (j.contains("validation")) {
     out << "validation: relative error "

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ident/identification.h"
 #include "ident/robot_model.h"
@@ -13,11 +14,15 @@ namespace ident {
 /// keys of DESIGN.md (model, samples, method, num_standard_parameters, rank,
 /// condition_number, base_parameters {name, combination, value, std,
 /// std_percent}, residual_rms, relative_error) and the plot series.
+/// With several logs, `log` names the first and `logs` gives each one's
+/// samples, residuals, relative error and preparation; `preparation` says
+/// what was done to them (filters, resampling, segments, largest gap).
 nlohmann::json IdentificationReport(
     const RobotModel& model,
-    const std::string& log_path,
+    const std::vector<std::string>& log_paths,
     const IdentificationResult& result,
-    const std::optional<ValidationResult>& validation);
+    const std::optional<ValidationResult>& validation,
+    const PreparationOptions& preparation = {});
 
 /// A self-contained HTML page made from the report: summary, measured
 /// against predicted torque and residuals per joint, and the base

@@ -53,7 +53,7 @@ TEST(LogPreparation, ParallelFilteringKeepsTauEqualToWTimesPi) {
   options.decimation = 10;
   options.margin = 50;
   const PreparedLog p = PrepareLog(sim.log, options);
-  ASSERT_TRUE(p.decimation_filter.has_value());
+  ASSERT_TRUE(p.parallel_filter.has_value());
   size_t rows = 0;
   EXPECT_LT(KeptRelativeError(model, p, &rows), 1e-12);
   EXPECT_EQ(rows, 6 * p.kept.size());

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <utility>
 
 #include "ident/error.h"
 #include "ident/interrupt.h"
@@ -30,6 +31,15 @@ inline int ParseCommandLine(CLI::App& app, int argc, char** argv) {
     return 2;
   }
   return -1;
+}
+
+/// A usage error found after parsing (an option that has no effect in its
+/// context): one line like CLI11's, exit code 2.
+inline int UsageError(const char* argv0, const std::string& why) {
+  std::string program = argv0 ? argv0 : "ident";
+  program = program.substr(program.find_last_of('/') + 1);
+  std::fprintf(stderr, "%s: usage: %s (see --help)\n", program.c_str(), why.c_str());
+  return 2;
 }
 
 /// Option checks whose messages read like the toolkit's: "expected a

@@ -42,12 +42,16 @@ int main(int argc, char** argv) {
       "qdd,] tau): OLS or WLS by QR, their standard deviations, the "
       "condition number, residuals per joint; writes report.json and "
       "report.html into the output folder."};
-  std::string log_path, model_path, out_dir, method = "wls", validate_path;
+  std::vector<std::string> log_paths;
+  std::string model_path, out_dir, method = "wls", validate_path;
   bool json = false;
   ident::IdentificationOptions options;
   ident::LogFormat format;
   std::string savgol;
-  app.add_option("log", log_path, "log CSV")
+  app.add_option("log",
+                 log_paths,
+                 "log CSV(s): several logs (experiments) are prepared each "
+                 "on its own and identified together")
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--model", model_path, "model YAML or URDF")
@@ -90,7 +94,32 @@ int main(int argc, char** argv) {
       ->check(ident::AtLeastZero());
   app.add_option("--sample-period",
                  format.sample_period,
-                 "sample period [s] when the log has no time column");
+                 "sample period [s] when the log has no time column")
+      ->check(ident::AboveZero());
+  app.add_option("--torque-cutoff",
+                 options.preparation.torque_cutoff_hz,
+                 "zero-phase low-pass on the torques [Hz], applied in "
+                 "parallel to the regressor columns (0: none)")
+      ->check(ident::AtLeastZero());
+  app.add_option("--resample-rate",
+                 options.preparation.resampling.rate_hz,
+                 "resample the log onto a uniform grid at this rate [Hz] "
+                 "(default: its median step, when the clock is irregular)")
+      ->check(ident::AboveZero());
+  app.add_option("--max-gap",
+                 options.preparation.resampling.max_gap_steps,
+                 "a step longer than this many median steps splits the log "
+                 "into segments prepared separately (default 10)");
+  std::string log_format;
+  app.add_option("--log-format",
+                 log_format,
+                 "column layout: a preset (ur-rtde, ros-joint-states, "
+                 "franka) or a log-format YAML file");
+  app.add_option("--torque-constants",
+                 format.torque_constants,
+                 "motor torque constants [N m/A] per joint, for logs of "
+                 "currents (default: the log format's or the model's)")
+      ->delimiter(',');
   app.add_option(
       "--time-column", format.time_column, "name of the time column");
   app.add_option("--position-columns",
@@ -156,6 +185,38 @@ int main(int argc, char** argv) {
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }
+  // Every option acts or is refused: one with no effect here is bad usage.
+  const bool consistent = app.count("--physically-consistent") ||
+                          app.count("--export-model") ||
+                          app.count("--export-urdf");
+  const bool robust =
+      method == "huber" || method == "cauchy" || method == "tukey";
+  const std::pair<bool, const char*> refusals[] = {
+      {app.count("--order") && !app.count("--cutoff") &&
+           !app.count("--torque-cutoff") && !app.count("--decimate"),
+       "--order: has no effect without --cutoff, --torque-cutoff or "
+       "--decimate"},
+      {app.count("--bootstrap") && !consistent,
+       "--bootstrap: has no effect without --physically-consistent"},
+      {app.count("--bootstrap") && options.consistent.bootstrap == 1,
+       "--bootstrap: expected 0 or at least 2 refits, got 1"},
+      {app.count("--bootstrap-block") && !app.count("--bootstrap"),
+       "--bootstrap-block: has no effect without --bootstrap"},
+      {app.count("--prior-weight") && !consistent,
+       "--prior-weight: has no effect without --physically-consistent"},
+      {app.count("--robust-scale") && !robust,
+       "--robust-scale: has no effect without --method huber, cauchy or "
+       "tukey"},
+      {app.count("--sample-period") && app.count("--time-column"),
+       "--sample-period: expected either it or --time-column, got both"},
+      {app.count("--friction") && friction != "linear" &&
+           app.count("--decimate") && options.preparation.decimation > 1,
+       "--friction: the curves are fitted on the samples as logged, "
+       "expected no --decimate"},
+  };
+  for (const auto& [refused, why] : refusals) {
+    if (refused) return ident::UsageError(argv[0], why);
+  }
   return ident::RunFrontEnd("identify", [&] {
     options.method = method == "wls" ? ident::EstimationMethod::kWls
                                      : ident::EstimationMethod::kOls;
@@ -184,30 +245,61 @@ int main(int argc, char** argv) {
                        : friction == "sigmoid" ? ident::FrictionModel::kSigmoid
                                                : ident::FrictionModel::kLinear;
     if (format.sample_period > 0) format.time_column = "";  // no t column
+    const std::string& log_path = log_paths.front();
     const std::string found_model = FindModel(model_path, log_path);
     const ident::RobotModel model = ident::LoadRobotModel(found_model);
+    if (!log_format.empty()) {
+      // The preset or file first, then what the command line says.
+      ident::LogFormat given = format;
+      format = ident::LoadLogFormat(log_format, model.num_joints(), format);
+      if (app.count("--sample-period")) {
+        format.sample_period = given.sample_period;
+        format.time_column = "";
+      }
+      if (app.count("--time-column")) format.time_column = given.time_column;
+      if (app.count("--position-columns")) {
+        format.position_pattern = given.position_pattern;
+      }
+      if (app.count("--torque-columns")) {
+        format.torque_pattern = given.torque_pattern;
+      }
+      if (app.count("--torque-constants")) {
+        format.torque_constants = given.torque_constants;
+      }
+    }
     // Stream the file when nothing needs the whole log at once (filtering,
     // derivation, decimation, margins): memory then stays bounded.
-    const bool stream = ident::CanStream(options) && [&] {
-      const ident::LogReader header(log_path, model, format);
-      return header.has_velocity() && header.has_acceleration();
-    }();
+    const bool stream =
+        ident::CanStream(options) && !app.count("--max-gap") && [&] {
+          for (const std::string& path : log_paths) {
+            const ident::LogReader header(path, model, format);
+            if (!header.has_velocity() || !header.has_acceleration()) {
+              return false;
+            }
+          }
+          return true;
+        }();
     ident::IdentificationResult result;
     if (stream) {
       Eigen::Index reported = 0;
       result = ident::IdentifyStreaming(
-          model, log_path, format, options, [&](Eigen::Index samples) {
+          model, log_paths, format, options, [&](Eigen::Index samples) {
             if (samples - reported >= 200000) {
               std::cerr << "identify: " << samples << " samples read\n";
               reported = samples;
             }
           });
     } else {
-      std::cerr << "identify: reading " << log_path << "\n";
-      const ident::JointLog log = ident::ReadJointLog(log_path, model, format);
-      std::cerr << "identify: " << log.num_samples()
+      std::vector<ident::JointLog> logs;
+      Eigen::Index samples = 0;
+      for (const std::string& path : log_paths) {
+        std::cerr << "identify: reading " << path << "\n";
+        logs.push_back(ident::ReadJointLog(path, model, format));
+        samples += logs.back().num_samples();
+      }
+      std::cerr << "identify: " << samples
                 << " samples, preparing and estimating\n";
-      result = ident::Identify(model, log, options);
+      result = ident::Identify(model, logs, options);
     }
     if (result.termination_type == ident::TerminationType::kRankDeficient) {
       throw ident::InputError(log_path + ": " +
@@ -227,7 +319,8 @@ int main(int argc, char** argv) {
                           options.preparation);
     }
     const nlohmann::json report =
-        ident::IdentificationReport(model, log_path, result, validation);
+        ident::IdentificationReport(
+            model, log_paths, result, validation, options.preparation);
     if (out_dir.empty()) {
       const fs::path p(log_path);
       out_dir =

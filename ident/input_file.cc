@@ -1,0 +1,69 @@
+#include "ident/input_file.h"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+
+#include "ident/error.h"
+
+namespace ident {
+
+void CheckInputFile(const std::string& path, std::uintmax_t max_bytes) {
+  struct stat st;
+  IDENT_THROW_UNLESS(
+      ::stat(path.c_str(), &st) == 0, path, ": cannot open the file (", std::strerror(errno), ")");
+  const char* kind = S_ISDIR(st.st_mode)    ? "a directory"
+                     : S_ISCHR(st.st_mode)  ? "a character device"
+                     : S_ISBLK(st.st_mode)  ? "a block device"
+                     : S_ISFIFO(st.st_mode) ? "a FIFO"
+                     : S_ISSOCK(st.st_mode) ? "a socket"
+                                            : nullptr;
+  IDENT_THROW_UNLESS(kind == nullptr, path, ": expected a regular file, got ", kind);
+  IDENT_THROW_UNLESS(static_cast<std::uintmax_t>(st.st_size) <= max_bytes,
+                     path,
+                     ": expected a file of at most ",
+                     max_bytes >> 20,
+                     " MiB, got ",
+                     static_cast<std::uintmax_t>(st.st_size) >> 20,
+                     " MiB");
+}
+
+std::string ReadSmallFile(const std::string& path, std::uintmax_t max_bytes) {
+  CheckInputFile(path, max_bytes);
+  std::ifstream in(path, std::ios::binary);
+  IDENT_THROW_UNLESS(in.good(), path, ": cannot open it");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+bool ReadBoundedLine(std::istream& in,
+                     const std::string& path,
+                     long line_number,
+                     std::size_t max_bytes,
+                     std::string* line) {
+  line->clear();
+  std::streambuf* buf = in.rdbuf();
+  bool any = false;
+  for (;;) {
+    const int c = buf->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      in.setstate(std::ios::eofbit);
+      return any;
+    }
+    any = true;
+    if (c == '\n') return true;
+    IDENT_THROW_UNLESS(line->size() < max_bytes,
+                       path,
+                       ":",
+                       line_number,
+                       ": expected a line of at most ",
+                       max_bytes,
+                       " bytes, got a longer one");
+    line->push_back(static_cast<char>(c));
+  }
+}
+
+}  // namespace ident

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+
+namespace ident {
+
+/// Largest model, URDF, format or coefficients file read whole [bytes]: a
+/// hand-written description is far smaller, and a mistaken path such as a
+/// log or /dev/zero must not be read into memory.
+constexpr std::uintmax_t kMaxSmallFileBytes = 64u << 20;
+
+/// Checks that `path` names a regular file (following links), not a
+/// device, FIFO or directory, whose size is at most max_bytes.
+/// @throws InputError "path: expected a regular file, got a directory".
+void CheckInputFile(const std::string& path,
+                    std::uintmax_t max_bytes = UINTMAX_MAX);
+
+/// The whole text of a small input file, after CheckInputFile.
+std::string ReadSmallFile(const std::string& path,
+                          std::uintmax_t max_bytes = kMaxSmallFileBytes);
+
+/// Reads one line of a streamed input (a log) into *line, refusing lines
+/// longer than max_bytes before they are held in memory; false at the end.
+/// @throws InputError "path:line: expected a line of at most N bytes".
+bool ReadBoundedLine(std::istream& in,
+                     const std::string& path,
+                     long line_number,
+                     std::size_t max_bytes,
+                     std::string* line);
+
+}  // namespace ident

@@ -1,0 +1,176 @@
+#include "ident/log_resampling.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ident/error.h"
+
+namespace ident {
+namespace {
+
+// Relative spread of the steps below which a clock counts as uniform.
+constexpr double kUniformTolerance = 1e-6;
+
+// Slopes of each column of y at the samples of the uneven grid t: the
+// derivative of the parabola through each sample and its two neighbours,
+// one-sided at the ends.
+Eigen::MatrixXd ThreePointSlopes(const Eigen::Ref<const Eigen::VectorXd>& t,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& y) {
+  const Eigen::Index N = t.size();
+  Eigen::MatrixXd m(N, y.cols());
+  m.row(0) = (y.row(1) - y.row(0)) / (t(1) - t(0));
+  m.row(N - 1) = (y.row(N - 1) - y.row(N - 2)) / (t(N - 1) - t(N - 2));
+  for (Eigen::Index k = 1; k + 1 < N; ++k) {
+    const double h0 = t(k) - t(k - 1), h1 = t(k + 1) - t(k);
+    m.row(k) = (h0 * h0 * (y.row(k + 1) - y.row(k)) +
+                h1 * h1 * (y.row(k) - y.row(k - 1))) /
+               (h0 * h1 * (h0 + h1));
+  }
+  return m;
+}
+
+// Samples [first, last] of a log on the grid t(first) + j h.
+JointLog ResamplePiece(const JointLog& log,
+                       Eigen::Index first,
+                       Eigen::Index last,
+                       double h) {
+  const Eigen::Index count = last - first + 1;
+  const auto t = log.t.segment(first, count);
+  const int n = static_cast<int>(log.q.cols());
+  auto piece = [&](const Eigen::MatrixXd& x) {
+    return x.size() ? Eigen::MatrixXd(x.middleRows(first, count))
+                    : Eigen::MatrixXd(0, n);
+  };
+  const Eigen::MatrixXd q = piece(log.q), qd = piece(log.qd),
+                        qdd = piece(log.qdd), tau = piece(log.tau);
+  const Eigen::MatrixXd q_slope = log.has_velocity ? qd : ThreePointSlopes(t, q);
+  Eigen::MatrixXd qd_slope;
+  if (log.has_velocity) {
+    qd_slope = log.has_acceleration ? qdd : ThreePointSlopes(t, qd);
+  }
+  const double span = t(count - 1) - t(0);
+  const Eigen::Index J = static_cast<Eigen::Index>(
+                             std::floor(span / h * (1.0 + 1e-12) + 1e-9)) +
+                         1;
+  JointLog out;
+  out.has_velocity = log.has_velocity;
+  out.has_acceleration = log.has_acceleration;
+  out.has_torque = log.has_torque;
+  out.t.resize(J);
+  out.q.resize(J, n);
+  out.qd.resize(log.has_velocity ? J : 0, n);
+  out.qdd.resize(log.has_acceleration ? J : 0, n);
+  out.tau.resize(log.has_torque ? J : 0, n);
+  Eigen::Index k = 0;  // interval [t(k), t(k+1)] holding the grid point
+  for (Eigen::Index j = 0; j < J; ++j) {
+    const double x = std::min(t(0) + static_cast<double>(j) * h, t(count - 1));
+    while (k + 2 < count && t(k + 1) < x) ++k;
+    const double step = t(k + 1) - t(k);
+    const double s = std::clamp((x - t(k)) / step, 0.0, 1.0);
+    // Cubic Hermite basis.
+    const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s),
+                 h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+    auto hermite = [&](const Eigen::MatrixXd& y, const Eigen::MatrixXd& m) {
+      return (h00 * y.row(k) + h10 * step * m.row(k) + h01 * y.row(k + 1) +
+              h11 * step * m.row(k + 1))
+          .eval();
+    };
+    auto linear = [&](const Eigen::MatrixXd& y) {
+      return ((1 - s) * y.row(k) + s * y.row(k + 1)).eval();
+    };
+    out.t(j) = t(0) + static_cast<double>(j) * h;
+    out.q.row(j) = hermite(q, q_slope);
+    if (log.has_velocity) out.qd.row(j) = hermite(qd, qd_slope);
+    if (log.has_acceleration) out.qdd.row(j) = linear(qdd);
+    if (log.has_torque) out.tau.row(j) = linear(tau);
+  }
+  return out;
+}
+
+// Samples [first, last] of a log as they are.
+JointLog Piece(const JointLog& log, Eigen::Index first, Eigen::Index last) {
+  const Eigen::Index count = last - first + 1;
+  JointLog out = log;
+  out.t = log.t.segment(first, count);
+  out.q = log.q.middleRows(first, count);
+  if (log.qd.size()) out.qd = log.qd.middleRows(first, count);
+  if (log.qdd.size()) out.qdd = log.qdd.middleRows(first, count);
+  if (log.tau.size()) out.tau = log.tau.middleRows(first, count);
+  return out;
+}
+
+}  // namespace
+
+double MedianStep(const Eigen::Ref<const Eigen::VectorXd>& t) {
+  IDENT_DEMAND(t.size() >= 2);
+  std::vector<double> steps(t.size() - 1);
+  for (Eigen::Index k = 0; k + 1 < t.size(); ++k) steps[k] = t(k + 1) - t(k);
+  const size_t mid = steps.size() / 2;
+  std::nth_element(steps.begin(), steps.begin() + mid, steps.end());
+  double median = steps[mid];
+  if (steps.size() % 2 == 0) {
+    median = 0.5 * (median +
+                    *std::max_element(steps.begin(), steps.begin() + mid));
+  }
+  return median;
+}
+
+UniformSegments ResampleUniformly(const JointLog& log,
+                                  const ResamplingOptions& options) {
+  const Eigen::Index N = log.num_samples();
+  IDENT_THROW_UNLESS(N >= 3, "log: expected at least 3 samples, got ", N);
+  IDENT_THROW_UNLESS(std::isfinite(options.rate_hz) && options.rate_hz >= 0,
+                     "resample rate: expected a frequency > 0 [Hz] (0: the ",
+                     "median step), got ",
+                     options.rate_hz);
+  IDENT_THROW_UNLESS(options.max_gap_steps > 1 &&
+                         std::isfinite(options.max_gap_steps),
+                     "maximum gap: expected a finite number of median steps ",
+                     "> 1, got ",
+                     options.max_gap_steps);
+  for (Eigen::Index k = 1; k < N; ++k) {
+    IDENT_THROW_UNLESS(log.t(k) > log.t(k - 1),
+                       "log: sample ",
+                       k + 1,
+                       ": expected time to increase, got ",
+                       log.t(k),
+                       " after ",
+                       log.t(k - 1));
+  }
+  UniformSegments out;
+  ClockSummary& clock = out.clock;
+  clock.median_step = MedianStep(log.t);
+  const double gap = options.max_gap_steps * clock.median_step;
+  bool uniform = true;
+  std::vector<Eigen::Index> starts = {0};
+  for (Eigen::Index k = 1; k < N; ++k) {
+    const double step = log.t(k) - log.t(k - 1);
+    clock.largest_step = std::max(clock.largest_step, step);
+    if (step > gap) {
+      ++clock.gaps;
+      starts.push_back(k);
+      continue;
+    }
+    uniform &= std::abs(step - clock.median_step) <=
+               kUniformTolerance * clock.median_step;
+  }
+  starts.push_back(N);
+  const double h =
+      options.rate_hz > 0 ? 1.0 / options.rate_hz : clock.median_step;
+  clock.resampled = !uniform || std::abs(h - clock.median_step) >
+                                    kUniformTolerance * clock.median_step;
+  clock.sample_period = h;
+  for (size_t p = 0; p + 1 < starts.size(); ++p) {
+    const Eigen::Index first = starts[p], last = starts[p + 1] - 1;
+    if (last - first + 1 < 2) continue;  // a lone sample between two gaps
+    out.segments.push_back(clock.resampled ? ResamplePiece(log, first, last, h)
+                                           : Piece(log, first, last));
+  }
+  if (!clock.resampled && out.segments.size() == 1) {
+    // Exactly as logged: the mean step (equal to the median to 1e-6).
+    clock.sample_period = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
+  }
+  return out;
+}
+
+}  // namespace ident
