@@ -2,6 +2,7 @@ add_library(ident
   atomic_file.cc
   base_parameters.cc
   consistent_fit.cc
+  controller_clock.cc
   chain_motion.cc
   dh.cc
   dynamic_bounds.cc

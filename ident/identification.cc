@@ -44,6 +44,9 @@ class RowSource {
   virtual bool Next(Eigen::MatrixXd* A,
                     Eigen::VectorXd* b,
                     Eigen::VectorXd* t) = 0;
+  // Scale of the least-squares variance for correlated rows (see
+  // PreparedLog::noise_variance_factor), averaged over the rows.
+  virtual double noise_variance_factor() const { return 1.0; }
 };
 
 // Rows of a prepared log in memory, segment after segment. Without a
@@ -62,6 +65,17 @@ class PreparedRows : public RowSource {
         block_(std::max(1, block_samples)),
         ws_(model),
         Y_(model.num_joints(), model.num_parameters()) {}
+
+  double noise_variance_factor() const override {
+    double weighted = 0.0;
+    Eigen::Index rows = 0;
+    for (const PreparedLog& s : prepared_.segments) {
+      const Eigen::Index kept = static_cast<Eigen::Index>(s.kept.size());
+      weighted += s.noise_variance_factor * static_cast<double>(kept);
+      rows += kept;
+    }
+    return rows > 0 ? weighted / static_cast<double>(rows) : 1.0;
+  }
 
   bool Next(Eigen::MatrixXd* A,
             Eigen::VectorXd* b,
@@ -371,6 +385,7 @@ IdentificationResult Estimate(const std::vector<RowSource*>& sources,
   Eigen::VectorXd b, t;
   Eigen::Index samples = 0;
   Eigen::VectorXd tau_squared = Eigen::VectorXd::Zero(n);
+  double factor_sum = 0.0;
   for (RowSource* rows : sources) {
     logs.emplace_back(r, active);
     while (rows->Next(&A, &b, &t)) {
@@ -379,7 +394,11 @@ IdentificationResult Estimate(const std::vector<RowSource*>& sources,
     }
     samples += logs.back().samples();
     tau_squared += logs.back().tau_squared();
+    factor_sum += rows->noise_variance_factor() *
+                  static_cast<double>(logs.back().samples());
   }
+  result.noise_variance_factor =
+      samples > 0 ? factor_sum / static_cast<double>(samples) : 1.0;
   result.samples = samples;
   for (const JointFactors& f : logs) {
     result.logs.emplace_back();
@@ -419,10 +438,11 @@ IdentificationResult Estimate(const std::vector<RowSource*>& sources,
     if (!usable(solution)) return result;
   }
   result.beta = solution.x;
-  // Covariance sigma^2 (W^T W)^-1 of the (weighted) problem.
-  result.beta_std =
-      (solution.residual_variance * solution.inverse_normal_matrix.diagonal())
-          .cwiseSqrt();
+  // Covariance sigma^2 (W^T W)^-1 of the (weighted) problem, scaled for
+  // the correlation that filtering or interpolation put between rows.
+  result.beta_std = (result.noise_variance_factor * solution.residual_variance *
+                     solution.inverse_normal_matrix.diagonal())
+                        .cwiseSqrt();
   const ResidualFigures figures = FiguresFromResidualSquares(
       residual_squares(result.beta), tau_squared.sum(), result.samples);
   result.residual_rms = figures.rms;
@@ -574,6 +594,7 @@ IdentificationResult Identify(const RobotModel& model,
       log.segments = static_cast<int>(prepared[i].segments.size());
       log.dropped_segments = prepared[i].dropped_segments;
       log.dropped_samples = prepared[i].dropped_samples;
+      log.reversal_samples = prepared[i].reversal_samples;
     }
     return result;
   };

@@ -81,6 +81,7 @@ struct LogFigures {
   ClockSummary clock;
   int segments = 1, dropped_segments = 0;
   Eigen::Index dropped_samples = 0;
+  Eigen::Index reversal_samples = 0;  // left out at velocity reversals
 };
 
 /// The outcome of identifying a log.
@@ -98,6 +99,9 @@ struct IdentificationResult {
   /// for WLS).
   double condition_number = 0.0;
   Eigen::VectorXd joint_sigma;   // noise per joint from the OLS residuals
+  /// Scale applied to sigma^2 (W^T W)^-1 for rows correlated by filtering
+  /// or resampling (1 for rows as logged).
+  double noise_variance_factor = 1.0;
   Eigen::VectorXd residual_rms;  // per joint [N m], of the final estimate
   double relative_error = 0.0;   // |tau - W_b beta| / |tau|
   /// Per log, in the order given.

@@ -83,6 +83,8 @@ PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
                        parallel_cutoff);
     out.parallel_filter =
         ButterworthLowPass(options.order, parallel_cutoff, rate);
+    out.noise_variance_factor =
+        NoiseVarianceFactor(out.parallel_filter, options.decimation);
   }
   for (Eigen::Index k = options.margin; k < N - options.margin;
        k += options.decimation) {
@@ -126,6 +128,27 @@ Eigen::MatrixXd ParallelFilterAndSelect(
   return out;
 }
 
+double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k) {
+  if (!filter) return 1.0;
+  // The impulse response, long enough for the slowest pole to die out.
+  Eigen::Index length = 1024;
+  Eigen::VectorXd h;
+  for (;; length *= 2) {
+    Eigen::VectorXd impulse = Eigen::VectorXd::Zero(length);
+    impulse(length / 2) = 1.0;
+    h = ZeroPhaseFilter(*filter, impulse);
+    const double tail = h.head(length / 8).cwiseAbs().maxCoeff();
+    if (tail < 1e-9 * h.cwiseAbs().maxCoeff() || length > (1 << 24)) break;
+  }
+  auto R = [&h](Eigen::Index lag) {
+    const Eigen::Index n = h.size() - lag;
+    return n > 0 ? h.head(n).dot(h.tail(n)) : 0.0;
+  };
+  double sum = R(0);
+  for (Eigen::Index m = 1; m * k < h.size(); ++m) sum += 2.0 * R(m * k);
+  return sum / R(0);
+}
+
 Eigen::Index PreparedSegments::num_kept() const {
   Eigen::Index kept = 0;
   for (const PreparedLog& s : segments) {
@@ -150,14 +173,31 @@ PreparedSegments PrepareSegments(const JointLog& log,
   out.clock = uniform.clock;
   const Eigen::Index minimum = MinimumSegmentSamples(options);
   Eigen::Index longest = 0;
-  for (const JointLog& segment : uniform.segments) {
+  for (size_t i = 0; i < uniform.segments.size(); ++i) {
+    const JointLog& segment = uniform.segments[i];
     longest = std::max(longest, segment.num_samples());
     if (segment.num_samples() < minimum) {
       ++out.dropped_segments;
       out.dropped_samples += segment.num_samples();
       continue;
     }
-    out.segments.push_back(PrepareLog(segment, options));
+    PreparedLog prepared = PrepareLog(segment, options);
+    // A filter's correlation dominates that of the interpolation, which
+    // only matters without one (their product would count it twice).
+    if (!prepared.parallel_filter) {
+      prepared.noise_variance_factor = uniform.noise_variance_factor[i];
+    }
+    if (!uniform.across_reversal.empty()) {
+      const std::vector<bool>& reversal = uniform.across_reversal[i];
+      const auto end = std::remove_if(
+          prepared.kept.begin(), prepared.kept.end(), [&](Eigen::Index k) {
+            return reversal[k];
+          });
+      out.reversal_samples += prepared.kept.end() - end;
+      prepared.kept.erase(end, prepared.kept.end());
+      if (prepared.kept.empty()) continue;
+    }
+    out.segments.push_back(std::move(prepared));
   }
   IDENT_THROW_UNLESS(!out.segments.empty(),
                      "log: expected a segment of at least ",

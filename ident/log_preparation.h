@@ -50,7 +50,17 @@ struct PreparedLog {
   /// decimation anti-alias and the torque cut-off (none when neither).
   std::optional<LowPassFilter> parallel_filter;
   double sample_period = 0.0;
+  /// Long-run over pointwise variance of white torque noise in the kept
+  /// rows (NoiseVarianceFactor), by which the least-squares variance of
+  /// beta is scaled: rows of low-passed or interpolated torques are
+  /// correlated, and sigma^2 (W^T W)^-1 alone would understate it.
+  double noise_variance_factor = 1.0;
 };
+
+/// For white noise through the zero-phase filter and kept every k-th
+/// sample: sum_m R(m k) / R(0), R the autocorrelation of the filter's
+/// impulse response (unit DC gain). 1 without a filter.
+double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k);
 
 /// Filters, differentiates and selects one uniformly sampled segment. The
 /// time step must be uniform (to 1e-6 relative).
@@ -67,6 +77,9 @@ struct PreparedSegments {
   /// their samples on the uniform grid.
   int dropped_segments = 0;
   Eigen::Index dropped_samples = 0;
+  /// Resampled samples left out because they fall between two logged
+  /// samples across a velocity reversal (see UniformSegments).
+  Eigen::Index reversal_samples = 0;
   Eigen::Index num_kept() const;
 };
 

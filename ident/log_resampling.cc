@@ -33,7 +33,9 @@ Eigen::MatrixXd ThreePointSlopes(const Eigen::Ref<const Eigen::VectorXd>& t,
 JointLog ResamplePiece(const JointLog& log,
                        Eigen::Index first,
                        Eigen::Index last,
-                       double h) {
+                       double h,
+                       std::vector<bool>* across_reversal,
+                       double* noise_variance_factor) {
   const Eigen::Index count = last - first + 1;
   const auto t = log.t.segment(first, count);
   const int n = static_cast<int>(log.q.cols());
@@ -61,6 +63,9 @@ JointLog ResamplePiece(const JointLog& log,
   out.qd.resize(log.has_velocity ? J : 0, n);
   out.qdd.resize(log.has_acceleration ? J : 0, n);
   out.tau.resize(log.has_torque ? J : 0, n);
+  across_reversal->assign(J, false);
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(count);  // w_k
+  double pointwise = 0.0;                                  // sum a^2 + b^2
   Eigen::Index k = 0;  // interval [t(k), t(k+1)] holding the grid point
   for (Eigen::Index j = 0; j < J; ++j) {
     const double x = std::min(t(0) + static_cast<double>(j) * h, t(count - 1));
@@ -78,12 +83,19 @@ JointLog ResamplePiece(const JointLog& log,
     auto linear = [&](const Eigen::MatrixXd& y) {
       return ((1 - s) * y.row(k) + s * y.row(k + 1)).eval();
     };
+    weight(k) += 1 - s;
+    weight(k + 1) += s;
+    pointwise += (1 - s) * (1 - s) + s * s;
+    (*across_reversal)[j] =
+        s > 0 && s < 1 &&
+        (q_slope.row(k).array() * q_slope.row(k + 1).array() < 0).any();
     out.t(j) = t(0) + static_cast<double>(j) * h;
     out.q.row(j) = hermite(q, q_slope);
     if (log.has_velocity) out.qd.row(j) = hermite(qd, qd_slope);
     if (log.has_acceleration) out.qdd.row(j) = linear(qdd);
     if (log.has_torque) out.tau.row(j) = linear(tau);
   }
+  *noise_variance_factor = weight.squaredNorm() / pointwise;
   return out;
 }
 
@@ -163,8 +175,19 @@ UniformSegments ResampleUniformly(const JointLog& log,
   for (size_t p = 0; p + 1 < starts.size(); ++p) {
     const Eigen::Index first = starts[p], last = starts[p + 1] - 1;
     if (last - first + 1 < 2) continue;  // a lone sample between two gaps
-    out.segments.push_back(clock.resampled ? ResamplePiece(log, first, last, h)
-                                           : Piece(log, first, last));
+    if (clock.resampled) {
+      out.across_reversal.emplace_back();
+      out.noise_variance_factor.emplace_back();
+      out.segments.push_back(ResamplePiece(log,
+                                           first,
+                                           last,
+                                           h,
+                                           &out.across_reversal.back(),
+                                           &out.noise_variance_factor.back()));
+    } else {
+      out.segments.push_back(Piece(log, first, last));
+      out.noise_variance_factor.push_back(1.0);
+    }
   }
   if (!clock.resampled && out.segments.size() == 1) {
     // Exactly as logged: the mean step (equal to the median to 1e-6).

@@ -29,6 +29,16 @@ struct ClockSummary {
 /// A log split at its gaps, each segment on a uniform grid.
 struct UniformSegments {
   std::vector<JointLog> segments;
+  /// Per segment, the grid samples interpolated between two logged samples
+  /// where some joint's velocity changes sign (empty when not resampled).
+  /// There the torque mixes both Coulomb branches and matches no state:
+  /// identification leaves them out.
+  std::vector<std::vector<bool>> across_reversal;
+  /// Per segment, how much linear interpolation understates white torque
+  /// noise for least squares: its long-run variance over its pointwise
+  /// one, sum_k w_k^2 / sum_j (a_j^2 + b_j^2) with w_k the total weight of
+  /// logged sample k (1 when not resampled).
+  std::vector<double> noise_variance_factor;
   ClockSummary clock;
 };
 

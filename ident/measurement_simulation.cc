@@ -48,9 +48,14 @@ JointLog EveryKth(const JointLog& in, int k) {
 
 SimulatedLog SimulateMeasurements(const RobotModel& model,
                                   const DynamicParameters& truth,
-                                  const JointLog& trajectory,
+                                  const JointLog& rows,
                                   const SimulationOptions& options,
                                   const MeasurementNoise& noise) {
+  // A clock with jitter or missed cycles samples the trajectory at its own
+  // instants (its own seed, so the noise draws stay those of a clean clock).
+  const JointLog trajectory =
+      options.clock.any() ? SampleOnClock(rows, options.clock, options.seed + 7919)
+                          : rows;
   const int n = model.num_joints();
   const Eigen::Index N = trajectory.num_samples();
   IDENT_THROW_UNLESS(trajectory.has_velocity && trajectory.has_acceleration,

@@ -6,6 +6,7 @@
 #include <ostream>
 #include <string>
 
+#include "ident/controller_clock.h"
 #include "ident/log_reader.h"
 #include "ident/robot_model.h"
 
@@ -43,6 +44,9 @@ struct SimulationOptions {
   std::optional<DynamicParameters> nominal;
   /// Omit qd and qdd from the log, as a robot that records positions only.
   bool positions_only = false;
+  /// The controller's clock: jittered instants and missed cycles (the
+  /// trajectory is sampled at those instants, in open and closed loop).
+  ClockImperfections clock;
   std::uint32_t seed = 1;
 };
 

@@ -125,7 +125,8 @@ nlohmann::json PreparationJson(const LogFigures& log) {
           {"gaps", log.clock.gaps},
           {"segments", log.segments},
           {"dropped_segments", log.dropped_segments},
-          {"dropped_samples", log.dropped_samples}};
+          {"dropped_samples", log.dropped_samples},
+          {"reversal_samples", log.reversal_samples}};
 }
 
 }  // namespace
@@ -282,6 +283,7 @@ nlohmann::json IdentificationReport(
         {"message", c.message}};
   }
   j["joint_sigma"] = ToJson(r.joint_sigma);
+  j["noise_variance_factor"] = r.noise_variance_factor;
   j["residual_rms"] = ToJson(r.residual_rms);
   j["relative_error"] = r.relative_error;
   j["plot"] = {{"t", ToJson(r.plot_t)},

@@ -49,7 +49,10 @@ nlohmann::json SimulationSidecar(const std::string& log_path,
                      {"kp", ToJson(options.kp)},
                      {"kd", ToJson(options.kd)},
                      {"nominal_differs", options.nominal.has_value()},
-                     {"positions_only", options.positions_only}};
+                     {"positions_only", options.positions_only},
+                     {"time_jitter", options.clock.jitter},
+                     {"gap_fraction", options.clock.gap_fraction},
+                     {"gap_samples", {options.clock.gap_min, options.clock.gap_max}}};
   j["seed"] = options.seed;
   j["samples"] = result.log.num_samples();
   return j;

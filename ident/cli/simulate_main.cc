@@ -69,9 +69,36 @@ int main(int argc, char** argv) {
   app.add_flag("--positions-only",
                options.positions_only,
                "omit qd and qdd from the log");
+  app.add_option("--time-jitter",
+                 options.clock.jitter,
+                 "each sample taken late by |N(0, SIGMA)| [s], time-stamped "
+                 "when taken, as on a real controller PC")
+      ->check(ident::AtLeastZero());
+  std::vector<double> gaps;
+  app.add_option("--time-gaps",
+                 gaps,
+                 "missed cycles: FRACTION of samples followed by a run of "
+                 "MIN..MAX missed ones (FRACTION[,MIN,MAX], default 1,8)")
+      ->delimiter(',')
+      ->expected(1, 3);
   app.add_option("--seed", options.seed, "seed of the noise");
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
+  }
+  if (!gaps.empty()) {
+    if (gaps.size() == 2) {
+      return ident::UsageError(
+          argv[0], "--time-gaps: expected FRACTION or FRACTION,MIN,MAX, got 2 values");
+    }
+    options.clock.gap_fraction = gaps[0];
+    if (gaps.size() == 3) {
+      options.clock.gap_min = static_cast<int>(gaps[1]);
+      options.clock.gap_max = static_cast<int>(gaps[2]);
+      if (gaps[1] != options.clock.gap_min || gaps[2] != options.clock.gap_max) {
+        return ident::UsageError(
+            argv[0], "--time-gaps: expected whole numbers of missed samples");
+      }
+    }
   }
   return ident::RunFrontEnd("simulate", [&] {
     const ident::RobotModel model = ident::LoadRobotModel(model_path);
