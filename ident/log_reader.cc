@@ -395,6 +395,20 @@ std::unique_ptr<LogReader::File> OpenLog(const std::string& path,
                        format.current_pattern.empty())) {
     AssignRole(f.get(), Role::kTorque, format.torque_pattern, n);
   }
+  // A role with only some of its columns names the first missing one,
+  // before any unknown column (often the misspelt one) is reported.
+  for (const auto& [role, names] : f->chosen) {
+    if (f->found[role] == 0) continue;
+    for (const std::string& name : names) {
+      IDENT_THROW_UNLESS(FindColumn(f->names, name) >= 0,
+                         path,
+                         ":1: expected column '",
+                         name,
+                         "' (",
+                         names.size(),
+                         " joints), got none by that name");
+    }
+  }
   for (size_t c = 0; c < f->names.size(); ++c) {
     if (f->columns[c].role != Role::kSkip) continue;
     const std::string& name = f->names[c];

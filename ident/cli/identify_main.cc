@@ -290,15 +290,22 @@ int main(int argc, char** argv) {
             }
           });
     } else {
+      // Progress only where it takes a while (large files): a bad small
+      // input gets its one error line alone.
       std::vector<ident::JointLog> logs;
       Eigen::Index samples = 0;
+      bool large = false;
       for (const std::string& path : log_paths) {
-        std::cerr << "identify: reading " << path << "\n";
+        const bool big = fs::file_size(path) > (32u << 20);
+        if (big) std::cerr << "identify: reading " << path << "\n";
+        large |= big;
         logs.push_back(ident::ReadJointLog(path, model, format));
         samples += logs.back().num_samples();
       }
-      std::cerr << "identify: " << samples
-                << " samples, preparing and estimating\n";
+      if (large) {
+        std::cerr << "identify: " << samples
+                  << " samples, preparing and estimating\n";
+      }
       result = ident::Identify(model, logs, options);
     }
     if (result.termination_type == ident::TerminationType::kRankDeficient) {

@@ -1,0 +1,1 @@
+torque: tau_J{i}

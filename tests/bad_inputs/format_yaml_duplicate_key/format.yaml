@@ -1,0 +1,2 @@
+torque: tau{i}
+torque: effort{i}

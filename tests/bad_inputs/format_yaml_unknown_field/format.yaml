@@ -1,0 +1,1 @@
+tourque: tau{i}
