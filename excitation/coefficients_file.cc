@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ident/error.h"
+#include "ident/input_file.h"
 
 namespace ident {
 namespace {
@@ -57,11 +58,10 @@ Eigen::VectorXd Vector(const std::string& path,
 
 FourierTrajectory ReadFourierCoefficients(const std::string& path,
                                           int num_joints) {
-  std::ifstream in(path);
-  IDENT_THROW_UNLESS(in.good(), path, ": cannot open the file");
+  const std::string text = ReadSmallFile(path);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     internal::ThrowInputError(internal::StrCat(
         path, ": expected JSON, got a syntax error at byte ", e.byte));

@@ -1,16 +1,86 @@
 #include "ident/atomic_file.h"
 
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <algorithm>
+#include <fcntl.h>
+#include <filesystem>
 
 #include "ident/error.h"
 #include "ident/interrupt.h"
 
 namespace ident {
+namespace fs = std::filesystem;
+namespace {
+
+// `.NAME.ident-KIND.PID` beside path.
+std::string Sibling(const std::string& path, const char* kind) {
+  const fs::path p(path);
+  return (p.parent_path() /
+          ("." + p.filename().string() + ".ident-" + kind + "." +
+           std::to_string(::getpid())))
+      .string();
+}
+
+bool Exists(const std::string& path) {
+  struct stat st;
+  return ::lstat(path.c_str(), &st) == 0;
+}
+
+}  // namespace
+
+namespace internal {
+void CommitStep() {
+  static int step = 0;
+  static const char* kill_at = std::getenv("IDENT_TEST_KILL_AT_COMMIT_STEP");
+  ++step;
+  if (kill_at != nullptr && std::atoi(kill_at) == step) ::kill(::getpid(), SIGKILL);
+}
+}  // namespace internal
+
+void CheckOutputPath(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return;  // a new path
+  const char* kind = S_ISDIR(st.st_mode)    ? "a directory"
+                     : S_ISCHR(st.st_mode)  ? "a character device"
+                     : S_ISBLK(st.st_mode)  ? "a block device"
+                     : S_ISFIFO(st.st_mode) ? "a FIFO"
+                     : S_ISSOCK(st.st_mode) ? "a socket"
+                                            : nullptr;
+  IDENT_THROW_UNLESS(kind == nullptr,
+                     path,
+                     ": expected a regular file or a new path to write, got ",
+                     kind);
+}
+
+void RemoveStaleLeftovers(const std::string& path) {
+  const fs::path p(path);
+  const fs::path dir = p.parent_path().empty() ? "." : p.parent_path();
+  const std::string prefix = "." + p.filename().string() + ".ident-";
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const size_t dot = name.find_last_of('.');
+    const std::string pid = name.substr(dot + 1);
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    const pid_t owner = static_cast<pid_t>(std::atol(pid.c_str()));
+    if (owner == ::getpid() || ::kill(owner, 0) == 0 || errno != ESRCH) continue;
+    fs::remove_all(entry.path(), ec);
+  }
+}
 
 AtomicFileWriter::AtomicFileWriter(const std::string& path)
-    : path_(path), temporary_(path + ".tmp." + std::to_string(::getpid())) {
+    : path_(path), temporary_(Sibling(path, "tmp")) {
+  CheckOutputPath(path);
+  RemoveStaleLeftovers(path);
   // Registered before it exists, so that no signal can leave it behind.
   slot_ = internal::RegisterTemporaryFile(temporary_.c_str());
   out_.open(temporary_, std::ios::out | std::ios::trunc);
@@ -38,23 +108,162 @@ void AtomicFileWriter::Finish() {
   out_.close();
 }
 
-void AtomicFileWriter::Install() {
-  IDENT_THROW_UNLESS(std::rename(temporary_.c_str(), path_.c_str()) == 0,
-                     path_,
-                     ": cannot move the finished file into place");
-  committed_ = true;
-}
-
 void AtomicFileWriter::Commit() { CommitTogether({this}); }
 
 void CommitTogether(std::initializer_list<AtomicFileWriter*> files) {
   CommitTogether(std::vector<AtomicFileWriter*>(files));
 }
 
-void CommitTogether(const std::vector<AtomicFileWriter*>& files) {
+void CommitTogether(const std::vector<AtomicFileWriter*>& files,
+                    OutputFolder* folder) {
   for (AtomicFileWriter* file : files) file->Finish();
   const internal::SignalsHeld held;
-  for (AtomicFileWriter* file : files) file->Install();
+  // Backups of the earlier files, so that a failed rename can put them
+  // back.
+  std::vector<std::string> backups(files.size());
+  auto remove_backups = [&] {
+    for (const std::string& b : backups) {
+      if (!b.empty()) ::unlink(b.c_str());
+    }
+  };
+  for (size_t i = 0; i < files.size(); ++i) {
+    CheckOutputPath(files[i]->path_);
+    if (!Exists(files[i]->path_)) continue;
+    backups[i] = Sibling(files[i]->path_, "old");
+    internal::CommitStep();
+    if (::link(files[i]->path_.c_str(), backups[i].c_str()) != 0) {
+      backups[i].clear();
+      remove_backups();
+      internal::ThrowInputError(files[i]->path_ +
+                                ": cannot keep the earlier file while "
+                                "replacing it; nothing written");
+    }
+  }
+  // Undo: the files already moved get their earlier version back.
+  auto undo = [&](size_t moved) {
+    for (size_t k = 0; k < moved; ++k) {
+      if (!backups[k].empty()) {
+        std::rename(backups[k].c_str(), files[k]->path_.c_str());
+        backups[k].clear();
+      } else {
+        ::unlink(files[k]->path_.c_str());
+      }
+    }
+    remove_backups();
+  };
+  for (size_t i = 0; i < files.size(); ++i) {
+    internal::CommitStep();
+    if (std::rename(files[i]->temporary_.c_str(), files[i]->path_.c_str()) ==
+        0) {
+      files[i]->committed_ = true;
+      continue;
+    }
+    undo(i);
+    internal::ThrowInputError(files[i]->path_ +
+                              ": cannot move the finished file into place; "
+                              "the earlier outputs are kept");
+  }
+  if (folder != nullptr) {
+    try {
+      folder->Exchange();
+    } catch (const InputError&) {
+      undo(files.size());
+      throw;
+    }
+  }
+  remove_backups();
+  internal::MarkOutputsCommitted();
+}
+
+OutputFolder::OutputFolder(const std::string& path)
+    : path_(fs::path(path).lexically_normal().string()) {
+  if (!path_.empty() && path_.back() == '/' && path_.size() > 1) {
+    path_.pop_back();
+  }
+  staging_ = Sibling(path_, "new");
+  struct stat st;
+  if (::stat(path_.c_str(), &st) == 0) {
+    IDENT_THROW_UNLESS(S_ISDIR(st.st_mode),
+                       path_,
+                       ": expected an output folder or a new path, got a ",
+                       "file that is not a folder");
+  }
+  std::error_code ec;
+  const fs::path parent = fs::path(path_).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+  RemoveStaleLeftovers(path_);
+  slots_.push_back(internal::RegisterTemporaryFile(staging_.c_str()));
+  IDENT_THROW_UNLESS(::mkdir(staging_.c_str(), 0777) == 0,
+                     path_,
+                     ": cannot create the output folder (is its parent there ",
+                     "and writable?)");
+}
+
+OutputFolder::~OutputFolder() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+  }
+  for (int slot : slots_) internal::ForgetTemporaryFile(slot);
+}
+
+void OutputFolder::Write(const std::string& name, const std::string& text) {
+  const std::string file = staging_ + "/" + name;
+  // Files before the folder in the handler's registry: it removes both.
+  slots_.insert(slots_.begin(), internal::RegisterTemporaryFile(file.c_str()));
+  std::ofstream out(file, std::ios::out | std::ios::trunc | std::ios::binary);
+  out << text;
+  out.flush();
+  IDENT_THROW_UNLESS(out.good(), path_, "/", name, ": write failed");
+  names_.push_back(name);
+}
+
+void OutputFolder::Exchange() {
+  struct stat st;
+  const bool earlier = ::stat(path_.c_str(), &st) == 0;
+  if (earlier) {
+    IDENT_THROW_UNLESS(S_ISDIR(st.st_mode),
+                       path_,
+                       ": expected an output folder, got a file");
+    // Carry over what this run does not write (hard links: no copy).
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(path_, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (std::find(names_.begin(), names_.end(), name) != names_.end()) {
+        continue;
+      }
+      const std::string to = staging_ + "/" + name;
+      if (entry.is_directory(ec)) {
+        fs::copy(entry.path(), to, fs::copy_options::recursive, ec);
+      } else if (::link(entry.path().c_str(), to.c_str()) != 0) {
+        fs::copy(entry.path(), to, ec);
+      }
+      IDENT_THROW_UNLESS(!ec,
+                         entry.path().string(),
+                         ": cannot carry it over into the new output folder; ",
+                         "nothing written");
+    }
+  }
+  internal::CommitStep();
+  int done = -1;
+  if (earlier) {
+    done = ::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, path_.c_str(),
+                       RENAME_EXCHANGE);
+  } else {
+    done = ::rename(staging_.c_str(), path_.c_str());
+  }
+  IDENT_THROW_UNLESS(done == 0,
+                     path_,
+                     ": cannot put the new output folder in place; the ",
+                     "earlier one is kept");
+  committed_ = true;
+  if (earlier) {
+    // The earlier folder is now at the staging name: a kill from here on
+    // leaves it as a leftover the next run removes.
+    internal::CommitStep();
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+  }
 }
 
 }  // namespace ident

@@ -20,6 +20,7 @@ struct Slot {
 };
 Slot g_slots[kSlots];
 const char* g_program = "ident";
+std::atomic<bool> g_committed{false};
 
 void WriteAll(const char* text) {
   std::size_t left = std::strlen(text);
@@ -33,13 +34,19 @@ void WriteAll(const char* text) {
 
 // Only async-signal-safe calls: unlink, write, _exit.
 extern "C" void OnInterrupt(int signal) {
+  // Files first, then folders (a staging folder is registered after its
+  // files are gone from it).
   for (Slot& slot : g_slots) {
     if (slot.ready.load(std::memory_order_acquire)) ::unlink(slot.path);
+  }
+  for (Slot& slot : g_slots) {
+    if (slot.ready.load(std::memory_order_acquire)) ::rmdir(slot.path);
   }
   WriteAll(g_program);
   WriteAll(signal == SIGINT ? ": interrupted (SIGINT)"
                             : ": interrupted (SIGTERM)");
-  WriteAll("; unfinished output files removed\n");
+  WriteAll(g_committed.load() ? "; its outputs were already complete\n"
+                              : "; unfinished output files removed\n");
   ::_exit(128 + signal);
 }
 
@@ -71,6 +78,8 @@ int RegisterTemporaryFile(const char* path) {
   }
   return -1;
 }
+
+void MarkOutputsCommitted() { g_committed.store(true); }
 
 void ForgetTemporaryFile(int slot) {
   if (slot < 0) return;

@@ -18,6 +18,10 @@ namespace internal {
 int RegisterTemporaryFile(const char* path);
 void ForgetTemporaryFile(int slot);
 
+/// Tells the handler that the run's outputs are in place, so that a later
+/// signal says so instead of claiming to remove them.
+void MarkOutputsCommitted();
+
 /// Holds SIGINT and SIGTERM for its lifetime; a signal that arrives
 /// meanwhile is delivered when it ends.
 class SignalsHeld {

@@ -351,14 +351,12 @@ int main(int argc, char** argv) {
             found_model, result.consistent->parameters);
       }
     }
-    fs::create_directories(out_dir);
-    ident::AtomicFileWriter json_file(out_dir + "/report.json");
-    json_file.stream() << report.dump(2) << "\n";
-    ident::AtomicFileWriter html_file(out_dir + "/report.html");
-    html_file.stream() << ident::IdentificationHtml(report);
-    // The exports, when asked for, are committed with the report.
+    // The report folder and the exports are committed as one unit.
+    ident::OutputFolder folder(out_dir);
+    folder.Write("report.json", report.dump(2) + "\n");
+    folder.Write("report.html", ident::IdentificationHtml(report));
     std::optional<ident::AtomicFileWriter> model_file, urdf_file;
-    std::vector<ident::AtomicFileWriter*> files = {&json_file, &html_file};
+    std::vector<ident::AtomicFileWriter*> files;
     if (!export_model.empty()) {
       model_file.emplace(export_model);
       model_file->stream() << exported;
@@ -369,7 +367,7 @@ int main(int argc, char** argv) {
       urdf_file->stream() << exported_urdf;
       files.push_back(&*urdf_file);
     }
-    ident::CommitTogether(files);
+    ident::CommitTogether(files, &folder);
     std::cout << (json ? report.dump(2) + "\n"
                        : ident::IdentificationSummary(report) +
                              "report: " + out_dir + "/report.json, " + out_dir +
