@@ -1,5 +1,7 @@
 #include "excitation/trajectory_quality.h"
 
+#include "ident/least_squares.h"
+
 #include <Eigen/SVD>
 #include <cmath>
 #include <limits>
@@ -67,9 +69,18 @@ TrajectoryQuality EvaluateTrajectory(const RobotModel& model,
     const double norm = W.col(c).norm();
     if (norm > 0) W.col(c) /= norm;
   }
+  // The rank test identify applies: fewer rows than base parameters, or
+  // columns in the null space, leave parameters undetermined, whatever the
+  // singular values of a wide matrix say.
+  StreamingLeastSquares rank_test(static_cast<int>(W.cols()));
+  rank_test.AddRows(W, Eigen::VectorXd::Zero(W.rows()));
+  quality.undetermined = rank_test.Solve(1e-8).undetermined;
   const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXd>(W).singularValues();
   quality.condition_number =
-      sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : kInf;
+      quality.undetermined.empty() && W.rows() >= W.cols() &&
+              sv(sv.size() - 1) > 0
+          ? sv(0) / sv(sv.size() - 1)
+          : kInf;
   quality.log_det = 0.0;
   for (Eigen::Index i = 0; i < sv.size(); ++i) {
     quality.log_det += 2.0 * std::log(sv(i)) - std::log(double(W.rows()));

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "ident/base_parameters.h"
 #include "ident/log_reader.h"
@@ -20,6 +21,10 @@ struct TrajectoryQuality {
   /// the torque margin needs the model's nominal parameters (else +inf).
   double q_margin = 0.0, qd_margin = 0.0, qdd_margin = 0.0, tau_margin = 0.0;
   Eigen::Index samples = 0;
+  /// Base parameters the trajectory cannot determine, by index (rank test
+  /// of identify, on the same column-scaled regressor); the condition
+  /// number is then infinite.
+  std::vector<int> undetermined;
 };
 
 /// Evaluates the states of a trajectory (rows of q, qd, qdd); at most

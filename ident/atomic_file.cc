@@ -58,6 +58,23 @@ void CheckOutputPath(const std::string& path) {
                      kind);
 }
 
+void CheckNotAnInput(const std::string& output,
+                     const std::vector<std::string>& inputs) {
+  std::error_code ec;
+  const fs::path out = fs::weakly_canonical(output, ec);
+  for (const std::string& input : inputs) {
+    if (input.empty()) continue;
+    const bool same = fs::exists(output, ec)
+                          ? fs::equivalent(output, input, ec)
+                          : fs::weakly_canonical(input, ec) == out;
+    IDENT_THROW_UNLESS(!same,
+                       output,
+                       ": expected an output other than the inputs, got the ",
+                       "input ",
+                       input);
+  }
+}
+
 void RemoveStaleLeftovers(const std::string& path) {
   const fs::path p(path);
   const fs::path dir = p.parent_path().empty() ? "." : p.parent_path();

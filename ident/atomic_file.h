@@ -88,6 +88,13 @@ class OutputFolder {
 /// a character device".
 void CheckOutputPath(const std::string& path);
 
+/// Refuses an output path that names one of the run's inputs (the same
+/// file, by any path): writing it would destroy what is being read.
+/// @throws InputError "out.csv: expected an output other than the inputs,
+/// got the input traj.csv".
+void CheckNotAnInput(const std::string& output,
+                     const std::vector<std::string>& inputs);
+
 /// Removes the leftovers (`.NAME.ident-*.PID`) that killed runs left for
 /// `path`, those whose process no longer exists.
 void RemoveStaleLeftovers(const std::string& path);

@@ -653,6 +653,19 @@ IdentificationResult Identify(const RobotModel& model,
                                            options.friction);
     result.friction_model = options.friction;
   }
+  if (options.physically_consistent && options.consistent.bootstrap > 1) {
+    const Eigen::Index samples = result.samples;
+    const Eigen::Index block = std::max(1, options.consistent.bootstrap_block);
+    // One block holding (nearly) the whole log resamples it unchanged: the
+    // spread would be 0, not an uncertainty.
+    IDENT_THROW_UNLESS(2 * block <= samples,
+                       "bootstrap block: expected at most half of the ",
+                       samples,
+                       " samples used (",
+                       samples / 2,
+                       "), got ",
+                       block);
+  }
   if (options.physically_consistent) {
     result.consistent =
         FitConsistentlyToRows(model, base, W, tau, result, options);

@@ -1,5 +1,6 @@
 // excite: an excitation trajectory for a model, exported for a controller.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -12,6 +13,8 @@
 #include "ident/measurement_simulation.h"
 #include "ident/model_file.h"
 #include "reports/robot_inspection.h"
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -29,6 +32,28 @@ nlohmann::json QualityJson(const ident::TrajectoryQuality& q) {
             {"qdd", finite(q.qdd_margin)},
             {"tau", finite(q.tau_margin)}}},
           {"samples", q.samples}};
+}
+
+// Samples per period of a CSV beyond which a trajectory is refused: ten
+// million rows are 2 GB of CSV for a 7-joint arm.
+constexpr double kMaxSamplesPerPeriod = 1e7;
+
+// The base parameters a trajectory leaves undetermined, as identify names
+// them.
+void RefuseUndetermined(const std::string& what,
+                        const ident::BaseParameters& base,
+                        const ident::TrajectoryQuality& quality) {
+  if (quality.undetermined.empty()) return;
+  std::string names;
+  for (const int k : quality.undetermined) {
+    names += (names.empty() ? "" : "; ") + base.combinations[k];
+  }
+  ident::internal::ThrowInputError(
+      what + ": the trajectory does not excite the robot enough to "
+             "determine " +
+      std::to_string(quality.undetermined.size()) +
+      " base parameters (" + std::to_string(quality.samples) +
+      " samples): " + names);
 }
 
 }  // namespace
@@ -93,23 +118,55 @@ int main(int argc, char** argv) {
       const bool coefficients =
           evaluate_path.size() >= 5 &&
           evaluate_path.compare(evaluate_path.size() - 5, 5, ".json") == 0;
-      IDENT_THROW_UNLESS(
-          rate > 0, "--rate: expected a positive rate, got ", rate);
+      IDENT_THROW_UNLESS(rate > 0 && std::isfinite(rate),
+                         "--rate: expected a positive rate, got ",
+                         rate);
       const ident::JointLog samples =
           coefficients ? ident::ReadFourierCoefficients(evaluate_path,
                                                         model.num_joints())
                              .Sample(rate)
                        : ident::ReadJointLog(evaluate_path, model);
-      const ident::TrajectoryQuality quality = ident::EvaluateTrajectory(
-          model, ident::ComputeBaseParameters(model), samples);
+      const ident::BaseParameters base = ident::ComputeBaseParameters(model);
+      const ident::TrajectoryQuality quality =
+          ident::EvaluateTrajectory(model, base, samples);
+      RefuseUndetermined(evaluate_path, base, quality);
       std::cout << QualityJson(quality).dump(2) << "\n";
       return 0;
     }
-    IDENT_THROW_UNLESS(
-        period > 0, "--period: expected a positive time, got ", period);
-    IDENT_THROW_UNLESS(
-        rate > 0, "--rate: expected a positive rate, got ", rate);
+    IDENT_THROW_UNLESS(period > 0 && std::isfinite(period),
+                       "--period: expected a positive, finite time [s], got ",
+                       period);
+    IDENT_THROW_UNLESS(rate > 0 && std::isfinite(rate),
+                       "--rate: expected a positive, finite rate [Hz], got ",
+                       rate);
+    IDENT_THROW_UNLESS(period * rate <= kMaxSamplesPerPeriod,
+                       "--period/--rate: expected at most ",
+                       kMaxSamplesPerPeriod,
+                       " samples per period, got ",
+                       period * rate);
+    // The highest harmonic must be sampled: below the CSV's Nyquist rate.
+    IDENT_THROW_UNLESS(harmonics / period < 0.5 * rate,
+                       "--harmonics: expected the highest harmonic (",
+                       harmonics,
+                       " / ",
+                       period,
+                       " s = ",
+                       harmonics / period,
+                       " Hz) below the Nyquist frequency of the CSV (",
+                       0.5 * rate,
+                       " Hz)");
     const ident::RobotModel model = ident::LoadRobotModel(model_path);
+    const ident::BaseParameters base = ident::ComputeBaseParameters(model);
+    // Each sample gives n equations: the period must hold enough of them.
+    const double needed = std::ceil(static_cast<double>(base.rank) /
+                                    model.num_joints());
+    IDENT_THROW_UNLESS(std::floor(period * rate) + 1 >= needed,
+                       "--period/--rate: expected at least ",
+                       needed,
+                       " samples per period to determine the ",
+                       base.rank,
+                       " base parameters, got ",
+                       std::floor(period * rate) + 1);
     const Eigen::VectorXd start_q =
         Eigen::Map<const Eigen::VectorXd>(start.data(), start.size());
     IDENT_THROW_UNLESS(start.empty() || int(start.size()) == model.num_joints(),
@@ -142,8 +199,10 @@ int main(int argc, char** argv) {
           });
       trajectory = result.trajectory;
     }
-    // Limits on a grid 10x denser than the exported one.
-    const int dense = static_cast<int>(10 * period * rate);
+    // Limits on a grid 10x denser than the exported one (at most two
+    // million states: past that the CSV's own grid is already dense).
+    const double rows = period * rate;
+    const int dense = static_cast<int>(std::max(rows, std::min(10 * rows, 2e6)));
     const ident::LimitMargins margins =
         ident::CheckLimits(model, trajectory, dense);
     IDENT_THROW_UNLESS(margins.Holds(),
@@ -179,9 +238,22 @@ int main(int argc, char** argv) {
     j["margins_dense_grid"] = {
         {"q", margins.q}, {"qd", margins.qd}, {"qdd", margins.qdd}};
     const ident::JointLog samples = trajectory.Sample(rate);
-    j["quality"] = QualityJson(ident::EvaluateTrajectory(
-        model, ident::ComputeBaseParameters(model), samples));
-    const std::string json_path = output.substr(0, output.rfind('.')) + ".json";
+    const ident::TrajectoryQuality quality =
+        ident::EvaluateTrajectory(model, base, samples);
+    RefuseUndetermined(output + " (not written)", base, quality);
+    j["quality"] = QualityJson(quality);
+    const std::string json_path =
+        (fs::path(output).has_extension()
+             ? fs::path(output).replace_extension(".json")
+             : fs::path(output + ".json"))
+            .string();
+    IDENT_THROW_UNLESS(json_path != output,
+                       output,
+                       ": expected a CSV path (its coefficients go beside it ",
+                       "as .json), got a .json path");
+    for (const std::string& out : {output, json_path}) {
+      ident::CheckNotAnInput(out, {model_path});
+    }
     ident::AtomicFileWriter json_file(json_path);
     json_file.stream() << j.dump(2) << "\n";
     ident::AtomicFileWriter csv_file(output);

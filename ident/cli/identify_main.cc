@@ -267,6 +267,34 @@ int main(int argc, char** argv) {
         format.torque_constants = given.torque_constants;
       }
     }
+    if (out_dir.empty()) {
+      const fs::path p(log_path);
+      out_dir =
+          (p.parent_path() / (p.stem().string() + "_identification")).string();
+    }
+    std::vector<std::string> inputs = log_paths;
+    for (const std::string& in :
+         {found_model, validate_path, format.torque_path, log_format}) {
+      inputs.push_back(in);
+    }
+    for (const std::string& out : {out_dir + "/report.json",
+                                   out_dir + "/report.html",
+                                   export_model,
+                                   export_urdf}) {
+      if (!out.empty()) ident::CheckNotAnInput(out, inputs);
+    }
+    // Refused before the fit, not after it.
+    IDENT_THROW_UNLESS(!fs::exists(out_dir) || fs::is_directory(out_dir),
+                       out_dir,
+                       ": expected an output folder or a new path, got a "
+                       "file that is not a folder");
+    for (const std::string& out : {export_model, export_urdf}) {
+      if (!out.empty()) ident::CheckOutputPath(out);
+    }
+    IDENT_THROW_UNLESS(export_model.empty() || export_model != export_urdf,
+                       export_model,
+                       ": expected different paths for --export-model and ",
+                       "--export-urdf, got the same");
     // Stream the file when nothing needs the whole log at once (filtering,
     // derivation, decimation, margins): memory then stays bounded.
     const bool stream =
@@ -328,11 +356,6 @@ int main(int argc, char** argv) {
     const nlohmann::json report =
         ident::IdentificationReport(
             model, log_paths, result, validation, options.preparation);
-    if (out_dir.empty()) {
-      const fs::path p(log_path);
-      out_dir =
-          (p.parent_path() / (p.stem().string() + "_identification")).string();
-    }
     std::string exported, exported_urdf;
     if (!export_model.empty() || !export_urdf.empty()) {
       IDENT_THROW_UNLESS(

@@ -149,6 +149,9 @@ int main(int argc, char** argv) {
                                                             options,
                                                             noise,
                                                             result);
+    for (const std::string& out : {output, ident::SidecarPath(output)}) {
+      ident::CheckNotAnInput(out, {model_path, trajectory_path, nominal_path});
+    }
     ident::AtomicFileWriter json_file(ident::SidecarPath(output));
     json_file.stream() << sidecar.dump(2) << "\n";
     ident::AtomicFileWriter csv_file(output);
