@@ -16,14 +16,26 @@ constexpr size_t kMaxMessageBytes = 1000;
 std::string PrintableLine(const std::string& message) {
   std::string out;
   out.reserve(message.size());
-  for (const char ch : message) {
-    const unsigned char c = static_cast<unsigned char>(ch);
-    if (c < 0x20 || c == 0x7f) {
+  for (size_t i = 0; i < message.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(message[i]);
+    // A valid multi-byte UTF-8 sequence passes whole; a stray byte does not.
+    const size_t extra = (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xe ? 2
+                         : (c >> 3) == 0x1e                ? 3
+                                                           : 0;
+    bool sequence = extra > 0 && i + extra < message.size() + 1;
+    for (size_t k = 1; sequence && k <= extra; ++k) {
+      sequence = i + k < message.size() &&
+                 (static_cast<unsigned char>(message[i + k]) >> 6) == 0x2;
+    }
+    if (sequence) {
+      out.append(message, i, extra + 1);
+      i += extra;
+    } else if (c < 0x20 || c >= 0x7f) {
       char escaped[5];
       std::snprintf(escaped, sizeof escaped, "\\x%02x", c);
       out += escaped;
     } else {
-      out.push_back(ch);
+      out.push_back(static_cast<char>(c));
     }
   }
   if (out.size() > kMaxMessageBytes) {

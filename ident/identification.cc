@@ -29,6 +29,12 @@ void WriteBaseRows(const RobotModel& model,
                    log.qdd.row(s).transpose(),
                    ws,
                    *Y);
+  // Finite states can still overflow the regressor (qd^2 of 1e200).
+  IDENT_THROW_UNLESS(Y->allFinite(),
+                     "log: sample at t = ",
+                     log.t(s),
+                     " s: expected states whose regressor is finite, got an ",
+                     "overflow (|q|, |qd| or |qdd| too large)");
   for (int k = 0; k < base.rank; ++k) {
     A->block(row * n, k, n, 1) = Y->col(base.independent[k]);
   }

@@ -66,4 +66,25 @@ bool ReadBoundedLine(std::istream& in,
   }
 }
 
+bool IsPrintableUtf8(const std::string& text) {
+  for (size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c == 0x7f) return false;
+    const int extra = c < 0x80            ? 0
+                      : (c >> 5) == 0x6   ? 1
+                      : (c >> 4) == 0xe   ? 2
+                      : (c >> 3) == 0x1e  ? 3
+                                          : -1;
+    if (extra < 0) return false;
+    for (int k = 1; k <= extra; ++k) {
+      if (i + k >= text.size() ||
+          (static_cast<unsigned char>(text[i + k]) >> 6) != 0x2) {
+        return false;
+      }
+    }
+    i += 1 + extra;
+  }
+  return true;
+}
+
 }  // namespace ident

@@ -30,4 +30,8 @@ bool ReadBoundedLine(std::istream& in,
                      std::size_t max_bytes,
                      std::string* line);
 
+/// Whether text is valid UTF-8 without control characters: names that end
+/// up in JSON reports and terminals must be.
+bool IsPrintableUtf8(const std::string& text);
+
 }  // namespace ident

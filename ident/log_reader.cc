@@ -658,6 +658,20 @@ Eigen::Index LogReader::ReadBlock(Eigen::Index max_rows, JointLog* block) {
   if (has_acceleration_) block->qdd.conservativeResize(rows, n);
   if (has_torque_) block->tau.conservativeResize(rows, n);
   ConvertToJointSide(block, rows);
+  // Scales, degrees and the transmission can overflow what was finite.
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    const bool finite =
+        block->q.row(r).allFinite() &&
+        (!has_velocity_ || block->qd.row(r).allFinite()) &&
+        (!has_acceleration_ || block->qdd.row(r).allFinite()) &&
+        (!has_torque_ || block->tau.row(r).allFinite());
+    IDENT_THROW_UNLESS(finite,
+                       main_->path,
+                       ":",
+                       main_->line - (rows - 1 - r),
+                       ": expected values that stay finite after scaling and "
+                       "conversion to the joint side, got an overflow");
+  }
   return rows;
 }
 

@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 
 #include "ident/error.h"
+#include "ident/input_file.h"
 
 namespace ident {
 namespace {
@@ -58,6 +59,19 @@ RobotModel::RobotModel(RobotDescription description)
                      d_.name,
                      "': expected at least one ",
                      "joint, got none");
+  IDENT_THROW_UNLESS(IsPrintableUtf8(d_.name),
+                     "name: expected printable UTF-8 text, got bytes that "
+                     "are not: '",
+                     d_.name,
+                     "'");
+  for (const Joint& j : d_.joints) {
+    IDENT_THROW_UNLESS(IsPrintableUtf8(j.name),
+                       "model '",
+                       d_.name,
+                       "': joint name: expected printable UTF-8 text, got '",
+                       j.name,
+                       "'");
+  }
   IDENT_THROW_UNLESS(d_.gravity.allFinite(),
                      "model '",
                      d_.name,

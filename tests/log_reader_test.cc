@@ -63,6 +63,40 @@ TEST_F(LogReaderTest, MapsColumnsConvertsDegreesAndUsesASamplePeriod) {
   EXPECT_DOUBLE_EQ(log.tau(1, 1), 4);
 }
 
+TEST_F(LogReaderTest, AcceptsBomQuotedNamesCrlfAndTrailingBlankLines) {
+  const std::string path = WriteLog(
+      "bom.csv",
+      "\xEF\xBB\xBF\"t\",\"q1\",q2,qd1,qd2,qdd1,qdd2,\"tau1\",tau2\r\n"
+      "0,0.1,0.2,1,2,10,20,5,6\r\n"
+      "0.01,0.15,0.25,1.5,2.5,15,25,5.5,6.5\r\n"
+      "\r\n\n");
+  const JointLog log = ReadJointLog(path, planar2_);
+  ASSERT_EQ(log.num_samples(), 2);
+  EXPECT_DOUBLE_EQ(log.tau(1, 0), 5.5);
+}
+
+TEST_F(LogReaderTest, RefusesAHugeLineBeforeHoldingIt) {
+  // A 3 MB line: refused at 1 MiB, with the line number.
+  std::string text = "t,q1,q2,tau1,tau2\n0,";
+  text += std::string(3 << 20, '1');
+  text += ",0,0,0\n";
+  const std::string path = WriteLog("huge_line.csv", text);
+  EXPECT_THAT([&] { ReadJointLog(path, planar2_); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr(
+                  "huge_line.csv:2: expected a line of at most 1048576 "
+                  "bytes, got a longer one")));
+}
+
+TEST_F(LogReaderTest, RefusesDevicesAndDirectories) {
+  EXPECT_THAT([&] { ReadJointLog("/dev/zero", planar2_); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr(
+                  "/dev/zero: expected a regular file, got a character "
+                  "device")));
+  EXPECT_THAT([&] { ReadJointLog("/tmp", planar2_); },
+              ::testing::ThrowsMessage<InputError>(
+                  HasSubstr("/tmp: expected a regular file, got a directory")));
+}
+
 TEST_F(LogReaderTest, ReadsInBlocks) {
   std::string text = "t,q1,q2\n";
   for (int k = 0; k < 1000; ++k) {

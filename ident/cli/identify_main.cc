@@ -244,7 +244,6 @@ int main(int argc, char** argv) {
     options.friction = friction == "stribeck"  ? ident::FrictionModel::kStribeck
                        : friction == "sigmoid" ? ident::FrictionModel::kSigmoid
                                                : ident::FrictionModel::kLinear;
-    if (format.sample_period > 0) format.time_column = "";  // no t column
     const std::string& log_path = log_paths.front();
     const std::string found_model = FindModel(model_path, log_path);
     const ident::RobotModel model = ident::LoadRobotModel(found_model);
@@ -254,7 +253,6 @@ int main(int argc, char** argv) {
       format = ident::LoadLogFormat(log_format, model.num_joints(), format);
       if (app.count("--sample-period")) {
         format.sample_period = given.sample_period;
-        format.time_column = "";
       }
       if (app.count("--time-column")) format.time_column = given.time_column;
       if (app.count("--position-columns")) {

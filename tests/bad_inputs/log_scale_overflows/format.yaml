@@ -1,0 +1,1 @@
+scale: {torque: 1000}
