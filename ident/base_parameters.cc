@@ -18,6 +18,9 @@ namespace {
 
 // Coefficients below this are round-off of exact zeros.
 constexpr double kCoefficientZero = 1e-9;
+// Above this many standard parameters (about 60 joints) the pivoted-QR and
+// SuiteSparseQR cross-checks of the rank are skipped (reported as -1).
+constexpr int kMaxCrossCheckedParameters = 800;
 
 std::string FormatCoefficient(double c) {
   std::ostringstream out;
@@ -113,62 +116,82 @@ BaseParameters BaseParametersFromObservations(
 
   // Unit-scale the non-zero columns so that the tolerance is relative.
   Eigen::MatrixXd Ws = W;
-  const double largest = W.colwise().norm().maxCoeff();
+  const Eigen::RowVectorXd column_norm = W.colwise().norm();
+  const double largest = column_norm.maxCoeff();
   for (int j = 0; j < P; ++j) {
-    const double norm = Ws.col(j).norm();
-    if (norm > kCoefficientZero * largest) {
-      Ws.col(j) /= norm;
+    if (column_norm(j) > kCoefficientZero * largest) {
+      Ws.col(j) /= column_norm(j);
     } else {
       Ws.col(j).setZero();
     }
   }
 
-  // Greedy selection in order of preference: keep a column when it is not
-  // in the span of those kept so far (Gram-Schmidt, orthogonalised twice).
+  // Greedy selection in order of preference: keep a column when its
+  // distance to the span of the columns before it exceeds the tolerance.
+  // Unpivoted Householder QR of the columns in that order gives exactly
+  // these distances as |R(k, k)| (dependent columns add nothing to the
+  // span), blocked, so that long chains stay fast.
   std::vector<int> order = preference;
   if (order.empty()) {
     for (int j = 0; j < P; ++j) order.push_back(j);
   }
   IDENT_DEMAND(static_cast<int>(order.size()) == P);
-  Eigen::MatrixXd Q(Ws.rows(), P);
-  for (const int j : order) {
-    Eigen::VectorXd r = Ws.col(j);
-    if (r.squaredNorm() == 0.0) continue;
-    const int k = static_cast<int>(base.independent.size());
-    for (int pass = 0; pass < 2; ++pass) {
-      r -= Q.leftCols(k) * (Q.leftCols(k).transpose() * r);
-    }
-    const double distance = r.norm();
-    if (distance > tolerance) {
-      Q.col(k) = r / distance;
-      base.independent.push_back(j);
-    }
+  // Zero rows (when W is wide) change no distance and give R its P rows.
+  Eigen::MatrixXd ordered =
+      Eigen::MatrixXd::Zero(std::max<Eigen::Index>(Ws.rows(), P), P);
+  for (int k = 0; k < P; ++k) {
+    ordered.col(k).head(Ws.rows()) = Ws.col(order[k]);
+  }
+  const Eigen::HouseholderQR<Eigen::MatrixXd> greedy(ordered);
+  const Eigen::MatrixXd R =
+      greedy.matrixQR().topRows(P).triangularView<Eigen::Upper>();
+  ordered.resize(0, 0);
+  for (int k = 0; k < P; ++k) {
+    if (Ws.col(order[k]).squaredNorm() == 0.0) continue;
+    if (std::abs(R(k, k)) > tolerance) base.independent.push_back(order[k]);
   }
   base.rank = static_cast<int>(base.independent.size());
   std::sort(base.independent.begin(), base.independent.end());
 
-  // K = [1 Gamma] with W_dependent = W_b Gamma (least squares, exact here).
-  Eigen::MatrixXd Wb(W.rows(), base.rank);
-  for (int k = 0; k < base.rank; ++k) Wb.col(k) = W.col(base.independent[k]);
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_b(Wb);
+  // K = [1 Gamma] with W_dependent = W_b Gamma (least squares, exact here),
+  // solved on R: with Ws (in preference order) = Q R and Q orthogonal,
+  // |Ws_I G - Ws_D| = |R_I G - R_D|, a problem of P rows instead of
+  // W's. Then Gamma = S_I^-1 G S_D for the column norms S.
+  std::vector<int> position(P);  // of each standard column in `order`
+  for (int k = 0; k < P; ++k) position[order[k]] = k;
   base.K = Eigen::MatrixXd::Zero(base.rank, P);
   std::vector<bool> is_independent(P, false);
+  Eigen::MatrixXd R_I(P, base.rank);
   for (int k = 0; k < base.rank; ++k) {
     base.K(k, base.independent[k]) = 1.0;
     is_independent[base.independent[k]] = true;
+    R_I.col(k) = R.col(position[base.independent[k]]);
   }
+  std::vector<int> dependent;
   for (int j = 0; j < P; ++j) {
-    if (is_independent[j] || Ws.col(j).squaredNorm() == 0.0) continue;
-    Eigen::VectorXd gamma = qr_b.solve(W.col(j));
+    if (!is_independent[j] && Ws.col(j).squaredNorm() != 0.0) {
+      dependent.push_back(j);
+    }
+  }
+  Eigen::MatrixXd R_D(P, dependent.size());
+  for (size_t d = 0; d < dependent.size(); ++d) {
+    R_D.col(d) = R.col(position[dependent[d]]);
+  }
+  const Eigen::MatrixXd G = Eigen::HouseholderQR<Eigen::MatrixXd>(R_I).solve(R_D);
+  for (size_t d = 0; d < dependent.size(); ++d) {
+    const int j = dependent[d];
     for (int k = 0; k < base.rank; ++k) {
-      if (std::abs(gamma(k)) < kCoefficientZero) gamma(k) = 0.0;
+      const int i = base.independent[k];
+      double gamma = G(k, d) * column_norm(j) / column_norm(i);
+      if (std::abs(gamma) < kCoefficientZero) gamma = 0.0;
       // The coefficients are geometric constants (a, d, a^2, ...): drop the
       // round-off of the least-squares solve beyond 12 digits.
       base.K(k, j) =
-          std::stod(internal::StrCat(std::setprecision(12), gamma(k)));
+          gamma == 0.0
+              ? 0.0
+              : std::stod(internal::StrCat(std::setprecision(12), gamma));
     }
   }
-
   for (int k = 0; k < base.rank; ++k) {
     base.combinations.push_back(
         Combination(base.K.row(k), base.independent[k], standard_names));
@@ -191,20 +214,45 @@ BaseParameters BaseParametersFromObservations(
     }
   }
 
-  // Cross-checks: SVD (the gap), pivoted QR and SuiteSparseQR ranks.
-  const Eigen::BDCSVD<Eigen::MatrixXd> svd(Ws);
-  const Eigen::VectorXd sv = svd.singularValues();
-  base.singular_values = sv / sv(0);
-  if (base.rank > 0) {
-    base.smallest_kept_singular_value = base.singular_values(base.rank - 1);
+  // Cross-checks: SVD (the gap), pivoted QR and SuiteSparseQR ranks. R has
+  // the singular values and rank of Ws (Q is orthogonal) at P x P.
+  if (P <= kMaxCrossCheckedParameters) {
+    const Eigen::BDCSVD<Eigen::MatrixXd> svd(R);
+    const Eigen::VectorXd sv = svd.singularValues();
+    base.singular_values = sv / sv(0);
+    if (base.rank > 0) {
+      base.smallest_kept_singular_value = base.singular_values(base.rank - 1);
+    }
+    if (base.rank < sv.size()) {
+      base.largest_dropped_singular_value = base.singular_values(base.rank);
+    }
+  } else {
+    // Past the cross-check size, the gap of the greedy decision itself:
+    // the distances |R(k, k)| of the kept and the dropped columns.
+    base.gap_from_distances = true;
+    base.smallest_kept_singular_value = 1.0;
+    for (int k = 0; k < P; ++k) {
+      const double distance = std::abs(R(k, k));
+      if (Ws.col(order[k]).squaredNorm() == 0.0) continue;
+      if (is_independent[order[k]]) {
+        base.smallest_kept_singular_value =
+            std::min(base.smallest_kept_singular_value, distance);
+      } else {
+        base.largest_dropped_singular_value =
+            std::max(base.largest_dropped_singular_value, distance);
+      }
+    }
   }
-  if (base.rank < sv.size()) {
-    base.largest_dropped_singular_value = base.singular_values(base.rank);
+  // The pivoted QRs are unblocked: past this size they would take longer
+  // than everything else together, and they only confirm the rank.
+  if (P <= kMaxCrossCheckedParameters) {
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(R);
+    qr.setThreshold(tolerance);
+    base.rank_pivoted_qr = static_cast<int>(qr.rank());
+    CrossCheckWithSpqr(Ws, base.independent, tolerance, &base);
+  } else {
+    base.rank_pivoted_qr = base.rank_spqr = -1;
   }
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Ws);
-  qr.setThreshold(tolerance);
-  base.rank_pivoted_qr = static_cast<int>(qr.rank());
-  CrossCheckWithSpqr(Ws, base.independent, tolerance, &base);
   return base;
 }
 
@@ -228,9 +276,14 @@ std::vector<int> PreferredParameterOrder(const RobotModel& model) {
 BaseParameters ComputeBaseParameters(const RobotModel& model,
                                      const BaseParametersOptions& options) {
   const int n = model.num_joints();
-  const int num_states = options.num_states > 0
-                             ? options.num_states
-                             : std::max(200, 4 * model.num_parameters() / n);
+  // Enough rows for the rank: 200 states up to 20 joints (every shipped
+  // model), and 2 rows per column beyond: a long chain needs far fewer
+  // states than 200 for its n equations each.
+  const int P = model.num_parameters();
+  const int num_states =
+      options.num_states > 0
+          ? options.num_states
+          : std::max((2 * P + n - 1) / n, 200 * n <= 4000 ? 200 : 0);
   Eigen::MatrixXd Q, Qd, Qdd;
   RandomStates(model, num_states, options.seed, &Q, &Qd, &Qdd);
   const Eigen::MatrixXd W = ObservationMatrix(model, Q, Qd, Qdd);

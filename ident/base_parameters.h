@@ -51,6 +51,11 @@ struct BaseParameters {
   /// dropped one (0 when the matrix has full column rank).
   double smallest_kept_singular_value = 0.0;
   double largest_dropped_singular_value = 0.0;
+  /// Above 800 standard parameters the SVD is skipped: the two figures
+  /// above are then the greedy selection's smallest kept and largest
+  /// dropped distance to the span (column-scaled), and the pivoted-QR and
+  /// SuiteSparseQR ranks are -1 (not computed).
+  bool gap_from_distances = false;
   /// Rank of the same matrix by Eigen's column-pivoting QR and by
   /// SuiteSparseQR, and whether SuiteSparseQR's columns span the same space.
   int rank_pivoted_qr = 0;

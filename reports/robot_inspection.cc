@@ -326,6 +326,10 @@ nlohmann::json DescribeBaseParameters(const RobotModel& model,
       {"largest_dropped", base.largest_dropped_singular_value},
       {"scaling",
        "columns scaled to unit norm, values relative to the largest"}};
+  r["singular_value_gap_from"] = base.gap_from_distances
+                                     ? "greedy distances (no SVD above 800 "
+                                       "standard parameters)"
+                                     : "singular values";
   r["rank_pivoted_qr"] = base.rank_pivoted_qr;
   r["rank_spqr"] = base.rank_spqr;
   r["spqr_same_span"] = base.spqr_same_span;

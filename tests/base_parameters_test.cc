@@ -3,8 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
 
+#include "ident/model_file.h"
 #include "ident/regressor.h"
 #include "tests/test_support.h"
 
@@ -151,6 +153,50 @@ TEST(BaseParameters, RankDeficientObservationsAreCounted) {
       ObservationMatrix(model, Q, Qd, Qdd), model.ParameterNames(), 1e-8);
   EXPECT_LT(poor.rank, full.rank);
   EXPECT_EQ(poor.rank_spqr, poor.rank);
+}
+
+}  // namespace
+}  // namespace ident
+
+namespace ident {
+namespace {
+
+// A long chain (the fast path's row count, 2 per column): the base
+// regressor still reproduces the torques, and the cross-checks agree.
+TEST(BaseParameters, LongChainStaysExact) {
+  const int n = 40;
+  std::string yaml =
+      "name: chain\ndh: standard\ngravity: [0, 0, -9.81]\njoints:\n";
+  const char* alpha[] = {"pi/2", "-pi/2", "0"};
+  for (int i = 0; i < n; ++i) {
+    yaml += "  - {name: j" + std::to_string(i + 1) +
+            ", type: revolute, a: " + std::to_string(0.05 + 0.01 * (i % 5)) +
+            ", alpha: " + alpha[i % 3] +
+            ", d: " + std::to_string(0.02 * (i % 4)) +
+            ", theta: 0, limits: {q: [-2.5, 2.5], qd: 2, qdd: 10, tau: 9}}\n";
+  }
+  yaml += "drive: [rotor_inertia, viscous, coulomb]\n";
+  const std::string path = testing::UniqueTempPath("chain40.yaml");
+  std::ofstream(path) << yaml;
+  const RobotModel model = LoadRobotModel(path);
+  const BaseParameters base = ComputeBaseParameters(model);
+  EXPECT_EQ(base.rank_pivoted_qr, base.rank);
+  EXPECT_EQ(base.rank_spqr, base.rank);
+  EXPECT_TRUE(base.spqr_same_span);
+  EXPECT_LT(base.largest_dropped_singular_value, 1e-12);
+  EXPECT_GT(base.smallest_kept_singular_value, 1e-6);
+  std::mt19937 rng(61);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd pi =
+        model.ToVector(testing::RandomParameters(model, &rng));
+    Eigen::VectorXd q, qd, qdd;
+    testing::RandomState(model, &rng, &q, &qd, &qdd);
+    const Eigen::MatrixXd Y = Regressor(model, q, qd, qdd);
+    const Eigen::VectorXd tau = Y * pi;
+    ASSERT_TRUE(testing::MatricesNear(
+        BaseRegressor(base, Y) * (base.K * pi), tau, 1e-9 * tau.norm()))
+        << "trial " << trial;
+  }
 }
 
 }  // namespace
