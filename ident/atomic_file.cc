@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "ident/error.h"
+#include "ident/input_file.h"
 #include "ident/interrupt.h"
 
 namespace ident {
@@ -46,12 +47,7 @@ void CommitStep() {
 void CheckOutputPath(const std::string& path) {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) return;  // a new path
-  const char* kind = S_ISDIR(st.st_mode)    ? "a directory"
-                     : S_ISCHR(st.st_mode)  ? "a character device"
-                     : S_ISBLK(st.st_mode)  ? "a block device"
-                     : S_ISFIFO(st.st_mode) ? "a FIFO"
-                     : S_ISSOCK(st.st_mode) ? "a socket"
-                                            : nullptr;
+  const char* kind = NonRegularFileKind(st.st_mode);
   IDENT_THROW_UNLESS(kind == nullptr,
                      path,
                      ": expected a regular file or a new path to write, got ",

@@ -10,16 +10,24 @@
 
 namespace ident {
 
+const char* NonRegularFileKind(unsigned int st_mode) {
+  return S_ISREG(st_mode)    ? nullptr
+         : S_ISDIR(st_mode)  ? "a directory"
+         : S_ISCHR(st_mode)  ? "a character device"
+         : S_ISBLK(st_mode)  ? "a block device"
+         : S_ISFIFO(st_mode) ? "a FIFO"
+         : S_ISSOCK(st_mode) ? "a socket"
+                             : "not a regular file";
+}
+
 void CheckInputFile(const std::string& path, std::uintmax_t max_bytes) {
   struct stat st;
-  IDENT_THROW_UNLESS(
-      ::stat(path.c_str(), &st) == 0, path, ": cannot open the file (", std::strerror(errno), ")");
-  const char* kind = S_ISDIR(st.st_mode)    ? "a directory"
-                     : S_ISCHR(st.st_mode)  ? "a character device"
-                     : S_ISBLK(st.st_mode)  ? "a block device"
-                     : S_ISFIFO(st.st_mode) ? "a FIFO"
-                     : S_ISSOCK(st.st_mode) ? "a socket"
-                                            : nullptr;
+  IDENT_THROW_UNLESS(::stat(path.c_str(), &st) == 0,
+                     path,
+                     ": cannot open the file (",
+                     std::strerror(errno),
+                     ")");
+  const char* kind = NonRegularFileKind(st.st_mode);
   IDENT_THROW_UNLESS(kind == nullptr, path, ": expected a regular file, got ", kind);
   IDENT_THROW_UNLESS(static_cast<std::uintmax_t>(st.st_size) <= max_bytes,
                      path,

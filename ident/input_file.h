@@ -17,6 +17,10 @@ constexpr std::uintmax_t kMaxSmallFileBytes = 64u << 20;
 void CheckInputFile(const std::string& path,
                     std::uintmax_t max_bytes = UINTMAX_MAX);
 
+/// What a stat() mode names when it is not a regular file ("a directory",
+/// "a character device", ...), or nullptr for a regular file.
+const char* NonRegularFileKind(unsigned int st_mode);
+
 /// The whole text of a small input file, after CheckInputFile.
 std::string ReadSmallFile(const std::string& path,
                           std::uintmax_t max_bytes = kMaxSmallFileBytes);

@@ -76,11 +76,10 @@ std::string Pattern(const YamlFieldReader& r,
   std::string joined;
   for (size_t k = 0; k < node.size(); ++k) {
     const std::string item = r.String(node[k], field);
-    int index = -1;
+    // A whole number is a 0-based column index, written "#k".
     const bool number = !item.empty() && item.find_first_not_of("0123456789") ==
                                              std::string::npos;
-    if (number) index = std::stoi(item.size() > 6 ? "-1" : item);
-    if (number && index < 0) {
+    if (number && item.size() > 6) {
       r.Fail(node[k], field, "expected a column number, got '" + item + "'");
     }
     joined += (k ? "," : "") + (number ? "#" + item : item);

@@ -1,14 +1,13 @@
 #include "ident/log_reader.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <map>
 
-#include "ident/input_file.h"
-#include <algorithm>
-
 #include "ident/error.h"
+#include "ident/input_file.h"
 
 namespace ident {
 namespace {

@@ -124,7 +124,8 @@ void CheckNumbers(const std::string& path,
     char* end = nullptr;
     const double value = std::strtod(word.c_str(), &end);
     const bool number = end != word.c_str() && *end == '\0';
-    IDENT_THROW_UNLESS(number && std::isfinite(value),
+    const bool finite = number && std::isfinite(value);
+    IDENT_THROW_UNLESS(finite && (!non_negative || value >= 0),
                        path,
                        ":",
                        element.Row(),
@@ -132,19 +133,10 @@ void CheckNumbers(const std::string& path,
                        where,
                        " ",
                        attribute,
-                       ": expected a finite number, got '",
+                       finite ? ": expected a number >= 0, got "
+                              : ": expected a finite number, got '",
                        word,
-                       "'");
-    IDENT_THROW_UNLESS(!non_negative || value >= 0,
-                       path,
-                       ":",
-                       element.Row(),
-                       ": ",
-                       where,
-                       " ",
-                       attribute,
-                       ": expected a number >= 0, got ",
-                       word);
+                       finite ? "" : "'");
   }
 }
 
