@@ -2,6 +2,7 @@
 
 #include "ident/least_squares.h"
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <cmath>
 #include <limits>
@@ -69,13 +70,19 @@ TrajectoryQuality EvaluateTrajectory(const RobotModel& model,
     const double norm = W.col(c).norm();
     if (norm > 0) W.col(c) /= norm;
   }
+  // R of W (blocked QR) has W's column space and singular values at a
+  // fraction of the size: the rank test and the SVD run on it.
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(W);
+  const Eigen::Index k = std::min(W.rows(), W.cols());
+  const Eigen::MatrixXd R =
+      qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
   // The rank test identify applies: fewer rows than base parameters, or
   // columns in the null space, leave parameters undetermined, whatever the
   // singular values of a wide matrix say.
   StreamingLeastSquares rank_test(static_cast<int>(W.cols()));
-  rank_test.AddRows(W, Eigen::VectorXd::Zero(W.rows()));
+  rank_test.AddRows(R, Eigen::VectorXd::Zero(R.rows()));
   quality.undetermined = rank_test.Solve(1e-8).undetermined;
-  const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXd>(W).singularValues();
+  const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXd>(R).singularValues();
   quality.condition_number =
       quality.undetermined.empty() && W.rows() >= W.cols() &&
               sv(sv.size() - 1) > 0
