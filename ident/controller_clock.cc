@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ident/error.h"
+#include "ident/log_resampling.h"
 
 namespace ident {
 
@@ -29,19 +30,7 @@ JointLog SampleOnClock(const JointLog& trajectory,
   IDENT_THROW_UNLESS(N >= 2 && trajectory.has_velocity &&
                          trajectory.has_acceleration,
                      "trajectory: expected at least 2 rows with qd and qdd");
-  const double dt =
-      (trajectory.t(N - 1) - trajectory.t(0)) / static_cast<double>(N - 1);
-  for (Eigen::Index k = 1; k < N; ++k) {
-    const double step = trajectory.t(k) - trajectory.t(k - 1);
-    IDENT_THROW_UNLESS(std::abs(step - dt) <= 1e-6 * dt,
-                       "trajectory: row ",
-                       k + 1,
-                       ": expected a uniform time step of ",
-                       dt,
-                       " s to sample with a clock, got ",
-                       step,
-                       " s");
-  }
+  const double dt = UniformStep(trajectory.t, "trajectory: row");
   // Which slots are sampled, and how late.
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal;

@@ -10,18 +10,7 @@ namespace ident {
 PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
   const Eigen::Index N = log.num_samples();
   IDENT_THROW_UNLESS(N >= 3, "log: expected at least 3 samples, got ", N);
-  const double dt = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
-  for (Eigen::Index k = 1; k < N; ++k) {
-    const double step = log.t(k) - log.t(k - 1);
-    IDENT_THROW_UNLESS(std::abs(step - dt) <= 1e-6 * dt,
-                       "log: sample ",
-                       k + 1,
-                       ": expected a uniform time step of ",
-                       dt,
-                       " s, got ",
-                       step,
-                       " s");
-  }
+  const double dt = UniformStep(log.t, "log: sample");
   IDENT_THROW_UNLESS(options.cutoff_hz >= 0 && std::isfinite(options.cutoff_hz),
                      "cutoff: expected a frequency > 0 [Hz] (0: no filter), "
                      "got ",

@@ -113,6 +113,26 @@ JointLog Piece(const JointLog& log, Eigen::Index first, Eigen::Index last) {
 
 }  // namespace
 
+double UniformStep(const Eigen::Ref<const Eigen::VectorXd>& t,
+                   const char* where) {
+  const Eigen::Index N = t.size();
+  IDENT_DEMAND(N >= 2);
+  const double dt = (t(N - 1) - t(0)) / static_cast<double>(N - 1);
+  for (Eigen::Index k = 1; k < N; ++k) {
+    const double step = t(k) - t(k - 1);
+    IDENT_THROW_UNLESS(std::abs(step - dt) <= kUniformTolerance * dt,
+                       where,
+                       " ",
+                       k + 1,
+                       ": expected a uniform time step of ",
+                       dt,
+                       " s, got ",
+                       step,
+                       " s");
+  }
+  return dt;
+}
+
 double MedianStep(const Eigen::Ref<const Eigen::VectorXd>& t) {
   IDENT_DEMAND(t.size() >= 2);
   std::vector<double> steps(t.size() - 1);

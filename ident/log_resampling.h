@@ -52,6 +52,13 @@ struct UniformSegments {
 UniformSegments ResampleUniformly(const JointLog& log,
                                   const ResamplingOptions& options);
 
+/// The step of a uniform clock, (t(N-1) - t(0)) / (N-1), after checking
+/// that every step equals it to 1e-6 (the rule ResampleUniformly uses).
+/// @throws InputError "<where> K: expected a uniform time step of ..., got
+/// ..." naming the first step that is not.
+double UniformStep(const Eigen::Ref<const Eigen::VectorXd>& t,
+                   const char* where);
+
 /// The median of the steps t(k+1) - t(k).
 double MedianStep(const Eigen::Ref<const Eigen::VectorXd>& t);
 
