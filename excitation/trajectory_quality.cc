@@ -2,8 +2,7 @@
 
 #include "ident/least_squares.h"
 
-#include <Eigen/QR>
-#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -56,41 +55,45 @@ TrajectoryQuality EvaluateTrajectory(const RobotModel& model,
       }
     }
   }
-  // Base regressor over evenly spaced states, unit-norm columns.
-  const Eigen::Index states = std::min<Eigen::Index>(N, max_states);
-  Eigen::MatrixXd Q(states, n), Qd(states, n), Qdd(states, n);
-  for (Eigen::Index s = 0; s < states; ++s) {
-    const Eigen::Index k = states > 1 ? s * (N - 1) / (states - 1) : 0;
-    Q.row(s) = trajectory.q.row(k);
-    Qd.row(s) = trajectory.qd.row(k);
-    Qdd.row(s) = trajectory.qdd.row(k);
+  // Base regressor over evenly spaced states: at most max_states, and on
+  // long chains at most max(14 000, 4 P) rows (as many as 2 000 states of a
+  // 7-joint arm), which already pin the condition number down.
+  const Eigen::Index P = base.rank;
+  const Eigen::Index row_budget = std::max<Eigen::Index>(14000, 4 * P);
+  const Eigen::Index states = std::min<Eigen::Index>(
+      {N, max_states, std::max<Eigen::Index>(1, (row_budget + n - 1) / n)});
+  // Streamed into one QR, a block of states at a time, so that memory holds
+  // a block and the (P+1)^2 factor, never the whole regressor.
+  StreamingLeastSquares accumulator(static_cast<int>(P));
+  const Eigen::Index block =
+      std::max<Eigen::Index>(1, std::max<Eigen::Index>(4 * P, 4096) / n);
+  for (Eigen::Index first = 0; first < states; first += block) {
+    const Eigen::Index count = std::min(block, states - first);
+    Eigen::MatrixXd Q(count, n), Qd(count, n), Qdd(count, n);
+    for (Eigen::Index s = 0; s < count; ++s) {
+      const Eigen::Index state = first + s;
+      const Eigen::Index k = states > 1 ? state * (N - 1) / (states - 1) : 0;
+      Q.row(s) = trajectory.q.row(k);
+      Qd.row(s) = trajectory.qd.row(k);
+      Qdd.row(s) = trajectory.qdd.row(k);
+    }
+    const Eigen::MatrixXd W =
+        BaseRegressor(base, ObservationMatrix(model, Q, Qd, Qdd));
+    accumulator.AddRows(W, Eigen::VectorXd::Zero(W.rows()));
   }
-  Eigen::MatrixXd W = BaseRegressor(base, ObservationMatrix(model, Q, Qd, Qdd));
-  for (Eigen::Index c = 0; c < W.cols(); ++c) {
-    const double norm = W.col(c).norm();
-    if (norm > 0) W.col(c) /= norm;
-  }
-  // R of W (blocked QR) has W's column space and singular values at a
-  // fraction of the size: the rank test and the SVD run on it.
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(W);
-  const Eigen::Index k = std::min(W.rows(), W.cols());
-  const Eigen::MatrixXd R =
-      qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
-  // The rank test identify applies: fewer rows than base parameters, or
-  // columns in the null space, leave parameters undetermined, whatever the
-  // singular values of a wide matrix say.
-  StreamingLeastSquares rank_test(static_cast<int>(W.cols()));
-  rank_test.AddRows(R, Eigen::VectorXd::Zero(R.rows()));
-  quality.undetermined = rank_test.Solve(1e-8).undetermined;
-  const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXd>(R).singularValues();
+  // The rank test identify applies, on the same column-scaled regressor:
+  // fewer rows than base parameters, or columns in the null space, leave
+  // parameters undetermined, whatever the singular values of a wide matrix
+  // say.
+  const LeastSquaresSolution rank_test = accumulator.Solve(1e-8);
+  quality.undetermined = rank_test.undetermined;
+  const Eigen::Index rows = rank_test.num_rows;
   quality.condition_number =
-      quality.undetermined.empty() && W.rows() >= W.cols() &&
-              sv(sv.size() - 1) > 0
-          ? sv(0) / sv(sv.size() - 1)
-          : kInf;
+      quality.undetermined.empty() ? rank_test.condition_number : kInf;
   quality.log_det = 0.0;
-  for (Eigen::Index i = 0; i < sv.size(); ++i) {
-    quality.log_det += 2.0 * std::log(sv(i)) - std::log(double(W.rows()));
+  const Eigen::VectorXd& sv = rank_test.singular_values;
+  for (Eigen::Index i = 0; i < std::min(rows, P); ++i) {
+    quality.log_det += 2.0 * std::log(sv(i)) - std::log(double(rows));
   }
   return quality;
 }

@@ -52,8 +52,10 @@ LeastSquaresSolution StreamingLeastSquares::Solve(double rank_tolerance) const {
   for (int j = 0; j < P_; ++j) {
     if (norms(j) > 0) Rs.col(j) /= norms(j);
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Rs, Eigen::ComputeFullV);
-  const Eigen::VectorXd sv = svd.singularValues();
+  // Divide and conquer: JacobiSVD took minutes at a few thousand unknowns.
+  const Eigen::BDCSVD<Eigen::MatrixXd> svd(Rs, Eigen::ComputeFullV);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  s.singular_values = sv;
   s.condition_number = sv(P_ - 1) > 0 ? sv(0) / sv(P_ - 1)
                                       : std::numeric_limits<double>::infinity();
   if (rows_ < P_ || !(sv(P_ - 1) > rank_tolerance * sv(0))) {

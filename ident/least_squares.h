@@ -22,6 +22,9 @@ struct LeastSquaresSolution {
   /// Condition number of A with its columns scaled to unit norm (the
   /// scaling makes it independent of the parameters' units).
   double condition_number = 0.0;
+  /// Singular values of the column-scaled A, largest first (P of them; the
+  /// last P - rows are 0 with fewer rows than unknowns).
+  Eigen::VectorXd singular_values;
   /// Unknowns the data cannot determine (kRankDeficient): those with a
   /// large share in the null space of the column-scaled A.
   std::vector<int> undetermined;

@@ -5,15 +5,23 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${IDENT_ASAN_BUILD_DIR:-$root/build-asan}"
 "$root/scripts/install_deps.sh"
-# -O2 for speed; Eigen's own asserts on (no NDEBUG: index and size checks
-# that ASan cannot see inside fixed-size objects); -g1, line tables only,
-# keeps the build at a fraction of the disk that full debug info takes.
+# -O1: the Eigen-heavy units compile in about 60 % of their -O2 time (the
+# build is most of this stage) and still run fast enough. Eigen's own
+# asserts on (no NDEBUG: index and size checks that ASan cannot see inside
+# fixed-size objects); -g1, line tables only, keeps the disk use small.
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
   -DIDENT_SANITIZE=ON -DIDENT_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build" --parallel "$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# Left out here, run in the normal build: the three statistical studies
+# (optimised-versus-random excitation over 100 seeds, the bootstrap's
+# spread, consistent fits on noisy logs) repeat code paths that smaller
+# tests of the same units cover, and took 1 700 of the 2 000 CPU seconds
+# this suite spent under the sanitizers.
+statistical='ThreeTimesBetterThanRandom|BootstrapStdMatchesTheLeastSquaresOne'
+statistical+='|Consistent\.OnNoisyDataItCostsUnderOnePercent'
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" \
-  --timeout 900
+  --timeout 900 -E "$statistical"

@@ -1,6 +1,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -8,6 +10,7 @@
 
 #include "excitation/fourier_trajectory.h"
 #include "excitation/trajectory_quality.h"
+#include "ident/regressor.h"
 #include "tests/test_support.h"
 
 namespace ident {
@@ -99,6 +102,34 @@ TEST(TrajectoryQuality, AStillJointMakesTheRegressorSingular) {
   EXPECT_GT(EvaluateTrajectory(model, base, moving).condition_number, 1e8);
 }
 
+
+// The streamed QR against a second algorithm: the SVD of the whole stacked,
+// column-scaled base regressor.
+TEST(TrajectoryQuality, EqualsTheSvdOfTheWholeScaledRegressor) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  const BaseParameters base = ComputeBaseParameters(model);
+  // 1 001 states: several blocks, and all of them enter (under 2 000).
+  const JointLog trajectory =
+      RandomFeasibleTrajectory(model, 5, 2 * M_PI / 10, 3).Sample(100);
+  ASSERT_EQ(trajectory.num_samples(), 1001);
+  const TrajectoryQuality quality =
+      EvaluateTrajectory(model, base, trajectory);
+  Eigen::MatrixXd W = BaseRegressor(
+      base,
+      ObservationMatrix(model, trajectory.q, trajectory.qd, trajectory.qdd));
+  for (Eigen::Index c = 0; c < W.cols(); ++c) W.col(c).normalize();
+  const Eigen::VectorXd sv =
+      Eigen::JacobiSVD<Eigen::MatrixXd>(W).singularValues();
+  EXPECT_NEAR(quality.condition_number / (sv(0) / sv(sv.size() - 1)),
+              1.0,
+              1e-9);
+  double log_det = 0.0;
+  for (Eigen::Index i = 0; i < sv.size(); ++i) {
+    log_det += 2.0 * std::log(sv(i)) - std::log(double(W.rows()));
+  }
+  EXPECT_NEAR(quality.log_det, log_det, 1e-8 * std::abs(log_det));
+  EXPECT_TRUE(quality.undetermined.empty());
+}
 TEST(ExciteCli, SameSeedSameBytesAndEvaluation) {
   std::vector<std::string> contents;
   for (const char* seed : {"5", "5", "6"}) {
