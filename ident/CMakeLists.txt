@@ -1,5 +1,6 @@
 add_library(ident
   atomic_file.cc
+  commit_journal.cc
   base_parameters.cc
   consistent_fit.cc
   controller_clock.cc

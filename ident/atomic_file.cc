@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <fcntl.h>
 #include <filesystem>
+#include <optional>
 
+#include "ident/commit_journal.h"
 #include "ident/error.h"
 #include "ident/input_file.h"
 #include "ident/interrupt.h"
@@ -72,20 +74,16 @@ void CheckNotAnInput(const std::string& output,
 }
 
 void RemoveStaleLeftovers(const std::string& path) {
+  // An interrupted commit first gets its earlier set back (it needs the
+  // backups that are removed below).
+  internal::RecoverInterruptedCommits(path);
   const fs::path p(path);
   const fs::path dir = p.parent_path().empty() ? "." : p.parent_path();
   const std::string prefix = "." + p.filename().string() + ".ident-";
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    const size_t dot = name.find_last_of('.');
-    const std::string pid = name.substr(dot + 1);
-    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) {
-      continue;
-    }
-    const pid_t owner = static_cast<pid_t>(std::atol(pid.c_str()));
-    if (owner == ::getpid() || ::kill(owner, 0) == 0 || errno != ESRCH) continue;
+    if (name.rfind(prefix, 0) != 0 || internal::StaleOwner(name) == 0) continue;
     fs::remove_all(entry.path(), ec);
   }
 }
@@ -121,6 +119,21 @@ void AtomicFileWriter::Finish() {
   out_.close();
 }
 
+internal::CommitMember AtomicFileWriter::Member(
+    const std::string& backup) const {
+  internal::CommitMember m;
+  m.target = fs::absolute(path_).string();
+  m.temporary = fs::absolute(temporary_).string();
+  m.backup = backup.empty() ? "" : fs::absolute(backup).string();
+  m.earlier = !backup.empty();
+  struct stat st;
+  if (::stat(temporary_.c_str(), &st) == 0) {
+    m.device = st.st_dev;
+    m.inode = st.st_ino;
+  }
+  return m;
+}
+
 void AtomicFileWriter::Commit() { CommitTogether({this}); }
 
 void CommitTogether(std::initializer_list<AtomicFileWriter*> files) {
@@ -152,6 +165,30 @@ void CommitTogether(const std::vector<AtomicFileWriter*>& files,
                                 "replacing it; nothing written");
     }
   }
+  if (folder != nullptr) {
+    try {
+      folder->CarryOver();
+    } catch (const InputError&) {
+      remove_backups();
+      throw;
+    }
+  }
+  // Several renames are not atomic together: a journal lets the next run
+  // undo a commit that a kill cuts short. One rename needs none.
+  std::optional<internal::CommitJournal> journal;
+  if (files.size() + (folder != nullptr) > 1) {
+    std::vector<internal::CommitMember> members;
+    if (folder != nullptr) members.push_back(folder->Member());
+    for (size_t i = 0; i < files.size(); ++i) {
+      members.push_back(files[i]->Member(backups[i]));
+    }
+    try {
+      journal.emplace(members);
+    } catch (const InputError&) {
+      remove_backups();
+      throw;
+    }
+  }
   // Undo: the files already moved get their earlier version back.
   auto undo = [&](size_t moved) {
     for (size_t k = 0; k < moved; ++k) {
@@ -178,13 +215,15 @@ void CommitTogether(const std::vector<AtomicFileWriter*>& files,
   }
   if (folder != nullptr) {
     try {
-      folder->Exchange();
+      folder->Swap();
     } catch (const InputError&) {
       undo(files.size());
       throw;
     }
   }
+  if (journal) journal->Close();
   remove_backups();
+  if (folder != nullptr) folder->RemoveEarlier();
   internal::MarkOutputsCommitted();
 }
 
@@ -231,52 +270,67 @@ void OutputFolder::Write(const std::string& name, const std::string& text) {
   names_.push_back(name);
 }
 
-void OutputFolder::Exchange() {
+void OutputFolder::CarryOver() {
   struct stat st;
-  const bool earlier = ::stat(path_.c_str(), &st) == 0;
-  if (earlier) {
-    IDENT_THROW_UNLESS(S_ISDIR(st.st_mode),
-                       path_,
-                       ": expected an output folder, got a file");
-    // Carry over what this run does not write (hard links: no copy).
-    std::error_code ec;
-    for (const auto& entry : fs::directory_iterator(path_, ec)) {
-      const std::string name = entry.path().filename().string();
-      if (std::find(names_.begin(), names_.end(), name) != names_.end()) {
-        continue;
-      }
-      const std::string to = staging_ + "/" + name;
-      if (entry.is_directory(ec)) {
-        fs::copy(entry.path(), to, fs::copy_options::recursive, ec);
-      } else if (::link(entry.path().c_str(), to.c_str()) != 0) {
-        fs::copy(entry.path(), to, ec);
-      }
-      IDENT_THROW_UNLESS(!ec,
-                         entry.path().string(),
-                         ": cannot carry it over into the new output folder; ",
-                         "nothing written");
+  earlier_ = ::stat(path_.c_str(), &st) == 0;
+  if (!earlier_) return;
+  IDENT_THROW_UNLESS(S_ISDIR(st.st_mode),
+                     path_,
+                     ": expected an output folder, got a file");
+  // What this run does not write comes along (hard links: no copy).
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(path_, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (std::find(names_.begin(), names_.end(), name) != names_.end()) {
+      continue;
     }
+    const std::string to = staging_ + "/" + name;
+    if (entry.is_directory(ec)) {
+      fs::copy(entry.path(), to, fs::copy_options::recursive, ec);
+    } else if (::link(entry.path().c_str(), to.c_str()) != 0) {
+      fs::copy(entry.path(), to, ec);
+    }
+    IDENT_THROW_UNLESS(!ec,
+                       entry.path().string(),
+                       ": cannot carry it over into the new output folder; ",
+                       "nothing written");
   }
+}
+
+internal::CommitMember OutputFolder::Member() const {
+  internal::CommitMember m;
+  m.folder = true;
+  m.target = fs::absolute(path_).string();
+  m.temporary = fs::absolute(staging_).string();
+  m.earlier = earlier_;
+  struct stat st;
+  if (::stat(staging_.c_str(), &st) == 0) {
+    m.device = st.st_dev;
+    m.inode = st.st_ino;
+  }
+  return m;
+}
+
+void OutputFolder::Swap() {
   internal::CommitStep();
-  int done = -1;
-  if (earlier) {
-    done = ::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, path_.c_str(),
-                       RENAME_EXCHANGE);
-  } else {
-    done = ::rename(staging_.c_str(), path_.c_str());
-  }
+  const int done =
+      earlier_ ? ::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD,
+                             path_.c_str(), RENAME_EXCHANGE)
+               : ::rename(staging_.c_str(), path_.c_str());
   IDENT_THROW_UNLESS(done == 0,
                      path_,
                      ": cannot put the new output folder in place; the ",
                      "earlier one is kept");
   committed_ = true;
-  if (earlier) {
-    // The earlier folder is now at the staging name: a kill from here on
-    // leaves it as a leftover the next run removes.
-    internal::CommitStep();
-    std::error_code ec;
-    fs::remove_all(staging_, ec);
-  }
+}
+
+void OutputFolder::RemoveEarlier() {
+  if (!earlier_) return;
+  // The earlier folder is now at the staging name: a kill from here on
+  // leaves it as a leftover the next run removes.
+  internal::CommitStep();
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
 }
 
 }  // namespace ident

@@ -6,6 +6,9 @@
 #include <vector>
 
 namespace ident {
+namespace internal {
+struct CommitMember;
+}  // namespace internal
 
 /// Writes a file under a temporary name beside it and renames it into place
 /// on Commit(), so that a failed or interrupted run never leaves a partial
@@ -34,6 +37,7 @@ class AtomicFileWriter {
   friend void CommitTogether(const std::vector<AtomicFileWriter*>&,
                              class OutputFolder*);
   void Finish();  // flush, check and close; throws on a write error
+  internal::CommitMember Member(const std::string& backup) const;
 
   std::string path_, temporary_;
   std::ofstream out_;
@@ -45,7 +49,10 @@ class AtomicFileWriter {
 /// checked before any is renamed; the earlier files are kept as hard-linked
 /// backups (`.NAME.ident-old.PID`) until all renames have succeeded, and a
 /// failed rename puts every earlier file back, so a failure leaves the
-/// complete earlier set. SIGINT/SIGTERM are held meanwhile.
+/// complete earlier set. A commit of several outputs is journaled
+/// (internal::CommitJournal): after a kill at any point, the next run that
+/// writes any of them restores the complete earlier set, or finds the new
+/// one complete. SIGINT/SIGTERM are held meanwhile.
 /// @throws InputError on a write or rename failure.
 void CommitTogether(std::initializer_list<AtomicFileWriter*> files);
 void CommitTogether(const std::vector<AtomicFileWriter*>& files,
@@ -74,11 +81,18 @@ class OutputFolder {
  private:
   friend void CommitTogether(const std::vector<AtomicFileWriter*>&,
                              OutputFolder*);
-  void Exchange();  // throws InputError, the earlier folder untouched
+  // The steps of CommitTogether: bring the earlier folder's other files
+  // into the staging folder; the exchange (throws InputError, the earlier
+  // folder untouched); the removal of the earlier folder.
+  void CarryOver();
+  internal::CommitMember Member() const;
+  void Swap();
+  void RemoveEarlier();
 
   std::string path_, staging_;
   std::vector<std::string> names_;
   std::vector<int> slots_;
+  bool earlier_ = false;
   bool committed_ = false;
 };
 
@@ -96,7 +110,8 @@ void CheckNotAnInput(const std::string& output,
                      const std::vector<std::string>& inputs);
 
 /// Removes the leftovers (`.NAME.ident-*.PID`) that killed runs left for
-/// `path`, those whose process no longer exists.
+/// `path`, those whose process no longer exists, after undoing the commit
+/// they cut short (internal::RecoverInterruptedCommits).
 void RemoveStaleLeftovers(const std::string& path);
 
 namespace internal {
