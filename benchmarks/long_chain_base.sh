@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Base parameters of long serial chains: writes an N-joint DH model (alpha
 # cycling pi/2, -pi/2, 0; rotor inertia, viscous and Coulomb friction per
-# joint) and times `robot --base --json` on it, with its peak memory.
+# joint) and times `robot --base --json` and `excite --random` on it, with
+# their peak memory.
 # Usage: benchmarks/long_chain_base.sh [N ...]   (default: 50 100 200)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -22,5 +23,7 @@ for n in "${@:-50 100 200}"; do
     /usr/bin/time -f "$joints joints: %e s wall, %M KiB peak" \
       "$build/ident/robot" "$model" --base --json > "$work/base.json"
     grep -m1 '"rank"' "$work/base.json"
+    /usr/bin/time -f "$joints joints: excite --random %e s wall, %M KiB peak" \
+      "$build/ident/excite" "$model" --random --seed 1 -o "$work/random.csv"
   done
 done

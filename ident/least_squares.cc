@@ -52,14 +52,16 @@ LeastSquaresSolution StreamingLeastSquares::Solve(double rank_tolerance) const {
   for (int j = 0; j < P_; ++j) {
     if (norms(j) > 0) Rs.col(j) /= norms(j);
   }
-  // Divide and conquer: JacobiSVD took minutes at a few thousand unknowns.
-  const Eigen::BDCSVD<Eigen::MatrixXd> svd(Rs, Eigen::ComputeFullV);
-  const Eigen::VectorXd& sv = svd.singularValues();
+  // Divide and conquer (JacobiSVD took minutes at a few thousand
+  // unknowns), singular values only: V is needed only without full rank.
+  const Eigen::VectorXd sv =
+      Eigen::BDCSVD<Eigen::MatrixXd>(Rs).singularValues();
   s.singular_values = sv;
   s.condition_number = sv(P_ - 1) > 0 ? sv(0) / sv(P_ - 1)
                                       : std::numeric_limits<double>::infinity();
   if (rows_ < P_ || !(sv(P_ - 1) > rank_tolerance * sv(0))) {
     s.termination_type = TerminationType::kRankDeficient;
+    const Eigen::BDCSVD<Eigen::MatrixXd> svd(Rs, Eigen::ComputeFullV);
     // The null directions of the scaled A; an unknown with a share above
     // 1 % of a null vector's weight is not determined.
     for (int k = 0; k < P_; ++k) {

@@ -1,7 +1,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <exception>
 #include <string>
 #include <utility>
@@ -20,6 +22,33 @@ inline int ParseCommandLine(CLI::App& app, int argc, char** argv) {
   app.failure_message([program](const CLI::App*, const CLI::Error& e) {
     return program + ": usage: " + e.what() + " (see --help)\n";
   });
+  // A word that starts with '-' but is no option is named as such, and a
+  // file so named is shown how to pass it (CLI11 would report it as a
+  // missing positional argument).
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--") break;
+    if (word.size() < 2 || word[0] != '-' ||
+        std::isdigit(static_cast<unsigned char>(word[1])) || word[1] == '.') {
+      continue;
+    }
+    const std::string name = word.substr(0, word.find('='));
+    const bool known =
+        app.get_option_no_throw(name) != nullptr ||
+        (word[1] != '-' && app.get_option_no_throw(word.substr(0, 2)));
+    if (known) continue;
+    std::error_code ec;
+    const std::string hint =
+        std::filesystem::exists(word, ec)
+            ? "; for the file of that name write ./" + word
+            : "";
+    std::fprintf(stderr,
+                 "%s: usage: %s: not an option%s (see --help)\n",
+                 program.c_str(),
+                 word.c_str(),
+                 hint.c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
