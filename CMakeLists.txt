@@ -6,6 +6,17 @@ include(CTest)  # defines BUILD_TESTING
 option(IDENT_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(IDENT_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
 option(IDENT_FUZZ "Build the libFuzzer targets (clang; implies sanitizers)" OFF)
+# The Python module needs its libraries position-independent; a sanitizer
+# build cannot be loaded into a plain python3.
+if(IDENT_SANITIZE OR IDENT_FUZZ)
+  set(IDENT_PYTHON_DEFAULT OFF)
+else()
+  set(IDENT_PYTHON_DEFAULT ON)
+endif()
+option(IDENT_BUILD_PYTHON "Build the Python module (pybind11)" ${IDENT_PYTHON_DEFAULT})
+if(IDENT_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # Sanitizers apply to every target of ours, so that a report points into the
 # code that misbehaved; UBSan findings abort instead of printing and going on.
@@ -59,6 +70,39 @@ set(IDENT_WARNINGS -Wall -Wextra)
 add_subdirectory(ident)
 add_subdirectory(excitation)
 add_subdirectory(reports)
+if(IDENT_BUILD_PYTHON)
+  # Debian's interpreter, the one python3-numpy and python3-pytest are for
+  # (a pyenv or venv python3 earlier in PATH may lack them).
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development REQUIRED)
+  find_package(pybind11 CONFIG REQUIRED)
+  add_subdirectory(python)
+endif()
+
+# `cmake --install build --prefix P`: the executables, the static
+# libraries, their headers and the CMake package (find_package(ident)).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS robot simulate identify excite
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ident excitation reports EXPORT identTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+foreach(dir ident excitation reports)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir}
+          FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE)
+endforeach()
+set(IDENT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ident)
+install(EXPORT identTargets NAMESPACE ident:: DESTINATION ${IDENT_CMAKE_DIR})
+configure_package_config_file(cmake/identConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/identConfig.cmake INSTALL_DESTINATION ${IDENT_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/identConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/identConfig.cmake
+              ${PROJECT_BINARY_DIR}/identConfigVersion.cmake
+        DESTINATION ${IDENT_CMAKE_DIR})
 
 if(IDENT_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -31,7 +31,8 @@ add_library(ident
   urdf_reader.cc
   yaml_field_reader.cc
 )
-target_include_directories(ident PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_include_directories(ident PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                        $<INSTALL_INTERFACE:include>)
 target_compile_features(ident PUBLIC cxx_std_17)
 target_compile_options(ident PRIVATE ${IDENT_WARNINGS})
 target_include_directories(ident SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS}

@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libceres-dev libsuitesparse-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev
+  python3-dev pybind11-dev python3-numpy python3-pytest
 )
 
 missing=()

@@ -54,3 +54,23 @@ add_dependencies(bad_inputs_test robot simulate identify excite)
 add_dependencies(interrupt_test excite identify)
 add_dependencies(excitation_test excite)
 add_dependencies(tx40_recording_test identify)
+
+# The installed package serves a project of someone else's: install into a
+# temporary prefix, find_package(ident), build, run, check (not under the
+# sanitizers: a consumer built without them cannot link their libraries).
+if(NOT IDENT_SANITIZE)
+  add_test(NAME InstalledPackage.BuildsAndRunsAConsumerProject
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR}/datasets/puma560/model.yaml
+            "puma560: 52 base parameters of 78")
+endif()
+
+# The Python module against the C++ results (pytest, Debian's
+# python3-pytest).
+if(IDENT_BUILD_PYTHON)
+  add_test(NAME Python.ModuleAgreesWithTheToolkit
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+            ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(Python.ModuleAgreesWithTheToolkit PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;IDENT_BUILD_DIR=${PROJECT_BINARY_DIR}")
+endif()

@@ -1,0 +1,272 @@
+// The Python module `ident`: models, regressor, dynamics and base
+// parameters on numpy arrays (one state, or many as rows), and
+// identification with the report dictionary of `identify --json`.
+// InputError becomes ident.InputError (a ValueError) with the same
+// one-line message.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "ident/base_parameters.h"
+#include "ident/dynamics.h"
+#include "ident/error.h"
+#include "ident/identification.h"
+#include "ident/log_reader.h"
+#include "ident/model_file.h"
+#include "ident/regressor.h"
+#include "reports/identification_report.h"
+
+namespace py = pybind11;
+
+namespace ident {
+namespace {
+
+using RowMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The parameters to use: the model's nominal ones unless given.
+DynamicParameters ParametersOrNominal(const RobotModel& model,
+                                      const std::optional<Eigen::VectorXd>& theta) {
+  if (theta) {
+    IDENT_THROW_UNLESS(theta->size() == model.num_parameters(),
+                       "theta: expected ", model.num_parameters(),
+                       " parameters, got ", theta->size());
+    return model.FromVector(*theta);
+  }
+  IDENT_THROW_UNLESS(model.parameters().has_value(),
+                     model.name(),
+                     ": expected theta or a model with parameters, got "
+                     "neither");
+  return *model.parameters();
+}
+
+// Many states as the rows of N x n arrays (one state: N = 1).
+RowMatrix States(const py::array_t<double>& a, int n, const char* what) {
+  const py::buffer_info b = a.request();
+  IDENT_THROW_UNLESS(b.ndim == 1 || b.ndim == 2,
+                     what, ": expected a vector or an N x ", n,
+                     " array, got ", b.ndim, " dimensions");
+  const Eigen::Index rows = b.ndim == 1 ? 1 : b.shape[0];
+  const Eigen::Index cols = b.ndim == 1 ? b.shape[0] : b.shape[1];
+  IDENT_THROW_UNLESS(cols == n, what, ": expected ", n, " joints, got ", cols);
+  RowMatrix m(rows, cols);
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      m(r, c) = b.ndim == 1 ? a.at(c) : a.at(r, c);
+    }
+  }
+  return m;
+}
+
+bool IsOneState(const py::array_t<double>& a) { return a.ndim() == 1; }
+
+py::object RegressorOf(const RobotModel& model,
+                     const py::array_t<double>& q,
+                     const py::array_t<double>& qd,
+                     const py::array_t<double>& qdd) {
+  const int n = model.num_joints();
+  const RowMatrix Q = States(q, n, "q"), Qd = States(qd, n, "qd"),
+                  Qdd = States(qdd, n, "qdd");
+  IDENT_THROW_UNLESS(Q.rows() == Qd.rows() && Q.rows() == Qdd.rows(),
+                     "q, qd, qdd: expected as many states each, got ",
+                     Q.rows(), ", ", Qd.rows(), ", ", Qdd.rows());
+  Eigen::MatrixXd W;
+  {
+    py::gil_scoped_release release;
+    W = ObservationMatrix(model, Q, Qd, Qdd);
+  }
+  return py::cast(W);
+}
+
+py::object InverseDynamicsOf(const RobotModel& model,
+                             const py::array_t<double>& q,
+                             const py::array_t<double>& qd,
+                             const py::array_t<double>& qdd,
+                             const std::optional<Eigen::VectorXd>& theta) {
+  const int n = model.num_joints();
+  const RowMatrix Q = States(q, n, "q"), Qd = States(qd, n, "qd"),
+                  Qdd = States(qdd, n, "qdd");
+  IDENT_THROW_UNLESS(Q.rows() == Qd.rows() && Q.rows() == Qdd.rows(),
+                     "q, qd, qdd: expected as many states each, got ",
+                     Q.rows(), ", ", Qd.rows(), ", ", Qdd.rows());
+  const DynamicParameters p = ParametersOrNominal(model, theta);
+  RowMatrix tau(Q.rows(), n);
+  {
+    py::gil_scoped_release release;
+    for (Eigen::Index k = 0; k < Q.rows(); ++k) {
+      tau.row(k) = InverseDynamics(model, p, Q.row(k).transpose(),
+                                   Qd.row(k).transpose(),
+                                   Qdd.row(k).transpose())
+                       .transpose();
+    }
+  }
+  if (IsOneState(q)) return py::cast(Eigen::VectorXd(tau.row(0).transpose()));
+  return py::cast(tau);
+}
+
+py::object ForwardDynamicsOf(const RobotModel& model,
+                             const py::array_t<double>& q,
+                             const py::array_t<double>& qd,
+                             const py::array_t<double>& tau,
+                             const std::optional<Eigen::VectorXd>& theta) {
+  const int n = model.num_joints();
+  const RowMatrix Q = States(q, n, "q"), Qd = States(qd, n, "qd"),
+                  T = States(tau, n, "tau");
+  IDENT_THROW_UNLESS(Q.rows() == Qd.rows() && Q.rows() == T.rows(),
+                     "q, qd, tau: expected as many states each, got ",
+                     Q.rows(), ", ", Qd.rows(), ", ", T.rows());
+  const DynamicParameters p = ParametersOrNominal(model, theta);
+  RowMatrix qdd(Q.rows(), n);
+  {
+    py::gil_scoped_release release;
+    for (Eigen::Index k = 0; k < Q.rows(); ++k) {
+      qdd.row(k) = ForwardDynamics(model, p, Q.row(k).transpose(),
+                                   Qd.row(k).transpose(), T.row(k).transpose())
+                       .transpose();
+    }
+  }
+  if (IsOneState(q)) return py::cast(Eigen::VectorXd(qdd.row(0).transpose()));
+  return py::cast(qdd);
+}
+
+py::dict BaseParametersOf(const RobotModel& model) {
+  const BaseParameters base = ComputeBaseParameters(model);
+  py::dict d;
+  d["rank"] = base.rank;
+  d["num_standard_parameters"] = base.num_standard_parameters;
+  d["standard_names"] = base.standard_names;
+  d["independent"] = base.independent;
+  d["combinations"] = base.combinations;
+  d["K"] = base.K;
+  return d;
+}
+
+// The report as `identify --json` writes it, as Python objects.
+py::object ToPython(const nlohmann::json& report) {
+  return py::module_::import("json").attr("loads")(report.dump());
+}
+
+JointLog LogFromArrays(const RobotModel& model, const py::dict& arrays) {
+  const int n = model.num_joints();
+  JointLog log;
+  auto column = [&](const char* key) {
+    return Eigen::MatrixXd(States(arrays[key].cast<py::array_t<double>>(), n, key));
+  };
+  IDENT_THROW_UNLESS(arrays.contains("t") && arrays.contains("q") &&
+                         arrays.contains("tau"),
+                     "log: expected arrays t, q and tau (and qd, qdd), got ",
+                     py::str(arrays.attr("keys")()).cast<std::string>());
+  log.t = arrays["t"].cast<Eigen::VectorXd>();
+  log.q = column("q");
+  log.tau = column("tau");
+  log.has_torque = true;
+  if (arrays.contains("qd")) {
+    log.qd = column("qd");
+    log.has_velocity = true;
+  }
+  if (arrays.contains("qdd")) {
+    log.qdd = column("qdd");
+    log.has_acceleration = true;
+  }
+  IDENT_THROW_UNLESS(log.q.rows() == log.t.size() &&
+                         log.tau.rows() == log.t.size(),
+                     "log: expected as many rows in q and tau as in t, got ",
+                     log.q.rows(), " and ", log.tau.rows(), " for ",
+                     log.t.size());
+  return log;
+}
+
+py::object IdentifyLogs(const RobotModel& model,
+                        const py::object& logs,
+                        const std::string& method) {
+  IdentificationOptions options;
+  IDENT_THROW_UNLESS(method == "ols" || method == "wls",
+                     "method: expected ols or wls, got ", method);
+  options.method =
+      method == "ols" ? EstimationMethod::kOls : EstimationMethod::kWls;
+  std::vector<JointLog> joint_logs;
+  std::vector<std::string> names;
+  auto add = [&](const py::handle& item) {
+    if (py::isinstance<py::dict>(item)) {
+      joint_logs.push_back(LogFromArrays(model, item.cast<py::dict>()));
+      names.push_back("<arrays>");
+    } else {
+      const std::string path = py::str(item).cast<std::string>();
+      joint_logs.push_back(ReadJointLog(path, model));
+      names.push_back(path);
+    }
+  };
+  if (py::isinstance<py::list>(logs) || py::isinstance<py::tuple>(logs)) {
+    for (const py::handle item : logs) add(item);
+  } else {
+    add(logs);
+  }
+  IdentificationResult result;
+  {
+    py::gil_scoped_release release;
+    result = Identify(model, joint_logs, options);
+  }
+  if (result.termination_type == TerminationType::kRankDeficient) {
+    throw InputError(names.front() + ": " + UndeterminedMessage(result));
+  }
+  IDENT_THROW_UNLESS(result.termination_type == TerminationType::kConverged,
+                     names.front(), ": the estimate is not usable: ",
+                     result.message);
+  return ToPython(IdentificationReport(model, names, result, std::nullopt,
+                                       options.preparation));
+}
+
+}  // namespace
+}  // namespace ident
+
+PYBIND11_MODULE(ident, m) {
+  using ident::RobotModel;
+  m.doc() = "Dynamic identification of serial robot arms (the ident toolkit)";
+  py::register_exception<ident::InputError>(m, "InputError",
+                                            PyExc_ValueError);
+  py::class_<RobotModel>(m, "Model")
+      .def_property_readonly("name", &RobotModel::name)
+      .def_property_readonly("num_joints", &RobotModel::num_joints)
+      .def_property_readonly("num_parameters", &RobotModel::num_parameters)
+      .def_property_readonly("parameter_names", &RobotModel::ParameterNames)
+      .def_property_readonly(
+          "parameters",
+          [](const RobotModel& model) -> std::optional<Eigen::VectorXd> {
+            if (!model.parameters()) return std::nullopt;
+            return model.ToVector(*model.parameters());
+          },
+          "The nominal parameter vector (regressor column order), or None")
+      .def("regressor", &ident::RegressorOf, py::arg("q"), py::arg("qd"),
+           py::arg("qdd"),
+           "Y (n x P) at one state, or the observation matrix (N n x P) of "
+           "N states given as rows")
+      .def("inverse_dynamics", &ident::InverseDynamicsOf, py::arg("q"),
+           py::arg("qd"), py::arg("qdd"), py::arg("theta") = py::none(),
+           "tau at one state (vector) or N states (rows); theta defaults to "
+           "the model's parameters")
+      .def("forward_dynamics", &ident::ForwardDynamicsOf, py::arg("q"),
+           py::arg("qd"), py::arg("tau"), py::arg("theta") = py::none(),
+           "qdd at one state or N states")
+      .def("base_parameters", &ident::BaseParametersOf,
+           "rank, names, independent columns, combinations and K "
+           "(beta = K theta)");
+  m.def(
+      "load_model",
+      [](const std::string& path, const std::string& root,
+         const std::string& tip) {
+        ident::ModelLoadOptions options;
+        options.root_link = root;
+        options.tip_link = tip;
+        return ident::LoadRobotModel(path, options);
+      },
+      py::arg("path"), py::arg("root") = "", py::arg("tip") = "",
+      "Loads a model YAML or a URDF (root and tip links: its chain's ends)");
+  m.def("identify", &ident::IdentifyLogs, py::arg("model"), py::arg("logs"),
+        py::arg("method") = "wls",
+        "Identifies the base parameters from a log file, a dict of arrays "
+        "(t, q, [qd, qdd,] tau) or a list of either; returns the report of "
+        "identify --json");
+}

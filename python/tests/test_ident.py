@@ -1,0 +1,114 @@
+"""The Python module against the C++ toolkit: the same numbers, the same
+report as `identify --json`, the same one-line errors."""
+import json
+import os
+import subprocess
+import tempfile
+
+import numpy as np
+import pytest
+
+import ident
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+DATASETS = os.path.join(ROOT, "datasets")
+BUILD = os.environ.get("IDENT_BUILD_DIR", os.path.join(ROOT, "build"))
+
+
+def dataset(*parts):
+    return os.path.join(DATASETS, *parts)
+
+
+@pytest.fixture(scope="module")
+def puma():
+    return ident.load_model(dataset("puma560", "model.yaml"))
+
+
+def random_states(model, count, seed):
+    rng = np.random.default_rng(seed)
+    n = model.num_joints
+    return (rng.uniform(-1, 1, (count, n)), rng.uniform(-1, 1, (count, n)),
+            rng.uniform(-1, 1, (count, n)))
+
+
+def test_regressor_times_parameters_is_the_inverse_dynamics(puma):
+    q, qd, qdd = random_states(puma, 50, 1)
+    W = puma.regressor(q, qd, qdd)
+    assert W.shape == (50 * puma.num_joints, puma.num_parameters)
+    tau = puma.inverse_dynamics(q, qd, qdd)
+    assert tau.shape == (50, puma.num_joints)
+    np.testing.assert_allclose(W @ puma.parameters, tau.reshape(-1),
+                               rtol=0, atol=1e-10 * np.abs(tau).max())
+
+
+def test_one_state_is_a_row_of_many(puma):
+    q, qd, qdd = random_states(puma, 3, 2)
+    W = puma.regressor(q, qd, qdd)
+    n = puma.num_joints
+    np.testing.assert_array_equal(puma.regressor(q[1], qd[1], qdd[1]),
+                                  W[n:2 * n])
+    np.testing.assert_array_equal(puma.inverse_dynamics(q[2], qd[2], qdd[2]),
+                                  puma.inverse_dynamics(q, qd, qdd)[2])
+
+
+def test_forward_dynamics_inverts_inverse_dynamics(puma):
+    q, qd, qdd = random_states(puma, 20, 3)
+    tau = puma.inverse_dynamics(q, qd, qdd)
+    np.testing.assert_allclose(puma.forward_dynamics(q, qd, tau), qdd,
+                               rtol=0, atol=1e-8)
+
+
+def test_base_parameters_match_the_cli(puma):
+    base = puma.base_parameters()
+    out = subprocess.run(
+        [os.path.join(BUILD, "ident", "robot"), dataset("puma560", "model.yaml"),
+         "--base", "--json"], check=True, capture_output=True, text=True).stdout
+    cli = json.loads(out)
+    assert base["rank"] == 52 == cli["rank"]
+    assert base["combinations"] == [p["expression"] for p in cli["base_parameters"]]
+    assert base["num_standard_parameters"] == 78
+    assert len(base["combinations"]) == base["rank"]
+    assert base["K"].shape == (52, 78)
+
+
+def test_identify_gives_the_report_of_the_cli(puma):
+    log = dataset("puma560", "log.csv")
+    with tempfile.TemporaryDirectory() as out:
+        subprocess.run([os.path.join(BUILD, "ident", "identify"), log, "-o", out],
+                       check=True, capture_output=True)
+        with open(os.path.join(out, "report.json")) as f:
+            cli = json.load(f)
+    report = ident.identify(puma, log)
+    assert set(report) == set(cli)
+    assert report["rank"] == cli["rank"]
+    for ours, theirs in zip(report["base_parameters"], cli["base_parameters"]):
+        assert ours["name"] == theirs["name"]
+        assert ours["value"] == pytest.approx(theirs["value"], rel=1e-9, abs=1e-12)
+        assert ours["std"] == pytest.approx(theirs["std"], rel=1e-9, abs=1e-12)
+    assert report["relative_error"] == pytest.approx(cli["relative_error"], rel=1e-9)
+
+
+def test_identify_from_arrays_equals_identify_from_the_file(puma):
+    log = dataset("puma560", "log.csv")
+    data = np.loadtxt(log, delimiter=",", skiprows=1)
+    n = puma.num_joints
+    arrays = {"t": data[:, 0], "q": data[:, 1:1 + n],
+              "qd": data[:, 1 + n:1 + 2 * n], "qdd": data[:, 1 + 2 * n:1 + 3 * n],
+              "tau": data[:, 1 + 3 * n:1 + 4 * n]}
+    from_file = ident.identify(puma, log)
+    from_arrays = ident.identify(puma, arrays)
+    for a, b in zip(from_file["base_parameters"], from_arrays["base_parameters"]):
+        assert a["value"] == pytest.approx(b["value"], rel=1e-9, abs=1e-12)
+
+
+def test_bad_inputs_raise_the_one_line_errors():
+    with tempfile.NamedTemporaryFile("w", suffix=".yaml") as f:
+        f.write("name: broken\ndh: standard\njoints: 3\n")
+        f.flush()
+        with pytest.raises(ident.InputError) as error:
+            ident.load_model(f.name)
+    assert f.name in str(error.value)
+    assert "\n" not in str(error.value)
+    model = ident.load_model(dataset("uarm2", "model.yaml"))
+    with pytest.raises(ident.InputError, match="expected 3 joints, got 2"):
+        model.regressor(np.zeros(2), np.zeros(2), np.zeros(2))
