@@ -64,21 +64,46 @@ RowMatrix States(const py::array_t<double>& a, int n, const char* what) {
 bool IsOneState(const py::array_t<double>& a) { return a.ndim() == 1; }
 
 py::object RegressorOf(const RobotModel& model,
-                     const py::array_t<double>& q,
-                     const py::array_t<double>& qd,
-                     const py::array_t<double>& qdd) {
+                       const py::array_t<double>& q,
+                       const py::array_t<double>& qd,
+                       const py::array_t<double>& qdd,
+                       const py::object& out) {
   const int n = model.num_joints();
   const RowMatrix Q = States(q, n, "q"), Qd = States(qd, n, "qd"),
                   Qdd = States(qdd, n, "qdd");
   IDENT_THROW_UNLESS(Q.rows() == Qd.rows() && Q.rows() == Qdd.rows(),
                      "q, qd, qdd: expected as many states each, got ",
                      Q.rows(), ", ", Qd.rows(), ", ", Qdd.rows());
-  Eigen::MatrixXd W;
+  const Eigen::Index rows = Q.rows() * n, cols = model.num_parameters();
+  if (out.is_none()) {
+    Eigen::MatrixXd W;
+    {
+      py::gil_scoped_release release;
+      W = ObservationMatrix(model, Q, Qd, Qdd);
+    }
+    return py::cast(std::move(W));
+  }
+  // Into the caller's array (column-major, as Eigen's): no allocation, so
+  // repeated calls cost what the C++ call costs.
+  const bool usable = [&] {
+    if (!py::isinstance<py::array>(out)) return false;
+    const auto a = py::reinterpret_borrow<py::array>(out);
+    return a.dtype().is(py::dtype::of<double>()) && a.ndim() == 2 &&
+           a.shape(0) == rows && a.shape(1) == cols && a.writeable() &&
+           (a.flags() & py::array::f_style);
+  }();
+  IDENT_THROW_UNLESS(usable,
+                     "out: expected a writeable Fortran-ordered float64 "
+                     "array of ", rows, " x ", cols);
+  auto array = py::reinterpret_borrow<py::array>(out);
+  Eigen::Map<Eigen::MatrixXd> target(
+      static_cast<double*>(array.mutable_data()), rows, cols);
   {
     py::gil_scoped_release release;
-    W = ObservationMatrix(model, Q, Qd, Qdd);
+    RegressorWorkspace workspace(model);
+    ComputeObservationMatrix(model, Q, Qd, Qdd, &workspace, target);
   }
-  return py::cast(W);
+  return out;
 }
 
 py::object InverseDynamicsOf(const RobotModel& model,
@@ -104,7 +129,7 @@ py::object InverseDynamicsOf(const RobotModel& model,
     }
   }
   if (IsOneState(q)) return py::cast(Eigen::VectorXd(tau.row(0).transpose()));
-  return py::cast(tau);
+  return py::cast(std::move(tau));
 }
 
 py::object ForwardDynamicsOf(const RobotModel& model,
@@ -129,7 +154,7 @@ py::object ForwardDynamicsOf(const RobotModel& model,
     }
   }
   if (IsOneState(q)) return py::cast(Eigen::VectorXd(qdd.row(0).transpose()));
-  return py::cast(qdd);
+  return py::cast(std::move(qdd));
 }
 
 py::dict BaseParametersOf(const RobotModel& model) {
@@ -179,14 +204,63 @@ JointLog LogFromArrays(const RobotModel& model, const py::dict& arrays) {
   return log;
 }
 
+// The options of `identify` by their CLI names (without the dashes, '_'
+// for '-'); the same values, the same checks where they apply.
+struct PythonIdentifyOptions {
+  std::string method;
+  double cutoff;
+  int order;
+  bool derive;
+  int decimate, margin;
+  double min_speed, torque_cutoff, resample_rate, max_gap;
+  bool physically_consistent;
+  int bootstrap;
+  std::string friction;
+};
+
+IdentificationOptions ToOptions(const PythonIdentifyOptions& o) {
+  IdentificationOptions options;
+  IDENT_THROW_UNLESS(o.method == "ols" || o.method == "wls" ||
+                         o.method == "huber" || o.method == "cauchy" ||
+                         o.method == "tukey",
+                     "method: expected ols, wls, huber, cauchy or tukey, got ",
+                     o.method);
+  IDENT_THROW_UNLESS(o.friction == "linear" || o.friction == "stribeck" ||
+                         o.friction == "sigmoid",
+                     "friction: expected linear, stribeck or sigmoid, got ",
+                     o.friction);
+  IDENT_THROW_UNLESS(o.bootstrap != 1,
+                     "bootstrap: expected 0 or at least 2 refits, got 1");
+  IDENT_THROW_UNLESS(o.bootstrap == 0 || o.physically_consistent,
+                     "bootstrap: has no effect without "
+                     "physically_consistent=True");
+  options.method = o.method == "wls" ? EstimationMethod::kWls
+                                     : EstimationMethod::kOls;
+  options.loss = o.method == "huber"    ? RobustLoss::kHuber
+                 : o.method == "cauchy" ? RobustLoss::kCauchy
+                 : o.method == "tukey"  ? RobustLoss::kTukey
+                                        : RobustLoss::kNone;
+  options.preparation.cutoff_hz = o.cutoff;
+  options.preparation.order = o.order;
+  options.preparation.derive_rates = o.derive;
+  options.preparation.decimation = o.decimate;
+  options.preparation.margin = o.margin;
+  options.preparation.min_speed = o.min_speed;
+  options.preparation.torque_cutoff_hz = o.torque_cutoff;
+  options.preparation.resampling.rate_hz = o.resample_rate;
+  options.preparation.resampling.max_gap_steps = o.max_gap;
+  options.physically_consistent = o.physically_consistent;
+  options.consistent.bootstrap = o.bootstrap;
+  options.friction = o.friction == "stribeck"  ? FrictionModel::kStribeck
+                     : o.friction == "sigmoid" ? FrictionModel::kSigmoid
+                                               : FrictionModel::kLinear;
+  return options;
+}
+
 py::object IdentifyLogs(const RobotModel& model,
                         const py::object& logs,
-                        const std::string& method) {
-  IdentificationOptions options;
-  IDENT_THROW_UNLESS(method == "ols" || method == "wls",
-                     "method: expected ols or wls, got ", method);
-  options.method =
-      method == "ols" ? EstimationMethod::kOls : EstimationMethod::kWls;
+                        const PythonIdentifyOptions& python_options) {
+  const IdentificationOptions options = ToOptions(python_options);
   std::vector<JointLog> joint_logs;
   std::vector<std::string> names;
   auto add = [&](const py::handle& item) {
@@ -240,9 +314,9 @@ PYBIND11_MODULE(ident, m) {
           },
           "The nominal parameter vector (regressor column order), or None")
       .def("regressor", &ident::RegressorOf, py::arg("q"), py::arg("qd"),
-           py::arg("qdd"),
+           py::arg("qdd"), py::arg("out") = py::none(),
            "Y (n x P) at one state, or the observation matrix (N n x P) of "
-           "N states given as rows")
+           "N states given as rows; out: a Fortran-ordered array to fill")
       .def("inverse_dynamics", &ident::InverseDynamicsOf, py::arg("q"),
            py::arg("qd"), py::arg("qdd"), py::arg("theta") = py::none(),
            "tau at one state (vector) or N states (rows); theta defaults to "
@@ -264,9 +338,33 @@ PYBIND11_MODULE(ident, m) {
       },
       py::arg("path"), py::arg("root") = "", py::arg("tip") = "",
       "Loads a model YAML or a URDF (root and tip links: its chain's ends)");
-  m.def("identify", &ident::IdentifyLogs, py::arg("model"), py::arg("logs"),
-        py::arg("method") = "wls",
-        "Identifies the base parameters from a log file, a dict of arrays "
-        "(t, q, [qd, qdd,] tau) or a list of either; returns the report of "
-        "identify --json");
+  // The library's defaults, as identify's.
+  const ident::PreparationOptions prep;
+  m.def(
+      "identify",
+      [](const RobotModel& model, const py::object& logs,
+         const std::string& method, double cutoff, int order, bool derive,
+         int decimate, int margin, double min_speed, double torque_cutoff,
+         double resample_rate, double max_gap, bool physically_consistent,
+         int bootstrap, const std::string& friction) {
+        return ident::IdentifyLogs(
+            model, logs,
+            {method, cutoff, order, derive, decimate, margin, min_speed,
+             torque_cutoff, resample_rate, max_gap, physically_consistent,
+             bootstrap, friction});
+      },
+      py::arg("model"), py::arg("logs"), py::kw_only(),
+      py::arg("method") = "wls", py::arg("cutoff") = prep.cutoff_hz,
+      py::arg("order") = prep.order, py::arg("derive") = prep.derive_rates,
+      py::arg("decimate") = prep.decimation, py::arg("margin") = prep.margin,
+      py::arg("min_speed") = prep.min_speed,
+      py::arg("torque_cutoff") = prep.torque_cutoff_hz,
+      py::arg("resample_rate") = prep.resampling.rate_hz,
+      py::arg("max_gap") = prep.resampling.max_gap_steps,
+      py::arg("physically_consistent") = false, py::arg("bootstrap") = 0,
+      py::arg("friction") = "linear",
+      "Identifies the base parameters from a log file, a dict of arrays "
+      "(t, q, [qd, qdd,] tau) or a list of either, with the options of "
+      "identify (same names, '_' for '-'); returns the report of "
+      "identify --json");
 }

@@ -112,3 +112,29 @@ def test_bad_inputs_raise_the_one_line_errors():
     model = ident.load_model(dataset("uarm2", "model.yaml"))
     with pytest.raises(ident.InputError, match="expected 3 joints, got 2"):
         model.regressor(np.zeros(2), np.zeros(2), np.zeros(2))
+
+
+def test_identify_options_act_as_on_the_cli(puma):
+    log = dataset("puma560", "log.csv")
+    with tempfile.TemporaryDirectory() as out:
+        subprocess.run([os.path.join(BUILD, "ident", "identify"), log, "-o", out,
+                        "--method", "ols", "--cutoff", "5", "--derive",
+                        "--decimate", "2"], check=True, capture_output=True)
+        with open(os.path.join(out, "report.json")) as f:
+            cli = json.load(f)
+    report = ident.identify(puma, log, method="ols", cutoff=5, derive=True,
+                            decimate=2)
+    assert report["samples"] == cli["samples"]
+    for ours, theirs in zip(report["base_parameters"], cli["base_parameters"]):
+        assert ours["value"] == pytest.approx(theirs["value"], rel=1e-9, abs=1e-12)
+    with pytest.raises(ident.InputError, match="expected ols, wls"):
+        ident.identify(puma, log, method="lasso")
+
+
+def test_regressor_into_a_preallocated_array(puma):
+    q, qd, qdd = random_states(puma, 40, 4)
+    out = np.full((40 * puma.num_joints, puma.num_parameters), np.nan, order="F")
+    assert puma.regressor(q, qd, qdd, out=out) is out
+    np.testing.assert_array_equal(out, puma.regressor(q, qd, qdd))
+    with pytest.raises(ident.InputError, match="Fortran-ordered float64"):
+        puma.regressor(q, qd, qdd, out=np.empty(out.shape))  # C order
