@@ -63,6 +63,18 @@ Eigen::Matrix<double, 10, 1> LogCholeskyFromLink(
 
 namespace {
 
+// A trial point where the log-Cholesky map overflows cannot be evaluated:
+// saying so (false) makes Ceres shorten the step, where non-finite
+// residuals returned as valid make it print the whole residual block to
+// stderr first (hundreds of kB on the PUMA 560).
+template <typename T>
+bool AllFinite(const T* values, int count) {
+  for (int k = 0; k < count; ++k) {
+    if (!ceres::isfinite(values[k])) return false;
+  }
+  return true;
+}
+
 // Residuals M pi(theta) - z, with M = R K (r x p): blocks of 10 link
 // parameters, then one block of the drive parameters (when the model has
 // any).
@@ -84,7 +96,7 @@ struct DataCost {
       }
       residuals[row] = sum;
     }
-    return true;
+    return AllFinite(residuals, static_cast<int>(M.rows()));
   }
 };
 
@@ -100,7 +112,7 @@ struct LinkPrior {
     for (int k = 0; k < 10; ++k) {
       residuals[k] = std::sqrt(weight) * (link[k] - nominal(k));
     }
-    return true;
+    return AllFinite(residuals, 10);
   }
 };
 
@@ -330,6 +342,8 @@ ConsistentFit FitConsistently(const RobotModel& model,
         }
       }
       ceres::Solver::Options solver;
+      // Silent: a step it cannot evaluate is shortened, not announced.
+      solver.logging_type = ceres::SILENT;
       solver.linear_solver_type = ceres::DENSE_QR;
       if (proximal) solver.trust_region_strategy_type = ceres::DOGLEG;
       solver.max_num_iterations =

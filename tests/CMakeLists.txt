@@ -74,3 +74,10 @@ if(IDENT_BUILD_PYTHON)
   set_tests_properties(Python.ModuleAgreesWithTheToolkit PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;IDENT_BUILD_DIR=${PROJECT_BINARY_DIR}")
 endif()
+
+# Every sh and python block of README.md and docs/ runs as written (the
+# Python blocks need the module, hence the same condition).
+if(IDENT_BUILD_PYTHON)
+  add_test(NAME Docs.EveryBlockRunsAsWritten
+    COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_docs.sh ${PROJECT_BINARY_DIR})
+endif()

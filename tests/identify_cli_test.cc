@@ -161,6 +161,9 @@ TEST(IdentifyCli, ExportsAPhysicallyConsistentModelThatLoadsBack) {
                           testing::DatasetPath("puma560/log.csv") + " -o " +
                               out + " --export-model " + exported);
   ASSERT_EQ(run.exit_code, 0) << run.err;
+  // Trial steps the fit cannot evaluate stay quiet (Ceres would print each
+  // residual block).
+  EXPECT_EQ(run.err, "");
   std::ifstream in(out + "/report.json");
   const nlohmann::json report = nlohmann::json::parse(in);
   const nlohmann::json& c = report["physically_consistent"];
