@@ -61,25 +61,56 @@ RowMatrix States(const py::array_t<double>& a, int n, const char* what) {
   return m;
 }
 
-bool IsOneState(const py::array_t<double>& a) { return a.ndim() == 1; }
+// Three arrays of states (q, qd and qdd or tau) that must agree in size.
+struct States3 {
+  RowMatrix a, b, c;
+  bool one_state;
+};
+
+States3 ReadStates(const RobotModel& model,
+                   const py::array_t<double>& a,
+                   const py::array_t<double>& b,
+                   const py::array_t<double>& c,
+                   const char* c_name) {
+  const int n = model.num_joints();
+  States3 s{States(a, n, "q"), States(b, n, "qd"), States(c, n, c_name),
+            a.ndim() == 1};
+  IDENT_THROW_UNLESS(s.a.rows() == s.b.rows() && s.a.rows() == s.c.rows(),
+                     "q, qd, ", c_name, ": expected as many states each, got ",
+                     s.a.rows(), ", ", s.b.rows(), ", ", s.c.rows());
+  return s;
+}
+
+// f(a_k, b_k, c_k) of every state k, as the rows of an N x n array (a
+// vector for one state), computed without the GIL.
+template <typename F>
+py::object EachState(const States3& s, int n, const F& f) {
+  RowMatrix result(s.a.rows(), n);
+  {
+    py::gil_scoped_release release;
+    for (Eigen::Index k = 0; k < s.a.rows(); ++k) {
+      result.row(k) = f(s.a.row(k).transpose(), s.b.row(k).transpose(),
+                        s.c.row(k).transpose())
+                          .transpose();
+    }
+  }
+  if (s.one_state) return py::cast(Eigen::VectorXd(result.row(0).transpose()));
+  return py::cast(std::move(result));
+}
 
 py::object RegressorOf(const RobotModel& model,
                        const py::array_t<double>& q,
                        const py::array_t<double>& qd,
                        const py::array_t<double>& qdd,
                        const py::object& out) {
-  const int n = model.num_joints();
-  const RowMatrix Q = States(q, n, "q"), Qd = States(qd, n, "qd"),
-                  Qdd = States(qdd, n, "qdd");
-  IDENT_THROW_UNLESS(Q.rows() == Qd.rows() && Q.rows() == Qdd.rows(),
-                     "q, qd, qdd: expected as many states each, got ",
-                     Q.rows(), ", ", Qd.rows(), ", ", Qdd.rows());
-  const Eigen::Index rows = Q.rows() * n, cols = model.num_parameters();
+  const States3 s = ReadStates(model, q, qd, qdd, "qdd");
+  const Eigen::Index rows = s.a.rows() * model.num_joints(),
+                     cols = model.num_parameters();
   if (out.is_none()) {
     Eigen::MatrixXd W;
     {
       py::gil_scoped_release release;
-      W = ObservationMatrix(model, Q, Qd, Qdd);
+      W = ObservationMatrix(model, s.a, s.b, s.c);
     }
     return py::cast(std::move(W));
   }
@@ -101,7 +132,7 @@ py::object RegressorOf(const RobotModel& model,
   {
     py::gil_scoped_release release;
     RegressorWorkspace workspace(model);
-    ComputeObservationMatrix(model, Q, Qd, Qdd, &workspace, target);
+    ComputeObservationMatrix(model, s.a, s.b, s.c, &workspace, target);
   }
   return out;
 }
@@ -111,25 +142,12 @@ py::object InverseDynamicsOf(const RobotModel& model,
                              const py::array_t<double>& qd,
                              const py::array_t<double>& qdd,
                              const std::optional<Eigen::VectorXd>& theta) {
-  const int n = model.num_joints();
-  const RowMatrix Q = States(q, n, "q"), Qd = States(qd, n, "qd"),
-                  Qdd = States(qdd, n, "qdd");
-  IDENT_THROW_UNLESS(Q.rows() == Qd.rows() && Q.rows() == Qdd.rows(),
-                     "q, qd, qdd: expected as many states each, got ",
-                     Q.rows(), ", ", Qd.rows(), ", ", Qdd.rows());
   const DynamicParameters p = ParametersOrNominal(model, theta);
-  RowMatrix tau(Q.rows(), n);
-  {
-    py::gil_scoped_release release;
-    for (Eigen::Index k = 0; k < Q.rows(); ++k) {
-      tau.row(k) = InverseDynamics(model, p, Q.row(k).transpose(),
-                                   Qd.row(k).transpose(),
-                                   Qdd.row(k).transpose())
-                       .transpose();
-    }
-  }
-  if (IsOneState(q)) return py::cast(Eigen::VectorXd(tau.row(0).transpose()));
-  return py::cast(std::move(tau));
+  return EachState(ReadStates(model, q, qd, qdd, "qdd"), model.num_joints(),
+                   [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                       const Eigen::VectorXd& c) {
+                     return InverseDynamics(model, p, a, b, c);
+                   });
 }
 
 py::object ForwardDynamicsOf(const RobotModel& model,
@@ -137,24 +155,12 @@ py::object ForwardDynamicsOf(const RobotModel& model,
                              const py::array_t<double>& qd,
                              const py::array_t<double>& tau,
                              const std::optional<Eigen::VectorXd>& theta) {
-  const int n = model.num_joints();
-  const RowMatrix Q = States(q, n, "q"), Qd = States(qd, n, "qd"),
-                  T = States(tau, n, "tau");
-  IDENT_THROW_UNLESS(Q.rows() == Qd.rows() && Q.rows() == T.rows(),
-                     "q, qd, tau: expected as many states each, got ",
-                     Q.rows(), ", ", Qd.rows(), ", ", T.rows());
   const DynamicParameters p = ParametersOrNominal(model, theta);
-  RowMatrix qdd(Q.rows(), n);
-  {
-    py::gil_scoped_release release;
-    for (Eigen::Index k = 0; k < Q.rows(); ++k) {
-      qdd.row(k) = ForwardDynamics(model, p, Q.row(k).transpose(),
-                                   Qd.row(k).transpose(), T.row(k).transpose())
-                       .transpose();
-    }
-  }
-  if (IsOneState(q)) return py::cast(Eigen::VectorXd(qdd.row(0).transpose()));
-  return py::cast(std::move(qdd));
+  return EachState(ReadStates(model, q, qd, tau, "tau"), model.num_joints(),
+                   [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                       const Eigen::VectorXd& c) {
+                     return ForwardDynamics(model, p, a, b, c);
+                   });
 }
 
 py::dict BaseParametersOf(const RobotModel& model) {
