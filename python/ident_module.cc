@@ -17,6 +17,7 @@
 #include "ident/log_reader.h"
 #include "ident/model_file.h"
 #include "ident/regressor.h"
+#include "reports/excitation_run.h"
 #include "reports/identification_report.h"
 
 namespace py = pybind11;
@@ -299,6 +300,41 @@ py::object IdentifyLogs(const RobotModel& model,
                                        options.preparation));
 }
 
+// `excite`'s design, checks and JSON, with the samples as arrays.
+py::object DesignExcitationPy(const RobotModel& model,
+                              const ExcitationRequest& request) {
+  const BaseParameters base = ComputeBaseParameters(model);
+  ExcitationRun run;
+  {
+    py::gil_scoped_release release;
+    run = RunExcitation(model, base, request, model.name(), "trajectory");
+  }
+  py::dict result = ToPython(run.json);
+  result["t"] = run.samples.t;
+  result["q"] = run.samples.q;
+  result["qd"] = run.samples.qd;
+  result["qdd"] = run.samples.qdd;
+  return result;
+}
+
+// `excite --evaluate` on arrays of states (rows).
+py::object EvaluateTrajectoryPy(const RobotModel& model,
+                                const py::array_t<double>& q,
+                                const py::array_t<double>& qd,
+                                const py::array_t<double>& qdd) {
+  const States3 s = ReadStates(model, q, qd, qdd, "qdd");
+  JointLog log;
+  log.t = Eigen::VectorXd::LinSpaced(s.a.rows(), 0.0, s.a.rows() - 1.0);
+  log.q = s.a;
+  log.qd = s.b;
+  log.qdd = s.c;
+  log.has_velocity = log.has_acceleration = true;
+  const BaseParameters base = ComputeBaseParameters(model);
+  const TrajectoryQuality quality = EvaluateTrajectory(model, base, log);
+  RefuseUndetermined("trajectory", base, quality);
+  return ToPython(QualityJson(quality));
+}
+
 }  // namespace
 }  // namespace ident
 
@@ -344,6 +380,44 @@ PYBIND11_MODULE(ident, m) {
       },
       py::arg("path"), py::arg("root") = "", py::arg("tip") = "",
       "Loads a model YAML or a URDF (root and tip links: its chain's ends)");
+  const ident::ExcitationOptions design;
+  m.def(
+      "design_excitation",
+      [](const RobotModel& model, double period, int harmonics, double rate,
+         std::uint32_t seed, int restarts, int iterations, int grid,
+         const std::string& criterion,
+         const std::optional<Eigen::VectorXd>& start, bool random) {
+        IDENT_THROW_UNLESS(criterion == "cond" || criterion == "logdet",
+                           "criterion: expected cond or logdet, got ",
+                           criterion);
+        ident::ExcitationRequest request;
+        request.design.period = period;
+        request.design.harmonics = harmonics;
+        request.design.seed = seed;
+        request.design.restarts = restarts;
+        request.design.max_iterations = iterations;
+        request.design.grid = grid;
+        request.design.criterion =
+            criterion == "logdet" ? ident::ExcitationCriterion::kLogDet
+                                  : ident::ExcitationCriterion::kConditionNumber;
+        if (start) request.design.start = *start;
+        request.rate = rate;
+        request.random = random;
+        return ident::DesignExcitationPy(model, request);
+      },
+      py::arg("model"), py::kw_only(), py::arg("period") = design.period,
+      py::arg("harmonics") = design.harmonics, py::arg("rate") = 100.0,
+      py::arg("seed") = design.seed, py::arg("restarts") = design.restarts,
+      py::arg("iterations") = design.max_iterations,
+      py::arg("grid") = design.grid, py::arg("criterion") = "cond",
+      py::arg("start") = py::none(), py::arg("random") = false,
+      "Designs an excitation trajectory as excite does (same options, same "
+      "checks); returns excite's JSON with the samples t, q, qd, qdd");
+  m.def("evaluate_trajectory", &ident::EvaluateTrajectoryPy, py::arg("model"),
+        py::arg("q"), py::arg("qd"), py::arg("qdd"),
+        "Condition number, log det and limit margins of states (rows), as "
+        "excite --evaluate; raises InputError if they leave base parameters "
+        "undetermined");
   // The library's defaults, as identify's.
   const ident::PreparationOptions prep;
   m.def(

@@ -1,4 +1,5 @@
 add_library(reports
+  excitation_run.cc
   identification_report.cc
   model_export.cc
   robot_inspection.cc

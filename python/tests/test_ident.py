@@ -138,3 +138,31 @@ def test_regressor_into_a_preallocated_array(puma):
     np.testing.assert_array_equal(out, puma.regressor(q, qd, qdd))
     with pytest.raises(ident.InputError, match="Fortran-ordered float64"):
         puma.regressor(q, qd, qdd, out=np.empty(out.shape))  # C order
+
+
+def test_excitation_design_and_evaluation_match_the_cli():
+    model_path = dataset("uarm2", "model.yaml")
+    model = ident.load_model(model_path)
+    design = ident.design_excitation(model, random=True, seed=3, period=5,
+                                     rate=100)
+    with tempfile.TemporaryDirectory() as out:
+        csv = os.path.join(out, "traj.csv")
+        subprocess.run([os.path.join(BUILD, "ident", "excite"), model_path,
+                        "--random", "--seed", "3", "-o", csv],
+                       check=True, capture_output=True)
+        with open(os.path.join(out, "traj.json")) as f:
+            cli = json.load(f)
+        data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    np.testing.assert_allclose(np.array(design["a"]), np.array(cli["a"]), rtol=1e-12)
+    assert design["quality"]["condition_number"] == pytest.approx(
+        cli["quality"]["condition_number"], rel=1e-9)
+    np.testing.assert_allclose(design["q"], data[:, 1:4], rtol=0, atol=1e-12)
+    quality = ident.evaluate_trajectory(model, design["q"], design["qd"],
+                                        design["qdd"])
+    assert quality["condition_number"] == pytest.approx(
+        cli["quality"]["condition_number"], rel=1e-9)
+    still = np.zeros_like(design["q"])
+    with pytest.raises(ident.InputError, match="does not excite the robot"):
+        ident.evaluate_trajectory(model, still, still, still)
+    with pytest.raises(ident.InputError, match="Nyquist"):
+        ident.design_excitation(model, random=True, harmonics=400, rate=100)

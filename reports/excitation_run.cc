@@ -1,0 +1,160 @@
+#include "reports/excitation_run.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ident/error.h"
+#include "reports/robot_inspection.h"
+
+namespace ident {
+namespace {
+
+// Samples per period beyond which a trajectory is refused: ten million
+// rows are 2 GB of CSV for a 7-joint arm.
+constexpr double kMaxSamplesPerPeriod = 1e7;
+
+void CheckSampling(const RobotModel& model,
+                   const BaseParameters& base,
+                   const ExcitationRequest& r) {
+  const double period = r.design.period, rate = r.rate;
+  const int harmonics = r.design.harmonics;
+  IDENT_THROW_UNLESS(period > 0 && std::isfinite(period),
+                     "--period: expected a positive, finite time [s], got ",
+                     period);
+  IDENT_THROW_UNLESS(rate > 0 && std::isfinite(rate),
+                     "--rate: expected a positive, finite rate [Hz], got ",
+                     rate);
+  IDENT_THROW_UNLESS(period * rate <= kMaxSamplesPerPeriod,
+                     "--period/--rate: expected at most ",
+                     kMaxSamplesPerPeriod,
+                     " samples per period, got ",
+                     period * rate);
+  // The highest harmonic must be sampled: below the CSV's Nyquist rate.
+  IDENT_THROW_UNLESS(harmonics / period < 0.5 * rate,
+                     "--harmonics: expected the highest harmonic (",
+                     harmonics,
+                     " / ",
+                     period,
+                     " s = ",
+                     harmonics / period,
+                     " Hz) below the Nyquist frequency of the CSV (",
+                     0.5 * rate,
+                     " Hz)");
+  // Each sample gives n equations: the period must hold enough of them.
+  const double needed =
+      std::ceil(static_cast<double>(base.rank) / model.num_joints());
+  IDENT_THROW_UNLESS(std::floor(period * rate) + 1 >= needed,
+                     "--period/--rate: expected at least ",
+                     needed,
+                     " samples per period to determine the ",
+                     base.rank,
+                     " base parameters, got ",
+                     std::floor(period * rate) + 1);
+  const Eigen::VectorXd& start = r.design.start;
+  IDENT_THROW_UNLESS(start.size() == 0 || start.size() == model.num_joints(),
+                     "--start: expected ",
+                     model.num_joints(),
+                     " comma-separated joint values, got ",
+                     start.size());
+}
+
+}  // namespace
+
+nlohmann::json QualityJson(const TrajectoryQuality& q) {
+  auto finite = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  return {{"condition_number", finite(q.condition_number)},
+          {"condition_number_scaling",
+           "base regressor over the samples, columns scaled to unit norm"},
+          {"log_det", finite(q.log_det)},
+          {"margins",
+           {{"q", finite(q.q_margin)},
+            {"qd", finite(q.qd_margin)},
+            {"qdd", finite(q.qdd_margin)},
+            {"tau", finite(q.tau_margin)}}},
+          {"samples", q.samples}};
+}
+
+void RefuseUndetermined(const std::string& what,
+                        const BaseParameters& base,
+                        const TrajectoryQuality& quality) {
+  if (quality.undetermined.empty()) return;
+  std::string names;
+  for (const int k : quality.undetermined) {
+    names += (names.empty() ? "" : "; ") + base.combinations[k];
+  }
+  internal::ThrowInputError(
+      what + ": the trajectory does not excite the robot enough to "
+             "determine " +
+      std::to_string(quality.undetermined.size()) + " base parameters (" +
+      std::to_string(quality.samples) + " samples): " + names);
+}
+
+ExcitationRun RunExcitation(const RobotModel& model,
+                            const BaseParameters& base,
+                            const ExcitationRequest& request,
+                            const std::string& model_label,
+                            const std::string& output_label,
+                            const ExcitationProgress& progress) {
+  CheckSampling(model, base, request);
+  const ExcitationOptions& design = request.design;
+  ExcitationRun run;
+  if (request.random) {
+    run.trajectory = RandomFeasibleTrajectory(model,
+                                              design.harmonics,
+                                              2 * M_PI / design.period,
+                                              design.seed,
+                                              design.start);
+  } else {
+    run.trajectory = DesignExcitation(model, design, progress).trajectory;
+  }
+  // Limits on a grid 10x denser than the exported one (at most two
+  // million states: past that the CSV's own grid is already dense).
+  const double rows = design.period * request.rate;
+  const int dense =
+      static_cast<int>(std::max(rows, std::min(10 * rows, 2e6)));
+  run.margins = CheckLimits(model, run.trajectory, dense);
+  const LimitMargins& margins = run.margins;
+  IDENT_THROW_UNLESS(margins.Holds(),
+                     model_label,
+                     ": the trajectory breaks a limit on the dense grid "
+                     "(margins q ",
+                     margins.q,
+                     ", qd ",
+                     margins.qd,
+                     ", qdd ",
+                     margins.qdd,
+                     "); nothing written");
+  const FourierTrajectory& t = run.trajectory;
+  nlohmann::json& j = run.json;
+  j["model"] = model.name();
+  j["omega_f"] = t.omega_f;
+  j["period"] = t.period();
+  j["rate"] = request.rate;
+  j["seed"] = design.seed;
+  {
+    Eigen::VectorXd q(model.num_joints()), qd(q.size()), qdd(q.size());
+    t.Evaluate(0.0, q, qd, qdd);
+    j["start"] = ToJson(q);
+  }
+  j["optimised"] = !request.random;
+  j["criterion"] =
+      request.random ? "none (random)"
+      : design.criterion == ExcitationCriterion::kLogDet
+          ? "-log det of the unit-column base regressor"
+          : "log condition number of the unit-column base regressor";
+  j["q0"] = ToJson(t.q0);
+  j["a"] = ToJson(t.a);
+  j["b"] = ToJson(t.b);
+  j["margins_dense_grid"] = {
+      {"q", margins.q}, {"qd", margins.qd}, {"qdd", margins.qdd}};
+  run.samples = t.Sample(request.rate);
+  const TrajectoryQuality quality =
+      EvaluateTrajectory(model, base, run.samples);
+  RefuseUndetermined(output_label, base, quality);
+  j["quality"] = QualityJson(quality);
+  return run;
+}
+
+}  // namespace ident

@@ -1,0 +1,58 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "excitation/excitation_design.h"
+#include "excitation/fourier_trajectory.h"
+#include "excitation/trajectory_quality.h"
+#include "ident/base_parameters.h"
+#include "ident/log_reader.h"
+#include "ident/robot_model.h"
+
+namespace ident {
+
+/// What `excite` is asked for: a design (or a random feasible trajectory)
+/// sampled at a controller rate.
+struct ExcitationRequest {
+  ExcitationOptions design;  // harmonics, period, seed, start, criterion...
+  double rate = 100.0;       // of the exported samples [Hz]
+  bool random = false;       // random and feasible instead of optimised
+};
+
+/// A designed trajectory, its samples at the rate, and the JSON `excite`
+/// writes beside the CSV (coefficients, margins on a 10x denser grid,
+/// quality).
+struct ExcitationRun {
+  FourierTrajectory trajectory;
+  JointLog samples;
+  LimitMargins margins;  // on the dense grid
+  nlohmann::json json;
+};
+
+/// Checks the request (finite period and rate, at most 1e7 samples per
+/// period, the highest harmonic below the samples' Nyquist frequency,
+/// enough samples for the base parameters), designs, checks the limits on
+/// the dense grid and that the samples determine every base parameter.
+/// `model_label` and `output_label` name the model and the output in
+/// errors.
+/// @throws InputError with the messages of `excite`.
+ExcitationRun RunExcitation(const RobotModel& model,
+                            const BaseParameters& base,
+                            const ExcitationRequest& request,
+                            const std::string& model_label,
+                            const std::string& output_label,
+                            const ExcitationProgress& progress = {});
+
+/// The quality as `excite --evaluate` prints it (non-finite as null).
+nlohmann::json QualityJson(const TrajectoryQuality& quality);
+
+/// Refuses samples that leave base parameters undetermined, naming them
+/// as `identify` does.
+/// @throws InputError "WHAT: the trajectory does not excite the robot
+/// enough to determine K base parameters (N samples): ...".
+void RefuseUndetermined(const std::string& what,
+                        const BaseParameters& base,
+                        const TrajectoryQuality& quality);
+
+}  // namespace ident
