@@ -14,6 +14,7 @@
 #include "ident/dynamics.h"
 #include "ident/error.h"
 #include "ident/identification.h"
+#include "ident/log_format.h"
 #include "ident/log_reader.h"
 #include "ident/model_file.h"
 #include "ident/regressor.h"
@@ -223,6 +224,8 @@ struct PythonIdentifyOptions {
   bool physically_consistent;
   int bootstrap;
   std::string friction;
+  std::string log_format;  // a preset or a format YAML, for log files
+  double sample_period;    // when a file has no time column (0: none)
 };
 
 IdentificationOptions ToOptions(const PythonIdentifyOptions& o) {
@@ -268,6 +271,14 @@ py::object IdentifyLogs(const RobotModel& model,
                         const py::object& logs,
                         const PythonIdentifyOptions& python_options) {
   const IdentificationOptions options = ToOptions(python_options);
+  LogFormat format;
+  if (python_options.sample_period > 0) {
+    format.sample_period = python_options.sample_period;
+  }
+  if (!python_options.log_format.empty()) {
+    format = LoadLogFormat(python_options.log_format, model.num_joints(),
+                           format);
+  }
   std::vector<JointLog> joint_logs;
   std::vector<std::string> names;
   auto add = [&](const py::handle& item) {
@@ -276,7 +287,7 @@ py::object IdentifyLogs(const RobotModel& model,
       names.push_back("<arrays>");
     } else {
       const std::string path = py::str(item).cast<std::string>();
-      joint_logs.push_back(ReadJointLog(path, model));
+      joint_logs.push_back(ReadJointLog(path, model, format));
       names.push_back(path);
     }
   };
@@ -426,12 +437,13 @@ PYBIND11_MODULE(ident, m) {
          const std::string& method, double cutoff, int order, bool derive,
          int decimate, int margin, double min_speed, double torque_cutoff,
          double resample_rate, double max_gap, bool physically_consistent,
-         int bootstrap, const std::string& friction) {
+         int bootstrap, const std::string& friction,
+         const std::string& log_format, double sample_period) {
         return ident::IdentifyLogs(
             model, logs,
             {method, cutoff, order, derive, decimate, margin, min_speed,
              torque_cutoff, resample_rate, max_gap, physically_consistent,
-             bootstrap, friction});
+             bootstrap, friction, log_format, sample_period});
       },
       py::arg("model"), py::arg("logs"), py::kw_only(),
       py::arg("method") = "wls", py::arg("cutoff") = prep.cutoff_hz,
@@ -442,7 +454,8 @@ PYBIND11_MODULE(ident, m) {
       py::arg("resample_rate") = prep.resampling.rate_hz,
       py::arg("max_gap") = prep.resampling.max_gap_steps,
       py::arg("physically_consistent") = false, py::arg("bootstrap") = 0,
-      py::arg("friction") = "linear",
+      py::arg("friction") = "linear", py::arg("log_format") = "",
+      py::arg("sample_period") = 0.0,
       "Identifies the base parameters from a log file, a dict of arrays "
       "(t, q, [qd, qdd,] tau) or a list of either, with the options of "
       "identify (same names, '_' for '-'); returns the report of "

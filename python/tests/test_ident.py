@@ -166,3 +166,27 @@ def test_excitation_design_and_evaluation_match_the_cli():
         ident.evaluate_trajectory(model, still, still, still)
     with pytest.raises(ident.InputError, match="Nyquist"):
         ident.design_excitation(model, random=True, harmonics=400, rate=100)
+
+
+def test_identify_reads_a_log_format(puma):
+    # The franka preset's spellings (q, dq, tau_J) on the shipped log.
+    log = dataset("puma560", "log.csv")
+    with open(log) as f:
+        header, rest = f.readline(), f.read()
+    n = puma.num_joints
+    names = (["time"] + [f"q{i}" for i in range(1, n + 1)]
+             + [f"dq{i}" for i in range(1, n + 1)]
+             + [f"ddq{i}" for i in range(1, n + 1)]
+             + [f"tau_J{i}" for i in range(1, n + 1)])
+    with tempfile.TemporaryDirectory() as out:
+        renamed = os.path.join(out, "franka.csv")
+        with open(renamed, "w") as f:
+            f.write(",".join(names) + "\n" + rest)
+        fmt = os.path.join(out, "format.yaml")
+        with open(fmt, "w") as f:
+            f.write("time: time\nposition: q{i}\nvelocity: dq{i}\n"
+                    "acceleration: ddq{i}\ntorque: tau_J{i}\n")
+        ours = ident.identify(puma, renamed, log_format=fmt)
+    plain = ident.identify(puma, log)
+    for a, b in zip(ours["base_parameters"], plain["base_parameters"]):
+        assert a["value"] == pytest.approx(b["value"], rel=1e-12, abs=1e-12)
