@@ -20,6 +20,8 @@ add_library(ident
   log_reader.cc
   input_file.cc
   nonlinear_friction.cc
+  joint_weighted_fit.cc
+  payload.cc
   measurement_simulation.cc
   model_file.cc
   regressor.cc

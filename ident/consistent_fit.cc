@@ -388,4 +388,56 @@ ConsistentFit FitConsistently(const RobotModel& model,
   return fit;
 }
 
+ConsistentBodyFit FitConsistentBody(const Eigen::MatrixXd& R,
+                                    const Eigen::VectorXd& z,
+                                    const Eigen::Matrix<double, 10, 1>& start) {
+  IDENT_DEMAND(R.cols() == 10 && R.rows() == z.size());
+  // A consistent start near the given one: its mass (or 1 kg), its centre
+  // of mass, and a small solid sphere's inertia about it.
+  Eigen::Matrix<double, 10, 1> begin = start;
+  if (!IsPhysicallyValid(begin) ||
+      PseudoInertia(begin).ldlt().vectorD().minCoeff() <= 0) {
+    const double m = start(0) > 0 ? start(0) : 1.0;
+    const Eigen::Vector3d c = start(0) > 0
+                                  ? Eigen::Vector3d(start.segment<3>(1) / m)
+                                  : Eigen::Vector3d::Zero();
+    begin = LinkParametersFromCom(
+        m, c, 0.4 * m * 0.05 * 0.05 * Eigen::Matrix3d::Identity());
+  }
+  const Eigen::MatrixXd& M = R;
+  const double curvature = std::max(2.0 * M.squaredNorm() / 10.0, 1e-300);
+  const double prior_weight = 1e-9 * curvature;
+  const Eigen::VectorXd barrier = BarrierMinimiser(
+      M, z, 1, {}, begin, begin, prior_weight);
+  Eigen::Matrix<double, 10, 1> theta = LogCholeskyFromLink(barrier);
+  ceres::Problem problem;
+  auto* data = new ceres::DynamicAutoDiffCostFunction<DataCost, 10>(
+      new DataCost{M, z, 1, 0});
+  data->AddParameterBlock(10);
+  data->SetNumResiduals(static_cast<int>(M.rows()));
+  problem.AddResidualBlock(data, nullptr, theta.data());
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LinkPrior, 10, 10>(
+                               new LinkPrior{begin, prior_weight}),
+                           nullptr,
+                           theta.data());
+  ceres::Solver::Options solver;
+  solver.logging_type = ceres::SILENT;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = 500;
+  solver.function_tolerance = 1e-14;
+  solver.gradient_tolerance = 1e-16;
+  solver.parameter_tolerance = 1e-14;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  ConsistentBodyFit fit;
+  fit.converged = summary.IsSolutionUsable();
+  fit.message = summary.BriefReport();
+  LinkFromLogCholesky(theta.data(), fit.link.data());
+  if (!fit.link.allFinite()) {
+    fit.converged = false;
+    fit.message = "the consistent fit is not finite";
+  }
+  return fit;
+}
+
 }  // namespace ident

@@ -66,6 +66,21 @@ ConsistentFit FitConsistently(const RobotModel& model,
                               const std::optional<DynamicParameters>& nominal,
                               const ConsistentFitOptions& options);
 
+struct ConsistentBodyFit {
+  bool converged = false;
+  std::string message;
+  Eigen::Matrix<double, 10, 1> link = Eigen::Matrix<double, 10, 1>::Zero();
+};
+
+/// One body's 10 parameters, physically consistent (log-Cholesky), that
+/// minimise |R link - z|^2 (R: 10 columns, e.g. a payload's reduced
+/// regressor): the barrier minimiser from `start` (made consistent if it is
+/// not), then Levenberg-Marquardt. A prior of 1e-9 of the data's curvature
+/// towards the start holds directions the data leave free.
+ConsistentBodyFit FitConsistentBody(const Eigen::MatrixXd& R,
+                                    const Eigen::VectorXd& z,
+                                    const Eigen::Matrix<double, 10, 1>& start);
+
 /// The data cost of FitConsistently (residuals R K pi(theta) - z) over the
 /// blocks [theta_1, ..., theta_n, drive], exposed for the gradient checks.
 ceres::CostFunction* NewConsistentDataCost(const RobotModel& model,

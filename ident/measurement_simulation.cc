@@ -188,7 +188,9 @@ void WriteLogCsv(const std::string& path, const JointLog& log) {
   file.Commit();
 }
 
-void WriteLogCsv(std::ostream& out, const JointLog& log) {
+void WriteLogCsv(std::ostream& out,
+                 const JointLog& log,
+                 const std::string& torque_name) {
   const Eigen::Index n = log.q.cols();
   out.precision(17);
   out << "t";
@@ -200,7 +202,7 @@ void WriteLogCsv(std::ostream& out, const JointLog& log) {
     for (Eigen::Index i = 1; i <= n; ++i) out << ",qdd" << i;
   }
   if (log.has_torque) {
-    for (Eigen::Index i = 1; i <= n; ++i) out << ",tau" << i;
+    for (Eigen::Index i = 1; i <= n; ++i) out << ',' << torque_name << i;
   }
   out << "\n";
   for (Eigen::Index k = 0; k < log.num_samples(); ++k) {

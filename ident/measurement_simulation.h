@@ -69,7 +69,10 @@ SimulatedLog SimulateMeasurements(const RobotModel& model,
 /// Writes a log CSV (t, q1..qn[, qd, qdd], tau1..taun) atomically, every
 /// number with 17 significant digits so that reading it back is exact.
 void WriteLogCsv(const std::string& path, const JointLog& log);
-/// The same CSV onto a stream (17 significant digits).
-void WriteLogCsv(std::ostream& out, const JointLog& log);
+/// The same CSV onto a stream (17 significant digits); the torque columns
+/// are named torque_name1..n (e.g. "i" for a log of motor currents).
+void WriteLogCsv(std::ostream& out,
+                 const JointLog& log,
+                 const std::string& torque_name = "tau");
 
 }  // namespace ident

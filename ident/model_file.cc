@@ -393,6 +393,31 @@ bool ParseModelNumber(const std::string& text, double* value) {
   return true;
 }
 
+Eigen::Matrix<double, 10, 1> LoadPayloadFile(const std::string& path) {
+  const YAML::Node root = LoadYamlFile(path);
+  const YamlFieldReader r(path);
+  if (!root.IsMap()) {
+    r.Fail(root, "payload", "expected a map with a payload field");
+  }
+  r.OnlyKnownKeys(root, "", {"payload"});
+  const YAML::Node payload = r.Required(root, "payload", "payload");
+  if (!payload.IsMap()) {
+    r.Fail(payload, "payload", "expected {mass, com, inertia}");
+  }
+  // The frame is said for the reader; only the flange frame is written.
+  YAML::Node body = YAML::Clone(payload);
+  if (body["frame"]) {
+    const std::string frame = r.String(body["frame"], "payload.frame");
+    if (frame != "flange") {
+      r.Fail(body["frame"],
+             "payload.frame",
+             "expected flange, got '" + frame + "'");
+    }
+    body.remove("frame");
+  }
+  return ReadLink(r, body, "payload");
+}
+
 RobotModel LoadRobotModel(const std::string& path,
                           const ModelLoadOptions& options) {
   const std::string ext = std::filesystem::path(path).extension().string();

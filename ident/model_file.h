@@ -1,5 +1,7 @@
 #pragma once
 
+#include <Eigen/Core>
+
 #include <string>
 
 #include "ident/robot_model.h"
@@ -21,6 +23,13 @@ RobotModel LoadRobotModel(const std::string& path,
 
 /// Parses a number as written in a model file: a decimal or an expression
 /// of pi such as "pi/2", "-pi", "3*pi/4". Returns false if it is neither.
+/// A payload file: `payload: {mass, com, inertia}` (centre of mass in the
+/// flange frame, inertia [Ixx, Ixy, Iyy, Ixz, Iyz, Izz] about it), as
+/// `identify --export-payload` writes; optional `frame` and comments.
+/// Returns [m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] in the flange frame.
+/// @throws InputError naming the file, line and field.
+Eigen::Matrix<double, 10, 1> LoadPayloadFile(const std::string& path);
+
 bool ParseModelNumber(const std::string& text, double* value);
 
 }  // namespace ident

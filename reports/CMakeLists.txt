@@ -2,6 +2,7 @@ add_library(reports
   excitation_run.cc
   identification_report.cc
   model_export.cc
+  payload_report.cc
   robot_inspection.cc
   simulation_sidecar.cc
 )

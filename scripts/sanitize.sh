@@ -18,10 +18,12 @@ export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # Left out here, run in the normal build: the three statistical studies
 # (optimised-versus-random excitation over 100 seeds, the bootstrap's
-# spread, consistent fits on noisy logs) repeat code paths that smaller
+# spread, consistent fits on noisy logs, the payload and drive-gain Monte
+# Carlo runs) repeat code paths that smaller
 # tests of the same units cover, and took 1 700 of the 2 000 CPU seconds
 # this suite spent under the sanitizers.
 statistical='ThreeTimesBetterThanRandom|BootstrapStdMatchesTheLeastSquaresOne'
 statistical+='|Consistent\.OnNoisyDataItCostsUnderOnePercent'
+statistical+='|NoisyPayload\.|DriveGains\.|TwoLogPayload\.'
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" \
   --timeout 900 -E "$statistical"

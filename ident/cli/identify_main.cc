@@ -9,6 +9,7 @@
 #include "ident/model_file.h"
 #include "reports/identification_report.h"
 #include "reports/model_export.h"
+#include "reports/payload_report.h"
 
 namespace fs = std::filesystem;
 
@@ -32,6 +33,16 @@ std::string FindModel(const std::string& given, const std::string& log_path) {
   throw ident::InputError(log_path +
                           ": expected a model (--model, model.yaml beside "
                           "the log, or a sidecar naming one), found none");
+}
+
+// The estimate's errors name the log they come from.
+template <typename Fit>
+auto WithLogPath(const std::string& log_path, const Fit& fit) {
+  try {
+    return fit();
+  } catch (const ident::InputError& e) {
+    ident::internal::ThrowInputError(log_path + ": " + e.what());
+  }
 }
 
 }  // namespace
@@ -182,6 +193,40 @@ int main(int argc, char** argv) {
   app.add_flag("--ignore-unknown-columns",
                format.ignore_unknown_columns,
                "skip columns that match no pattern");
+  bool payload = false;
+  app.add_flag("--payload",
+               payload,
+               "identify the payload on the flange instead of the robot, "
+               "whose parameters the model gives");
+  std::string unloaded_path;
+  app.add_option("--unloaded",
+                 unloaded_path,
+                 "log of the same trajectory without the payload: robot "
+                 "model errors cancel (--payload), or the second log of "
+                 "--known-payload-mass")
+      ->check(CLI::ExistingFile);
+  double known_mass = 0.0;
+  app.add_option("--known-payload-mass",
+                 known_mass,
+                 "identify the joint drive gains (tau = k u) with the robot's "
+                 "base parameters, from a log with this payload [kg] and "
+                 "--unloaded");
+  std::vector<double> known_com;
+  app.add_option("--known-payload-com",
+                 known_com,
+                 "the known payload's centre of mass x,y,z in the flange "
+                 "frame [m]")
+      ->delimiter(',')
+      ->expected(3);
+  std::string export_payload;
+  app.add_option("--export-payload",
+                 export_payload,
+                 "write the physically consistent payload: FILE.yaml (for "
+                 "simulate --payload) or FILE.urdf (a link to paste)");
+  app.add_option("--current-columns",
+                 format.current_pattern,
+                 "pattern of motor current columns (e.g. i{i}), read through "
+                 "--torque-constants");
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }
@@ -217,6 +262,212 @@ int main(int argc, char** argv) {
   for (const auto& [refused, why] : refusals) {
     if (refused) return ident::UsageError(argv[0], why);
   }
+  auto apply_savitzky_golay = [&] {
+    if (savgol.empty()) return;
+    options.preparation.method = ident::DerivativeMethod::kSavitzkyGolay;
+    IDENT_THROW_UNLESS(
+        std::sscanf(savgol.c_str(),
+                    "%d,%d",
+                    &options.preparation.savitzky_golay_window,
+                    &options.preparation.savitzky_golay_degree) == 2,
+        "--savitzky-golay: expected WINDOW,DEGREE, got '",
+        savgol,
+        "'");
+    options.preparation.derive_rates = true;
+  };
+  auto resolve_format = [&](const ident::RobotModel& model) {
+    if (log_format.empty()) return;
+    // The preset or file first, then what the command line says.
+    const ident::LogFormat given = format;
+    format = ident::LoadLogFormat(log_format, model.num_joints(), format);
+    if (app.count("--sample-period")) format.sample_period = given.sample_period;
+    if (app.count("--time-column")) format.time_column = given.time_column;
+    if (app.count("--position-columns")) {
+      format.position_pattern = given.position_pattern;
+    }
+    if (app.count("--torque-columns")) {
+      format.torque_pattern = given.torque_pattern;
+    }
+    if (app.count("--current-columns")) {
+      format.current_pattern = given.current_pattern;
+    }
+    if (app.count("--torque-constants")) {
+      format.torque_constants = given.torque_constants;
+    }
+  };
+  auto default_output = [&] {
+    if (!out_dir.empty()) return;
+    const fs::path p(log_paths.front());
+    out_dir =
+        (p.parent_path() / (p.stem().string() + "_identification")).string();
+  };
+  const bool gains = app.count("--known-payload-mass") > 0;
+  if (payload || gains) {
+    const char* mode = payload ? "--payload" : "--known-payload-mass";
+    const std::pair<bool, std::string> payload_refusals[] = {
+        {payload && gains,
+         "--known-payload-mass: identifies the gains with the payload; "
+         "expected it without --payload"},
+        {log_paths.size() != 1,
+         std::string(mode) + ": expected one log, got " +
+             std::to_string(log_paths.size())},
+        {gains && unloaded_path.empty(),
+         "--known-payload-mass: expected --unloaded LOG too (the same "
+         "robot without the payload)"},
+        {robust || app.count("--friction") || app.count("--validate") ||
+             app.count("--bootstrap") || app.count("--prior-weight") ||
+             app.count("--export-model") || app.count("--export-urdf"),
+         std::string(mode) +
+             ": expected --method ols or wls and none of --friction, "
+             "--validate, --bootstrap, --prior-weight, --export-model, "
+             "--export-urdf"},
+        {gains && app.count("--physically-consistent"),
+         "--physically-consistent: has no effect with --known-payload-mass"},
+    };
+    for (const auto& [refused, why] : payload_refusals) {
+      if (refused) return ident::UsageError(argv[0], why);
+    }
+  } else {
+    const std::pair<bool, const char*> unused[] = {
+        {app.count("--unloaded") > 0,
+         "--unloaded: has no effect without --payload or "
+         "--known-payload-mass"},
+        {app.count("--export-payload") > 0,
+         "--export-payload: has no effect without --payload"},
+    };
+    for (const auto& [refused, why] : unused) {
+      if (refused) return ident::UsageError(argv[0], why);
+    }
+  }
+  if (app.count("--known-payload-com") && !gains) {
+    return ident::UsageError(
+        argv[0], "--known-payload-com: has no effect without --known-payload-mass");
+  }
+  if (gains && app.count("--export-payload")) {
+    return ident::UsageError(
+        argv[0], "--export-payload: has no effect with --known-payload-mass");
+  }
+  if (payload || gains) {
+    return ident::RunFrontEnd("identify", [&] {
+      apply_savitzky_golay();
+      const std::string& log_path = log_paths.front();
+      const std::string found_model = FindModel(model_path, log_path);
+      const ident::RobotModel model = ident::LoadRobotModel(found_model);
+      resolve_format(model);
+      default_output();
+      const std::string ext = fs::path(export_payload).extension().string();
+      IDENT_THROW_UNLESS(export_payload.empty() || ext == ".yaml" ||
+                             ext == ".yml" || ext == ".urdf",
+                         "--export-payload: expected a .yaml, .yml or .urdf "
+                         "path, got '",
+                         export_payload,
+                         "'");
+      const std::vector<std::string> inputs = {
+          log_path, unloaded_path, found_model, format.torque_path, log_format};
+      for (const std::string& out : {out_dir + "/report.json",
+                                     out_dir + "/report.html",
+                                     export_payload}) {
+        if (!out.empty()) ident::CheckNotAnInput(out, inputs);
+      }
+      IDENT_THROW_UNLESS(!fs::exists(out_dir) || fs::is_directory(out_dir),
+                         out_dir,
+                         ": expected an output folder or a new path, got a "
+                         "file that is not a folder");
+      if (!export_payload.empty()) ident::CheckOutputPath(export_payload);
+      const ident::JointLog loaded =
+          ident::ReadJointLog(log_path, model, format);
+      std::optional<ident::JointLog> unloaded;
+      if (!unloaded_path.empty()) {
+        unloaded = ident::ReadJointLog(unloaded_path, model, format);
+      }
+      const bool weighted = method == "wls";
+      nlohmann::json report;
+      std::string exported;
+      if (payload) {
+        ident::PayloadOptions payload_options;
+        payload_options.preparation = options.preparation;
+        payload_options.weighted = weighted;
+        payload_options.physically_consistent =
+            options.physically_consistent || !export_payload.empty();
+        IDENT_THROW_UNLESS(unloaded || model.parameters(),
+                           found_model,
+                           ": parameters: --payload expected the robot's "
+                           "parameters (e.g. a model written by "
+                           "--export-model) or --unloaded LOG, got none");
+        const ident::PayloadResult result = WithLogPath(log_path, [&] {
+          return ident::IdentifyPayload(
+              model, loaded, unloaded ? &*unloaded : nullptr, payload_options);
+        });
+        report = ident::PayloadReport(
+            model, log_path, unloaded_path, weighted, result);
+        if (!export_payload.empty()) {
+          IDENT_THROW_UNLESS(
+              result.consistent && result.consistent->converged &&
+                  ident::IsPhysicallyValid(result.consistent->parameters),
+              "--export-payload: the physically consistent payload fit did "
+              "not converge (",
+              result.consistent ? result.consistent->message : "",
+              "); nothing written");
+          exported = ext == ".urdf"
+                         ? ident::PayloadUrdf(model, result.consistent->parameters)
+                         : ident::PayloadYaml(model,
+                                              result.consistent->parameters,
+                                              log_path);
+        }
+      } else {
+        const Eigen::MatrixXd& Nq = model.motor_from_joint();
+        IDENT_THROW_UNLESS(
+            Nq.size() == 0 ||
+                (Nq - Eigen::MatrixXd(Nq.diagonal().asDiagonal())).isZero(0.0),
+            found_model,
+            ": transmission: --known-payload-mass expected one motor per "
+            "joint (per-joint gains), got coupled joints");
+        ident::DriveGainOptions gain_options;
+        gain_options.preparation = options.preparation;
+        gain_options.weighted = weighted;
+        gain_options.known_mass = known_mass;
+        if (!known_com.empty()) {
+          gain_options.known_com =
+              Eigen::Vector3d(known_com[0], known_com[1], known_com[2]);
+        }
+        // The constant each logged column was read with (1: torques).
+        std::vector<double> nominal(model.num_joints(), 1.0);
+        if (!format.current_pattern.empty()) {
+          const std::vector<double>& k = !format.torque_constants.empty()
+                                             ? format.torque_constants
+                                             : model.torque_constants();
+          if (k.size() == nominal.size()) nominal = k;
+        }
+        const ident::DriveGainResult result = WithLogPath(log_path, [&] {
+          return ident::IdentifyDriveGains(
+              model, loaded, *unloaded, gain_options);
+        });
+        report = ident::DriveGainReport(model,
+                                        log_path,
+                                        unloaded_path,
+                                        weighted,
+                                        known_mass,
+                                        nominal,
+                                        result);
+      }
+      ident::OutputFolder folder(out_dir);
+      folder.Write("report.json", report.dump(2) + "\n");
+      folder.Write("report.html", ident::PayloadHtml(report));
+      std::optional<ident::AtomicFileWriter> payload_file;
+      std::vector<ident::AtomicFileWriter*> files;
+      if (!export_payload.empty()) {
+        payload_file.emplace(export_payload);
+        payload_file->stream() << exported;
+        files.push_back(&*payload_file);
+      }
+      ident::CommitTogether(files, &folder);
+      std::cout << (json ? report.dump(2) + "\n"
+                         : ident::PayloadSummary(report) + "report: " +
+                               out_dir + "/report.json, " + out_dir +
+                               "/report.html\n");
+      return 0;
+    });
+  }
   return ident::RunFrontEnd("identify", [&] {
     options.method = method == "wls" ? ident::EstimationMethod::kWls
                                      : ident::EstimationMethod::kOls;
@@ -226,18 +477,7 @@ int main(int argc, char** argv) {
                                         : ident::RobustLoss::kNone;
     options.robust_scale = Eigen::Map<const Eigen::VectorXd>(
         robust_scale.data(), robust_scale.size());
-    if (!savgol.empty()) {
-      options.preparation.method = ident::DerivativeMethod::kSavitzkyGolay;
-      IDENT_THROW_UNLESS(
-          std::sscanf(savgol.c_str(),
-                      "%d,%d",
-                      &options.preparation.savitzky_golay_window,
-                      &options.preparation.savitzky_golay_degree) == 2,
-          "--savitzky-golay: expected WINDOW,DEGREE, got '",
-          savgol,
-          "'");
-      options.preparation.derive_rates = true;
-    }
+    apply_savitzky_golay();
     if (!export_model.empty() || !export_urdf.empty()) {
       options.physically_consistent = true;
     }
@@ -247,29 +487,8 @@ int main(int argc, char** argv) {
     const std::string& log_path = log_paths.front();
     const std::string found_model = FindModel(model_path, log_path);
     const ident::RobotModel model = ident::LoadRobotModel(found_model);
-    if (!log_format.empty()) {
-      // The preset or file first, then what the command line says.
-      ident::LogFormat given = format;
-      format = ident::LoadLogFormat(log_format, model.num_joints(), format);
-      if (app.count("--sample-period")) {
-        format.sample_period = given.sample_period;
-      }
-      if (app.count("--time-column")) format.time_column = given.time_column;
-      if (app.count("--position-columns")) {
-        format.position_pattern = given.position_pattern;
-      }
-      if (app.count("--torque-columns")) {
-        format.torque_pattern = given.torque_pattern;
-      }
-      if (app.count("--torque-constants")) {
-        format.torque_constants = given.torque_constants;
-      }
-    }
-    if (out_dir.empty()) {
-      const fs::path p(log_path);
-      out_dir =
-          (p.parent_path() / (p.stem().string() + "_identification")).string();
-    }
+    resolve_format(model);
+    default_output();
     std::vector<std::string> inputs = log_paths;
     for (const std::string& in :
          {found_model, validate_path, format.torque_path, log_format}) {

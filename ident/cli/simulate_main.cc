@@ -1,9 +1,12 @@
 // simulate: turn a trajectory into the log a real robot would record.
+#include <Eigen/LU>
+#include <cmath>
 #include <iostream>
 
 #include "ident/atomic_file.h"
 #include "ident/cli/cli_common.h"
 #include "ident/model_file.h"
+#include "ident/payload.h"
 #include "reports/simulation_sidecar.h"
 
 namespace {
@@ -82,6 +85,18 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->expected(1, 3);
   app.add_option("--seed", options.seed, "seed of the noise");
+  std::string payload_path;
+  app.add_option("--payload",
+                 payload_path,
+                 "payload YAML fixed to the flange (as identify "
+                 "--export-payload writes): part of the truth")
+      ->check(CLI::ExistingFile);
+  std::vector<double> torque_constants;
+  app.add_option("--torque-constants",
+                 torque_constants,
+                 "log motor currents i1..in = tau_motor / k instead of "
+                 "torques [N m/A per joint]")
+      ->delimiter(',');
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }
@@ -137,25 +152,58 @@ int main(int argc, char** argv) {
                        " and qdd1..qdd",
                        model.num_joints(),
                        " (a trajectory), got positions only");
-    const ident::SimulatedLog result = ident::SimulateMeasurements(
-        model, *model.parameters(), trajectory, options, noise);
+    ident::DynamicParameters truth = *model.parameters();
+    if (!payload_path.empty()) {
+      const int n = model.num_joints();
+      truth.links.col(n - 1) += ident::PayloadToLastLink(model) *
+                                ident::LoadPayloadFile(payload_path);
+    }
+    IDENT_THROW_UNLESS(torque_constants.empty() ||
+                           static_cast<int>(torque_constants.size()) ==
+                               model.num_joints(),
+                       "--torque-constants: expected ",
+                       model.num_joints(),
+                       " values, got ",
+                       torque_constants.size());
+    for (const double k : torque_constants) {
+      IDENT_THROW_UNLESS(std::isfinite(k) && k > 0,
+                         "--torque-constants: expected positive values, got ",
+                         k);
+    }
+    ident::SimulatedLog result = ident::SimulateMeasurements(
+        model, truth, trajectory, options, noise);
+    if (!torque_constants.empty()) {
+      // Joint-side torques back to the motors (tau = Nq^T tau_motor), then
+      // currents.
+      const Eigen::MatrixXd& Nq = model.motor_from_joint();
+      Eigen::MatrixXd tau_motor = result.log.tau;
+      if (Nq.size() > 0) {
+        tau_motor = Nq.transpose().lu().solve(result.log.tau.transpose())
+                        .transpose();
+      }
+      for (int j = 0; j < model.num_joints(); ++j) {
+        result.log.tau.col(j) = tau_motor.col(j) / torque_constants[j];
+      }
+    }
     // The log and its sidecar are committed together: a failure or a
     // signal leaves neither.
     const nlohmann::json sidecar = ident::SimulationSidecar(output,
                                                             model_path,
                                                             trajectory_path,
                                                             model,
-                                                            *model.parameters(),
+                                                            truth,
                                                             options,
                                                             noise,
                                                             result);
     for (const std::string& out : {output, ident::SidecarPath(output)}) {
-      ident::CheckNotAnInput(out, {model_path, trajectory_path, nominal_path});
+      ident::CheckNotAnInput(
+          out, {model_path, trajectory_path, nominal_path, payload_path});
     }
     ident::AtomicFileWriter json_file(ident::SidecarPath(output));
     json_file.stream() << sidecar.dump(2) << "\n";
     ident::AtomicFileWriter csv_file(output);
-    ident::WriteLogCsv(csv_file.stream(), result.log);
+    ident::WriteLogCsv(
+        csv_file.stream(), result.log, torque_constants.empty() ? "tau" : "i");
     ident::CommitTogether({&csv_file, &json_file});
     std::cerr << "simulate: wrote " << result.log.num_samples()
               << " samples to " << output << " and "
