@@ -1,5 +1,6 @@
 add_library(reports
   excitation_run.cc
+  html_text.cc
   identification_report.cc
   model_export.cc
   payload_report.cc

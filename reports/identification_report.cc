@@ -4,36 +4,11 @@
 #include <cstdio>
 #include <sstream>
 
+#include "reports/html_text.h"
 #include "reports/robot_inspection.h"
 
 namespace ident {
 namespace {
-
-std::string Format(const char* format, double value) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, value);
-  return buf;
-}
-
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 // One SVG line chart of several series over x.
 std::string LineChart(const std::string& title,
@@ -59,25 +34,25 @@ std::string LineChart(const std::string& title,
   std::ostringstream out;
   out << "<svg width='" << W << "' height='" << H
       << "' xmlns='http://www.w3.org/2000/svg' style='background:#fff'>"
-      << "<text x='" << L << "' y='16' font-size='13'>" << Escape(title)
+      << "<text x='" << L << "' y='16' font-size='13'>" << HtmlEscape(title)
       << "</text>"
       << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R
       << "' height='" << H - T - B << "' fill='none' stroke='#999'/>"
       << "<text x='2' y='" << T + 10 << "' font-size='11'>"
-      << Format("%.3g", y1) << "</text><text x='2' y='" << H - B
-      << "' font-size='11'>" << Format("%.3g", y0) << "</text>"
+      << FormatNumber("%.3g", y1) << "</text><text x='2' y='" << H - B
+      << "' font-size='11'>" << FormatNumber("%.3g", y0) << "</text>"
       << "<text x='" << L << "' y='" << H - 6 << "' font-size='11'>"
-      << Format("%.3g s", x0) << "</text><text x='" << W - R - 50 << "' y='"
-      << H - 6 << "' font-size='11'>" << Format("%.3g s", x1) << "</text>";
+      << FormatNumber("%.3g s", x0) << "</text><text x='" << W - R - 50 << "' y='"
+      << H - 6 << "' font-size='11'>" << FormatNumber("%.3g s", x1) << "</text>";
   for (size_t s = 0; s < series.size(); ++s) {
     out << "<polyline fill='none' stroke-width='1' stroke='" << colors[s]
         << "' points='";
     for (size_t k = 0; k < x.size() && k < series[s].size(); ++k) {
-      out << Format("%.1f", px(x[k])) << "," << Format("%.1f", py(series[s][k]))
+      out << FormatNumber("%.1f", px(x[k])) << "," << FormatNumber("%.1f", py(series[s][k]))
           << " ";
     }
     out << "'/><text x='" << W - R - 160 + 80 * s << "' y='16' font-size='11' "
-        << "fill='" << colors[s] << "'>" << Escape(labels[s]) << "</text>";
+        << "fill='" << colors[s] << "'>" << HtmlEscape(labels[s]) << "</text>";
   }
   out << "</svg>";
   return out.str();
@@ -89,8 +64,8 @@ std::string FitOutcome(const nlohmann::json& fit,
                        const std::string& baseline) {
   std::ostringstream out;
   out << "relative error "
-      << Format("%.4g", fit["relative_error"].get<double>()) << " (" << baseline
-      << " " << Format("%.4g", baseline_error) << ")";
+      << FormatNumber("%.4g", fit["relative_error"].get<double>()) << " (" << baseline
+      << " " << FormatNumber("%.4g", baseline_error) << ")";
   if (!fit["converged"].get<bool>()) {
     out << ", DID NOT CONVERGE: " << fit["message"].get<std::string>();
   } else if (fit.contains("all_links_valid") &&
@@ -304,12 +279,12 @@ std::string IdentificationSummary(const nlohmann::json& j) {
       << j["method"].get<std::string>() << ": " << j["rank"].get<int>()
       << " base parameters of " << j["num_standard_parameters"].get<int>()
       << ", condition number "
-      << Format("%.4g", j["condition_number"].get<double>())
+      << FormatNumber("%.4g", j["condition_number"].get<double>())
       << ", relative error "
-      << Format("%.4g", j["relative_error"].get<double>())
+      << FormatNumber("%.4g", j["relative_error"].get<double>())
       << "\nresidual RMS per joint [N m]:";
   for (const auto& v : j["residual_rms"])
-    out << " " << Format("%.4g", v.get<double>());
+    out << " " << FormatNumber("%.4g", v.get<double>());
   out << "\n";
   // The nonlinear fits are summarised too: a fit that did not converge must
   // be visible without opening the JSON.
@@ -334,21 +309,21 @@ std::string IdentificationSummary(const nlohmann::json& j) {
   if (p["resampled"].get<bool>() || p["gaps"].get<int>() > 0) {
     out << "clock: " << (p["resampled"].get<bool>() ? "resampled, " : "")
         << p["segments"].get<int>() << " segments, largest step "
-        << Format("%.4g", p["largest_step"].get<double>()) << " s\n";
+        << FormatNumber("%.4g", p["largest_step"].get<double>()) << " s\n";
   }
   if (j["logs"].size() > 1) {
     for (const auto& log : j["logs"]) {
       out << "log " << log["path"].get<std::string>() << ": "
           << log["samples"].get<long>() << " samples, relative error "
-          << Format("%.4g", log["relative_error"].get<double>()) << "\n";
+          << FormatNumber("%.4g", log["relative_error"].get<double>()) << "\n";
     }
   }
   if (j.contains("validation")) {
     out << "validation: relative error "
-        << Format("%.4g", j["validation"]["relative_error"].get<double>())
+        << FormatNumber("%.4g", j["validation"]["relative_error"].get<double>())
         << ", RMS per joint:";
     for (const auto& v : j["validation"]["residual_rms"]) {
-      out << " " << Format("%.4g", v.get<double>());
+      out << " " << FormatNumber("%.4g", v.get<double>());
     }
     out << "\n";
   }
@@ -358,20 +333,20 @@ std::string IdentificationSummary(const nlohmann::json& j) {
 std::string IdentificationHtml(const nlohmann::json& j) {
   std::ostringstream out;
   out << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>"
-      << Escape(j["model"].get<std::string>()) << " identification</title>"
+      << HtmlEscape(j["model"].get<std::string>()) << " identification</title>"
       << "<style>body{font-family:sans-serif;margin:24px;max-width:1000px}"
       << "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:"
       << "2px 8px;text-align:right}td.l{text-align:left}</style></head><body>";
-  out << "<h1>Identification of " << Escape(j["model"].get<std::string>())
-      << "</h1><p>Log <code>" << Escape(j["log"].get<std::string>())
+  out << "<h1>Identification of " << HtmlEscape(j["model"].get<std::string>())
+      << "</h1><p>Log <code>" << HtmlEscape(j["log"].get<std::string>())
       << "</code>: " << j["samples"].get<long>() << " samples, method "
       << j["method"].get<std::string>() << ", " << j["rank"].get<int>()
       << " base parameters of " << j["num_standard_parameters"].get<int>()
       << ", condition number "
-      << Format("%.4g", j["condition_number"].get<double>()) << " ("
-      << Escape(j["condition_number_scaling"].get<std::string>())
+      << FormatNumber("%.4g", j["condition_number"].get<double>()) << " ("
+      << HtmlEscape(j["condition_number_scaling"].get<std::string>())
       << "), relative error "
-      << Format("%.4g", j["relative_error"].get<double>()) << ".</p>";
+      << FormatNumber("%.4g", j["relative_error"].get<double>()) << ".</p>";
   // Torque plots per joint.
   const std::vector<double> t = j["plot"]["t"].get<std::vector<double>>();
   const auto& measured = j["plot"]["measured"];
@@ -385,7 +360,7 @@ std::string IdentificationHtml(const nlohmann::json& j) {
       e.push_back(m.back() - p.back());
     }
     out << "<h3>Joint " << i + 1 << ": residual RMS "
-        << Format("%.4g", j["residual_rms"][i].get<double>()) << " N m</h3>"
+        << FormatNumber("%.4g", j["residual_rms"][i].get<double>()) << " N m</h3>"
         << LineChart("torque [N m]",
                      t,
                      {m, p},
@@ -403,13 +378,13 @@ std::string IdentificationHtml(const nlohmann::json& j) {
         b["std_percent"].is_null() ? 0.0 : b["std_percent"].get<double>();
     const double bar = std::min(200.0, 2.0 * percent);
     out << "<tr><td>" << k++ << "</td><td class='l'>"
-        << Escape(b["expression"].get<std::string>()) << "</td><td>"
-        << Format("%.6g", b["value"].get<double>()) << "</td><td>"
-        << Format("%.3g", b["std"].get<double>()) << "</td><td>"
+        << HtmlEscape(b["expression"].get<std::string>()) << "</td><td>"
+        << FormatNumber("%.6g", b["value"].get<double>()) << "</td><td>"
+        << FormatNumber("%.3g", b["std"].get<double>()) << "</td><td>"
         << (b["std_percent"].is_null() ? std::string("-")
-                                       : Format("%.3g", percent))
+                                       : FormatNumber("%.3g", percent))
         << "</td><td class='l'><svg width='200' height='10'><rect width='"
-        << Format("%.1f", bar) << "' height='10' fill='"
+        << FormatNumber("%.1f", bar) << "' height='10' fill='"
         << (percent > 10 ? "#d62728" : "#2ca02c") << "'/></svg></td></tr>";
   }
   out << "</table></body></html>\n";

@@ -6,29 +6,10 @@
 #include <limits>
 #include <sstream>
 
+#include "reports/html_text.h"
+
 namespace ident {
 namespace {
-
-std::string Format(const char* format, double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, format, value);
-  return buffer;
-}
-
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '\'': out += "&#39;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 // null where not determined: a number there would read as an estimate.
 nlohmann::json ValueOrNull(bool determined, double value) {
@@ -219,10 +200,10 @@ std::string PayloadUrdf(const RobotModel& model, const Vector10d& payload) {
   std::ostringstream out;
   out << std::setprecision(std::numeric_limits<double>::max_digits10);
   out << "<?xml version=\"1.0\"?>\n"
-      << "<!-- Payload of " << Escape(model.name())
+      << "<!-- Payload of " << HtmlEscape(model.name())
       << ": a link on a fixed joint at the flange. Set the parent to the "
          "robot's flange link when pasting it into its URDF. -->\n"
-      << "<robot name=\"" << Escape(model.name()) << "_payload\">\n"
+      << "<robot name=\"" << HtmlEscape(model.name()) << "_payload\">\n"
       << "  <link name=\"payload\">\n    <inertial>\n"
       << "      <origin xyz=\"" << p.com(0) << " " << p.com(1) << " "
       << p.com(2) << "\" rpy=\"0 0 0\"/>\n"
@@ -232,7 +213,7 @@ std::string PayloadUrdf(const RobotModel& model, const Vector10d& payload) {
       << "\" iyz=\"" << p.inertia(4) << "\" izz=\"" << p.inertia(5)
       << "\"/>\n    </inertial>\n  </link>\n"
       << "  <joint name=\"payload_mount\" type=\"fixed\">\n"
-      << "    <parent link=\"" << Escape(parent) << "\"/>\n"
+      << "    <parent link=\"" << HtmlEscape(parent) << "\"/>\n"
       << "    <child link=\"payload\"/>\n"
       << "    <origin xyz=\"" << X.translation().x() << " "
       << X.translation().y() << " " << X.translation().z() << "\" rpy=\""
@@ -245,7 +226,7 @@ std::string PayloadSummary(const nlohmann::json& j) {
   std::ostringstream out;
   auto number = [](const nlohmann::json& v, const char* format) {
     return v.is_null() ? std::string("undetermined")
-                       : Format(format, v.get<double>());
+                       : FormatNumber(format, v.get<double>());
   };
   out << "identify: " << j["model"].get<std::string>() << ", "
       << j["samples"].get<long>() << " samples, " << j["task"].get<std::string>()
@@ -261,8 +242,8 @@ std::string PayloadSummary(const nlohmann::json& j) {
   } else {
     out << "  gains:";
     for (const auto& g : j["drive_gains"]) {
-      out << " " << Format("%.5g", g["value"].get<double>()) << " ("
-          << Format("%.2g", g["std"].get<double>()) << ")";
+      out << " " << FormatNumber("%.5g", g["value"].get<double>()) << " ("
+          << FormatNumber("%.2g", g["std"].get<double>()) << ")";
     }
     out << "\n";
   }
@@ -273,27 +254,27 @@ std::string PayloadHtml(const nlohmann::json& j) {
   std::ostringstream out;
   auto cell = [](const nlohmann::json& v, const char* format) {
     return v.is_null() ? std::string("undetermined")
-                       : Format(format, v.get<double>());
+                       : FormatNumber(format, v.get<double>());
   };
   const bool payload = j["task"] == "payload";
-  const std::string title = Escape(j["model"].get<std::string>()) +
+  const std::string title = HtmlEscape(j["model"].get<std::string>()) +
                             (payload ? " payload" : " drive gains");
   out << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>" << title
       << "</title><style>body{font-family:sans-serif;margin:24px;"
       << "max-width:1000px}table{border-collapse:collapse}td,th{border:1px "
       << "solid #ccc;padding:2px 8px;text-align:right}td.l{text-align:left}"
       << "</style></head><body><h1>" << title << "</h1><p>Log <code>"
-      << Escape(j["log"].get<std::string>()) << "</code>";
+      << HtmlEscape(j["log"].get<std::string>()) << "</code>";
   if (j.contains("unloaded_log")) {
     out << ", unloaded log <code>"
-        << Escape(j["unloaded_log"].get<std::string>()) << "</code>";
+        << HtmlEscape(j["unloaded_log"].get<std::string>()) << "</code>";
   }
   out << ": " << j["samples"].get<long>() << " samples, method "
       << j["method"].get<std::string>() << ", condition number "
       << cell(j["condition_number"], "%.4g") << ".</p>";
   if (payload) {
     const nlohmann::json& p = j["payload"];
-    out << "<p>In " << Escape(p["frame"].get<std::string>()) << ".</p>"
+    out << "<p>In " << HtmlEscape(p["frame"].get<std::string>()) << ".</p>"
         << "<table><tr><th>quantity</th><th>value</th><th>std</th></tr>"
         << "<tr><td class='l'>mass [kg]</td><td>" << cell(p["mass"], "%.6g")
         << "</td><td>" << cell(p["mass_std"], "%.3g") << "</td></tr>";
@@ -326,16 +307,16 @@ std::string PayloadHtml(const nlohmann::json& j) {
         << "</th></tr>";
     for (const auto& g : j["drive_gains"]) {
       out << "<tr><td>" << g["joint"].get<int>() << "</td><td>"
-          << Format("%.6g", g["value"].get<double>()) << "</td><td>"
-          << Format("%.3g", g["std"].get<double>()) << "</td><td>"
-          << Format("%.6g", g["nominal"].get<double>()) << "</td></tr>";
+          << FormatNumber("%.6g", g["value"].get<double>()) << "</td><td>"
+          << FormatNumber("%.3g", g["std"].get<double>()) << "</td><td>"
+          << FormatNumber("%.6g", g["nominal"].get<double>()) << "</td></tr>";
     }
     out << "</table><h2>Base parameters</h2><table><tr><th>combination</th>"
         << "<th>value</th><th>std</th></tr>";
     for (const auto& b : j["base_parameters"]) {
-      out << "<tr><td class='l'>" << Escape(b["expression"].get<std::string>())
-          << "</td><td>" << Format("%.6g", b["value"].get<double>())
-          << "</td><td>" << Format("%.3g", b["std"].get<double>())
+      out << "<tr><td class='l'>" << HtmlEscape(b["expression"].get<std::string>())
+          << "</td><td>" << FormatNumber("%.6g", b["value"].get<double>())
+          << "</td><td>" << FormatNumber("%.3g", b["std"].get<double>())
           << "</td></tr>";
     }
     out << "</table>";
