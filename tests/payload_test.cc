@@ -111,10 +111,10 @@ INSTANTIATE_TEST_SUITE_P(Models,
                          NoiseFreePayload,
                          ::testing::Values("panda", "puma560"));
 
-// Monte Carlo over noise seeds for each payload: every determined
-// parameter within 3 sigma, and the predicted sigma within 20 % of the
-// spread (pooled over the 10 parameters; each one within 35 %, the
-// sampling error of a spread from 40 seeds being about 11 %).
+// Monte Carlo over noise seeds for each payload: every parameter within 3
+// sigma, and the predicted sigma within 20 % of the spread over 40 seeds,
+// for each of the 10 parameters (the sampling error of a spread from 40
+// seeds is about 11 %) and within 10 % pooled over them.
 class NoisyPayload : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(NoisyPayload, IsWithinItsSigmaAndSigmaMatchesTheSpread) {
@@ -137,10 +137,10 @@ TEST_P(NoisyPayload, IsWithinItsSigmaAndSigmaMatchesTheSpread) {
     // 3 sigma is left by 0.27 % of normal errors: at most 3 of 400 here.
     EXPECT_LE(outside, 3) << "mass " << truth(0);
     const Vector10d ratio = (squared_error.array() / variance.array()).sqrt();
-    EXPECT_NEAR(std::sqrt(squared_error.sum() / variance.sum()), 1.0, 0.2)
+    EXPECT_NEAR(std::sqrt(squared_error.sum() / variance.sum()), 1.0, 0.1)
         << "mass " << truth(0) << ", spread / sigma: " << ratio.transpose();
     for (int k = 0; k < 10; ++k) {
-      EXPECT_NEAR(ratio(k), 1.0, 0.35)
+      EXPECT_NEAR(ratio(k), 1.0, 0.2)
           << LinkParameterNames()[k] << ", mass " << truth(0);
     }
   }
