@@ -22,6 +22,7 @@ add_library(ident
   nonlinear_friction.cc
   joint_weighted_fit.cc
   payload.cc
+  closed_loop_estimation.cc
   measurement_simulation.cc
   model_file.cc
   regressor.cc

@@ -153,6 +153,7 @@ JointWeightedSolution JointWeightedFit::Solve(bool weighted,
       b_squared_.sum() > 0 ? std::sqrt(ss.sum() / b_squared_.sum()) : 0.0;
   out.R = F.topLeftCorner(P_, P_);
   out.z = F.topRightCorner(P_, 1);
+  out.weighted_rss = weighted_rss;
   if (!out.x.allFinite() || !out.covariance.allFinite()) {
     out.termination_type = TerminationType::kNonFinite;
     out.message = "the solution is not finite";

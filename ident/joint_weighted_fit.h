@@ -29,6 +29,7 @@ struct JointWeightedSolution {
   /// constant (for a nonlinear fit on the same data).
   Eigen::MatrixXd R;
   Eigen::VectorXd z;
+  double weighted_rss = 0.0;  // |R x - z|^2's constant: the weighted RSS
 };
 
 /// Least squares on rows stacked sample-major (row i belongs to joint

@@ -1,0 +1,463 @@
+#include "ident/closed_loop_estimation.h"
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include "ident/error.h"
+#include "ident/joint_weighted_fit.h"
+#include "ident/measurement_simulation.h"
+#include "ident/regressor.h"
+
+namespace ident {
+namespace {
+
+// The state of full-rate sample s of a prepared segment.
+using StateAt = std::function<void(const PreparedLog& segment,
+                                   Eigen::Index s,
+                                   Eigen::VectorXd* q,
+                                   Eigen::VectorXd* qd,
+                                   Eigen::VectorXd* qdd)>;
+
+// W_b at every kept sample of the prepared log (segment after segment,
+// sample-major), at the states `state` gives, with tau as a last column
+// when `with_tau`. A segment with a parallel filter is low-passed over all
+// its samples before the kept ones are taken, as the base estimate does.
+Eigen::MatrixXd KeptBaseRows(const RobotModel& model,
+                             const BaseParameters& base,
+                             const PreparedSegments& prepared,
+                             const StateAt& state,
+                             bool with_tau) {
+  const int n = model.num_joints(), r = base.rank;
+  const int cols = r + (with_tau ? 1 : 0);
+  RegressorWorkspace ws(model);
+  Eigen::MatrixXd Y(n, model.num_parameters());
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  auto write = [&](const PreparedLog& segment,
+                   Eigen::Index s,
+                   Eigen::Ref<Eigen::MatrixXd> rows) {
+    state(segment, s, &q, &qd, &qdd);
+    ComputeRegressor(model, q, qd, qdd, &ws, Y);
+    IDENT_THROW_UNLESS(Y.allFinite(),
+                       "log: sample at t = ",
+                       segment.log.t(s),
+                       " s: expected states whose regressor is finite, got ",
+                       "an overflow");
+    for (int k = 0; k < r; ++k) rows.col(k) = Y.col(base.independent[k]);
+    if (with_tau) rows.col(r) = segment.log.tau.row(s).transpose();
+  };
+  Eigen::MatrixXd out(prepared.num_kept() * n, cols);
+  Eigen::Index next = 0;
+  for (const PreparedLog& segment : prepared.segments) {
+    const Eigen::Index kept = static_cast<Eigen::Index>(segment.kept.size());
+    if (segment.parallel_filter) {
+      const Eigen::Index N = segment.log.num_samples();
+      Eigen::MatrixXd full(N * n, cols);
+      for (Eigen::Index s = 0; s < N; ++s) {
+        write(segment, s, full.middleRows(s * n, n));
+      }
+      out.middleRows(next * n, kept * n) =
+          ParallelFilterAndSelect(segment, n, full);
+    } else {
+      for (Eigen::Index c = 0; c < kept; ++c) {
+        write(segment, segment.kept[c], out.middleRows((next + c) * n, n));
+      }
+    }
+    next += kept;
+  }
+  return out;
+}
+
+// Per joint |tau_j - W_j beta|^2 over rows stacked sample-major.
+Eigen::VectorXd ResidualSquares(const Eigen::MatrixXd& W,
+                                const Eigen::VectorXd& tau,
+                                const Eigen::VectorXd& beta,
+                                int n) {
+  const Eigen::VectorXd e = tau - W * beta;
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index i = 0; i < e.size(); ++i) ss(i % n) += e(i) * e(i);
+  return ss;
+}
+
+// The closed loop simulated with the parameters beta: the states at the
+// reference rows' times (counted from the first row).
+JointLog SimulateLoop(const RobotModel& model,
+                      const BaseParameters& base,
+                      const Eigen::VectorXd& beta,
+                      const ClosedLoopController& controller) {
+  SimulationOptions options;
+  options.closed_loop = true;
+  options.kp = controller.kp;
+  options.kd = controller.kd;
+  options.nominal.emplace(controller.nominal);
+  options.substeps = controller.substeps;
+  JointLog states = SimulateMeasurements(model,
+                                         ParametersFromBase(model, base, beta),
+                                         controller.reference,
+                                         options,
+                                         {})
+                        .truth;
+  states.t.array() -= controller.reference.t(0);
+  return states;
+}
+
+// The simulated state at time t (since the log's start), linear between
+// the simulated rows.
+void InterpolateState(const JointLog& sim,
+                      double t,
+                      Eigen::VectorXd* q,
+                      Eigen::VectorXd* qd,
+                      Eigen::VectorXd* qdd) {
+  const Eigen::Index N = sim.num_samples();
+  const double* begin = sim.t.data();
+  Eigen::Index i = std::upper_bound(begin, begin + N, t) - begin - 1;
+  i = std::clamp<Eigen::Index>(i, 0, N - 2);
+  const double w =
+      std::clamp((t - sim.t(i)) / (sim.t(i + 1) - sim.t(i)), 0.0, 1.0);
+  *q = (1 - w) * sim.q.row(i).transpose() + w * sim.q.row(i + 1).transpose();
+  *qd = (1 - w) * sim.qd.row(i).transpose() + w * sim.qd.row(i + 1).transpose();
+  *qdd =
+      (1 - w) * sim.qdd.row(i).transpose() + w * sim.qdd.row(i + 1).transpose();
+}
+
+// Long-run over pointwise variance of the residuals, per joint, pooled:
+// 1 + 2 sum_m (1 - m/(L+1)) rho(m) (Bartlett weights, L = 100 samples).
+// Noise in derived rates enters W_b through a low-pass, so the residuals
+// of closed-loop logs are correlated over many samples, and sigma^2 (W^T
+// W)^-1 alone would understate the spread.
+double ResidualCorrelationFactor(const Eigen::VectorXd& residual, int n) {
+  const Eigen::Index N = residual.size() / n;
+  const Eigen::Index L = std::min<Eigen::Index>(100, N / 4);
+  double variance = 0.0, long_run = 0.0;
+  for (int j = 0; j < n; ++j) {
+    double c0 = 0.0;
+    for (Eigen::Index s = 0; s < N; ++s) {
+      c0 += residual(s * n + j) * residual(s * n + j);
+    }
+    double sum = c0;
+    for (Eigen::Index m = 1; m <= L; ++m) {
+      double c = 0.0;
+      for (Eigen::Index s = m; s < N; ++s) {
+        c += residual(s * n + j) * residual((s - m) * n + j);
+      }
+      sum += 2.0 * (1.0 - static_cast<double>(m) / (L + 1)) * c;
+    }
+    // Per joint relative to its own variance, so that joints count alike.
+    if (c0 > 0) {
+      variance += 1.0;
+      long_run += sum / c0;
+    }
+  }
+  return variance > 0 ? std::max(1.0, long_run / variance) : 1.0;
+}
+
+struct Estimate {
+  Eigen::VectorXd beta, std;
+  Eigen::VectorXd joint_sigma;
+};
+
+// IV: beta = (sum w_j^2 Z_j^T W_j)^-1 sum w_j^2 Z_j^T tau_j, weights from
+// the previous estimate's measured residuals.
+Estimate InstrumentalVariables(const Eigen::MatrixXd& W,
+                               const Eigen::VectorXd& tau,
+                               const Eigen::MatrixXd& Z,
+                               const Eigen::VectorXd& weight,
+                               int n) {
+  const Eigen::Index r = W.cols();
+  Eigen::MatrixXd ZtW = Eigen::MatrixXd::Zero(r, r);
+  Eigen::MatrixXd ZtZ = Eigen::MatrixXd::Zero(r, r);
+  Eigen::VectorXd Ztt = Eigen::VectorXd::Zero(r);
+  const Eigen::Index N = W.rows() / n;
+  Eigen::MatrixXd Zj(N, r), Wj(N, r);
+  Eigen::VectorXd tj(N);
+  for (int j = 0; j < n; ++j) {
+    for (Eigen::Index s = 0; s < N; ++s) {
+      Zj.row(s) = Z.row(s * n + j);
+      Wj.row(s) = W.row(s * n + j);
+      tj(s) = tau(s * n + j);
+    }
+    const double w2 = weight(j) * weight(j);
+    ZtW.noalias() += w2 * Zj.transpose() * Wj;
+    ZtZ.noalias() += w2 * Zj.transpose() * Zj;
+    Ztt.noalias() += w2 * Zj.transpose() * tj;
+  }
+  // Solved with the columns of W scaled to unit norm: their units differ
+  // by orders of magnitude.
+  const Eigen::VectorXd d =
+      W.colwise().norm().transpose().cwiseMax(1e-300).cwiseInverse();
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(d.asDiagonal() * ZtW *
+                                                d.asDiagonal());
+  Estimate e;
+  e.beta = d.asDiagonal() * lu.solve(d.asDiagonal() * Ztt);
+  const Eigen::MatrixXd A_inv =
+      d.asDiagonal() * lu.inverse() * d.asDiagonal();
+  // With weights 1/sigma_j the weighted noise is white of unit variance.
+  e.std = (A_inv * ZtZ * A_inv.transpose()).diagonal().cwiseMax(0).cwiseSqrt();
+  return e;
+}
+
+}  // namespace
+
+DynamicParameters ParametersFromBase(const RobotModel& model,
+                                     const BaseParameters& base,
+                                     const Eigen::VectorXd& beta) {
+  // K(:, independent) is the identity: beta on the leading parameters.
+  Eigen::VectorXd pi = Eigen::VectorXd::Zero(model.num_parameters());
+  for (int k = 0; k < base.rank; ++k) pi(base.independent[k]) = beta(k);
+  return model.FromVector(pi);
+}
+
+ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
+                                    const JointLog& log,
+                                    const ClosedLoopOptions& options) {
+  const int n = model.num_joints();
+  const char* name = options.method == ClosedLoopMethod::kTls  ? "tls"
+                     : options.method == ClosedLoopMethod::kIv ? "iv"
+                                                               : "didim";
+  IDENT_THROW_UNLESS(log.has_torque,
+                     "log: expected torque columns tau1..tau",
+                     n,
+                     ", got none");
+  const bool simulated = options.method != ClosedLoopMethod::kTls;
+  IDENT_THROW_UNLESS(!simulated || options.controller,
+                     "--method ",
+                     name,
+                     ": expected the controller the log was recorded under: "
+                     "--reference TRAJ.csv (and --nominal, --kp, --kd as for "
+                     "simulate --closed-loop), got no --reference");
+  const PreparedSegments prepared = PrepareSegments(log, options.preparation);
+  const double t0 = log.t(0);
+  if (simulated) {
+    const JointLog& ref = options.controller->reference;
+    IDENT_THROW_UNLESS(ref.num_samples() >= 2 && ref.has_velocity &&
+                           ref.has_acceleration,
+                       "--reference: expected a trajectory (t, q, qd, qdd) "
+                       "of at least 2 rows");
+    const double span = ref.t(ref.num_samples() - 1) - ref.t(0);
+    const double needed = log.t(log.num_samples() - 1) - t0;
+    const double step = ref.t(1) - ref.t(0);
+    IDENT_THROW_UNLESS(needed <= span + 0.5 * step,
+                       "--reference: expected a trajectory covering the log (",
+                       needed,
+                       " s), got one of ",
+                       span,
+                       " s");
+  }
+  ClosedLoopResult result;
+  result.base = ComputeBaseParameters(model, options.base);
+  const int r = result.base.rank;
+  const Eigen::MatrixXd rows = KeptBaseRows(
+      model,
+      result.base,
+      prepared,
+      [](const PreparedLog& segment,
+         Eigen::Index s,
+         Eigen::VectorXd* q,
+         Eigen::VectorXd* qd,
+         Eigen::VectorXd* qdd) {
+        *q = segment.log.q.row(s).transpose();
+        *qd = segment.log.qd.row(s).transpose();
+        *qdd = segment.log.qdd.row(s).transpose();
+      },
+      true);
+  const Eigen::MatrixXd W = rows.leftCols(r);
+  const Eigen::VectorXd tau = rows.col(r);
+  const Eigen::Index N = W.rows() / n;
+  result.samples = N;
+  double factor = 0.0;
+  for (const PreparedLog& s : prepared.segments) {
+    factor += s.noise_variance_factor * static_cast<double>(s.kept.size());
+  }
+  result.noise_variance_factor = N > 0 ? factor / static_cast<double>(N) : 1.0;
+  const double variance_factor = result.noise_variance_factor;
+  // WLS: the start of IV and DIDIM, the weights of TLS.
+  JointWeightedFit measured(n, r);
+  measured.AddRows(W, tau);
+  const JointWeightedSolution wls =
+      measured.Solve(true, options.rank_tolerance, variance_factor);
+  if (wls.termination_type != TerminationType::kConverged) {
+    std::string names;
+    for (int k = 0; k < r; ++k) {
+      if (!wls.determined[k]) {
+        names += (names.empty() ? "" : ", ") + result.base.combinations[k];
+      }
+    }
+    internal::ThrowInputError(
+        internal::StrCat("log: expected a log that excites every base "
+                         "parameter, got one that leaves ",
+                         names.empty() ? wls.message : names,
+                         " undetermined"));
+  }
+  result.condition_number = wls.condition_number;
+  const double dof = std::max(1.0, N - static_cast<double>(r) / n);
+  Eigen::VectorXd beta = wls.x;
+  Eigen::VectorXd beta_std = wls.covariance.diagonal().cwiseSqrt();
+  Eigen::VectorXd sigma = wls.joint_sigma;
+  const double tau_rms = std::sqrt(tau.squaredNorm() / std::max<double>(1, tau.size()));
+  // Weights 1/sigma_j, sigma_j floored so that no joint outweighs another
+  // by more than 1000 (and noise-free data get equal weights): extreme
+  // weights make the iteration amplify round-off.
+  auto weights = [&](const Eigen::VectorXd& s) {
+    const double floor = std::max(1e-9 * tau_rms, 1e-3 * s.maxCoeff());
+    return s.cwiseMax(floor + 1e-300).cwiseInverse().eval();
+  };
+  if (options.method == ClosedLoopMethod::kTls) {
+    // The weighted [W tau] through its factor [R z; 0 rho], columns scaled
+    // to unit norm so that the answer does not depend on units.
+    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(r + 1, r + 1);
+    F.topLeftCorner(r, r) = wls.R;
+    F.topRightCorner(r, 1) = wls.z;
+    F(r, r) = std::sqrt(wls.weighted_rss);
+    Eigen::VectorXd d = F.colwise().norm();
+    for (Eigen::Index k = 0; k <= r; ++k) {
+      if (!(d(k) > 0)) d(k) = 1.0;
+    }
+    const Eigen::MatrixXd Fs = F * d.cwiseInverse().asDiagonal();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Fs, Eigen::ComputeFullV);
+    const Eigen::VectorXd v = svd.matrixV().col(r);
+    const double s_min = svd.singularValues()(r);
+    IDENT_THROW_UNLESS(std::abs(v(r)) > 1e-12,
+                       "--method tls: the torque column is (nearly) "
+                       "orthogonal to the smallest singular direction; no "
+                       "TLS solution");
+    const Eigen::VectorXd x_s = -v.head(r) / v(r);
+    beta = x_s.cwiseProduct(d.head(r).cwiseInverse()) * d(r);
+    // Cov(x_s) ~ sigma^2 (1 + |x_s|^2) (A^T A - s_min^2 I)^-1, sigma^2 =
+    // s_min^2 / (rows - r): the first-order TLS covariance.
+    const Eigen::MatrixXd As = Fs.leftCols(r);
+    Eigen::MatrixXd normal = As.transpose() * As;
+    normal.diagonal().array() -= s_min * s_min;
+    const double rows_count = static_cast<double>(N) * n;
+    const double s2 = s_min * s_min / std::max(1.0, rows_count - r);
+    const Eigen::VectorXd scale = d.head(r).cwiseInverse() * d(r);
+    const Eigen::MatrixXd cov_s = s2 * (1.0 + x_s.squaredNorm()) *
+                                  normal.inverse();
+    beta_std = (variance_factor * cov_s.diagonal())
+                   .cwiseMax(0)
+                   .cwiseSqrt()
+                   .cwiseProduct(scale);
+    result.iterations = 1;
+    result.converged = beta.allFinite();
+    result.std_source = "first-order TLS covariance (column-scaled)";
+    sigma = (ResidualSquares(W, tau, beta, n) / dof).cwiseSqrt();
+  } else {
+    const ClosedLoopController& controller = *options.controller;
+    result.std_source =
+        options.method == ClosedLoopMethod::kIv
+            ? "IV covariance (Z^T W)^-1 Z^T Z (W^T Z)^-1, per-joint weights"
+            : "least squares on the simulated-state regressor, per-joint "
+              "weights";
+    Eigen::MatrixXd last_Z;
+    for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
+      JointLog sim;
+      try {
+        sim = SimulateLoop(model, result.base, beta, controller);
+      } catch (const InputError& e) {
+        result.message = std::string("the closed-loop simulation failed: ") +
+                         e.what();
+        break;
+      }
+      const Eigen::MatrixXd Z = KeptBaseRows(
+          model,
+          result.base,
+          prepared,
+          [&](const PreparedLog& segment,
+              Eigen::Index s,
+              Eigen::VectorXd* q,
+              Eigen::VectorXd* qd,
+              Eigen::VectorXd* qdd) {
+            InterpolateState(sim, segment.log.t(s) - t0, q, qd, qdd);
+          },
+          false);
+      Estimate next;
+      last_Z = Z;
+      if (options.method == ClosedLoopMethod::kIv) {
+        next = InstrumentalVariables(W, tau, Z, weights(sigma), n);
+        next.std *= std::sqrt(variance_factor);
+        next.joint_sigma = (ResidualSquares(W, tau, next.beta, n) / dof)
+                               .cwiseSqrt();
+      } else {
+        JointWeightedFit fit(n, r);
+        fit.AddRows(Z, tau);
+        const JointWeightedSolution s =
+            fit.Solve(true, options.rank_tolerance, variance_factor);
+        IDENT_THROW_UNLESS(s.termination_type == TerminationType::kConverged,
+                           "--method didim: the simulated states do not "
+                           "excite every base parameter (",
+                           s.message,
+                           ")");
+        next.beta = s.x;
+        next.std = s.covariance.diagonal().cwiseSqrt();
+        next.joint_sigma = s.joint_sigma;
+      }
+      IDENT_THROW_UNLESS(next.beta.allFinite(),
+                         "--method ",
+                         name,
+                         ": the estimate is not finite");
+      // The step in units of each parameter's std, floored at round-off
+      // (noise-free data leave std ~ 0).
+      const double size = next.beta.cwiseAbs().maxCoeff();
+      const double moved =
+          ((next.beta - beta).cwiseAbs().array() /
+           (next.std.array() +
+            1e-8 * (next.beta.cwiseAbs().array() + 1e-6 * size) + 1e-300))
+              .maxCoeff();
+
+      beta = next.beta;
+      beta_std = next.std;
+      sigma = next.joint_sigma;
+      result.iterations = iteration;
+      if (moved < options.step_tolerance) {
+        result.converged = true;
+        break;
+      }
+    }
+    // The residuals the estimate's error is made of: of the measured
+    // regressor for IV, of the simulated one for DIDIM.
+    if (last_Z.size() > 0) {
+      const Eigen::VectorXd residual =
+          options.method == ClosedLoopMethod::kIv ? Eigen::VectorXd(tau - W * beta)
+                                                  : Eigen::VectorXd(tau - last_Z * beta);
+      result.residual_correlation_factor = ResidualCorrelationFactor(residual, n);
+      beta_std *= std::sqrt(result.residual_correlation_factor);
+    }
+    if (result.message.empty()) {
+      result.message =
+          result.converged
+              ? internal::StrCat("converged in ", result.iterations,
+                                 " iterations")
+              : internal::StrCat("no convergence in ", result.iterations,
+                                 " iterations");
+    }
+  }
+  if (result.message.empty()) result.message = "converged";
+  result.beta = beta;
+  result.beta_std = beta_std;
+  result.joint_sigma = sigma;
+  const Eigen::VectorXd ss = ResidualSquares(W, tau, beta, n);
+  result.residual_rms = (ss / std::max<double>(1, N)).cwiseSqrt();
+  result.relative_error =
+      tau.squaredNorm() > 0 ? std::sqrt(ss.sum() / tau.squaredNorm()) : 0.0;
+  // Plots: up to 1000 evenly spaced kept samples.
+  const Eigen::Index stride = std::max<Eigen::Index>(1, (N + 999) / 1000);
+  const Eigen::Index shown = (N + stride - 1) / stride;
+  result.plot_t.resize(shown);
+  result.plot_measured.resize(shown, n);
+  result.plot_predicted.resize(shown, n);
+  std::vector<double> times;
+  for (const PreparedLog& segment : prepared.segments) {
+    for (const Eigen::Index s : segment.kept) times.push_back(segment.log.t(s));
+  }
+  for (Eigen::Index k = 0; k < shown; ++k) {
+    const Eigen::Index s = k * stride;
+    result.plot_t(k) = times[static_cast<size_t>(s)];
+    result.plot_measured.row(k) = tau.segment(s * n, n).transpose();
+    result.plot_predicted.row(k) =
+        (W.middleRows(s * n, n) * beta).transpose();
+  }
+  return result;
+}
+
+}  // namespace ident

@@ -1,0 +1,87 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "ident/base_parameters.h"
+#include "ident/log_preparation.h"
+#include "ident/log_reader.h"
+#include "ident/robot_model.h"
+
+namespace ident {
+
+/// The controller a closed-loop log was recorded under, as `simulate
+/// --closed-loop` models it: tau = ID(nominal; q_d, qd_d, qdd_d) +
+/// Kp (q_d - q) + Kd (qd_d - qd), held over each reference row.
+struct ClosedLoopController {
+  JointLog reference;        // the rows tracked: t, q, qd, qdd
+  DynamicParameters nominal;  // the computed-torque model
+  Eigen::VectorXd kp, kd;    // empty: simulate's defaults
+  int substeps = 4;          // RK4 steps per reference row
+};
+
+enum class ClosedLoopMethod {
+  kTls,    // total least squares on the weighted [W_b tau]
+  kIv,     // instrumental variables from the simulated closed loop
+  kDidim,  // direct and inverse dynamic identification
+};
+
+struct ClosedLoopOptions {
+  ClosedLoopMethod method = ClosedLoopMethod::kIv;
+  PreparationOptions preparation;
+  BaseParametersOptions base;
+  /// Required by IV and DIDIM.
+  std::optional<ClosedLoopController> controller;
+  int max_iterations = 20;
+  /// Converged when no base parameter moves by more than this many of its
+  /// standard deviations in an iteration.
+  double step_tolerance = 1e-2;
+  double rank_tolerance = 1e-8;
+};
+
+struct ClosedLoopResult {
+  BaseParameters base;
+  Eigen::VectorXd beta, beta_std;
+  int iterations = 0;
+  bool converged = false;
+  std::string message;
+  std::string std_source;  // how beta_std was obtained
+  Eigen::Index samples = 0;
+  double condition_number = 0.0;  // of the weighted W_b (unit columns)
+  double noise_variance_factor = 1.0;
+  /// Long-run over pointwise variance of the residuals (Bartlett), by
+  /// which the variance of beta is scaled (IV, DIDIM).
+  double residual_correlation_factor = 1.0;
+  Eigen::VectorXd joint_sigma;   // per joint noise used for the weights
+  Eigen::VectorXd residual_rms;  // tau - W_b beta, measured states
+  double relative_error = 0.0;
+  /// Up to 1000 evenly spaced samples for the plots.
+  Eigen::VectorXd plot_t;
+  Eigen::MatrixXd plot_measured, plot_predicted;
+};
+
+/// Base parameters from a log by an estimator meant for closed-loop data,
+/// all weighted per joint as WLS is:
+/// - TLS: the smallest right singular vector of [W_b tau], with the
+///   first-order covariance of Van Huffel and Vandewalle;
+/// - IV (Janot, Vandanjon, Gautier 2014): the instruments are W_b at the
+///   states of the closed loop simulated with the previous estimate,
+///   beta = (Z^T W_b)^-1 Z^T tau, iterated from WLS; covariance
+///   (Z^T W)^-1 Z^T Z (W^T Z)^-1 sigma^2;
+/// - DIDIM (Gautier, Janot, Vandanjon 2013): Gauss-Newton on the simulated
+///   torque, whose Jacobian is W_b at the simulated states: the measured
+///   tau regressed on them, iterated from WLS; covariance of that LS.
+/// @throws InputError when the log lacks torques, a controller is needed
+/// and missing, or the reference does not cover the log.
+ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
+                                    const JointLog& log,
+                                    const ClosedLoopOptions& options);
+
+/// Full standard parameters whose base projection is beta (the minimum-norm
+/// solution of K pi = beta): the same dynamics for every state.
+DynamicParameters ParametersFromBase(const RobotModel& model,
+                                     const BaseParameters& base,
+                                     const Eigen::VectorXd& beta);
+
+}  // namespace ident

@@ -1,0 +1,185 @@
+#include "ident/closed_loop_estimation.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "ident/identification.h"
+#include "ident/measurement_simulation.h"
+#include "tests/test_support.h"
+
+namespace ident {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A closed-loop log (PD + computed torque whose model is 10 % light, so
+// that the robot does not track exactly) along a Fourier reference.
+struct ClosedLoopCase {
+  RobotModel model;
+  ClosedLoopController controller;
+  SimulatedLog sim;
+};
+
+ClosedLoopCase Simulate(const std::string& name,
+                        const MeasurementNoise& noise,
+                        std::uint32_t seed,
+                        double seconds = 10.0,
+                        double rate = 200.0) {
+  ClosedLoopCase c{testing::LoadDataset(name), {}, {}};
+  c.controller.reference =
+      testing::FourierTrajectory(c.model, seconds, rate, 5, 11);
+  c.controller.nominal = *c.model.parameters();
+  c.controller.nominal.links *= 0.9;
+  SimulationOptions options;
+  options.closed_loop = true;
+  options.nominal = c.controller.nominal;
+  options.seed = seed;
+  c.sim = SimulateMeasurements(c.model,
+                               *c.model.parameters(),
+                               c.controller.reference,
+                               options,
+                               noise);
+  return c;
+}
+
+Eigen::VectorXd TrueBase(const RobotModel& model, const BaseParameters& base) {
+  return base.K * model.ToVector(*model.parameters());
+}
+
+class NoiseFreeClosedLoop : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(NoiseFreeClosedLoop, EveryMethodReturnsTheTruth) {
+  const ClosedLoopCase c = Simulate(GetParam(), {}, 1);
+  for (const ClosedLoopMethod method :
+       {ClosedLoopMethod::kTls, ClosedLoopMethod::kIv,
+        ClosedLoopMethod::kDidim}) {
+    ClosedLoopOptions options;
+    options.method = method;
+    options.controller = c.controller;
+    const ClosedLoopResult r = IdentifyClosedLoop(c.model, c.sim.log, options);
+    EXPECT_TRUE(r.converged) << r.message;
+    const Eigen::VectorXd truth = TrueBase(c.model, r.base);
+    for (int k = 0; k < r.base.rank; ++k) {
+      ASSERT_NEAR(r.beta(k), truth(k), 1e-6 * std::max(1.0, std::abs(truth(k))))
+          << int(method) << " " << r.base.combinations[k];
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models,
+                         NoiseFreeClosedLoop,
+                         ::testing::Values("puma560", "panda"));
+
+// Positions with noise, rates derived through a low-pass: OLS is biased by
+// the noise in W_b; IV and DIDIM are not, and their errors over the
+// reported sigma pass the tests WLS passes on open-loop logs.
+class NoisyClosedLoop : public ::testing::TestWithParam<ClosedLoopMethod> {};
+
+TEST_P(NoisyClosedLoop, ErrorsAreWithinTheReportedUncertainty) {
+  const std::string name = "puma560";
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.5);
+  noise.position_sigma = Eigen::VectorXd::Constant(6, 2e-4);
+  constexpr int kSeeds = 12;
+  std::vector<double> z;
+  Eigen::MatrixXd errors, stds;
+  for (std::uint32_t seed = 1; seed <= kSeeds; ++seed) {
+    ClosedLoopCase c = Simulate(name, noise, seed);
+    ClosedLoopOptions options;
+    options.method = GetParam();
+    options.controller = c.controller;
+    options.preparation.cutoff_hz = 10.0;
+    options.preparation.derive_rates = true;
+    options.preparation.margin = 20;
+    const ClosedLoopResult r = IdentifyClosedLoop(c.model, c.sim.log, options);
+    ASSERT_TRUE(r.converged) << r.message;
+    const Eigen::VectorXd e = r.beta - TrueBase(c.model, r.base);
+    if (errors.size() == 0) {
+      errors.resize(kSeeds, e.size());
+      stds.resize(kSeeds, e.size());
+    }
+    errors.row(seed - 1) = e.transpose();
+    stds.row(seed - 1) = r.beta_std.transpose();
+    for (int k = 0; k < e.size(); ++k) z.push_back(e(k) / r.beta_std(k));
+  }
+  int inside = 0;
+  double mean_z2 = 0.0;
+  for (double v : z) {
+    inside += std::abs(v) < 2.5;
+    mean_z2 += v * v / z.size();
+  }
+  EXPECT_GE(inside, 0.9 * z.size());
+  EXPECT_GT(mean_z2, 0.5);
+  EXPECT_LT(mean_z2, 2.0);
+  std::vector<double> ratios;
+  for (int k = 0; k < errors.cols(); ++k) {
+    ratios.push_back(std::sqrt(errors.col(k).squaredNorm() / kSeeds) /
+                     stds.col(k).mean());
+  }
+  std::nth_element(
+      ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  EXPECT_NEAR(ratios[ratios.size() / 2], 1.0, 0.3);
+  std::printf("%d of %zu |z| < 2.5, mean z^2 %.3f, median spread/sigma %.3f\n",
+              inside,
+              z.size(),
+              mean_z2,
+              ratios[ratios.size() / 2]);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods,
+                         NoisyClosedLoop,
+                         ::testing::Values(ClosedLoopMethod::kIv,
+                                           ClosedLoopMethod::kDidim));
+
+TEST(ClosedLoop, IvAndDidimNeedTheController) {
+  const ClosedLoopCase c = Simulate("puma560", {}, 1, 2.0);
+  ClosedLoopOptions options;
+  options.method = ClosedLoopMethod::kIv;
+  EXPECT_THAT([&] { IdentifyClosedLoop(c.model, c.sim.log, options); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("--reference")));
+}
+
+TEST(ClosedLoop, AReferenceShorterThanTheLogIsRefused) {
+  ClosedLoopCase c = Simulate("puma560", {}, 1, 4.0);
+  ClosedLoopOptions options;
+  options.method = ClosedLoopMethod::kDidim;
+  options.controller = c.controller;
+  options.controller->reference =
+      testing::FourierTrajectory(c.model, 2.0, 200.0, 5, 11);
+  EXPECT_THAT([&] { IdentifyClosedLoop(c.model, c.sim.log, options); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("covering")));
+}
+
+TEST(ParametersFromBase, HaveTheBaseParametersGiven) {
+  const RobotModel model = testing::LoadDataset("panda");
+  const BaseParameters base = ComputeBaseParameters(model);
+  const Eigen::VectorXd beta = TrueBase(model, base);
+  const Eigen::VectorXd again =
+      base.K * model.ToVector(ParametersFromBase(model, base, beta));
+  EXPECT_TRUE(testing::MatricesNear(again, beta, 1e-14));
+}
+
+TEST(ScratchClosedLoop, Iterations) {
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.5);
+  noise.position_sigma = Eigen::VectorXd::Constant(6, 2e-4);
+  ClosedLoopCase c = Simulate("puma560", noise, 1);
+  for (int it : {0, 1, 2, 3, 4}) {
+    ClosedLoopOptions options;
+    options.method = ClosedLoopMethod::kIv;
+    options.controller = c.controller;
+    options.preparation.cutoff_hz = 10.0;
+    options.preparation.derive_rates = true;
+    options.preparation.margin = 20;
+    options.max_iterations = it;
+    const ClosedLoopResult r = IdentifyClosedLoop(c.model, c.sim.log, options);
+    const Eigen::VectorXd e = r.beta - TrueBase(c.model, r.base);
+    std::printf("it %d: |e/std| max %g rms %g\n", it,
+                e.cwiseQuotient(r.beta_std).cwiseAbs().maxCoeff(),
+                e.cwiseQuotient(r.beta_std).norm() / std::sqrt(e.size()));
+  }
+}
+}  // namespace
+}  // namespace ident
