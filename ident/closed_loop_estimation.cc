@@ -1,6 +1,7 @@
 #include "ident/closed_loop_estimation.h"
 
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -158,43 +159,35 @@ struct Estimate {
   Eigen::VectorXd joint_sigma;
 };
 
-// IV: beta = (sum w_j^2 Z_j^T W_j)^-1 sum w_j^2 Z_j^T tau_j, weights from
-// the previous estimate's measured residuals.
+// IV: beta = (Z_w^T W_w)^-1 Z_w^T tau_w with rows weighted per joint
+// (weights from the previous estimate's measured residuals), through the
+// QR of Z_w: with Q^T the first r rows of its reflectors applied,
+// C = Q^T W_w and beta = C^-1 Q^T tau_w, whose conditioning is that of
+// W_w rather than its square; the covariance (Z^T W)^-1 Z^T Z (W^T Z)^-1
+// is C^-1 C^-T (weighted noise of unit variance). Columns are scaled to
+// unit norm first: their units differ by orders of magnitude.
 Estimate InstrumentalVariables(const Eigen::MatrixXd& W,
                                const Eigen::VectorXd& tau,
                                const Eigen::MatrixXd& Z,
                                const Eigen::VectorXd& weight,
                                int n) {
-  const Eigen::Index r = W.cols();
-  Eigen::MatrixXd ZtW = Eigen::MatrixXd::Zero(r, r);
-  Eigen::MatrixXd ZtZ = Eigen::MatrixXd::Zero(r, r);
-  Eigen::VectorXd Ztt = Eigen::VectorXd::Zero(r);
-  const Eigen::Index N = W.rows() / n;
-  Eigen::MatrixXd Zj(N, r), Wj(N, r);
-  Eigen::VectorXd tj(N);
-  for (int j = 0; j < n; ++j) {
-    for (Eigen::Index s = 0; s < N; ++s) {
-      Zj.row(s) = Z.row(s * n + j);
-      Wj.row(s) = W.row(s * n + j);
-      tj(s) = tau(s * n + j);
-    }
-    const double w2 = weight(j) * weight(j);
-    ZtW.noalias() += w2 * Zj.transpose() * Wj;
-    ZtZ.noalias() += w2 * Zj.transpose() * Zj;
-    Ztt.noalias() += w2 * Zj.transpose() * tj;
-  }
-  // Solved with the columns of W scaled to unit norm: their units differ
-  // by orders of magnitude.
+  const Eigen::Index r = W.cols(), rows = W.rows();
+  Eigen::VectorXd w(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) w(i) = weight(i % n);
   const Eigen::VectorXd d =
       W.colwise().norm().transpose().cwiseMax(1e-300).cwiseInverse();
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(d.asDiagonal() * ZtW *
-                                                d.asDiagonal());
+  const Eigen::MatrixXd Zw = w.asDiagonal() * Z * d.asDiagonal();
+  Eigen::MatrixXd Ww_tau(rows, r + 1);
+  Ww_tau.leftCols(r) = w.asDiagonal() * W * d.asDiagonal();
+  Ww_tau.col(r) = w.cwiseProduct(tau);
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Zw);
+  Ww_tau.applyOnTheLeft(qr.householderQ().adjoint());
+  const Eigen::MatrixXd C = Ww_tau.topLeftCorner(r, r);
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(C);
   Estimate e;
-  e.beta = d.asDiagonal() * lu.solve(d.asDiagonal() * Ztt);
-  const Eigen::MatrixXd A_inv =
-      d.asDiagonal() * lu.inverse() * d.asDiagonal();
-  // With weights 1/sigma_j the weighted noise is white of unit variance.
-  e.std = (A_inv * ZtZ * A_inv.transpose()).diagonal().cwiseMax(0).cwiseSqrt();
+  e.beta = d.asDiagonal() * lu.solve(Ww_tau.topRightCorner(r, 1));
+  const Eigen::MatrixXd C_inv = lu.inverse();
+  e.std = d.cwiseProduct((C_inv * C_inv.transpose()).diagonal().cwiseMax(0).cwiseSqrt());
   return e;
 }
 
@@ -344,22 +337,18 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
     sigma = (ResidualSquares(W, tau, beta, n) / dof).cwiseSqrt();
   } else {
     const ClosedLoopController& controller = *options.controller;
-    result.std_source =
-        options.method == ClosedLoopMethod::kIv
-            ? "IV covariance (Z^T W)^-1 Z^T Z (W^T Z)^-1, per-joint weights"
-            : "least squares on the simulated-state regressor, per-joint "
-              "weights";
-    Eigen::MatrixXd last_Z;
-    for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
+    // W_b at the states of the loop simulated with beta (false when the
+    // simulation fails: parameters whose M(q) is not positive definite).
+    std::string failure;
+    auto simulated_rows = [&](const Eigen::VectorXd& b, Eigen::MatrixXd* Z) {
       JointLog sim;
       try {
-        sim = SimulateLoop(model, result.base, beta, controller);
+        sim = SimulateLoop(model, result.base, b, controller);
       } catch (const InputError& e) {
-        result.message = std::string("the closed-loop simulation failed: ") +
-                         e.what();
-        break;
+        failure = std::string("the closed-loop simulation failed: ") + e.what();
+        return false;
       }
-      const Eigen::MatrixXd Z = KeptBaseRows(
+      *Z = KeptBaseRows(
           model,
           result.base,
           prepared,
@@ -371,14 +360,62 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
             InterpolateState(sim, segment.log.t(s) - t0, q, qd, qdd);
           },
           false);
-      Estimate next;
-      last_Z = Z;
-      if (options.method == ClosedLoopMethod::kIv) {
-        next = InstrumentalVariables(W, tau, Z, weights(sigma), n);
-        next.std *= std::sqrt(variance_factor);
-        next.joint_sigma = (ResidualSquares(W, tau, next.beta, n) / dof)
-                               .cwiseSqrt();
-      } else {
+      return true;
+    };
+    // The step in units of each parameter's std, floored at round-off
+    // (noise-free data leave std ~ 0).
+    auto moved = [](const Eigen::VectorXd& step, const Eigen::VectorXd& b,
+                    const Eigen::VectorXd& sd) {
+      const double size = b.cwiseAbs().maxCoeff();
+      return (step.cwiseAbs().array() /
+              (sd.array() + 1e-8 * (b.cwiseAbs().array() + 1e-6 * size) +
+               1e-300))
+          .maxCoeff();
+    };
+    Eigen::MatrixXd Z;
+    if (!simulated_rows(beta, &Z)) {
+      internal::ThrowInputError(internal::StrCat(
+          "--method ", name, ": from the WLS estimate, ", failure));
+    }
+    if (options.method == ClosedLoopMethod::kIv) {
+      result.std_source =
+          "IV covariance (Z^T W)^-1 Z^T Z (W^T Z)^-1, per-joint weights, "
+          "scaled by the residuals' long-run variance";
+      for (int iteration = 1; iteration <= options.max_iterations;
+           ++iteration) {
+        const Estimate next =
+            InstrumentalVariables(W, tau, Z, weights(sigma), n);
+        IDENT_THROW_UNLESS(next.beta.allFinite(),
+                           "--method iv: the estimate is not finite");
+        const double step = moved(next.beta - beta, next.beta, next.std);
+        beta = next.beta;
+        beta_std = next.std * std::sqrt(variance_factor);
+        sigma = (ResidualSquares(W, tau, beta, n) / dof).cwiseSqrt();
+        result.iterations = iteration;
+        if (step < options.step_tolerance) {
+          result.converged = true;
+          break;
+        }
+        if (!simulated_rows(beta, &Z)) break;
+      }
+      result.residual_correlation_factor =
+          ResidualCorrelationFactor(tau - W * beta, n);
+    } else {
+      // Gauss-Newton on the simulated torque Z(beta) beta with the
+      // Jacobian Z(beta) (the states' sensitivity to beta neglected), the
+      // step halved until the weighted output error falls.
+      result.std_source =
+          "least squares on the simulated-state regressor, per-joint "
+          "weights, scaled by the residuals' long-run variance";
+      auto cost = [&](const Eigen::MatrixXd& Zb, const Eigen::VectorXd& b,
+                      const Eigen::VectorXd& w) {
+        const Eigen::VectorXd ss = ResidualSquares(Zb, tau, b, n);
+        return ss.dot(w.cwiseProduct(w));
+      };
+      sigma = (ResidualSquares(Z, tau, beta, n) / dof).cwiseSqrt();
+      for (int iteration = 1; iteration <= options.max_iterations;
+           ++iteration) {
+        const Eigen::VectorXd w = weights(sigma);
         JointWeightedFit fit(n, r);
         fit.AddRows(Z, tau);
         const JointWeightedSolution s =
@@ -388,49 +425,50 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
                            "excite every base parameter (",
                            s.message,
                            ")");
-        next.beta = s.x;
-        next.std = s.covariance.diagonal().cwiseSqrt();
-        next.joint_sigma = s.joint_sigma;
+        const Eigen::VectorXd sd = s.covariance.diagonal().cwiseSqrt();
+        const Eigen::VectorXd full_step = s.x - beta;
+        const double before = cost(Z, beta, w);
+        double alpha = 1.0;
+        Eigen::MatrixXd Z_trial;
+        Eigen::VectorXd trial;
+        bool accepted = false;
+        for (int halving = 0; halving < 8; ++halving, alpha *= 0.5) {
+          trial = beta + alpha * full_step;
+          if (simulated_rows(trial, &Z_trial) &&
+              cost(Z_trial, trial, w) <= before) {
+            accepted = true;
+            break;
+          }
+        }
+        result.iterations = iteration;
+        beta_std = sd;
+        if (!accepted) {
+          // No step lowers the output error: beta is its minimiser to
+          // within the smallest step tried.
+          result.converged = moved(alpha * full_step, beta, sd) <
+                             options.step_tolerance * 100;
+          break;
+        }
+        const double step = moved(alpha * full_step, trial, sd);
+        beta = trial;
+        Z = Z_trial;
+        sigma = (ResidualSquares(Z, tau, beta, n) / dof).cwiseSqrt();
+        if (step < options.step_tolerance) {
+          result.converged = true;
+          break;
+        }
       }
-      IDENT_THROW_UNLESS(next.beta.allFinite(),
-                         "--method ",
-                         name,
-                         ": the estimate is not finite");
-      // The step in units of each parameter's std, floored at round-off
-      // (noise-free data leave std ~ 0).
-      const double size = next.beta.cwiseAbs().maxCoeff();
-      const double moved =
-          ((next.beta - beta).cwiseAbs().array() /
-           (next.std.array() +
-            1e-8 * (next.beta.cwiseAbs().array() + 1e-6 * size) + 1e-300))
-              .maxCoeff();
-
-      beta = next.beta;
-      beta_std = next.std;
-      sigma = next.joint_sigma;
-      result.iterations = iteration;
-      if (moved < options.step_tolerance) {
-        result.converged = true;
-        break;
-      }
+      result.residual_correlation_factor =
+          ResidualCorrelationFactor(tau - Z * beta, n);
     }
-    // The residuals the estimate's error is made of: of the measured
-    // regressor for IV, of the simulated one for DIDIM.
-    if (last_Z.size() > 0) {
-      const Eigen::VectorXd residual =
-          options.method == ClosedLoopMethod::kIv ? Eigen::VectorXd(tau - W * beta)
-                                                  : Eigen::VectorXd(tau - last_Z * beta);
-      result.residual_correlation_factor = ResidualCorrelationFactor(residual, n);
-      beta_std *= std::sqrt(result.residual_correlation_factor);
-    }
-    if (result.message.empty()) {
-      result.message =
-          result.converged
-              ? internal::StrCat("converged in ", result.iterations,
-                                 " iterations")
-              : internal::StrCat("no convergence in ", result.iterations,
-                                 " iterations");
-    }
+    beta_std *= std::sqrt(result.residual_correlation_factor);
+    result.message =
+        result.converged
+            ? internal::StrCat("converged in ", result.iterations,
+                               " iterations")
+            : internal::StrCat("no convergence in ", result.iterations,
+                               " iterations", failure.empty() ? "" : ": ",
+                               failure);
   }
   if (result.message.empty()) result.message = "converged";
   result.beta = beta;

@@ -22,19 +22,26 @@ struct ClosedLoopCase {
   SimulatedLog sim;
 };
 
+// The controller runs at 1 kHz (RK4, one step per cycle) and the log keeps
+// every `log_every`-th cycle: the torque held over a cycle then changes
+// little from one logged sample to the next, as on a real robot whose
+// controller runs faster than its log.
 ClosedLoopCase Simulate(const std::string& name,
                         const MeasurementNoise& noise,
                         std::uint32_t seed,
                         double seconds = 10.0,
-                        double rate = 200.0) {
+                        int log_every = 5) {
   ClosedLoopCase c{testing::LoadDataset(name), {}, {}};
   c.controller.reference =
-      testing::FourierTrajectory(c.model, seconds, rate, 5, 11);
+      testing::FourierTrajectory(c.model, seconds, 1000.0, 5, 11);
+  c.controller.substeps = 1;
   c.controller.nominal = *c.model.parameters();
   c.controller.nominal.links *= 0.9;
   SimulationOptions options;
   options.closed_loop = true;
   options.nominal = c.controller.nominal;
+  options.substeps = 1;
+  options.log_every = log_every;
   options.seed = seed;
   c.sim = SimulateMeasurements(c.model,
                                *c.model.parameters(),
@@ -93,6 +100,8 @@ TEST_P(NoisyClosedLoop, ErrorsAreWithinTheReportedUncertainty) {
     options.preparation.cutoff_hz = 10.0;
     options.preparation.derive_rates = true;
     options.preparation.margin = 20;
+    // sign(qd) is ill-defined at reversals, where derived rates also jump.
+    options.preparation.min_speed = 0.05;
     const ClosedLoopResult r = IdentifyClosedLoop(c.model, c.sim.log, options);
     ASSERT_TRUE(r.converged) << r.message;
     const Eigen::VectorXd e = r.beta - TrueBase(c.model, r.base);
@@ -147,7 +156,7 @@ TEST(ClosedLoop, AReferenceShorterThanTheLogIsRefused) {
   options.method = ClosedLoopMethod::kDidim;
   options.controller = c.controller;
   options.controller->reference =
-      testing::FourierTrajectory(c.model, 2.0, 200.0, 5, 11);
+      testing::FourierTrajectory(c.model, 2.0, 1000.0, 5, 11);
   EXPECT_THAT([&] { IdentifyClosedLoop(c.model, c.sim.log, options); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("covering")));
 }
@@ -161,25 +170,5 @@ TEST(ParametersFromBase, HaveTheBaseParametersGiven) {
   EXPECT_TRUE(testing::MatricesNear(again, beta, 1e-14));
 }
 
-TEST(ScratchClosedLoop, Iterations) {
-  MeasurementNoise noise;
-  noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.5);
-  noise.position_sigma = Eigen::VectorXd::Constant(6, 2e-4);
-  ClosedLoopCase c = Simulate("puma560", noise, 1);
-  for (int it : {0, 1, 2, 3, 4}) {
-    ClosedLoopOptions options;
-    options.method = ClosedLoopMethod::kIv;
-    options.controller = c.controller;
-    options.preparation.cutoff_hz = 10.0;
-    options.preparation.derive_rates = true;
-    options.preparation.margin = 20;
-    options.max_iterations = it;
-    const ClosedLoopResult r = IdentifyClosedLoop(c.model, c.sim.log, options);
-    const Eigen::VectorXd e = r.beta - TrueBase(c.model, r.base);
-    std::printf("it %d: |e/std| max %g rms %g\n", it,
-                e.cwiseQuotient(r.beta_std).cwiseAbs().maxCoeff(),
-                e.cwiseQuotient(r.beta_std).norm() / std::sqrt(e.size()));
-  }
-}
 }  // namespace
 }  // namespace ident
