@@ -20,3 +20,7 @@ target_compile_definitions(excitation_benchmark PRIVATE
 add_executable(long_log_writer long_log_writer.cc)
 target_compile_options(long_log_writer PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(long_log_writer PRIVATE excitation)
+
+add_executable(closed_loop_monte_carlo closed_loop_monte_carlo.cc)
+target_compile_options(closed_loop_monte_carlo PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(closed_loop_monte_carlo PRIVATE excitation)

@@ -93,7 +93,13 @@ JointLog SimulateLoop(const RobotModel& model,
   options.kp = controller.kp;
   options.kd = controller.kd;
   options.nominal.emplace(controller.nominal);
-  options.substeps = controller.substeps;
+  const JointLog& ref = controller.reference;
+  const double step = (ref.t(ref.num_samples() - 1) - ref.t(0)) /
+                      static_cast<double>(ref.num_samples() - 1);
+  options.substeps = controller.substeps > 0
+                         ? controller.substeps
+                         : std::max(1, static_cast<int>(std::ceil(
+                                           step / 0.002 - 1e-9)));
   JointLog states = SimulateMeasurements(model,
                                          ParametersFromBase(model, base, beta),
                                          controller.reference,
@@ -192,6 +198,40 @@ Estimate InstrumentalVariables(const Eigen::MatrixXd& W,
 }
 
 }  // namespace
+
+IdentificationResult ToIdentificationResult(const ClosedLoopResult& c,
+                                            ClosedLoopMethod method) {
+  IdentificationResult r;
+  r.method = method == ClosedLoopMethod::kTls  ? EstimationMethod::kTls
+             : method == ClosedLoopMethod::kIv ? EstimationMethod::kIv
+                                               : EstimationMethod::kDidim;
+  r.termination_type = c.beta.allFinite() ? TerminationType::kConverged
+                                          : TerminationType::kNonFinite;
+  r.message = c.message;
+  r.base = c.base;
+  r.beta = c.beta;
+  r.beta_std = c.beta_std;
+  r.samples = c.samples;
+  r.condition_number = c.condition_number;
+  r.joint_sigma = c.joint_sigma;
+  r.noise_variance_factor = c.noise_variance_factor;
+  r.residual_rms = c.residual_rms;
+  r.relative_error = c.relative_error;
+  LogFigures figures;
+  figures.samples = c.samples;
+  figures.residual_rms = c.residual_rms;
+  figures.relative_error = c.relative_error;
+  r.logs.push_back(figures);
+  r.plot_t = c.plot_t;
+  r.plot_measured = c.plot_measured;
+  r.plot_predicted = c.plot_predicted;
+  r.estimator = EstimatorSummary{c.iterations,
+                                 c.converged,
+                                 c.message,
+                                 c.std_source,
+                                 c.residual_correlation_factor};
+  return r;
+}
 
 DynamicParameters ParametersFromBase(const RobotModel& model,
                                      const BaseParameters& base,
@@ -372,10 +412,21 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
                1e-300))
           .maxCoeff();
     };
+    // From the WLS estimate; when noise in W_b has biased it so far that
+    // its M(q) is not positive definite, from the controller's model (the
+    // a priori parameters DIDIM starts from).
     Eigen::MatrixXd Z;
     if (!simulated_rows(beta, &Z)) {
-      internal::ThrowInputError(internal::StrCat(
-          "--method ", name, ": from the WLS estimate, ", failure));
+      const Eigen::VectorXd nominal =
+          result.base.K * model.ToVector(controller.nominal);
+      if (!simulated_rows(nominal, &Z)) {
+        internal::ThrowInputError(internal::StrCat(
+            "--method ", name, ": from the WLS estimate and from the ",
+            "controller's model, ", failure));
+      }
+      beta = nominal;
+      result.started_from_nominal = true;
+      failure.clear();
     }
     if (options.method == ClosedLoopMethod::kIv) {
       result.std_source =

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "ident/base_parameters.h"
+#include "ident/identification.h"
 #include "ident/log_preparation.h"
 #include "ident/log_reader.h"
 #include "ident/robot_model.h"
@@ -18,7 +19,10 @@ struct ClosedLoopController {
   JointLog reference;        // the rows tracked: t, q, qd, qdd
   DynamicParameters nominal;  // the computed-torque model
   Eigen::VectorXd kp, kd;    // empty: simulate's defaults
-  int substeps = 4;          // RK4 steps per reference row
+  /// RK4 steps per reference row; 0: as many as keep each step within
+  /// 2 ms (one at 1 kHz), which is as accurate as the log and far cheaper
+  /// than simulate's default of 4.
+  int substeps = 0;
 };
 
 enum class ClosedLoopMethod {
@@ -45,6 +49,9 @@ struct ClosedLoopResult {
   Eigen::VectorXd beta, beta_std;
   int iterations = 0;
   bool converged = false;
+  /// IV, DIDIM: the WLS estimate could not be simulated (M(q) not positive
+  /// definite), so the iteration began at the controller's model.
+  bool started_from_nominal = false;
   std::string message;
   std::string std_source;  // how beta_std was obtained
   Eigen::Index samples = 0;
@@ -77,6 +84,10 @@ struct ClosedLoopResult {
 ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
                                     const JointLog& log,
                                     const ClosedLoopOptions& options);
+
+/// The result in the form of Identify's, for the report.
+IdentificationResult ToIdentificationResult(const ClosedLoopResult& result,
+                                            ClosedLoopMethod method);
 
 /// Full standard parameters whose base projection is beta (the minimum-norm
 /// solution of K pi = beta): the same dynamics for every state.

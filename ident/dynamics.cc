@@ -179,9 +179,16 @@ Eigen::MatrixXd MassMatrix(const RobotModel& model,
       M(i, j - 1) = M(j - 1, i) = model.motion_subspace(j - 1).dot(F);
     }
   }
-  const Eigen::MatrixXd& U = model.drive_directions();
+  // Rotor inertias: Ia_k u_k u_k^T over the non-zeros of each drive
+  // direction u_k (one per joint without couplings).
   for (int k = 0; k < n; ++k) {
-    M += params.drive(0, k) * U.row(k).transpose() * U.row(k);
+    const double Ia = params.drive(0, k);
+    if (Ia == 0.0) continue;
+    for (const auto& [a, wa] : model.drive_direction_entries(k)) {
+      for (const auto& [b, wb] : model.drive_direction_entries(k)) {
+        M(a, b) += Ia * wa * wb;
+      }
+    }
   }
   return M;
 }

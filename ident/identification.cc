@@ -556,6 +556,17 @@ ConsistentSummary FitConsistentlyToRows(const RobotModel& model,
 
 }  // namespace
 
+const char* EstimationMethodName(EstimationMethod method) {
+  switch (method) {
+    case EstimationMethod::kOls: return "ols";
+    case EstimationMethod::kWls: return "wls";
+    case EstimationMethod::kTls: return "tls";
+    case EstimationMethod::kIv: return "iv";
+    case EstimationMethod::kDidim: return "didim";
+  }
+  return "?";
+}
+
 IdentificationResult Identify(const RobotModel& model,
                               const JointLog& log,
                               const IdentificationOptions& options) {

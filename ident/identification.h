@@ -20,6 +20,22 @@ namespace ident {
 enum class EstimationMethod {
   kOls,  // ordinary least squares by QR
   kWls,  // weighted by the per-joint noise from the OLS residuals (Gautier)
+  // Closed-loop estimators (IdentifyClosedLoop), reported in the same form.
+  kTls,
+  kIv,
+  kDidim,
+};
+
+/// The name of a method as the report and the CLI spell it ("wls", "iv").
+const char* EstimationMethodName(EstimationMethod method);
+
+/// How an iterative estimator ended (closed-loop methods).
+struct EstimatorSummary {
+  int iterations = 0;
+  bool converged = false;
+  std::string message;
+  std::string std_source;  // how the standard deviations were obtained
+  double residual_correlation_factor = 1.0;
 };
 
 struct IdentificationOptions {
@@ -116,6 +132,8 @@ struct IdentificationResult {
   std::optional<ConsistentSummary> consistent;
   /// Set when options.friction is not kLinear.
   std::optional<FrictionFit> friction;
+  /// Set for the closed-loop methods (TLS, IV, DIDIM).
+  std::optional<EstimatorSummary> estimator;
   FrictionModel friction_model = FrictionModel::kLinear;
 };
 

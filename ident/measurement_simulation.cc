@@ -118,7 +118,8 @@ SimulatedLog SimulateMeasurements(const RobotModel& model,
           kp.cwiseProduct(q_d - q) + kd.cwiseProduct(qd_d - qd);
       real.q.row(k) = q.transpose();
       real.qd.row(k) = qd.transpose();
-      real.qdd.row(k) = ForwardDynamics(model, truth, q, qd, tau).transpose();
+      const Eigen::VectorXd qdd = ForwardDynamics(model, truth, q, qd, tau);
+      real.qdd.row(k) = qdd.transpose();
       real.tau.row(k) = tau.transpose();
       if (k + 1 == N) break;
       const double h =
@@ -127,7 +128,8 @@ SimulatedLog SimulateMeasurements(const RobotModel& model,
         auto f = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& v) {
           return ForwardDynamics(model, truth, x, v, tau);
         };
-        const Eigen::VectorXd a1 = f(q, qd);
+        // The first stage of the first substep is the logged qdd.
+        const Eigen::VectorXd a1 = s == 0 ? qdd : f(q, qd);
         const Eigen::VectorXd a2 = f(q + 0.5 * h * qd, qd + 0.5 * h * a1);
         const Eigen::VectorXd a3 =
             f(q + 0.5 * h * qd + 0.25 * h * h * a1, qd + 0.5 * h * a2);

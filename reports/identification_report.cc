@@ -145,8 +145,16 @@ nlohmann::json IdentificationReport(
       {"largest_step", largest_step}};
   j["samples"] = r.samples;
   j["method"] = r.robust ? RobustLossName(r.robust->loss)
-                : r.method == EstimationMethod::kOls ? "ols"
-                                                     : "wls";
+                         : EstimationMethodName(r.method);
+  if (r.estimator) {
+    j["estimator"] = {
+        {"iterations", r.estimator->iterations},
+        {"converged", r.estimator->converged},
+        {"message", r.estimator->message},
+        {"std_source", r.estimator->std_source},
+        {"residual_correlation_factor",
+         r.estimator->residual_correlation_factor}};
+  }
   if (r.robust) {
     // How the robust loss treated the rows: the report says how many it
     // down-weighted (beyond c scales) out of all.

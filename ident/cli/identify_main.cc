@@ -6,6 +6,7 @@
 
 #include "ident/atomic_file.h"
 #include "ident/cli/cli_common.h"
+#include "ident/closed_loop_estimation.h"
 #include "ident/model_file.h"
 #include "reports/identification_report.h"
 #include "reports/model_export.h"
@@ -73,9 +74,32 @@ int main(int argc, char** argv) {
                  "the log)");
   app.add_option("--method",
                  method,
-                 "ols, wls, or a robust loss (huber, cauchy, tukey) fitted by "
-                 "Ceres from the OLS estimate")
-      ->check(CLI::IsMember({"ols", "wls", "huber", "cauchy", "tukey"}));
+                 "ols, wls, a robust loss (huber, cauchy, tukey) fitted by "
+                 "Ceres from the OLS estimate, or for closed-loop logs tls, "
+                 "iv, didim (iv and didim need --reference)")
+      ->check(CLI::IsMember(
+          {"ols", "wls", "huber", "cauchy", "tukey", "tls", "iv", "didim"}));
+  std::string reference_path, nominal_path;
+  std::vector<double> kp, kd;
+  int substeps = 0;
+  app.add_option("--reference",
+                 reference_path,
+                 "iv, didim: the trajectory CSV the controller tracked")
+      ->check(CLI::ExistingFile);
+  app.add_option("--nominal",
+                 nominal_path,
+                 "iv, didim: model whose parameters the controller's "
+                 "computed torque used (default: --model's)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--kp", kp, "iv, didim: the controller's PD stiffness per "
+                 "joint (default as simulate --closed-loop)")->delimiter(',');
+  app.add_option("--kd", kd, "iv, didim: its PD damping per joint")
+      ->delimiter(',');
+  app.add_option("--substeps",
+                 substeps,
+                 "iv, didim: RK4 steps per reference row (default: steps "
+                 "of at most 2 ms)")
+      ->check(ident::AboveZero());
   app.add_flag("--json", json, "also print the report on stdout");
   app.add_option("--validate",
                  validate_path,
@@ -302,6 +326,116 @@ int main(int argc, char** argv) {
         (p.parent_path() / (p.stem().string() + "_identification")).string();
   };
   const bool gains = app.count("--known-payload-mass") > 0;
+  const bool closed_loop =
+      method == "tls" || method == "iv" || method == "didim";
+  {
+    const bool controller_given = app.count("--reference") ||
+                                  app.count("--nominal") || app.count("--kp") ||
+                                  app.count("--kd") || app.count("--substeps");
+    const std::pair<bool, std::string> closed_loop_refusals[] = {
+        {controller_given && method != "iv" && method != "didim",
+         "--reference, --nominal, --kp, --kd, --substeps: have no effect "
+         "without --method iv or didim"},
+        {(method == "iv" || method == "didim") && !app.count("--reference"),
+         "--method " + method + ": expected --reference TRAJ.csv (the "
+         "trajectory the controller tracked)"},
+        {closed_loop && log_paths.size() != 1,
+         "--method " + method + ": expected one log, got " +
+             std::to_string(log_paths.size())},
+        {closed_loop && (consistent || app.count("--friction") ||
+                         payload || gains),
+         "--method " + method + ": expected none of --physically-consistent, "
+         "--export-model, --export-urdf, --friction, --payload, "
+         "--known-payload-mass"},
+    };
+    for (const auto& [refused, why] : closed_loop_refusals) {
+      if (refused) return ident::UsageError(argv[0], why);
+    }
+  }
+  if (closed_loop) {
+    return ident::RunFrontEnd("identify", [&] {
+      apply_savitzky_golay();
+      const std::string& log_path = log_paths.front();
+      const std::string found_model = FindModel(model_path, log_path);
+      const ident::RobotModel model = ident::LoadRobotModel(found_model);
+      resolve_format(model);
+      default_output();
+      const std::vector<std::string> inputs = {log_path,
+                                               found_model,
+                                               reference_path,
+                                               nominal_path,
+                                               validate_path,
+                                               format.torque_path,
+                                               log_format};
+      for (const std::string& out :
+           {out_dir + "/report.json", out_dir + "/report.html"}) {
+        ident::CheckNotAnInput(out, inputs);
+      }
+      IDENT_THROW_UNLESS(!fs::exists(out_dir) || fs::is_directory(out_dir),
+                         out_dir,
+                         ": expected an output folder or a new path, got a "
+                         "file that is not a folder");
+      ident::ClosedLoopOptions cl;
+      cl.method = method == "tls"  ? ident::ClosedLoopMethod::kTls
+                  : method == "iv" ? ident::ClosedLoopMethod::kIv
+                                   : ident::ClosedLoopMethod::kDidim;
+      cl.preparation = options.preparation;
+      if (!reference_path.empty()) {
+        ident::ClosedLoopController controller;
+        controller.reference = ident::ReadJointLog(reference_path, model);
+        IDENT_THROW_UNLESS(
+            controller.reference.has_velocity &&
+                controller.reference.has_acceleration,
+            reference_path,
+            ": expected a trajectory with qd1..qd",
+            model.num_joints(),
+            " and qdd1..qdd",
+            model.num_joints(),
+            " columns, got positions only");
+        const ident::RobotModel nominal =
+            nominal_path.empty() ? model : ident::LoadRobotModel(nominal_path);
+        IDENT_THROW_UNLESS(
+            nominal.parameters() && nominal.num_joints() == model.num_joints(),
+            nominal_path.empty() ? found_model : nominal_path,
+            ": parameters: expected the controller's computed-torque "
+            "parameters for ",
+            model.num_joints(),
+            " joints (--nominal MODEL), got none");
+        controller.nominal = *nominal.parameters();
+        controller.kp = Eigen::Map<const Eigen::VectorXd>(kp.data(), kp.size());
+        controller.kd = Eigen::Map<const Eigen::VectorXd>(kd.data(), kd.size());
+        controller.substeps = substeps;
+        cl.controller = controller;
+      }
+      const ident::JointLog log = ident::ReadJointLog(log_path, model, format);
+      const ident::ClosedLoopResult estimate = WithLogPath(
+          log_path, [&] { return ident::IdentifyClosedLoop(model, log, cl); });
+      const ident::IdentificationResult result =
+          ident::ToIdentificationResult(estimate, cl.method);
+      std::optional<ident::ValidationResult> validation;
+      if (!validate_path.empty()) {
+        validation =
+            ident::Validate(model,
+                            result,
+                            ident::ReadJointLog(validate_path, model, format),
+                            options.preparation);
+      }
+      const nlohmann::json report = ident::IdentificationReport(
+          model, log_paths, result, validation, options.preparation);
+      ident::OutputFolder folder(out_dir);
+      folder.Write("report.json", report.dump(2) + "\n");
+      folder.Write("report.html", ident::IdentificationHtml(report));
+      ident::CommitTogether({}, &folder);
+      std::cout << (json ? report.dump(2) + "\n"
+                         : ident::IdentificationSummary(report) +
+                               (estimate.converged ? "" : "  NOT CONVERGED: " +
+                                                              estimate.message +
+                                                              "\n") +
+                               "report: " + out_dir + "/report.json, " +
+                               out_dir + "/report.html\n");
+      return 0;
+    });
+  }
   if (payload || gains) {
     const char* mode = payload ? "--payload" : "--known-payload-mass";
     const std::pair<bool, std::string> payload_refusals[] = {
