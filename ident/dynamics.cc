@@ -159,24 +159,37 @@ Eigen::MatrixXd MassMatrix(const RobotModel& model,
   const int n = model.num_joints();
   IDENT_THROW_UNLESS(
       q.size() == n, "q: expected ", n, " values, got ", q.size());
-  std::vector<Matrix6d> X(n), Ic(n);
-  for (int i = 0; i < n; ++i) {
-    Eigen::Matrix3d E;
-    Eigen::Vector3d r;
-    model.JointTransform(i, q(i), &E, &r);
-    X[i] = MotionTransformToChild(E, r);
-    Ic[i] = SpatialInertia(params.links.col(i));
-  }
+  // Composite-rigid-body algorithm on the 10 parameters of each composite
+  // body (a parallel-axis shift and a rotation per joint, cheaper than the
+  // 6x6 congruence X^T I X).
+  std::vector<Eigen::Matrix3d> E(n);
+  std::vector<Eigen::Vector3d> r(n);
+  for (int i = 0; i < n; ++i) model.JointTransform(i, q(i), &E[i], &r[i]);
+  Eigen::Matrix<double, 10, Eigen::Dynamic> Ic = params.links;
   for (int i = n - 1; i > 0; --i) {
-    Ic[i - 1] += X[i].transpose() * Ic[i] * X[i];
+    // Frame i-1 seen from frame i: the inverse of (E_i, r_i).
+    Eigen::Isometry3d X_parent = Eigen::Isometry3d::Identity();
+    X_parent.linear() = E[i].transpose();
+    X_parent.translation() = -E[i].transpose() * r[i];
+    Ic.col(i - 1) += LinkParametersInFrame(Ic.col(i), X_parent);
   }
   Eigen::MatrixXd M(n, n);
   for (int i = 0; i < n; ++i) {
-    Vector6d F = Ic[i] * model.motion_subspace(i);
-    M(i, i) = model.motion_subspace(i).dot(F);
+    // F = Ic S_i = [I_O w + h x v; m v - h x w] for S_i = [w; v].
+    const Vector6d& S = model.motion_subspace(i);
+    const Eigen::Matrix<double, 10, 1> p = Ic.col(i);
+    const Eigen::Vector3d w = S.head<3>(), v = S.tail<3>();
+    const Eigen::Vector3d h = p.segment<3>(1);
+    Eigen::Vector3d moment = InertiaAboutOrigin(p) * w + h.cross(v);
+    Eigen::Vector3d force = p(0) * v - h.cross(w);
+    M(i, i) = w.dot(moment) + v.dot(force);
     for (int j = i; j > 0; --j) {
-      F = X[j].transpose() * F;  // force in frame j -> frame j-1
-      M(i, j - 1) = M(j - 1, i) = model.motion_subspace(j - 1).dot(F);
+      // The force carried from frame j to frame j-1.
+      force = E[j] * force;
+      moment = E[j] * moment + r[j].cross(force);
+      const Vector6d& Sp = model.motion_subspace(j - 1);
+      M(i, j - 1) = M(j - 1, i) =
+          Sp.head<3>().dot(moment) + Sp.tail<3>().dot(force);
     }
   }
   // Rotor inertias: Ia_k u_k u_k^T over the non-zeros of each drive

@@ -16,14 +16,14 @@ cmake --build "$build" --parallel "$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# Left out here, run in the normal build: the three statistical studies
+# Left out here, run in the normal build: the statistical studies
 # (optimised-versus-random excitation over 100 seeds, the bootstrap's
-# spread, consistent fits on noisy logs, the payload and drive-gain Monte
-# Carlo runs) repeat code paths that smaller
-# tests of the same units cover, and took 1 700 of the 2 000 CPU seconds
+# spread, consistent fits on noisy logs, the payload, drive-gain and
+# closed-loop Monte Carlo runs) repeat code paths that smaller tests of the
+# same units cover; the first three took 1 700 of the 2 000 CPU seconds
 # this suite spent under the sanitizers.
 statistical='ThreeTimesBetterThanRandom|BootstrapStdMatchesTheLeastSquaresOne'
 statistical+='|Consistent\.OnNoisyDataItCostsUnderOnePercent'
-statistical+='|NoisyPayload\.|DriveGains\.|TwoLogPayload\.'
+statistical+='|NoisyPayload\.|DriveGains\.|TwoLogPayload\.|NoisyClosedLoop\.'
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" \
   --timeout 900 -E "$statistical"

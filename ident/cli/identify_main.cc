@@ -408,6 +408,20 @@ int main(int argc, char** argv) {
         cl.controller = controller;
       }
       const ident::JointLog log = ident::ReadJointLog(log_path, model, format);
+      if (cl.controller) {
+        const ident::JointLog& ref = cl.controller->reference;
+        const double span = ref.t(ref.num_samples() - 1) - ref.t(0);
+        const double needed = log.t(log.num_samples() - 1) - log.t(0);
+        IDENT_THROW_UNLESS(
+            ref.num_samples() >= 2 &&
+                needed <= span + 0.5 * (ref.t(1) - ref.t(0)),
+            reference_path,
+            ": expected a trajectory covering the log's ",
+            needed,
+            " s, got ",
+            span,
+            " s");
+      }
       const ident::ClosedLoopResult estimate = WithLogPath(
           log_path, [&] { return ident::IdentifyClosedLoop(model, log, cl); });
       const ident::IdentificationResult result =
