@@ -129,35 +129,67 @@ void InterpolateState(const JointLog& sim,
       (1 - w) * sim.qdd.row(i).transpose() + w * sim.qdd.row(i + 1).transpose();
 }
 
-// Long-run over pointwise variance of the residuals, per joint, pooled:
-// 1 + 2 sum_m (1 - m/(L+1)) rho(m) (Bartlett weights, L = 100 samples).
-// Noise in derived rates enters W_b through a low-pass, so the residuals
-// of closed-loop logs are correlated over many samples, and sigma^2 (W^T
-// W)^-1 alone would understate the spread.
-double ResidualCorrelationFactor(const Eigen::VectorXd& residual, int n) {
-  const Eigen::Index N = residual.size() / n;
-  const Eigen::Index L = std::min<Eigen::Index>(100, N / 4);
-  double variance = 0.0, long_run = 0.0;
-  for (int j = 0; j < n; ++j) {
-    double c0 = 0.0;
-    for (Eigen::Index s = 0; s < N; ++s) {
-      c0 += residual(s * n + j) * residual(s * n + j);
+// Standard deviations of an estimate whose error is A^-1 sum_i z_i e_i
+// (rows z_i of the weighted instruments or regressor, weighted residuals
+// e_i) when the residuals are correlated in time (Newey-West): per
+// parameter k the scores g_k(t) = (A^-1 sum_j z_(t,j) e_(t,j))_k summed
+// over the joints of sample t, and Var = sum over lags |m| <= L of
+// (1 - |m|/(L+1)) sum_t g_k(t) g_k(t-m). Noise in derived rates enters
+// W_b through a low-pass, so the residuals of closed-loop logs are
+// correlated over many samples and sigma^2 (Z^T W)^-1 ... alone would not
+// be the spread. Also returns, per parameter, that variance over the one
+// for uncorrelated residuals (their median is reported).
+Eigen::VectorXd CorrelatedResidualStd(const Eigen::MatrixXd& Zw,
+                                      const Eigen::MatrixXd& A,
+                                      const Eigen::VectorXd& e,
+                                      int n,
+                                      double* median_ratio) {
+  const Eigen::Index rows = Zw.rows(), r = Zw.cols(), N = rows / n;
+  const Eigen::Index L = std::clamp<Eigen::Index>(N / 50, 20, 500);
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(A);
+  // G = A^-1 (Z_w^T diag(e)) summed per sample: r x N.
+  Eigen::MatrixXd scores = Eigen::MatrixXd::Zero(r, N);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    scores.col(i / n) += Zw.row(i).transpose() * e(i);
+  }
+  scores = lu.solve(scores);
+  // The same without correlation between samples, for the ratio.
+  Eigen::MatrixXd white = Eigen::MatrixXd::Zero(r, rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    white.col(i) = Zw.row(i).transpose() * e(i);
+  }
+  white = lu.solve(white);
+  Eigen::VectorXd std(r);
+  std::vector<double> ratios;
+  for (Eigen::Index k = 0; k < r; ++k) {
+    const Eigen::RowVectorXd g = scores.row(k);
+    double var = g.squaredNorm();
+    for (Eigen::Index m = 1; m <= L && m < N; ++m) {
+      const double w = 1.0 - static_cast<double>(m) / (L + 1);
+      var += 2.0 * w * g.segment(m, N - m).dot(g.segment(0, N - m));
     }
-    double sum = c0;
-    for (Eigen::Index m = 1; m <= L; ++m) {
-      double c = 0.0;
-      for (Eigen::Index s = m; s < N; ++s) {
-        c += residual(s * n + j) * residual((s - m) * n + j);
-      }
-      sum += 2.0 * (1.0 - static_cast<double>(m) / (L + 1)) * c;
-    }
-    // Per joint relative to its own variance, so that joints count alike.
-    if (c0 > 0) {
-      variance += 1.0;
-      long_run += sum / c0;
+    var = std::max(var, 0.0);
+    std(k) = std::sqrt(var);
+    const double uncorrelated = white.row(k).squaredNorm();
+    if (uncorrelated > 0) ratios.push_back(var / uncorrelated);
+  }
+  if (median_ratio) {
+    *median_ratio = 1.0;
+    if (!ratios.empty()) {
+      std::nth_element(
+          ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+      *median_ratio = ratios[ratios.size() / 2];
     }
   }
-  return variance > 0 ? std::max(1.0, long_run / variance) : 1.0;
+  return std;
+}
+
+// Per-row weights from per-joint ones.
+Eigen::VectorXd RowWeights(const Eigen::VectorXd& weight, Eigen::Index rows) {
+  const Eigen::Index n = weight.size();
+  Eigen::VectorXd w(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) w(i) = weight(i % n);
+  return w;
 }
 
 struct Estimate {
@@ -430,8 +462,8 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
     }
     if (options.method == ClosedLoopMethod::kIv) {
       result.std_source =
-          "IV covariance (Z^T W)^-1 Z^T Z (W^T Z)^-1, per-joint weights, "
-          "scaled by the residuals' long-run variance";
+          "IV sandwich covariance (Z^T W)^-1 S (W^T Z)^-1 with S the "
+          "Newey-West long-run covariance of the scores, per-joint weights";
       for (int iteration = 1; iteration <= options.max_iterations;
            ++iteration) {
         const Estimate next =
@@ -449,15 +481,23 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
         }
         if (!simulated_rows(beta, &Z)) break;
       }
-      result.residual_correlation_factor =
-          ResidualCorrelationFactor(tau - W * beta, n);
+      {
+        const Eigen::VectorXd w = RowWeights(weights(sigma), W.rows());
+        const Eigen::MatrixXd Zw = w.asDiagonal() * Z;
+        beta_std = CorrelatedResidualStd(
+            Zw,
+            Zw.transpose() * (w.asDiagonal() * W),
+            w.cwiseProduct(tau - W * beta),
+            n,
+            &result.residual_correlation_factor);
+      }
     } else {
       // Gauss-Newton on the simulated torque Z(beta) beta with the
       // Jacobian Z(beta) (the states' sensitivity to beta neglected), the
       // step halved until the weighted output error falls.
       result.std_source =
-          "least squares on the simulated-state regressor, per-joint "
-          "weights, scaled by the residuals' long-run variance";
+          "least squares on the simulated-state regressor, Newey-West "
+          "sandwich covariance, per-joint weights";
       auto cost = [&](const Eigen::MatrixXd& Zb, const Eigen::VectorXd& b,
                       const Eigen::VectorXd& w) {
         const Eigen::VectorXd ss = ResidualSquares(Zb, tau, b, n);
@@ -509,10 +549,16 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
           break;
         }
       }
-      result.residual_correlation_factor =
-          ResidualCorrelationFactor(tau - Z * beta, n);
+      {
+        const Eigen::VectorXd w = RowWeights(weights(sigma), Z.rows());
+        const Eigen::MatrixXd Zw = w.asDiagonal() * Z;
+        beta_std = CorrelatedResidualStd(Zw,
+                                         Zw.transpose() * Zw,
+                                         w.cwiseProduct(tau - Z * beta),
+                                         n,
+                                         &result.residual_correlation_factor);
+      }
     }
-    beta_std *= std::sqrt(result.residual_correlation_factor);
     result.message =
         result.converged
             ? internal::StrCat("converged in ", result.iterations,

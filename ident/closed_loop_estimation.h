@@ -57,8 +57,8 @@ struct ClosedLoopResult {
   Eigen::Index samples = 0;
   double condition_number = 0.0;  // of the weighted W_b (unit columns)
   double noise_variance_factor = 1.0;
-  /// Long-run over pointwise variance of the residuals (Bartlett), by
-  /// which the variance of beta is scaled (IV, DIDIM).
+  /// IV, DIDIM: the median over the base parameters of their Newey-West
+  /// variance over the one for uncorrelated residuals.
   double residual_correlation_factor = 1.0;
   Eigen::VectorXd joint_sigma;   // per joint noise used for the weights
   Eigen::VectorXd residual_rms;  // tau - W_b beta, measured states
@@ -74,11 +74,13 @@ struct ClosedLoopResult {
 ///   first-order covariance of Van Huffel and Vandewalle;
 /// - IV (Janot, Vandanjon, Gautier 2014): the instruments are W_b at the
 ///   states of the closed loop simulated with the previous estimate,
-///   beta = (Z^T W_b)^-1 Z^T tau, iterated from WLS; covariance
-///   (Z^T W)^-1 Z^T Z (W^T Z)^-1 sigma^2;
+///   beta = (Z^T W_b)^-1 Z^T tau, iterated from WLS;
 /// - DIDIM (Gautier, Janot, Vandanjon 2013): Gauss-Newton on the simulated
 ///   torque, whose Jacobian is W_b at the simulated states: the measured
-///   tau regressed on them, iterated from WLS; covariance of that LS.
+///   tau regressed on them, iterated from WLS with a backtracking step.
+/// IV and DIDIM report the sandwich covariance with the Newey-West
+/// long-run covariance of their scores (residuals of closed-loop logs with
+/// derived rates are correlated in time).
 /// @throws InputError when the log lacks torques, a controller is needed
 /// and missing, or the reference does not cover the log.
 ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
