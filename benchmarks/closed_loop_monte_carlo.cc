@@ -173,5 +173,39 @@ int main(int argc, char** argv) {
                 Median(r.seconds));
     if (r.failed) std::printf("  (%s did not converge in %d runs)\n", method.c_str(), r.failed);
   }
+  // Per base parameter: bias / true value, bias / its Monte Carlo std
+  // error, spread / true value and spread / mean predicted sigma.
+  std::printf("\nper base parameter: bias/true %%, bias/(MC std error), spread/true %%, spread/sigma\n");
+  std::printf("| base parameter | true |");
+  for (const std::string& method : methods) std::printf(" %s |", method.c_str());
+  std::printf("\n|---|---|");
+  for (size_t m = 0; m < methods.size(); ++m) std::printf("---|");
+  std::printf("\n");
+  for (Eigen::Index k = 0; k < truth.size(); ++k) {
+    std::printf("| %s | %.4g |", base.combinations[k].c_str(), truth(k));
+    for (const std::string& method : methods) {
+      const Runs& r = results[method];
+      const int R = static_cast<int>(r.errors.size());
+      if (R < 2) {
+        std::printf(" - |");
+        continue;
+      }
+      double mean = 0.0, mean_sigma = 0.0, var = 0.0;
+      for (int i = 0; i < R; ++i) {
+        mean += r.errors[i](k) / R;
+        mean_sigma += r.stds[i](k) / R;
+      }
+      for (int i = 0; i < R; ++i) {
+        var += (r.errors[i](k) - mean) * (r.errors[i](k) - mean) / (R - 1);
+      }
+      const double spread = std::sqrt(var);
+      std::printf(" %.2g, %.1f, %.2g, %.2f |",
+                  100 * mean / std::abs(truth(k)),
+                  mean / (spread / std::sqrt(R)),
+                  100 * spread / std::abs(truth(k)),
+                  spread / mean_sigma);
+    }
+    std::printf("\n");
+  }
   return 0;
 }
