@@ -30,6 +30,12 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+std::string FormatPercent(double fraction) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.2g", 100 * fraction);
+  return buffer;
+}
+
 struct Runs {
   std::vector<Eigen::VectorXd> errors, stds;
   std::vector<double> seconds;
@@ -171,7 +177,12 @@ int main(int argc, char** argv) {
                 100 * Median(spread_true),
                 Median(spread_sigma),
                 Median(r.seconds));
-    if (r.failed) std::printf("  (%s did not converge in %d runs)\n", method.c_str(), r.failed);
+  }
+  for (const std::string& method : methods) {
+    if (results[method].failed) {
+      std::printf("\n%s did not converge in %d runs\n", method.c_str(),
+                  results[method].failed);
+    }
   }
   // Per base parameter: bias / true value, bias / its Monte Carlo std
   // error, spread / true value and spread / mean predicted sigma.
@@ -199,10 +210,17 @@ int main(int argc, char** argv) {
         var += (r.errors[i](k) - mean) * (r.errors[i](k) - mean) / (R - 1);
       }
       const double spread = std::sqrt(var);
-      std::printf(" %.2g, %.1f, %.2g, %.2f |",
-                  100 * mean / std::abs(truth(k)),
+      // Relative to the true value only where it is not ~0.
+      const bool relative =
+          std::abs(truth(k)) > 1e-3 * truth.cwiseAbs().maxCoeff();
+      const std::string bias_true =
+          relative ? FormatPercent(mean / std::abs(truth(k))) : "-";
+      const std::string spread_true =
+          relative ? FormatPercent(spread / std::abs(truth(k))) : "-";
+      std::printf(" %s, %.1f, %s, %.2f |",
+                  bias_true.c_str(),
                   mean / (spread / std::sqrt(R)),
-                  100 * spread / std::abs(truth(k)),
+                  spread_true.c_str(),
                   spread / mean_sigma);
     }
     std::printf("\n");
