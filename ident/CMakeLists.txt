@@ -5,6 +5,7 @@ add_library(ident
   consistent_fit.cc
   controller_clock.cc
   chain_motion.cc
+  dense_svd.cc
   dh.cc
   dynamic_bounds.cc
   dynamics.cc

@@ -2,7 +2,6 @@
 
 #include <Eigen/QR>
 #include <Eigen/SPQRSupport>
-#include <Eigen/SVD>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
@@ -10,6 +9,7 @@
 #include <random>
 #include <sstream>
 
+#include "ident/dense_svd.h"
 #include "ident/error.h"
 #include "ident/regressor.h"
 
@@ -217,8 +217,7 @@ BaseParameters BaseParametersFromObservations(
   // Cross-checks: SVD (the gap), pivoted QR and SuiteSparseQR ranks. R has
   // the singular values and rank of Ws (Q is orthogonal) at P x P.
   if (P <= kMaxCrossCheckedParameters) {
-    const Eigen::BDCSVD<Eigen::MatrixXd> svd(R);
-    const Eigen::VectorXd sv = svd.singularValues();
+    const Eigen::VectorXd sv = SingularValues(R);
     base.singular_values = sv / sv(0);
     if (base.rank > 0) {
       base.smallest_kept_singular_value = base.singular_values(base.rank - 1);

@@ -2,11 +2,11 @@
 
 #include <Eigen/LU>
 #include <Eigen/QR>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <functional>
 
+#include "ident/dense_svd.h"
 #include "ident/error.h"
 #include "ident/joint_weighted_fit.h"
 #include "ident/measurement_simulation.h"
@@ -380,9 +380,9 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
       if (!(d(k) > 0)) d(k) = 1.0;
     }
     const Eigen::MatrixXd Fs = F * d.cwiseInverse().asDiagonal();
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Fs, Eigen::ComputeFullV);
-    const Eigen::VectorXd v = svd.matrixV().col(r);
-    const double s_min = svd.singularValues()(r);
+    const DenseSvd svd = ComputeSvd(Fs, SvdVectors::kFullV);
+    const Eigen::VectorXd v = svd.V.col(r);
+    const double s_min = svd.singular_values(r);
     IDENT_THROW_UNLESS(std::abs(v(r)) > 1e-12,
                        "--method tls: the torque column is (nearly) "
                        "orthogonal to the smallest singular direction; no "

@@ -1,9 +1,9 @@
 #include "ident/inverse_kinematics.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/SVD>
 #include <cmath>
 
+#include "ident/dense_svd.h"
 #include "ident/error.h"
 #include "ident/kinematics.h"
 #include "ident/rotations.h"
@@ -117,8 +117,7 @@ IkResult SolveInverseKinematics(const RobotModel& model,
     out.error = error_trial;
   }
   out.converged = out.error <= options.tolerance;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
-  const Eigen::VectorXd& sv = svd.singularValues();
+  const Eigen::VectorXd sv = SingularValues(J);
   // Rank below min(task rows, n) at the final configuration.
   out.singular =
       sv.size() == 0 || sv(sv.size() - 1) < options.singular_value_threshold;

@@ -1,10 +1,10 @@
 #include "ident/joint_weighted_fit.h"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "ident/dense_svd.h"
 #include "ident/error.h"
 
 namespace ident {
@@ -30,9 +30,8 @@ MinimumNormSolve SolveMinimumNorm(const Eigen::MatrixXd& R,
     if (!(norms(j) > 0)) norms(j) = 1.0;  // a zero column: undetermined
   }
   const Eigen::MatrixXd Rs = R * norms.cwiseInverse().asDiagonal();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(
-      Rs, Eigen::ComputeThinU | Eigen::ComputeFullV);
-  const Eigen::VectorXd& sv = svd.singularValues();
+  const DenseSvd svd = ComputeSvd(Rs, SvdVectors::kThinUFullV);
+  const Eigen::VectorXd& sv = svd.singular_values;
   const double largest = sv.size() > 0 ? sv(0) : 0.0;
   while (s.rank < sv.size() && sv(s.rank) > tolerance * largest &&
          largest > 0) {
@@ -41,11 +40,11 @@ MinimumNormSolve SolveMinimumNorm(const Eigen::MatrixXd& R,
   s.condition_number = s.rank == P && sv(P - 1) > 0
                            ? largest / sv(P - 1)
                            : std::numeric_limits<double>::infinity();
-  const Eigen::MatrixXd V = svd.matrixV();
+  const Eigen::MatrixXd V = svd.V;
   Eigen::VectorXd xs = Eigen::VectorXd::Zero(P);
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(P, P);
   for (int k = 0; k < s.rank; ++k) {
-    const double u_z = svd.matrixU().col(k).dot(z);
+    const double u_z = svd.U.col(k).dot(z);
     xs += V.col(k) * (u_z / sv(k));
     C += V.col(k) * V.col(k).transpose() / (sv(k) * sv(k));
   }

@@ -1,11 +1,11 @@
 #include "ident/least_squares.h"
 
 #include <Eigen/QR>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "ident/dense_svd.h"
 #include "ident/error.h"
 
 namespace ident {
@@ -54,19 +54,18 @@ LeastSquaresSolution StreamingLeastSquares::Solve(double rank_tolerance) const {
   }
   // Divide and conquer (JacobiSVD took minutes at a few thousand
   // unknowns), singular values only: V is needed only without full rank.
-  const Eigen::VectorXd sv =
-      Eigen::BDCSVD<Eigen::MatrixXd>(Rs).singularValues();
+  const Eigen::VectorXd sv = SingularValues(Rs);
   s.singular_values = sv;
   s.condition_number = sv(P_ - 1) > 0 ? sv(0) / sv(P_ - 1)
                                       : std::numeric_limits<double>::infinity();
   if (rows_ < P_ || !(sv(P_ - 1) > rank_tolerance * sv(0))) {
     s.termination_type = TerminationType::kRankDeficient;
-    const Eigen::BDCSVD<Eigen::MatrixXd> svd(Rs, Eigen::ComputeFullV);
+    const DenseSvd svd = ComputeSvd(Rs, SvdVectors::kFullV);
     // The null directions of the scaled A; an unknown with a share above
     // 1 % of a null vector's weight is not determined.
     for (int k = 0; k < P_; ++k) {
       if (sv(k) > rank_tolerance * sv(0) && rows_ >= P_) continue;
-      const Eigen::VectorXd v = svd.matrixV().col(k);
+      const Eigen::VectorXd v = svd.V.col(k);
       for (int j = 0; j < P_; ++j) {
         if (v(j) * v(j) > 0.01 &&
             std::find(s.undetermined.begin(), s.undetermined.end(), j) ==

@@ -2,12 +2,12 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 #include "ident/chain_motion.h"
+#include "ident/dense_svd.h"
 #include "ident/dh.h"
 #include "ident/dynamic_bounds.h"
 #include "ident/dynamics.h"
@@ -131,8 +131,7 @@ nlohmann::json InspectRobot(const RobotModel& model, const RobotState& s) {
   r["task_space"] = task.space;
   r["task_jacobian"] = ToJson(task.J);
   if (task.J.rows() == task.J.cols()) r["det_J"] = task.J.determinant();
-  const Eigen::VectorXd sv =
-      Eigen::JacobiSVD<Eigen::MatrixXd>(task.J).singularValues();
+  const Eigen::VectorXd sv = SingularValues(task.J);
   r["singular_values"] = ToJson(sv);
   // Rank below min(rows, n): with fewer joints than task rows that is the
   // only rank the chain could have.

@@ -21,9 +21,14 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # spread, consistent fits on noisy logs, the payload, drive-gain and
 # closed-loop Monte Carlo runs) repeat code paths that smaller tests of the
 # same units cover; the first three took 1 700 of the 2 000 CPU seconds
-# this suite spent under the sanitizers.
+# this suite spent under the sanitizers. So do the closed-loop CLI's IV and
+# DIDIM runs, the PUMA's noise-free closed-loop case (the Panda's stays)
+# and the noisy-log z-score study: together 330 of the 1 330 CPU seconds
+# left.
 statistical='ThreeTimesBetterThanRandom|BootstrapStdMatchesTheLeastSquaresOne'
 statistical+='|Consistent\.OnNoisyDataItCostsUnderOnePercent'
 statistical+='|NoisyPayload\.|DriveGains\.|TwoLogPayload\.|NoisyClosedLoop\.'
+statistical+='|ClosedLoopCli\.IvAndDidim|NoiseFreeClosedLoop\..*puma560'
+statistical+='|NoisyLogs\.ErrorsAreWithinTheReportedUncertainty'
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" \
   --timeout 900 -E "$statistical"
