@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,7 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: closed_loop_monte_carlo MODEL.yaml [RUNS] "
-                 "[Q_SIGMA]\n");
+                 "[Q_SIGMA] [METHODS, e.g. iv,didim]\n");
     return 2;
   }
   const ident::RobotModel model = ident::LoadRobotModel(argv[1]);
@@ -78,7 +79,12 @@ int main(int argc, char** argv) {
   preparation.derive_rates = true;
   preparation.margin = 40;
   preparation.min_speed = 0.05;
-  const std::vector<std::string> methods = {"ols", "wls", "tls", "iv", "didim"};
+  std::vector<std::string> methods = {"ols", "wls", "tls", "iv", "didim"};
+  if (argc > 4) {
+    methods.clear();
+    std::stringstream list(argv[4]);
+    for (std::string m; std::getline(list, m, ',');) methods.push_back(m);
+  }
   std::map<std::string, Runs> results;
   Eigen::VectorXd truth;
   ident::BaseParameters base;
@@ -111,8 +117,17 @@ int main(int argc, char** argv) {
           const ident::ClosedLoopResult r =
               ident::IdentifyClosedLoop(model, log, o);
           ok = r.converged;
+          if (!ok) {
+            std::fprintf(stderr, "run %d %s: not converged after %d iterations (%s)\n",
+                         run, method.c_str(), r.iterations, r.message.c_str());
+          }
           beta = r.beta;
           std = r.beta_std;
+          base = r.base;
+          if (r.consistent_instruments > 0) {
+            std::fprintf(stderr, "run %d %s: %s\n", run, method.c_str(),
+                         r.message.c_str());
+          }
         }
       } catch (const std::exception& e) {
         std::fprintf(stderr, "run %d %s: %s\n", run, method.c_str(), e.what());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 
+#include "ident/consistent_fit.h"
 #include "ident/dense_svd.h"
 #include "ident/error.h"
 #include "ident/joint_weighted_fit.h"
@@ -194,7 +195,8 @@ Eigen::VectorXd RowWeights(const Eigen::VectorXd& weight, Eigen::Index rows) {
 
 struct Estimate {
   Eigen::VectorXd beta, std;
-  Eigen::VectorXd joint_sigma;
+  // R with R^T R the inverse of beta's covariance (its information).
+  Eigen::MatrixXd information_factor;
 };
 
 // IV: beta = (Z_w^T W_w)^-1 Z_w^T tau_w with rows weighted per joint
@@ -226,6 +228,8 @@ Estimate InstrumentalVariables(const Eigen::MatrixXd& W,
   e.beta = d.asDiagonal() * lu.solve(Ww_tau.topRightCorner(r, 1));
   const Eigen::MatrixXd C_inv = lu.inverse();
   e.std = d.cwiseProduct((C_inv * C_inv.transpose()).diagonal().cwiseMax(0).cwiseSqrt());
+  // Cov = D C^-1 C^-T D, so its inverse is (C D^-1)^T (C D^-1).
+  e.information_factor = C * d.cwiseInverse().asDiagonal();
   return e;
 }
 
@@ -464,6 +468,27 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
       result.std_source =
           "IV sandwich covariance (Z^T W)^-1 S (W^T Z)^-1 with S the "
           "Newey-West long-run covariance of the scores, per-joint weights";
+      // The instruments need a model the loop can run, not the estimate
+      // itself: an early estimate from poor instruments is noisy enough
+      // on the Panda (1 run in 5) that its M(q) is not positive definite,
+      // or so nearly singular that the loop diverges. Then the loop runs
+      // with the point nearest to it on the way from the controller's
+      // model (which runs) that runs too. The instruments stay free of the
+      // log's noise, so the estimate stays consistent; near the solution
+      // the estimate itself runs.
+      const Eigen::VectorXd nominal =
+          result.base.K * model.ToVector(controller.nominal);
+      auto instruments = [&](const Estimate& e, Eigen::MatrixXd* Z_next) {
+        if (simulated_rows(e.beta, Z_next)) return true;
+        ++result.consistent_instruments;
+        for (double alpha = 0.5; alpha > 0.01; alpha *= 0.5) {
+          if (simulated_rows(nominal + alpha * (e.beta - nominal), Z_next)) {
+            failure.clear();
+            return true;
+          }
+        }
+        return false;
+      };
       for (int iteration = 1; iteration <= options.max_iterations;
            ++iteration) {
         const Estimate next =
@@ -472,14 +497,13 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
                            "--method iv: the estimate is not finite");
         const double step = moved(next.beta - beta, next.beta, next.std);
         beta = next.beta;
-        beta_std = next.std * std::sqrt(variance_factor);
         sigma = (ResidualSquares(W, tau, beta, n) / dof).cwiseSqrt();
         result.iterations = iteration;
         if (step < options.step_tolerance) {
           result.converged = true;
           break;
         }
-        if (!simulated_rows(beta, &Z)) break;
+        if (!instruments(next, &Z)) break;
       }
       {
         const Eigen::VectorXd w = RowWeights(weights(sigma), W.rows());
@@ -532,7 +556,6 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
           }
         }
         result.iterations = iteration;
-        beta_std = sd;
         if (!accepted) {
           // No step lowers the output error: beta is its minimiser to
           // within the smallest step tried.
@@ -566,6 +589,13 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
             : internal::StrCat("no convergence in ", result.iterations,
                                " iterations", failure.empty() ? "" : ": ",
                                failure);
+    if (result.consistent_instruments > 0) {
+      result.message += internal::StrCat(
+          " (", result.consistent_instruments,
+          result.consistent_instruments == 1 ? " estimate" : " estimates",
+          " too far from the truth to simulate: instruments from the way "
+          "there from the controller's model)");
+    }
   }
   if (result.message.empty()) result.message = "converged";
   result.beta = beta;

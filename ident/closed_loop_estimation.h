@@ -52,6 +52,9 @@ struct ClosedLoopResult {
   /// IV, DIDIM: the WLS estimate could not be simulated (M(q) not positive
   /// definite), so the iteration began at the controller's model.
   bool started_from_nominal = false;
+  /// IV: iterations whose estimate could not be simulated, so that their
+  /// instruments came from a point between it and the controller's model.
+  int consistent_instruments = 0;
   std::string message;
   std::string std_source;  // how beta_std was obtained
   Eigen::Index samples = 0;
