@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 
 #include "ident/error.h"
 #include "reports/robot_inspection.h"
@@ -98,8 +99,23 @@ ExcitationRun RunExcitation(const RobotModel& model,
                             const std::string& output_label,
                             const ExcitationProgress& progress) {
   CheckSampling(model, base, request);
-  const ExcitationOptions& design = request.design;
   ExcitationRun run;
+  // The CSV ends at rest (qd = qdd = 0) only if its last row falls on the
+  // period, t = k / rate: so the period becomes a whole number of samples,
+  // the nearest, before the design.
+  ExcitationRequest rounded = request;
+  const double samples = request.design.period * request.rate;
+  const double whole = std::max(1.0, std::round(samples));
+  if (std::abs(samples - whole) > 1e-9 * whole) {
+    rounded.design.period = whole / request.rate;
+    CheckSampling(model, base, rounded);
+    run.period_note = internal::StrCat(
+        std::setprecision(10), "--period ", request.design.period, " s is ", samples,
+        " samples at ", request.rate, " Hz: rounded to ", whole,
+        " samples, ", rounded.design.period,
+        " s, so that the last row is at rest");
+  }
+  const ExcitationOptions& design = rounded.design;
   if (request.random) {
     run.trajectory = RandomFeasibleTrajectory(model,
                                               design.harmonics,
@@ -131,6 +147,10 @@ ExcitationRun RunExcitation(const RobotModel& model,
   j["model"] = model.name();
   j["omega_f"] = t.omega_f;
   j["period"] = t.period();
+  if (!run.period_note.empty()) {
+    j["period_requested"] = request.design.period;
+    j["period_note"] = run.period_note;
+  }
   j["rate"] = request.rate;
   j["seed"] = design.seed;
   {

@@ -27,6 +27,9 @@ struct ExcitationRun {
   FourierTrajectory trajectory;
   JointLog samples;
   LimitMargins margins;  // on the dense grid
+  /// Set when the period was rounded to a whole number of samples at the
+  /// rate (so that the last row is at rest): what was asked and what is.
+  std::string period_note;
   nlohmann::json json;
 };
 

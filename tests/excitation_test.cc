@@ -10,6 +10,8 @@
 
 #include "excitation/fourier_trajectory.h"
 #include "excitation/trajectory_quality.h"
+#include "ident/log_reader.h"
+#include "ident/model_file.h"
 #include "ident/regressor.h"
 #include "tests/test_support.h"
 
@@ -157,6 +159,53 @@ TEST(ExciteCli, SameSeedSameBytesAndEvaluation) {
       testing::RunProgram("excite", testing::DatasetPath("panda/model.yaml"))
           .exit_code,
       2);
+}
+
+// A period that is not a whole number of samples (the Panda at omega_f =
+// 0.15 pi, 13.33 s) is rounded to one at every rate, so that the CSV's
+// first and last rows are at rest to round-off and its last row is at the
+// period the JSON gives; stderr and the JSON say so.
+TEST(ExciteCli, EndsExactlyAtRestAtAnyRate) {
+  const std::string model_path = testing::DatasetPath("panda/model.yaml");
+  const RobotModel model = LoadRobotModel(model_path);
+  for (const char* rate : {"100", "500", "1000"}) {
+    SCOPED_TRACE(rate);
+    const std::string path =
+        testing::UniqueTempPath(std::string("rest_") + rate + ".csv");
+    const testing::ProgramRun r = testing::RunProgram(
+        "excite", model_path + " -o " + path +
+                      " --random --period 13.333333333333334 --rate " + rate);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr("so that the last row is at rest"));
+    const JointLog log = ReadJointLog(path, model);
+    std::ifstream json_file(path.substr(0, path.size() - 4) + ".json");
+    const nlohmann::json j = nlohmann::json::parse(json_file);
+    const double period = j.at("period").get<double>();
+    EXPECT_DOUBLE_EQ(j.at("period_requested").get<double>(),
+                     13.333333333333334);
+    const double samples = period * std::stod(rate);
+    EXPECT_NEAR(samples, std::round(samples), 1e-9);
+    EXPECT_EQ(std::round(samples),
+              std::round(13.333333333333334 * std::stod(rate)));
+    const Eigen::Index last = log.num_samples() - 1;
+    EXPECT_NEAR(log.t(last) - log.t(0), period, 1e-12 * period);
+    const double qd_scale = log.qd.cwiseAbs().maxCoeff();
+    const double qdd_scale = log.qdd.cwiseAbs().maxCoeff();
+    for (const Eigen::Index row : {Eigen::Index{0}, last}) {
+      EXPECT_LT(log.qd.row(row).cwiseAbs().maxCoeff(), 1e-12 * qd_scale)
+          << "row " << row;
+      EXPECT_LT(log.qdd.row(row).cwiseAbs().maxCoeff(), 1e-12 * qdd_scale)
+          << "row " << row;
+    }
+    EXPECT_TRUE(log.q.row(last).isApprox(log.q.row(0), 1e-12));
+  }
+  // A whole number of samples is kept as it is, silently.
+  const std::string whole = testing::UniqueTempPath("rest_whole.csv");
+  const testing::ProgramRun r = testing::RunProgram(
+      "excite", model_path + " -o " + whole + " --random --period 10 --rate 100");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, ::testing::Not(::testing::HasSubstr("rounded")));
+  EXPECT_EQ(ReadJointLog(whole, model).num_samples(), 1001);
 }
 
 // The optimised export, its coefficients JSON and its CSV: the JSON says the

@@ -119,6 +119,9 @@ int main(int argc, char** argv) {
                          cost);
           }
         });
+    if (!run.period_note.empty()) {
+      std::cerr << "excite: " << run.period_note << "\n";
+    }
     const std::string json_path =
         (fs::path(output).has_extension()
              ? fs::path(output).replace_extension(".json")
