@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
           beta = r.beta;
           std = r.beta_std;
           base = r.base;
-          if (r.consistent_instruments > 0) {
+          if (r.damped_instruments > 0) {
             std::fprintf(stderr, "run %d %s: %s\n", run, method.c_str(),
                          r.message.c_str());
           }

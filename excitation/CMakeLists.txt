@@ -3,6 +3,7 @@ add_library(excitation
   excitation_design.cc
   fourier_trajectory.cc
   trajectory_quality.cc
+  workspace_limits.cc
 )
 target_compile_options(excitation PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(excitation PUBLIC ident PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)

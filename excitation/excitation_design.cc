@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "ident/base_parameters.h"
+#include "ident/dynamics.h"
 #include "ident/error.h"
 #include "ident/regressor.h"
 
@@ -58,6 +59,8 @@ class Criterion : public ceres::FirstOrderFunction {
         grid_(options.grid),
         penalty_(options.penalty),
         sharpness_(sharpness),
+        workspace_(options.workspace),
+        clearance_(options.workspace_clearance),
         n_(model.num_joints()),
         ws_(model),
         Y_(model.num_joints(), model.num_parameters()),
@@ -76,6 +79,17 @@ class Criterion : public ceres::FirstOrderFunction {
                            model.joint(joint).limits.qd_max / std::abs(weight));
         }
         coulomb_speeds_.push_back(std::isfinite(speed) ? 0.05 * speed : 0.05);
+      }
+    }
+    // Torque limits under the nominal parameters: tau = Y pi, with Y the
+    // regressor the criterion computes anyway.
+    if (options.torque_limits && model.parameters()) {
+      tau_limit_.resize(n_);
+      for (int i = 0; i < n_; ++i) {
+        tau_limit_(i) = model.joint(i).limits.tau_max / options.torque_margin;
+      }
+      if (tau_limit_.array().isFinite().any()) {
+        pi_ = model.ToVector(*model.parameters());
       }
     }
     const double T = 2 * M_PI / omega_;
@@ -119,8 +133,11 @@ class Criterion : public ceres::FirstOrderFunction {
       }
     }
     Eigen::MatrixXd W(G * n, r);
+    const bool torques = pi_.size() > 0;
+    Eigen::MatrixXd Tau(torques ? G : 0, n);
     for (int k = 0; k < G; ++k) {
       W.middleRows(k * n, n) = BaseRows(Q.row(k), Qd.row(k), Qdd.row(k));
+      if (torques) Tau.row(k) = (Y_ * pi_).transpose();
     }
     const Eigen::VectorXd norms2 = W.colwise().squaredNorm().transpose();
     if ((norms2.array() <= 0).any()) return false;  // Ceres steps back
@@ -169,6 +186,26 @@ class Criterion : public ceres::FirstOrderFunction {
         }
       }
     }
+    // Workspace: its gradient in q directly; torques: the weight of each
+    // d tau_i, applied below where the regressor's state derivatives are.
+    Eigen::MatrixXd tau_weight = Eigen::MatrixXd::Zero(Tau.rows(), n);
+    for (int k = 0; k < G; ++k) {
+      if (workspace_.active()) {
+        Eigen::VectorXd gq = Eigen::VectorXd::Zero(n);
+        pen += WorkspacePenalty(model_, workspace_, Q.row(k).transpose(),
+                                clearance_, gq);
+        gQ.row(k) += penalty_ * gq.transpose();
+      }
+      for (int i = 0; torques && i < n; ++i) {
+        const double limit = tau_limit_(i);
+        if (!std::isfinite(limit)) continue;
+        const double excess = std::abs(Tau(k, i)) - 0.95 * limit;
+        if (excess <= 0) continue;
+        pen += excess * excess / (limit * limit);
+        tau_weight(k, i) = penalty_ * 2 * excess / (limit * limit) *
+                           (Tau(k, i) > 0 ? 1.0 : -1.0);
+      }
+    }
     *cost = f + penalty_ * pen;
     if (gradient == nullptr) return true;
 
@@ -190,17 +227,28 @@ class Criterion : public ceres::FirstOrderFunction {
       const auto Gk = GW.middleRows(k * n, n);
       const auto Wk = W.middleRows(k * n, n);
       Eigen::RowVectorXd q = Q.row(k), qd = Qd.row(k), qdd = Qdd.row(k);
+      // The torque penalty's share of the last BaseRows' change (Y_ holds
+      // the perturbed regressor).
+      const bool weighted = torques && !tau_weight.row(k).isZero();
+      auto dtau = [&] {
+        return weighted ? tau_weight.row(k).dot((Y_ * pi_).transpose() -
+                                                Tau.row(k))
+                        : 0.0;
+      };
       for (int i = 0; i < n; ++i) {
         const double hq = h * std::max(1.0, std::abs(q(i)));
         const double hqd = h * std::max(1.0, std::abs(qd(i)));
         q(i) += hq;
         gQ(k, i) += Gk.cwiseProduct(BaseRows(q, qd, qdd) - Wk).sum() / hq;
+        gQ(k, i) += dtau() / hq;
         q(i) = Q(k, i);
         qd(i) += hqd;
         gQd(k, i) += Gk.cwiseProduct(BaseRows(q, qd, qdd) - Wk).sum() / hqd;
+        gQd(k, i) += dtau() / hqd;
         qd(i) = Qd(k, i);
         qdd(i) += 1.0;
         gQdd(k, i) += Gk.cwiseProduct(BaseRows(q, qd, qdd) - Wk).sum();
+        gQdd(k, i) += dtau();
         qdd(i) = Qdd(k, i);
       }
     }
@@ -308,6 +356,10 @@ class Criterion : public ceres::FirstOrderFunction {
   double omega_;
   int L_, grid_;
   double penalty_, sharpness_;
+  WorkspaceLimits workspace_;
+  double clearance_;
+  Eigen::VectorXd tau_limit_;  // per joint, margin applied
+  Eigen::VectorXd pi_;         // nominal parameters; empty: no torque term
   int n_;
   mutable RegressorWorkspace ws_;
   mutable Eigen::MatrixXd Y_;
@@ -354,9 +406,95 @@ void CheckOptions(const RobotModel& model, const ExcitationOptions& options) {
                        " joint values, got ",
                        options.start.size());
   }
+  IDENT_THROW_UNLESS(options.torque_margin >= 1 &&
+                         std::isfinite(options.torque_margin),
+                     "torque margin: expected a factor >= 1, got ",
+                     options.torque_margin);
+  const WorkspaceLimits& w = options.workspace;
+  IDENT_THROW_UNLESS(!w.floor || std::isfinite(*w.floor),
+                     "floor: expected a finite height [m], got ",
+                     w.floor.value_or(0.0));
+  if (w.box) {
+    IDENT_THROW_UNLESS(
+        w.box->min().allFinite() && w.box->max().allFinite() &&
+            (w.box->max() - w.box->min()).minCoeff() > 0,
+        "box: expected finite xmin,ymin,zmin,xmax,ymax,zmax with each min "
+        "below its max, got (",
+        w.box->min().transpose(), ") to (", w.box->max().transpose(), ")");
+  }
+  IDENT_THROW_UNLESS(w.first_link >= 1 && w.first_link <= model.num_joints(),
+                     "workspace: expected the first constrained link in 1..",
+                     model.num_joints(), ", got ", w.first_link);
+  IDENT_THROW_UNLESS(options.workspace_clearance >= 0 &&
+                         std::isfinite(options.workspace_clearance),
+                     "workspace clearance: expected a length >= 0 [m], got ",
+                     options.workspace_clearance);
+  if (options.start.size() != 0 && w.active()) {
+    const WorkspaceMargins m = WorkspaceMarginsAt(model, w, options.start);
+    IDENT_THROW_UNLESS(m.Holds(),
+                       "start: expected a configuration inside the workspace "
+                       "limits, got one with margins floor ",
+                       m.floor, " m, box ", m.box, " m");
+  }
 }
 
 }  // namespace
+
+double TorqueMargin(const RobotModel& model,
+                    const ExcitationOptions& options,
+                    const FourierTrajectory& trajectory,
+                    int samples) {
+  double margin = std::numeric_limits<double>::infinity();
+  if (!options.torque_limits || !model.parameters()) return margin;
+  const int n = model.num_joints();
+  bool limited = false;
+  for (int i = 0; i < n; ++i) {
+    limited = limited || std::isfinite(model.joint(i).limits.tau_max);
+  }
+  if (!limited) return margin;
+  InverseDynamicsWorkspace ws(model);
+  Eigen::VectorXd q(n), qd(n), qdd(n), tau(n);
+  for (int k = 0; k <= samples; ++k) {
+    trajectory.Evaluate(trajectory.period() * k / samples, q, qd, qdd);
+    InverseDynamics(model, *model.parameters(), q, qd, qdd, &ws, tau);
+    for (int i = 0; i < n; ++i) {
+      margin = std::min(margin, model.joint(i).limits.tau_max /
+                                        options.torque_margin -
+                                    std::abs(tau(i)));
+    }
+  }
+  return margin;
+}
+
+bool DesignLimitsHold(const RobotModel& model,
+                      const ExcitationOptions& options,
+                      const FourierTrajectory& trajectory,
+                      int samples) {
+  return CheckLimits(model, trajectory, samples).Holds() &&
+         CheckWorkspace(model, options.workspace, trajectory, samples)
+             .Holds() &&
+         TorqueMargin(model, options, trajectory, samples) >= 0;
+}
+
+bool ShrinkIntoLimits(const RobotModel& model,
+                      const ExcitationOptions& options,
+                      int samples,
+                      FourierTrajectory* trajectory) {
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    if (DesignLimitsHold(model, options, *trajectory, samples)) return true;
+    // Each harmonic's amplitude 3 % down about the centre, or about the
+    // fixed start: q(0) = q0 - sum_l b_l / (omega l) stays put.
+    if (options.start.size() != 0) {
+      for (int l = 1; l <= trajectory->num_harmonics(); ++l) {
+        trajectory->q0 -= 0.03 * trajectory->b.col(l - 1) /
+                          (trajectory->omega_f * l);
+      }
+    }
+    trajectory->a *= 0.97;
+    trajectory->b *= 0.97;
+  }
+  return DesignLimitsHold(model, options, *trajectory, samples);
+}
 
 double ExcitationCost(const RobotModel& model,
                       const ExcitationOptions& options,
@@ -424,20 +562,9 @@ ExcitationResult DesignExcitation(const RobotModel& model,
       message = summary.BriefReport();
     }
     FourierTrajectory trajectory = unpenalised.Unpack(x);
-    // Back inside the limits on a dense grid if the penalty left it outside:
-    // shrink the motion about the centre (or about the fixed start).
-    for (int attempt = 0; attempt < 20; ++attempt) {
-      if (CheckLimits(model, trajectory, 20 * options.grid).Holds()) break;
-      trajectory.a *= 0.97;
-      trajectory.b *= 0.97;
-      if (options.start.size() != 0) {
-        trajectory.q0 = options.start;
-        for (int l = 1; l <= options.harmonics; ++l) {
-          trajectory.q0 += trajectory.b.col(l - 1) / (omega * l);
-        }
-      }
+    if (!ShrinkIntoLimits(model, options, 20 * options.grid, &trajectory)) {
+      continue;
     }
-    if (!CheckLimits(model, trajectory, 20 * options.grid).Holds()) continue;
     // The exact criterion (no penalty) of what is exported.
     const Eigen::VectorXd y = unpenalised.Pack(trajectory);
     double value = 0.0;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "excitation/fourier_trajectory.h"
+#include "excitation/workspace_limits.h"
 #include "ident/robot_model.h"
 
 namespace ident {
@@ -31,6 +32,15 @@ struct ExcitationOptions {
   /// Where the trajectory starts and ends (at rest); empty: free, the
   /// series' offset q0 is optimised too.
   Eigen::VectorXd start;
+  /// Floor and box for the link origins and the flange (world frame), kept
+  /// during the design with this clearance [m].
+  WorkspaceLimits workspace;
+  double workspace_clearance = 0.01;
+  /// Keep |tau_i| <= tau_max_i / torque_margin under the model's nominal
+  /// parameters (when it has them and finite torque limits); a factor above
+  /// 1 leaves room for the parameters' uncertainty.
+  bool torque_limits = true;
+  double torque_margin = 1.0;
 };
 
 struct ExcitationResult {
@@ -59,6 +69,30 @@ using ExcitationProgress =
 ExcitationResult DesignExcitation(const RobotModel& model,
                                   const ExcitationOptions& options,
                                   const ExcitationProgress& progress = {});
+
+/// The smallest torque margin, min over joints of tau_max_i / torque_margin
+/// - |tau_i|, under the model's nominal parameters on `samples` + 1 states
+/// of one period; +inf when options.torque_limits is off or the model has
+/// no nominal parameters or no finite torque limit.
+double TorqueMargin(const RobotModel& model,
+                    const ExcitationOptions& options,
+                    const FourierTrajectory& trajectory,
+                    int samples);
+
+/// Whether every limit the design keeps (joints, workspace, torques) holds
+/// on `samples` + 1 states of one period.
+bool DesignLimitsHold(const RobotModel& model,
+                      const ExcitationOptions& options,
+                      const FourierTrajectory& trajectory,
+                      int samples);
+
+/// Shrinks the motion about its centre (about the start when it is fixed)
+/// in steps of 3 %, at most 20, until DesignLimitsHold on `samples` + 1
+/// states; false if it still does not.
+bool ShrinkIntoLimits(const RobotModel& model,
+                      const ExcitationOptions& options,
+                      int samples,
+                      FourierTrajectory* trajectory);
 
 /// The criterion (with the limit penalty) of a trajectory's coefficients,
 /// and its gradient with respect to [a (column-major); b; q0 (only when

@@ -480,7 +480,7 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
           result.base.K * model.ToVector(controller.nominal);
       auto instruments = [&](const Estimate& e, Eigen::MatrixXd* Z_next) {
         if (simulated_rows(e.beta, Z_next)) return true;
-        ++result.consistent_instruments;
+        ++result.damped_instruments;
         for (double alpha = 0.5; alpha > 0.01; alpha *= 0.5) {
           if (simulated_rows(nominal + alpha * (e.beta - nominal), Z_next)) {
             failure.clear();
@@ -589,10 +589,10 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
             : internal::StrCat("no convergence in ", result.iterations,
                                " iterations", failure.empty() ? "" : ": ",
                                failure);
-    if (result.consistent_instruments > 0) {
+    if (result.damped_instruments > 0) {
       result.message += internal::StrCat(
-          " (", result.consistent_instruments,
-          result.consistent_instruments == 1 ? " estimate" : " estimates",
+          " (", result.damped_instruments,
+          result.damped_instruments == 1 ? " estimate" : " estimates",
           " too far from the truth to simulate: instruments from the way "
           "there from the controller's model)");
     }

@@ -54,7 +54,7 @@ struct ClosedLoopResult {
   bool started_from_nominal = false;
   /// IV: iterations whose estimate could not be simulated, so that their
   /// instruments came from a point between it and the controller's model.
-  int consistent_instruments = 0;
+  int damped_instruments = 0;
   std::string message;
   std::string std_source;  // how beta_std was obtained
   Eigen::Index samples = 0;

@@ -12,6 +12,7 @@
 
 #include "ident/dh.h"
 #include "ident/error.h"
+#include "ident/rotations.h"
 #include "ident/urdf_reader.h"
 #include "ident/yaml_field_reader.h"
 
@@ -85,6 +86,28 @@ DriveModel ReadDrive(const YamlFieldReader& r, const YAML::Node& node) {
     }
   }
   return drive;
+}
+
+// `{xyz: [x, y, z], rpy: [roll, pitch, yaw]}` (both optional, URDF's
+// convention: R = Rz(yaw) Ry(pitch) Rx(roll)) as a placement.
+Eigen::Isometry3d ReadPlacement(const YamlFieldReader& r,
+                                const YAML::Node& node,
+                                const std::string& field) {
+  if (!node.IsMap()) {
+    r.Fail(node, field, "expected {xyz: [x, y, z], rpy: [r, p, y]}, got " +
+                            YamlFieldReader::Kind(node));
+  }
+  r.OnlyKnownKeys(node, field, {"xyz", "rpy"});
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  if (node["xyz"]) {
+    const std::vector<double> xyz = r.Numbers(node["xyz"], field + ".xyz", 3);
+    X.translation() << xyz[0], xyz[1], xyz[2];
+  }
+  if (node["rpy"]) {
+    const std::vector<double> rpy = r.Numbers(node["rpy"], field + ".rpy", 3);
+    X.linear() = RotationFromRpy(Eigen::Vector3d(rpy[0], rpy[1], rpy[2]));
+  }
+  return X;
 }
 
 Eigen::MatrixXd ReadTransmission(const YamlFieldReader& r,
@@ -298,6 +321,8 @@ RobotModel LoadYamlModel(const std::string& path,
                    "root",
                    "tip",
                    "gravity",
+                   "base",
+                   "tool",
                    "joints",
                    "drive",
                    "transmission",
@@ -341,6 +366,9 @@ RobotModel LoadYamlModel(const std::string& path,
   const std::vector<double> g =
       r.Numbers(r.Required(root, "gravity", "gravity"), "gravity", 3);
   d.gravity << g[0], g[1], g[2];
+  if (root["base"]) d.base = ReadPlacement(r, root["base"], "base");
+  // After the URDF's own tip frame, when the model is a URDF.
+  if (root["tool"]) d.tool = d.tool * ReadPlacement(r, root["tool"], "tool");
   const int n = static_cast<int>(d.joints.size());
   d.drive = ReadDrive(r, root["drive"]);
   d.motor_from_joint = ReadTransmission(r, root["transmission"], n);

@@ -76,6 +76,11 @@ RobotModel::RobotModel(RobotDescription description)
                      "model '",
                      d_.name,
                      "': gravity: expected finite numbers");
+  IDENT_THROW_UNLESS(d_.base.matrix().allFinite() && d_.tool.matrix().allFinite(),
+                     "model '",
+                     d_.name,
+                     "': base and tool: expected finite placements");
+  gravity_in_base_ = d_.base.linear().transpose() * d_.gravity;
   S_.resize(n);
   for (int i = 0; i < n; ++i) {
     Joint& j = d_.joints[i];

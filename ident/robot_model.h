@@ -81,7 +81,12 @@ struct RobotDescription {
   std::string name;
   std::optional<DhConvention> dh;
   std::vector<Joint> joints;
+  /// In the world frame, which is the base frame unless `base` places the
+  /// robot (on a pedestal, a tilted mount).
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};
+  /// World from base frame (frame 0 of the chain).
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  /// Last link frame to the tool (flange) frame.
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
   DriveModel drive;
   /// Nq with q_motor = Nq * q_joint (diagonal gear ratios plus couplings);
@@ -116,7 +121,11 @@ class RobotModel {
   const Joint& joint(int i) const { return d_.joints[i]; }
   const std::vector<Joint>& joints() const { return d_.joints; }
   const std::optional<DhConvention>& dh() const { return d_.dh; }
-  const Eigen::Vector3d& gravity() const { return d_.gravity; }
+  /// Gravity in the base frame (the description's, rotated from the world
+  /// frame): what the dynamics use.
+  const Eigen::Vector3d& gravity() const { return gravity_in_base_; }
+  /// World from base frame.
+  const Eigen::Isometry3d& base() const { return d_.base; }
   const Eigen::Isometry3d& tool() const { return d_.tool; }
   const DriveModel& drive() const { return d_.drive; }
   const Eigen::MatrixXd& motor_from_joint() const { return Nq_; }
@@ -173,6 +182,7 @@ class RobotModel {
 
  private:
   RobotDescription d_;
+  Eigen::Vector3d gravity_in_base_;
   Eigen::MatrixXd Nq_;
   Eigen::MatrixXd U_;
   std::vector<std::vector<std::pair<int, double>>> U_entries_;

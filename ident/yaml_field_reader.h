@@ -105,7 +105,7 @@ class YamlFieldReader {
 
   const std::string& path() const { return path_; }
 
- private:
+  /// What a node is, for messages: "a list", "a map", "'text'", "nothing".
   static std::string Kind(const YAML::Node& node) {
     switch (node.Type()) {
       case YAML::NodeType::Sequence:
@@ -121,6 +121,7 @@ class YamlFieldReader {
     }
   }
 
+ private:
   std::string path_;
 };
 

@@ -116,23 +116,39 @@ ExcitationRun RunExcitation(const RobotModel& model,
         " s, so that the last row is at rest");
   }
   const ExcitationOptions& design = rounded.design;
-  if (request.random) {
-    run.trajectory = RandomFeasibleTrajectory(model,
-                                              design.harmonics,
-                                              2 * M_PI / design.period,
-                                              design.seed,
-                                              design.start);
-  } else {
-    run.trajectory = DesignExcitation(model, design, progress).trajectory;
-  }
   // Limits on a grid 10x denser than the exported one (at most two
   // million states: past that the CSV's own grid is already dense).
   const double rows = design.period * request.rate;
   const int dense =
       static_cast<int>(std::max(rows, std::min(10 * rows, 2e6)));
+  if (request.random) {
+    // Random within q, qd, qdd; then shrunk into the workspace and torque
+    // limits, which the draw does not know.
+    run.trajectory = RandomFeasibleTrajectory(model,
+                                              design.harmonics,
+                                              2 * M_PI / design.period,
+                                              design.seed,
+                                              design.start);
+    ShrinkIntoLimits(model, design, dense, &run.trajectory);
+  } else {
+    run.trajectory = DesignExcitation(model, design, progress).trajectory;
+  }
   run.margins = CheckLimits(model, run.trajectory, dense);
+  run.workspace_margins =
+      CheckWorkspace(model, design.workspace, run.trajectory, dense);
+  run.torque_margin = TorqueMargin(model, design, run.trajectory, dense);
   const LimitMargins& margins = run.margins;
-  IDENT_THROW_UNLESS(margins.Holds(),
+  const std::string workspace_text =
+      design.workspace.active()
+          ? internal::StrCat(", floor ", run.workspace_margins.floor,
+                             " m, box ", run.workspace_margins.box, " m")
+          : std::string();
+  const std::string torque_text =
+      std::isfinite(run.torque_margin)
+          ? internal::StrCat(", tau ", run.torque_margin, " N m")
+          : std::string();
+  IDENT_THROW_UNLESS(margins.Holds() && run.workspace_margins.Holds() &&
+                         run.torque_margin >= 0,
                      model_label,
                      ": the trajectory breaks a limit on the dense grid "
                      "(margins q ",
@@ -141,6 +157,8 @@ ExcitationRun RunExcitation(const RobotModel& model,
                      margins.qd,
                      ", qdd ",
                      margins.qdd,
+                     workspace_text,
+                     torque_text,
                      "); nothing written");
   const FourierTrajectory& t = run.trajectory;
   nlohmann::json& j = run.json;
@@ -169,6 +187,25 @@ ExcitationRun RunExcitation(const RobotModel& model,
   j["b"] = ToJson(t.b);
   j["margins_dense_grid"] = {
       {"q", margins.q}, {"qd", margins.qd}, {"qdd", margins.qdd}};
+  if (design.workspace.floor) {
+    j["margins_dense_grid"]["floor"] = run.workspace_margins.floor;
+    j["workspace"]["floor"] = *design.workspace.floor;
+  }
+  if (design.workspace.box) {
+    j["margins_dense_grid"]["box"] = run.workspace_margins.box;
+    const Eigen::VectorXd low = design.workspace.box->min();
+    const Eigen::VectorXd high = design.workspace.box->max();
+    j["workspace"]["box"] = {{"min", ToJson(low)}, {"max", ToJson(high)}};
+  }
+  if (design.workspace.active()) {
+    j["workspace"]["first_link"] = design.workspace.first_link;
+    j["workspace"]["frames"] =
+        "link origins from first_link on and the flange, world frame";
+  }
+  if (std::isfinite(run.torque_margin)) {
+    j["margins_dense_grid"]["tau"] = run.torque_margin;
+    j["torque_margin_factor"] = design.torque_margin;
+  }
   run.samples = t.Sample(request.rate);
   const TrajectoryQuality quality =
       EvaluateTrajectory(model, base, run.samples);

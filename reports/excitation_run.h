@@ -27,6 +27,8 @@ struct ExcitationRun {
   FourierTrajectory trajectory;
   JointLog samples;
   LimitMargins margins;  // on the dense grid
+  WorkspaceMargins workspace_margins;
+  double torque_margin = 0.0;  // N m; +inf when torques are not limited
   /// Set when the period was rounded to a whole number of samples at the
   /// rate (so that the last row is at rest): what was asked and what is.
   std::string period_note;

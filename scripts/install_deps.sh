@@ -8,6 +8,7 @@ packages=(
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
+  chromium  # the excitation preview test renders its page headless
 )
 
 missing=()

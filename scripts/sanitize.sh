@@ -30,5 +30,6 @@ statistical+='|Consistent\.OnNoisyDataItCostsUnderOnePercent'
 statistical+='|NoisyPayload\.|DriveGains\.|TwoLogPayload\.|NoisyClosedLoop\.'
 statistical+='|ClosedLoopCli\.IvAndDidim|NoiseFreeClosedLoop\..*puma560'
 statistical+='|NoisyLogs\.ErrorsAreWithinTheReportedUncertainty'
+statistical+='|ExcitationDesign\.AFloorTheUnconstrainedDesignBreaks'
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" \
   --timeout 900 -E "$statistical"

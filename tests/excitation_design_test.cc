@@ -10,6 +10,7 @@
 
 #include "excitation/trajectory_quality.h"
 #include "ident/base_parameters.h"
+#include "ident/rotations.h"
 #include "tests/test_support.h"
 
 namespace ident {
@@ -61,6 +62,67 @@ TEST_P(CriterionGradient, MatchesFiniteDifferences) {
                        ExcitationCost(model, options, minus, p, nullptr)) /
                       (2 * h);
     EXPECT_NEAR(g(k), fd, 1e-4 * std::max(1.0, std::abs(fd))) << "k = " << k;
+  }
+}
+
+// The workspace and torque penalties' gradients against central
+// differences of the whole cost, on the PUMA 560 placed on a tilted
+// pedestal, with a floor, a box and torque limits that the trajectory
+// breaks.
+TEST(CriterionGradient, WorkspaceAndTorquePenaltiesMatchFiniteDifferences) {
+  RobotDescription d = testing::LoadDataset("puma560").description();
+  d.base.translation() << 0.1, -0.2, 0.5;
+  d.base.linear() = RotationFromRpy(Eigen::Vector3d(0.2, -0.1, 0.3));
+  const RobotModel model(d);
+  ExcitationOptions options;
+  options.grid = 40;
+  FourierTrajectory tr = RandomFeasibleTrajectory(model, 4, 2 * M_PI / 5, 3);
+  options.workspace.first_link = 2;
+  // Floor and box cut through the region the points sweep.
+  Eigen::AlignedBox3d swept;
+  Eigen::VectorXd q(6), qd(6), qdd(6);
+  for (int k = 0; k <= 40; ++k) {
+    tr.Evaluate(tr.period() * k / 40, q, qd, qdd);
+    for (const Eigen::Vector3d& point :
+         ConstrainedPoints(model, options.workspace, q)) {
+      swept.extend(point);
+    }
+  }
+  const Eigen::Vector3d size = swept.sizes();
+  options.workspace.floor = swept.min().z() + 0.3 * size.z();
+  options.workspace.box = Eigen::AlignedBox3d(swept.min() + 0.1 * size,
+                                              swept.max() - 0.1 * size);
+  options.torque_margin = 8.0;
+  // Every term is active somewhere on the grid.
+  ASSERT_LT(CheckWorkspace(model, options.workspace, tr, 40).floor, 0);
+  ASSERT_LT(CheckWorkspace(model, options.workspace, tr, 40).box, 0);
+  ASSERT_LT(TorqueMargin(model, options, tr, 40), 0);
+  ExcitationOptions without = options;
+  without.workspace = WorkspaceLimits{};
+  without.torque_limits = false;
+  const double p = 16.0;
+  EXPECT_GT(ExcitationCost(model, options, tr, p, nullptr),
+            ExcitationCost(model, without, tr, p, nullptr) + 1.0);
+  Eigen::VectorXd g;
+  const double cost = ExcitationCost(model, options, tr, p, &g);
+  const int n = tr.num_joints(), L = tr.num_harmonics();
+  constexpr double h = 1e-6;
+  // The differences' round-off: cost * eps / h.
+  const double round_off = 1e-9 * cost;
+  for (int k = 0; k < g.size(); ++k) {
+    FourierTrajectory plus = tr, minus = tr;
+    auto entry = [&](FourierTrajectory& t) -> double& {
+      if (k < n * L) return t.a.data()[k];
+      if (k < 2 * n * L) return t.b.data()[k - n * L];
+      return t.q0(k - 2 * n * L);
+    };
+    entry(plus) += h;
+    entry(minus) -= h;
+    const double fd = (ExcitationCost(model, options, plus, p, nullptr) -
+                       ExcitationCost(model, options, minus, p, nullptr)) /
+                      (2 * h);
+    EXPECT_NEAR(g(k), fd, 1e-4 * std::max(1.0, std::abs(fd)) + round_off)
+        << "k = " << k << ", cost " << cost;
   }
 }
 
@@ -174,6 +236,41 @@ TEST(ExcitationDesign, AFixedStartIsWhereTheTrajectoryRestsAtBothEnds) {
     EXPECT_TRUE(testing::MatricesNear(qdd, Eigen::VectorXd::Zero(6), 1e-12));
   }
   EXPECT_TRUE(CheckLimits(model, result.trajectory, 10000).Holds());
+}
+
+// The Panda's unconstrained design takes its wrist below 0.3 m; with a
+// floor there for every frame past joint 2 it does not, on a dense grid,
+// at the price in condition number that the test reports.
+TEST(ExcitationDesign, AFloorTheUnconstrainedDesignBreaksHoldsWhenConstrained) {
+  const RobotModel model = testing::LoadDataset("panda");
+  ExcitationOptions options;
+  options.restarts = 1;
+  options.max_iterations = 60;
+  options.grid = 100;
+  options.period = 10.0;
+  WorkspaceLimits floor;
+  floor.floor = 0.3;
+  floor.first_link = 3;
+  const ExcitationResult free = DesignExcitation(model, options);
+  EXPECT_LT(CheckWorkspace(model, floor, free.trajectory, 10000).floor, -0.05);
+  options.workspace = floor;
+  const ExcitationResult kept = DesignExcitation(model, options);
+  EXPECT_GE(CheckWorkspace(model, floor, kept.trajectory, 10000).floor, 0.0);
+  EXPECT_TRUE(CheckLimits(model, kept.trajectory, 10000).Holds());
+  EXPECT_GE(TorqueMargin(model, options, kept.trajectory, 10000), 0.0);
+  const BaseParameters base = ComputeBaseParameters(model);
+  const double cond_free =
+      EvaluateTrajectory(model, base, free.trajectory.Sample(100))
+          .condition_number;
+  const double cond_kept =
+      EvaluateTrajectory(model, base, kept.trajectory.Sample(100))
+          .condition_number;
+  ::testing::Test::RecordProperty("cond_unconstrained", std::to_string(cond_free));
+  ::testing::Test::RecordProperty("cond_with_floor", std::to_string(cond_kept));
+  std::printf("condition number: %.3f unconstrained, %.3f with the floor (x%.3f)\n",
+              cond_free, cond_kept, cond_kept / cond_free);
+  // What the floor costs stays moderate.
+  EXPECT_LT(cond_kept, 2.0 * cond_free);
 }
 
 TEST(ExcitationDesign, AStartOutsideThePositionLimitsIsAnError) {

@@ -1,6 +1,8 @@
 // excite: an excitation trajectory for a model, exported for a controller.
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -12,6 +14,7 @@
 #include "ident/cli/cli_common.h"
 #include "ident/measurement_simulation.h"
 #include "ident/model_file.h"
+#include "reports/excitation_preview.h"
 #include "reports/excitation_run.h"
 #include "reports/robot_inspection.h"
 
@@ -63,6 +66,39 @@ int main(int argc, char** argv) {
   app.add_option("--restarts", design.restarts, "optimisation restarts");
   app.add_option(
       "--iterations", design.max_iterations, "L-BFGS iterations per restart");
+  double floor = std::numeric_limits<double>::quiet_NaN();
+  app.add_option("--floor",
+                 floor,
+                 "keep the link origins (from --workspace-from-link on) and "
+                 "the flange at z >= H in the world frame [m]");
+  std::vector<double> box;
+  app.add_option("--box",
+                 box,
+                 "keep them inside xmin,ymin,zmin,xmax,ymax,zmax (world "
+                 "frame) [m]")
+      ->delimiter(',');
+  app.add_option("--workspace-from-link",
+                 design.workspace.first_link,
+                 "first link frame (1-based) that --floor and --box "
+                 "constrain (default 1: every link origin past the base)");
+  app.add_option("--clearance",
+                 design.workspace_clearance,
+                 "distance kept from the floor and the box during the "
+                 "design [m]");
+  app.add_option("--torque-margin",
+                 design.torque_margin,
+                 "keep |tau| <= tau_max / F under the nominal parameters "
+                 "(F >= 1 leaves room for their uncertainty)");
+  bool html = false;
+  app.add_flag("--html",
+               html,
+               "also write TRAJ.html beside the CSV: a page to look at the "
+               "trajectory (joints against their limits, the flange's path "
+               "with the floor and the box) before running it");
+  bool ignore_torque = false;
+  app.add_flag("--ignore-torque-limits",
+               ignore_torque,
+               "do not keep the torque limits during the design");
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }
@@ -104,6 +140,17 @@ int main(int argc, char** argv) {
                                    ? ident::ExcitationCriterion::kLogDet
                                    : ident::ExcitationCriterion::kConditionNumber;
     request.design.period = period;
+    request.design.torque_limits = !ignore_torque;
+    if (!std::isnan(floor)) request.design.workspace.floor = floor;
+    if (!box.empty()) {
+      IDENT_THROW_UNLESS(box.size() == 6,
+                         "--box: expected xmin,ymin,zmin,xmax,ymax,zmax (6 "
+                         "numbers), got ",
+                         box.size());
+      request.design.workspace.box = Eigen::AlignedBox3d(
+          Eigen::Vector3d(box[0], box[1], box[2]),
+          Eigen::Vector3d(box[3], box[4], box[5]));
+    }
     request.design.seed = seed;
     request.rate = rate;
     request.random = random;
@@ -131,17 +178,42 @@ int main(int argc, char** argv) {
                        output,
                        ": expected a CSV path (its coefficients go beside it ",
                        "as .json), got a .json path");
-    for (const std::string& out : {output, json_path}) {
-      ident::CheckNotAnInput(out, {model_path});
+    const std::string html_path =
+        html ? fs::path(json_path).replace_extension(".html").string() : "";
+    IDENT_THROW_UNLESS(html_path != output,
+                       output,
+                       ": expected a CSV path (the preview goes beside it as "
+                       ".html), got a .html path");
+    for (const std::string& out : {output, json_path, html_path}) {
+      if (!out.empty()) ident::CheckNotAnInput(out, {model_path});
     }
     ident::AtomicFileWriter json_file(json_path);
     json_file.stream() << run.json.dump(2) << "\n";
     ident::AtomicFileWriter csv_file(output);
     ident::WriteLogCsv(csv_file.stream(), run.samples);
-    ident::CommitTogether({&csv_file, &json_file});
-    std::cerr << "excite: wrote " << output << " and " << json_path
+    std::vector<ident::AtomicFileWriter*> files = {&csv_file, &json_file};
+    std::optional<ident::AtomicFileWriter> html_file;
+    if (html) {
+      html_file.emplace(html_path);
+      html_file->stream() << ident::ExcitationPreviewHtml(
+          model, request.design, run);
+      files.push_back(&*html_file);
+    }
+    ident::CommitTogether(files);
+    std::cerr << "excite: wrote " << output << (html ? ", " : " and ")
+              << json_path << (html ? " and " + html_path : std::string())
               << " (margins q " << run.margins.q << ", qd "
-              << run.margins.qd << ", qdd " << run.margins.qdd << ")\n";
+              << run.margins.qd << ", qdd " << run.margins.qdd;
+    if (request.design.workspace.floor) {
+      std::cerr << ", floor " << run.workspace_margins.floor << " m";
+    }
+    if (request.design.workspace.box) {
+      std::cerr << ", box " << run.workspace_margins.box << " m";
+    }
+    if (std::isfinite(run.torque_margin)) {
+      std::cerr << ", tau " << run.torque_margin << " N m";
+    }
+    std::cerr << ")\n";
     return 0;
   });
 }

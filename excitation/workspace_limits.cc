@@ -1,0 +1,116 @@
+#include "excitation/workspace_limits.h"
+
+#include <algorithm>
+
+#include "ident/error.h"
+#include "ident/kinematics.h"
+
+namespace ident {
+namespace {
+
+// Violations are measured in units of this length in the penalty, as the
+// joint limits' are in units of their range.
+constexpr double kPenaltyLength = 0.1;  // m
+
+// A constrained point: where it is (world) and on which link it rides.
+struct Point {
+  Eigen::Vector3d world;
+  int link;  // 0-based
+};
+
+std::vector<Point> Points(const RobotModel& model,
+                          const WorkspaceLimits& limits,
+                          const ForwardKinematicsResult& fk) {
+  const int n = model.num_joints();
+  std::vector<Point> points;
+  for (int i = std::max(0, limits.first_link - 1); i < n; ++i) {
+    points.push_back({model.base() * fk.link_poses[i].translation(), i});
+  }
+  points.push_back({model.base() * fk.end_effector.translation(), n - 1});
+  return points;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> ConstrainedPoints(
+    const RobotModel& model,
+    const WorkspaceLimits& limits,
+    const Eigen::Ref<const Eigen::VectorXd>& q) {
+  std::vector<Eigen::Vector3d> out;
+  for (const Point& p : Points(model, limits, ForwardKinematics(model, q))) {
+    out.push_back(p.world);
+  }
+  return out;
+}
+
+WorkspaceMargins WorkspaceMarginsAt(const RobotModel& model,
+                                    const WorkspaceLimits& limits,
+                                    const Eigen::Ref<const Eigen::VectorXd>& q) {
+  WorkspaceMargins m;
+  if (!limits.active()) return m;
+  for (const Eigen::Vector3d& p : ConstrainedPoints(model, limits, q)) {
+    if (limits.floor) m.floor = std::min(m.floor, p.z() - *limits.floor);
+    if (limits.box) {
+      const Eigen::Vector3d inside_low = p - limits.box->min();
+      const Eigen::Vector3d inside_high = limits.box->max() - p;
+      m.box = std::min(
+          {m.box, inside_low.minCoeff(), inside_high.minCoeff()});
+    }
+  }
+  return m;
+}
+
+WorkspaceMargins CheckWorkspace(const RobotModel& model,
+                                const WorkspaceLimits& limits,
+                                const FourierTrajectory& trajectory,
+                                int samples) {
+  WorkspaceMargins m;
+  if (!limits.active()) return m;
+  const int n = model.num_joints();
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  for (int k = 0; k <= samples; ++k) {
+    trajectory.Evaluate(trajectory.period() * k / samples, q, qd, qdd);
+    const WorkspaceMargins at = WorkspaceMarginsAt(model, limits, q);
+    m.floor = std::min(m.floor, at.floor);
+    m.box = std::min(m.box, at.box);
+  }
+  return m;
+}
+
+double WorkspacePenalty(const RobotModel& model,
+                        const WorkspaceLimits& limits,
+                        const Eigen::Ref<const Eigen::VectorXd>& q,
+                        double clearance,
+                        Eigen::Ref<Eigen::VectorXd> gradient) {
+  if (!limits.active()) return 0.0;
+  const ForwardKinematicsResult fk = ForwardKinematics(model, q);
+  const Eigen::Matrix3d R = model.base().linear();
+  constexpr double s2 = kPenaltyLength * kPenaltyLength;
+  double penalty = 0.0;
+  for (const Point& p : Points(model, limits, fk)) {
+    // d penalty / d p (world), then through the point's Jacobian.
+    Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+    auto keep = [&](double value, double bound, int axis, double sign) {
+      // sign +1: value >= bound wanted; -1: value <= bound wanted.
+      const double e = sign * (bound - value) + clearance;
+      if (e <= 0) return;
+      penalty += e * e / s2;
+      dp(axis) += -sign * 2 * e / s2;
+    };
+    if (limits.floor) keep(p.world.z(), *limits.floor, 2, 1.0);
+    if (limits.box) {
+      for (int a = 0; a < 3; ++a) {
+        keep(p.world(a), limits.box->min()(a), a, 1.0);
+        keep(p.world(a), limits.box->max()(a), a, -1.0);
+      }
+    }
+    if (dp.isZero()) continue;
+    const Eigen::Vector3d in_base = model.base().inverse() * p.world;
+    const Eigen::MatrixXd J =
+        LinkJacobian(fk, model, p.link, in_base).topRows(3);
+    gradient += (R * J).transpose() * dp;
+  }
+  return penalty;
+}
+
+}  // namespace ident

@@ -1,0 +1,61 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "excitation/fourier_trajectory.h"
+#include "ident/robot_model.h"
+
+namespace ident {
+
+/// Cartesian limits of an excitation trajectory in the world frame (the
+/// model's base placement applied): a floor the arm must stay above and a
+/// box it must stay inside, for the origins of link frames
+/// first_link..n and the tool (flange) frame.
+struct WorkspaceLimits {
+  std::optional<double> floor;  // z >= floor [m]
+  std::optional<Eigen::AlignedBox3d> box;
+  int first_link = 1;  // 1-based
+  bool active() const { return floor.has_value() || box.has_value(); }
+};
+
+/// The smallest distances of the constrained points to the floor (z - h)
+/// and to the box's faces (inside positive); +inf for a limit not given.
+struct WorkspaceMargins {
+  double floor = std::numeric_limits<double>::infinity();
+  double box = std::numeric_limits<double>::infinity();
+  bool Holds() const { return floor >= 0 && box >= 0; }
+};
+
+/// The constrained points at q in the world frame: link origins
+/// first_link..n, then the flange.
+std::vector<Eigen::Vector3d> ConstrainedPoints(
+    const RobotModel& model,
+    const WorkspaceLimits& limits,
+    const Eigen::Ref<const Eigen::VectorXd>& q);
+
+WorkspaceMargins WorkspaceMarginsAt(const RobotModel& model,
+                                    const WorkspaceLimits& limits,
+                                    const Eigen::Ref<const Eigen::VectorXd>& q);
+
+/// The smallest margins over `samples` + 1 states evenly spread over one
+/// period.
+WorkspaceMargins CheckWorkspace(const RobotModel& model,
+                                const WorkspaceLimits& limits,
+                                const FourierTrajectory& trajectory,
+                                int samples);
+
+/// The design's penalty at q: the sum over constrained points and limits
+/// of (e / 0.1 m)^2 for every e > 0, where e is how far a point is past the
+/// limit moved inwards by `clearance`; and its gradient in q (through the
+/// points' Jacobians) added to *gradient.
+double WorkspacePenalty(const RobotModel& model,
+                        const WorkspaceLimits& limits,
+                        const Eigen::Ref<const Eigen::VectorXd>& q,
+                        double clearance,
+                        Eigen::Ref<Eigen::VectorXd> gradient);
+
+}  // namespace ident
