@@ -386,7 +386,10 @@ class Progress : public ceres::IterationCallback {
   int restart_, done_;
 };
 
-void CheckOptions(const RobotModel& model, const ExcitationOptions& options) {
+}  // namespace
+
+void CheckExcitationOptions(const RobotModel& model,
+                            const ExcitationOptions& options) {
   IDENT_THROW_UNLESS(options.period > 0 && std::isfinite(options.period),
                      "period: expected a positive time, got ",
                      options.period);
@@ -431,14 +434,14 @@ void CheckOptions(const RobotModel& model, const ExcitationOptions& options) {
                      options.workspace_clearance);
   if (options.start.size() != 0 && w.active()) {
     const WorkspaceMargins m = WorkspaceMarginsAt(model, w, options.start);
-    IDENT_THROW_UNLESS(m.Holds(),
-                       "start: expected a configuration inside the workspace "
-                       "limits, got one with margins floor ",
-                       m.floor, " m, box ", m.box, " m");
+    IDENT_THROW_UNLESS(
+        m.Holds(),
+        "start: expected a configuration inside the workspace limits, got "
+        "one ",
+        m.floor < 0 ? internal::StrCat(-m.floor, " m below the floor")
+                    : internal::StrCat(-m.box, " m outside the box"));
   }
 }
-
-}  // namespace
 
 double TorqueMargin(const RobotModel& model,
                     const ExcitationOptions& options,
@@ -501,7 +504,7 @@ double ExcitationCost(const RobotModel& model,
                       const FourierTrajectory& trajectory,
                       double sharpness,
                       Eigen::VectorXd* gradient) {
-  CheckOptions(model, options);
+  CheckExcitationOptions(model, options);
   const BaseParameters base = ComputeBaseParameters(model);
   ExcitationOptions o = options;
   o.harmonics = trajectory.num_harmonics();
@@ -518,7 +521,7 @@ double ExcitationCost(const RobotModel& model,
 ExcitationResult DesignExcitation(const RobotModel& model,
                                   const ExcitationOptions& options,
                                   const ExcitationProgress& progress) {
-  CheckOptions(model, options);
+  CheckExcitationOptions(model, options);
   const double omega = 2 * M_PI / options.period;
   const BaseParameters base = ComputeBaseParameters(model);
   // The condition number is minimised through smooth surrogates of rising

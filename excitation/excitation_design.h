@@ -70,6 +70,13 @@ ExcitationResult DesignExcitation(const RobotModel& model,
                                   const ExcitationOptions& options,
                                   const ExcitationProgress& progress = {});
 
+/// Checks the options (period, grid, restarts, iterations, start, torque
+/// margin, workspace limits, and that a fixed start is inside the
+/// workspace).
+/// @throws InputError naming the option.
+void CheckExcitationOptions(const RobotModel& model,
+                            const ExcitationOptions& options);
+
 /// The smallest torque margin, min over joints of tau_max_i / torque_margin
 /// - |tau_i|, under the model's nominal parameters on `samples` + 1 states
 /// of one period; +inf when options.torque_limits is off or the model has

@@ -99,6 +99,7 @@ ExcitationRun RunExcitation(const RobotModel& model,
                             const std::string& output_label,
                             const ExcitationProgress& progress) {
   CheckSampling(model, base, request);
+  CheckExcitationOptions(model, request.design);
   ExcitationRun run;
   // The CSV ends at rest (qd = qdd = 0) only if its last row falls on the
   // period, t = k / rate: so the period becomes a whole number of samples,
@@ -139,10 +140,12 @@ ExcitationRun RunExcitation(const RobotModel& model,
   run.torque_margin = TorqueMargin(model, design, run.trajectory, dense);
   const LimitMargins& margins = run.margins;
   const std::string workspace_text =
-      design.workspace.active()
-          ? internal::StrCat(", floor ", run.workspace_margins.floor,
-                             " m, box ", run.workspace_margins.box, " m")
-          : std::string();
+      (design.workspace.floor
+           ? internal::StrCat(", floor ", run.workspace_margins.floor, " m")
+           : std::string()) +
+      (design.workspace.box
+           ? internal::StrCat(", box ", run.workspace_margins.box, " m")
+           : std::string());
   const std::string torque_text =
       std::isfinite(run.torque_margin)
           ? internal::StrCat(", tau ", run.torque_margin, " N m")

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 
 #include "ident/dynamics.h"
 #include "ident/kinematics.h"
+#include "ident/rotations.h"
 #include "tests/test_support.h"
 
 namespace ident {
@@ -68,6 +70,52 @@ TEST(ModelFile, ReadsEveryField) {
   EXPECT_EQ(m.ParameterNames()[19], "Izz2");
   EXPECT_EQ(m.ParameterNames()[20], "Ia1");
   EXPECT_EQ(m.ParameterNames()[27], "fo2");
+}
+
+// base: places the robot in the world (gravity, given in the world frame,
+// is turned into the base frame); tool: the flange after the last link.
+TEST(ModelFile, ReadsTheBaseAndToolPlacements) {
+  const RobotModel m = LoadRobotModel(WriteFile(
+      "placed.yaml", std::string(kGoodModel) +
+                         "base: {xyz: [0, 0, 2], rpy: [pi, 0, 0]}\n"
+                         "tool: {xyz: [0, 0, 0.1], rpy: [0, 0, pi/2]}\n"));
+  EXPECT_TRUE(MatricesNear(m.base().translation(), Eigen::Vector3d(0, 0, 2), 0));
+  EXPECT_TRUE(MatricesNear(m.base().linear(), Rx(M_PI), 1e-15));
+  EXPECT_TRUE(MatricesNear(m.tool().translation(), Eigen::Vector3d(0, 0, 0.1), 0));
+  EXPECT_TRUE(MatricesNear(m.tool().linear(), Rz(M_PI / 2), 1e-15));
+  // Hung upside down, the base frame sees gravity pointing up.
+  EXPECT_TRUE(MatricesNear(m.gravity(), Eigen::Vector3d(0, 0, 9.81), 1e-14));
+  const Eigen::Vector2d q(0.3, 0.1);
+  const ForwardKinematicsResult fk = ForwardKinematics(m, q);
+  EXPECT_TRUE(MatricesNear(
+      fk.end_effector.translation(),
+      fk.link_poses[1] * Eigen::Vector3d(0, 0, 0.1), 1e-15));
+}
+
+// The same arm hung upside down holds against the opposite gravity torque
+// at rest, and mounted on a wall (base turned 90 degrees about x) against
+// the torque of gravity along the base's -y axis.
+TEST(ModelFile, AMountedRobotFeelsGravityTurnedIntoItsBase) {
+  const RobotModel upright = testing::LoadDataset("puma560");
+  RobotDescription hung = upright.description();
+  hung.base.linear() = Rx(M_PI);
+  RobotDescription wall = upright.description();
+  wall.base.linear() = Rx(M_PI / 2);
+  const RobotModel hung_model(hung), wall_model(wall);
+  const RobotModel sideways = testing::WithGravity(upright, {0, -9.81, 0});
+  std::mt19937 rng(3);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(6);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q(6), qd(6), qdd(6);
+    testing::RandomState(upright, &rng, &q, &qd, &qdd);
+    const DynamicParameters& p = *upright.parameters();
+    const Eigen::VectorXd g = InverseDynamics(upright, p, q, zero, zero);
+    EXPECT_TRUE(MatricesNear(InverseDynamics(hung_model, p, q, zero, zero),
+                             -g, 1e-12 * g.norm()));
+    const Eigen::VectorXd side = InverseDynamics(sideways, p, q, zero, zero);
+    EXPECT_TRUE(MatricesNear(InverseDynamics(wall_model, p, q, zero, zero),
+                             side, 1e-12 * side.norm()));
+  }
 }
 
 TEST(ModelFile, ReadsPiExpressions) {
@@ -146,6 +194,13 @@ INSTANTIATE_TEST_SUITE_P(
                      Broken("offset]", "stiction]"),
                      {"drive[3]: expected rotor_inertia, viscous, coulomb or "
                       "offset, got 'stiction'"}},
+        BadModelCase{"base_short_xyz",
+                     std::string(kGoodModel) + "base: {xyz: [0, 2]}\n",
+                     {":15: base.xyz: expected a list of 3 numbers, got 2"}},
+        BadModelCase{"tool_unknown_key",
+                     std::string(kGoodModel) + "tool: {xyz: [0, 0, 1], "
+                                               "rot: [0, 0, 0]}\n",
+                     {"tool.rot: expected one of", "got unknown field 'rot'"}},
         BadModelCase{"bad_convention",
                      Broken("dh: standard", "dh: craig"),
                      {":2: dh: expected standard or modified, got 'craig'"}},
