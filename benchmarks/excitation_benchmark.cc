@@ -36,6 +36,42 @@ BENCHMARK(BM_DesignExcitation7Dof5Harmonics)
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 
+// The constrained case of issue 16: the Panda at omega_f = 0.15 pi (13.33 s,
+// rounded to 13.33 s at 100 Hz), a floor at 0.3 m for every frame past
+// joint 2, a workspace box, the torque limits under the nominal
+// parameters. Target: 60 s.
+void BM_DesignConstrainedPanda(benchmark::State& state) {
+  const ident::RobotModel model =
+      ident::LoadRobotModel(IDENT_DATASETS_DIR "/panda/model.yaml");
+  ident::ExcitationOptions options;
+  options.harmonics = 5;
+  options.period = 13.33;
+  options.workspace.floor = 0.3;
+  options.workspace.first_link = 3;
+  options.workspace.box = Eigen::AlignedBox3d(Eigen::Vector3d(-0.9, -0.9, 0),
+                                              Eigen::Vector3d(0.9, 0.9, 1.3));
+  double condition_number = 0.0, floor_margin = 0.0, torque_margin = 0.0;
+  for (auto _ : state) {
+    const ident::ExcitationResult result =
+        ident::DesignExcitation(model, options);
+    condition_number =
+        ident::EvaluateTrajectory(model,
+                                  ident::ComputeBaseParameters(model),
+                                  result.trajectory.Sample(100))
+            .condition_number;
+    floor_margin = ident::CheckWorkspace(model, options.workspace,
+                                         result.trajectory, 13330)
+                       .floor;
+    torque_margin =
+        ident::TorqueMargin(model, options, result.trajectory, 13330);
+    benchmark::DoNotOptimize(condition_number);
+  }
+  state.counters["cond"] = condition_number;
+  state.counters["floor_margin_m"] = floor_margin;
+  state.counters["tau_margin_Nm"] = torque_margin;
+}
+BENCHMARK(BM_DesignConstrainedPanda)->Iterations(1)->Unit(benchmark::kSecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

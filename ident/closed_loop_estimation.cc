@@ -6,7 +6,6 @@
 #include <cmath>
 #include <functional>
 
-#include "ident/consistent_fit.h"
 #include "ident/dense_svd.h"
 #include "ident/error.h"
 #include "ident/joint_weighted_fit.h"
@@ -195,8 +194,6 @@ Eigen::VectorXd RowWeights(const Eigen::VectorXd& weight, Eigen::Index rows) {
 
 struct Estimate {
   Eigen::VectorXd beta, std;
-  // R with R^T R the inverse of beta's covariance (its information).
-  Eigen::MatrixXd information_factor;
 };
 
 // IV: beta = (Z_w^T W_w)^-1 Z_w^T tau_w with rows weighted per joint
@@ -228,8 +225,6 @@ Estimate InstrumentalVariables(const Eigen::MatrixXd& W,
   e.beta = d.asDiagonal() * lu.solve(Ww_tau.topRightCorner(r, 1));
   const Eigen::MatrixXd C_inv = lu.inverse();
   e.std = d.cwiseProduct((C_inv * C_inv.transpose()).diagonal().cwiseMax(0).cwiseSqrt());
-  // Cov = D C^-1 C^-T D, so its inverse is (C D^-1)^T (C D^-1).
-  e.information_factor = C * d.cwiseInverse().asDiagonal();
   return e;
 }
 
@@ -473,9 +468,10 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
       // on the Panda (1 run in 5) that its M(q) is not positive definite,
       // or so nearly singular that the loop diverges. Then the loop runs
       // with the point nearest to it on the way from the controller's
-      // model (which runs) that runs too. The instruments stay free of the
-      // log's noise, so the estimate stays consistent; near the solution
-      // the estimate itself runs.
+      // model (which runs) that runs too, the controller's model itself if
+      // no such point does. The instruments stay free of the log's noise,
+      // so the estimate stays consistent; near the solution the estimate
+      // itself runs.
       const Eigen::VectorXd nominal =
           result.base.K * model.ToVector(controller.nominal);
       auto instruments = [&](const Estimate& e, Eigen::MatrixXd* Z_next) {
@@ -487,7 +483,9 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
             return true;
           }
         }
-        return false;
+        if (!simulated_rows(nominal, Z_next)) return false;
+        failure.clear();
+        return true;
       };
       for (int iteration = 1; iteration <= options.max_iterations;
            ++iteration) {
@@ -593,8 +591,9 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
       result.message += internal::StrCat(
           " (", result.damped_instruments,
           result.damped_instruments == 1 ? " estimate" : " estimates",
-          " too far from the truth to simulate: instruments from the way "
-          "there from the controller's model)");
+          " too far from the truth for the loop to run: instruments from "
+          "the nearest point that runs on the way there from the "
+          "controller's model)");
     }
   }
   if (result.message.empty()) result.message = "converged";
