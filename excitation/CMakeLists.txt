@@ -2,6 +2,7 @@ add_library(excitation
   coefficients_file.cc
   excitation_design.cc
   fourier_trajectory.cc
+  rest_to_rest_move.cc
   trajectory_quality.cc
   workspace_limits.cc
 )

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 
+#include "excitation/rest_to_rest_move.h"
+#include "ident/dynamics.h"
 #include "ident/error.h"
 #include "reports/robot_inspection.h"
 
@@ -57,6 +60,120 @@ void CheckSampling(const RobotModel& model,
                      model.num_joints(),
                      " comma-separated joint values, got ",
                      start.size());
+}
+
+// The smallest torque and workspace margins over the rows of a log (for
+// the moves from and to home, whose rows are 10x denser than the CSV's).
+struct RowMargins {
+  double tau = std::numeric_limits<double>::infinity();
+  WorkspaceMargins workspace;
+};
+RowMargins MarginsOverRows(const RobotModel& model,
+                           const ExcitationOptions& design,
+                           const JointLog& rows) {
+  RowMargins m;
+  const int n = model.num_joints();
+  const bool torques = design.torque_limits && model.parameters();
+  InverseDynamicsWorkspace ws(model);
+  Eigen::VectorXd tau(n);
+  for (Eigen::Index k = 0; k < rows.num_samples(); ++k) {
+    const Eigen::VectorXd q = rows.q.row(k).transpose();
+    if (torques) {
+      InverseDynamics(model, *model.parameters(), q, rows.qd.row(k).transpose(),
+                      rows.qdd.row(k).transpose(), &ws, tau);
+      for (int i = 0; i < n; ++i) {
+        m.tau = std::min(m.tau, model.joint(i).limits.tau_max /
+                                        design.torque_margin -
+                                    std::abs(tau(i)));
+      }
+    }
+    const WorkspaceMargins at = WorkspaceMarginsAt(model, design.workspace, q);
+    m.workspace.floor = std::min(m.workspace.floor, at.floor);
+    m.workspace.box = std::min(m.workspace.box, at.box);
+  }
+  return m;
+}
+
+// Prepends a quintic move from home to the trajectory's start and appends
+// one back, each as short as the velocity and acceleration limits allow
+// (95 %), lengthened while it breaks a torque limit.
+void AddMovesFromHome(const RobotModel& model,
+                      const ExcitationRequest& request,
+                      ExcitationRun* run) {
+  const int n = model.num_joints();
+  const Eigen::VectorXd& home = request.home;
+  IDENT_THROW_UNLESS(home.size() == n, "--home: expected ", n,
+                     " comma-separated joint values, got ", home.size());
+  for (int i = 0; i < n; ++i) {
+    const JointLimits& l = model.joint(i).limits;
+    IDENT_THROW_UNLESS(home(i) >= l.q_min && home(i) <= l.q_max,
+                       "--home: joint '", model.joint(i).name,
+                       "' expected inside its position limits [", l.q_min,
+                       ", ", l.q_max, "], got ", home(i));
+  }
+  const JointLog& excitation = run->samples;
+  const Eigen::Index N = excitation.num_samples();
+  const Eigen::VectorXd start = excitation.q.row(0).transpose();
+  const Eigen::VectorXd end = excitation.q.row(N - 1).transpose();
+  const double rate = request.rate;
+  double T = QuinticDuration(model, home, start, rate, 0.95);
+  RowMargins margins;
+  for (int attempt = 0; T > 0; ++attempt) {
+    const RowMargins to = MarginsOverRows(
+        model, request.design, QuinticMove(home, start, T, 10 * rate, true));
+    const RowMargins back = MarginsOverRows(
+        model, request.design, QuinticMove(end, home, T, 10 * rate, true));
+    margins.tau = std::min(to.tau, back.tau);
+    margins.workspace.floor = std::min(to.workspace.floor, back.workspace.floor);
+    margins.workspace.box = std::min(to.workspace.box, back.workspace.box);
+    if (margins.tau >= 0 || attempt == 10) break;
+    T = std::ceil(1.25 * T * rate) / rate;
+  }
+  IDENT_THROW_UNLESS(
+      margins.tau >= 0 && margins.workspace.Holds(),
+      "--home: the move between home and the trajectory's start breaks a "
+      "limit (margins tau ", margins.tau, " N m, floor ",
+      margins.workspace.floor, " m, box ", margins.workspace.box,
+      " m); nothing written");
+  const JointLog approach = QuinticMove(home, start, T, rate, false);
+  const JointLog leave = QuinticMove(end, home, T, rate, true);
+  const Eigen::Index A = approach.num_samples(), B = leave.num_samples() - 1;
+  JointLog all;
+  all.has_velocity = all.has_acceleration = true;
+  all.t.resize(A + N + B);
+  all.q.resize(A + N + B, n);
+  all.qd.resize(A + N + B, n);
+  all.qdd.resize(A + N + B, n);
+  auto put = [&](const JointLog& part, Eigen::Index from, Eigen::Index count,
+                 Eigen::Index at) {
+    for (Eigen::Index k = 0; k < count; ++k) {
+      all.t(at + k) = static_cast<double>(at + k) / rate;
+      all.q.row(at + k) = part.q.row(from + k);
+      all.qd.row(at + k) = part.qd.row(from + k);
+      all.qdd.row(at + k) = part.qdd.row(from + k);
+    }
+  };
+  put(approach, 0, A, 0);
+  put(excitation, 0, N, A);
+  put(leave, 1, B, A + N);  // its first row is the excitation's last
+  run->samples = std::move(all);
+  nlohmann::json& j = run->json;
+  j["home"] = ToJson(home);
+  j["moves_from_home"] = {
+      {"duration", T},
+      {"excitation_from", static_cast<double>(A) / rate},
+      {"excitation_to", static_cast<double>(A + N - 1) / rate},
+      {"margins", {{"tau", std::isfinite(margins.tau)
+                               ? nlohmann::json(margins.tau)
+                               : nlohmann::json(nullptr)}}},
+      {"profile", "quintic, at rest at both ends, within 95 % of the qd "
+                  "and qdd limits"}};
+  if (request.design.workspace.floor) {
+    j["moves_from_home"]["margins"]["floor"] = margins.workspace.floor;
+  }
+  if (request.design.workspace.box) {
+    j["moves_from_home"]["margins"]["box"] = margins.workspace.box;
+  }
 }
 
 }  // namespace
@@ -214,6 +331,7 @@ ExcitationRun RunExcitation(const RobotModel& model,
       EvaluateTrajectory(model, base, run.samples);
   RefuseUndetermined(output_label, base, quality);
   j["quality"] = QualityJson(quality);
+  if (request.home.size() != 0) AddMovesFromHome(model, request, &run);
   return run;
 }
 

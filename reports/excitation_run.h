@@ -18,6 +18,9 @@ struct ExcitationRequest {
   ExcitationOptions design;  // harmonics, period, seed, start, criterion...
   double rate = 100.0;       // of the exported samples [Hz]
   bool random = false;       // random and feasible instead of optimised
+  /// When given, the CSV starts and ends there: quintic moves from home to
+  /// the trajectory's start and back are added around it.
+  Eigen::VectorXd home;
 };
 
 /// A designed trajectory, its samples at the rate, and the JSON `excite`

@@ -208,6 +208,56 @@ TEST(ExciteCli, EndsExactlyAtRestAtAnyRate) {
   EXPECT_EQ(ReadJointLog(whole, model).num_samples(), 1001);
 }
 
+// --home: the CSV starts and ends at home, at rest; between the moves it is
+// the trajectory without --home, row for row; the clock is uniform and the
+// moves keep the velocity and acceleration limits.
+TEST(ExciteCli, MovesFromHomeAndBackAroundTheSameTrajectory) {
+  const std::string model_path = testing::DatasetPath("panda/model.yaml");
+  const RobotModel model = LoadRobotModel(model_path);
+  const std::string plain = testing::UniqueTempPath("plain.csv");
+  const std::string homed = testing::UniqueTempPath("homed.csv");
+  ASSERT_EQ(testing::RunProgram("excite", model_path + " --random -o " + plain)
+                .exit_code,
+            0);
+  const testing::ProgramRun r = testing::RunProgram(
+      "excite",
+      model_path + " --random -o " + homed + " --home 0,0,0,-1.5,0,1.5,0.7");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const JointLog a = ReadJointLog(plain, model), b = ReadJointLog(homed, model);
+  Eigen::VectorXd home(7);
+  home << 0, 0, 0, -1.5, 0, 1.5, 0.7;
+  const Eigen::Index last = b.num_samples() - 1;
+  for (const Eigen::Index row : {Eigen::Index{0}, last}) {
+    EXPECT_TRUE(testing::MatricesNear(b.q.row(row).transpose(), home, 1e-15));
+    EXPECT_LT(b.qd.row(row).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT(b.qdd.row(row).cwiseAbs().maxCoeff(), 1e-15);
+  }
+  std::ifstream json_file(homed.substr(0, homed.size() - 4) + ".json");
+  const nlohmann::json j = nlohmann::json::parse(json_file);
+  const double from = j.at("moves_from_home").at("excitation_from").get<double>();
+  const Eigen::Index A = std::llround(from * 100);
+  ASSERT_GT(A, 0);
+  ASSERT_EQ(b.num_samples(), a.num_samples() + 2 * A);
+  EXPECT_EQ(b.q.middleRows(A, a.num_samples()), a.q);
+  EXPECT_EQ(b.qd.middleRows(A, a.num_samples()), a.qd);
+  EXPECT_EQ(b.qdd.middleRows(A, a.num_samples()), a.qdd);
+  for (Eigen::Index k = 0; k <= last; ++k) {
+    EXPECT_NEAR(b.t(k), k / 100.0, 1e-12);
+    for (int i = 0; i < 7; ++i) {
+      const JointLimits& l = model.joint(i).limits;
+      EXPECT_LE(std::abs(b.qd(k, i)), l.qd_max);
+      EXPECT_LE(std::abs(b.qdd(k, i)), l.qdd_max);
+    }
+  }
+  // The moves are quintics: their speed peaks at 1.875 |d| / T.
+  const double T = j.at("moves_from_home").at("duration").get<double>();
+  const Eigen::VectorXd d = a.q.row(0).transpose() - home;
+  Eigen::Index peak;
+  b.qd.topRows(A).col(3).cwiseAbs().maxCoeff(&peak);
+  EXPECT_NEAR(std::abs(b.qd(peak, 3)), 1.875 * std::abs(d(3)) / T,
+              0.01 * std::abs(d(3)) / T);
+}
+
 // The optimised export, its coefficients JSON and its CSV: the JSON says the
 // same condition number as evaluating either file, the CSV starts at the
 // requested start, and the stderr shows progress.

@@ -53,6 +53,12 @@ int main(int argc, char** argv) {
                  "start (and end) configuration q1,..,qn, at rest; default: "
                  "free (the offset q0 is optimised)")
       ->delimiter(',');
+  std::vector<double> home;
+  app.add_option("--home",
+                 home,
+                 "start and end the CSV at q1,..,qn: quintic moves (at rest, "
+                 "within the limits) from there to the trajectory and back")
+      ->delimiter(',');
   app.add_option("--seed", seed, "seed of the coefficients (and restarts)");
   app.add_flag("--random",
                random,
@@ -154,6 +160,7 @@ int main(int argc, char** argv) {
     request.design.seed = seed;
     request.rate = rate;
     request.random = random;
+    request.home = Eigen::Map<const Eigen::VectorXd>(home.data(), home.size());
     const ident::ExcitationRun run = ident::RunExcitation(
         model, base, request, model_path, output + " (not written)",
         [&](int restart, int iteration, double cost) {
