@@ -10,6 +10,19 @@
 
 namespace {
 
+// Designs, and scores the result at 100 Hz.
+ident::ExcitationResult Design(const ident::RobotModel& model,
+                               const ident::ExcitationOptions& options,
+                               double* condition_number) {
+  ident::ExcitationResult result = ident::DesignExcitation(model, options);
+  *condition_number =
+      ident::EvaluateTrajectory(model,
+                                ident::ComputeBaseParameters(model),
+                                result.trajectory.Sample(100))
+          .condition_number;
+  return result;
+}
+
 void BM_DesignExcitation7Dof5Harmonics(benchmark::State& state) {
   const ident::RobotModel model =
       ident::LoadRobotModel(IDENT_DATASETS_DIR "/panda/model.yaml");
@@ -18,13 +31,7 @@ void BM_DesignExcitation7Dof5Harmonics(benchmark::State& state) {
   options.period = static_cast<double>(state.range(0));
   double condition_number = 0.0;
   for (auto _ : state) {
-    const ident::ExcitationResult result =
-        ident::DesignExcitation(model, options);
-    condition_number =
-        ident::EvaluateTrajectory(model,
-                                  ident::ComputeBaseParameters(model),
-                                  result.trajectory.Sample(100))
-            .condition_number;
+    Design(model, options, &condition_number);
     benchmark::DoNotOptimize(condition_number);
   }
   state.counters["cond"] = condition_number;
@@ -53,12 +60,7 @@ void BM_DesignConstrainedPanda(benchmark::State& state) {
   double condition_number = 0.0, floor_margin = 0.0, torque_margin = 0.0;
   for (auto _ : state) {
     const ident::ExcitationResult result =
-        ident::DesignExcitation(model, options);
-    condition_number =
-        ident::EvaluateTrajectory(model,
-                                  ident::ComputeBaseParameters(model),
-                                  result.trajectory.Sample(100))
-            .condition_number;
+        Design(model, options, &condition_number);
     floor_margin = ident::CheckWorkspace(model, options.workspace,
                                          result.trajectory, 13330)
                        .floor;

@@ -27,12 +27,7 @@ JointLog FourierTrajectory::Sample(double rate_hz) const {
   const int n = num_joints();
   const Eigen::Index N =
       static_cast<Eigen::Index>(std::llround(period() * rate_hz)) + 1;
-  JointLog log;
-  log.t.resize(N);
-  log.q.resize(N, n);
-  log.qd.resize(N, n);
-  log.qdd.resize(N, n);
-  log.has_velocity = log.has_acceleration = true;
+  JointLog log = JointLog::Trajectory(N, n);
   Eigen::VectorXd q(n), qd(n), qdd(n);
   for (Eigen::Index k = 0; k < N; ++k) {
     log.t(k) = k / rate_hz;

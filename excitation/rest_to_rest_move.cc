@@ -14,12 +14,7 @@ JointLog QuinticMove(const Eigen::VectorXd& from,
   const Eigen::Index steps = std::llround(duration * rate);
   const Eigen::Index N = steps + (include_end ? 1 : 0);
   const Eigen::VectorXd d = to - from;
-  JointLog log;
-  log.t.resize(N);
-  log.q.resize(N, n);
-  log.qd.resize(N, n);
-  log.qdd.resize(N, n);
-  log.has_velocity = log.has_acceleration = true;
+  JointLog log = JointLog::Trajectory(N, n);
   for (Eigen::Index k = 0; k < N; ++k) {
     const double s = static_cast<double>(k) / static_cast<double>(steps);
     const double s2 = s * s, s3 = s2 * s;

@@ -19,6 +19,18 @@ struct JointLog {
   bool has_acceleration = false;
   bool has_torque = false;
   Eigen::Index num_samples() const { return t.size(); }
+
+  /// A trajectory of `rows` samples of `joints` joints: t, q, qd and qdd
+  /// zeroed, no torques.
+  static JointLog Trajectory(Eigen::Index rows, Eigen::Index joints) {
+    JointLog log;
+    log.t.setZero(rows);
+    log.q.setZero(rows, joints);
+    log.qd.setZero(rows, joints);
+    log.qdd.setZero(rows, joints);
+    log.has_velocity = log.has_acceleration = true;
+    return log;
+  }
 };
 
 /// Reads a log CSV block by block, checking every cell, so that long logs

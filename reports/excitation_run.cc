@@ -138,12 +138,7 @@ void AddMovesFromHome(const RobotModel& model,
   const JointLog approach = QuinticMove(home, start, T, rate, false);
   const JointLog leave = QuinticMove(end, home, T, rate, true);
   const Eigen::Index A = approach.num_samples(), B = leave.num_samples() - 1;
-  JointLog all;
-  all.has_velocity = all.has_acceleration = true;
-  all.t.resize(A + N + B);
-  all.q.resize(A + N + B, n);
-  all.qd.resize(A + N + B, n);
-  all.qdd.resize(A + N + B, n);
+  JointLog all = JointLog::Trajectory(A + N + B, n);
   auto put = [&](const JointLog& part, Eigen::Index from, Eigen::Index count,
                  Eigen::Index at) {
     for (Eigen::Index k = 0; k < count; ++k) {

@@ -28,6 +28,38 @@ void PrintTo(const GradientCase& c, std::ostream* os) {
       << (c.fixed_start ? ", fixed start" : ", free start");
 }
 
+// The analytic gradient of ExcitationCost against central differences of
+// the whole cost, every `stride`-th coefficient, to 1e-4 relative plus the
+// differences' round-off (cost * eps / h).
+void ExpectGradientMatchesDifferences(const RobotModel& model,
+                                      const ExcitationOptions& options,
+                                      const FourierTrajectory& tr,
+                                      double sharpness,
+                                      int stride) {
+  Eigen::VectorXd g;
+  const double cost = ExcitationCost(model, options, tr, sharpness, &g);
+  const int n = tr.num_joints(), L = tr.num_harmonics();
+  ASSERT_EQ(g.size(), 2 * n * L + (options.start.size() != 0 ? 0 : n));
+  constexpr double h = 1e-6;
+  const double round_off = 1e-9 * std::abs(cost);
+  for (int k = 0; k < g.size(); k += stride) {
+    FourierTrajectory plus = tr, minus = tr;
+    auto entry = [&](FourierTrajectory& t) -> double& {
+      if (k < n * L) return t.a.data()[k];
+      if (k < 2 * n * L) return t.b.data()[k - n * L];
+      return t.q0(k - 2 * n * L);
+    };
+    entry(plus) += h;
+    entry(minus) -= h;
+    const double fd =
+        (ExcitationCost(model, options, plus, sharpness, nullptr) -
+         ExcitationCost(model, options, minus, sharpness, nullptr)) /
+        (2 * h);
+    EXPECT_NEAR(g(k), fd, 1e-4 * std::max(1.0, std::abs(fd)) + round_off)
+        << "k = " << k << ", cost " << cost;
+  }
+}
+
 class CriterionGradient : public ::testing::TestWithParam<GradientCase> {};
 
 // The analytic gradient against central differences of the whole cost
@@ -43,33 +75,14 @@ TEST_P(CriterionGradient, MatchesFiniteDifferences) {
   // Push outside the limits a little so that the penalty is active too.
   tr.a *= 1.2;
   tr.b *= 1.2;
-  Eigen::VectorXd g;
-  ExcitationCost(model, options, tr, GetParam().sharpness, &g);
-  const int n = tr.num_joints(), L = tr.num_harmonics();
-  ASSERT_EQ(g.size(), 2 * n * L + (GetParam().fixed_start ? 0 : n));
-  constexpr double h = 1e-6;
-  for (int k = 0; k < g.size(); k += 2) {
-    FourierTrajectory plus = tr, minus = tr;
-    auto entry = [&](FourierTrajectory& t) -> double& {
-      if (k < n * L) return t.a.data()[k];
-      if (k < 2 * n * L) return t.b.data()[k - n * L];
-      return t.q0(k - 2 * n * L);
-    };
-    entry(plus) += h;
-    entry(minus) -= h;
-    const double p = GetParam().sharpness;
-    const double fd = (ExcitationCost(model, options, plus, p, nullptr) -
-                       ExcitationCost(model, options, minus, p, nullptr)) /
-                      (2 * h);
-    EXPECT_NEAR(g(k), fd, 1e-4 * std::max(1.0, std::abs(fd))) << "k = " << k;
-  }
+  ExpectGradientMatchesDifferences(model, options, tr, GetParam().sharpness, 2);
 }
 
 // The workspace and torque penalties' gradients against central
 // differences of the whole cost, on the PUMA 560 placed on a tilted
 // pedestal, with a floor, a box and torque limits that the trajectory
 // breaks.
-TEST(CriterionGradient, WorkspaceAndTorquePenaltiesMatchFiniteDifferences) {
+TEST(PenaltyGradient, WorkspaceAndTorquePenaltiesMatchFiniteDifferences) {
   RobotDescription d = testing::LoadDataset("puma560").description();
   d.base.translation() << 0.1, -0.2, 0.5;
   d.base.linear() = RotationFromRpy(Eigen::Vector3d(0.2, -0.1, 0.3));
@@ -103,27 +116,7 @@ TEST(CriterionGradient, WorkspaceAndTorquePenaltiesMatchFiniteDifferences) {
   const double p = 16.0;
   EXPECT_GT(ExcitationCost(model, options, tr, p, nullptr),
             ExcitationCost(model, without, tr, p, nullptr) + 1.0);
-  Eigen::VectorXd g;
-  const double cost = ExcitationCost(model, options, tr, p, &g);
-  const int n = tr.num_joints(), L = tr.num_harmonics();
-  constexpr double h = 1e-6;
-  // The differences' round-off: cost * eps / h.
-  const double round_off = 1e-9 * cost;
-  for (int k = 0; k < g.size(); ++k) {
-    FourierTrajectory plus = tr, minus = tr;
-    auto entry = [&](FourierTrajectory& t) -> double& {
-      if (k < n * L) return t.a.data()[k];
-      if (k < 2 * n * L) return t.b.data()[k - n * L];
-      return t.q0(k - 2 * n * L);
-    };
-    entry(plus) += h;
-    entry(minus) -= h;
-    const double fd = (ExcitationCost(model, options, plus, p, nullptr) -
-                       ExcitationCost(model, options, minus, p, nullptr)) /
-                      (2 * h);
-    EXPECT_NEAR(g(k), fd, 1e-4 * std::max(1.0, std::abs(fd)) + round_off)
-        << "k = " << k << ", cost " << cost;
-  }
+  ExpectGradientMatchesDifferences(model, options, tr, p, 1);
 }
 
 constexpr double kExact = std::numeric_limits<double>::infinity();

@@ -154,12 +154,7 @@ JointLog FourierTrajectory(const RobotModel& model,
       b(i, l) = normal(rng);
     }
   }
-  JointLog t;
-  t.t.resize(N);
-  t.q.setZero(N, n);
-  t.qd.setZero(N, n);
-  t.qdd.setZero(N, n);
-  t.has_velocity = t.has_acceleration = true;
+  JointLog t = JointLog::Trajectory(N, n);
   for (Eigen::Index k = 0; k < N; ++k) t.t(k) = k / rate_hz;
   for (int i = 0; i < n; ++i) {
     for (int l = 1; l <= harmonics; ++l) {
