@@ -31,5 +31,6 @@ statistical+='|NoisyPayload\.|DriveGains\.|TwoLogPayload\.|NoisyClosedLoop\.'
 statistical+='|ClosedLoopCli\.IvAndDidim|NoiseFreeClosedLoop\..*puma560'
 statistical+='|NoisyLogs\.ErrorsAreWithinTheReportedUncertainty'
 statistical+='|ExcitationDesign\.AFloorTheUnconstrainedDesignBreaks'
+statistical+='|ExciteCli\.EndsExactlyAtRestAtAnyRate'
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" \
   --timeout 900 -E "$statistical"

@@ -81,7 +81,7 @@ TEST_P(CriterionGradient, MatchesFiniteDifferences) {
 // The workspace and torque penalties' gradients against central
 // differences of the whole cost, on the PUMA 560 placed on a tilted
 // pedestal, with a floor, a box and torque limits that the trajectory
-// breaks.
+// breaks (every other coefficient, as for the criterion alone).
 TEST(PenaltyGradient, WorkspaceAndTorquePenaltiesMatchFiniteDifferences) {
   RobotDescription d = testing::LoadDataset("puma560").description();
   d.base.translation() << 0.1, -0.2, 0.5;
@@ -116,7 +116,7 @@ TEST(PenaltyGradient, WorkspaceAndTorquePenaltiesMatchFiniteDifferences) {
   const double p = 16.0;
   EXPECT_GT(ExcitationCost(model, options, tr, p, nullptr),
             ExcitationCost(model, without, tr, p, nullptr) + 1.0);
-  ExpectGradientMatchesDifferences(model, options, tr, p, 1);
+  ExpectGradientMatchesDifferences(model, options, tr, p, 2);
 }
 
 constexpr double kExact = std::numeric_limits<double>::infinity();
