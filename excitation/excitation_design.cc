@@ -7,7 +7,6 @@
 #include <limits>
 
 #include "ident/base_parameters.h"
-#include "ident/dynamics.h"
 #include "ident/error.h"
 #include "ident/regressor.h"
 
@@ -443,6 +442,25 @@ void CheckExcitationOptions(const RobotModel& model,
   }
 }
 
+double TorqueMarginAt(const RobotModel& model,
+                      const ExcitationOptions& options,
+                      const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& qd,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                      InverseDynamicsWorkspace* ws) {
+  double margin = std::numeric_limits<double>::infinity();
+  if (!options.torque_limits || !model.parameters()) return margin;
+  const int n = model.num_joints();
+  Eigen::VectorXd tau(n);
+  InverseDynamics(model, *model.parameters(), q, qd, qdd, ws, tau);
+  for (int i = 0; i < n; ++i) {
+    margin = std::min(margin, model.joint(i).limits.tau_max /
+                                      options.torque_margin -
+                                  std::abs(tau(i)));
+  }
+  return margin;
+}
+
 double TorqueMargin(const RobotModel& model,
                     const ExcitationOptions& options,
                     const FourierTrajectory& trajectory,
@@ -456,15 +474,10 @@ double TorqueMargin(const RobotModel& model,
   }
   if (!limited) return margin;
   InverseDynamicsWorkspace ws(model);
-  Eigen::VectorXd q(n), qd(n), qdd(n), tau(n);
+  Eigen::VectorXd q(n), qd(n), qdd(n);
   for (int k = 0; k <= samples; ++k) {
     trajectory.Evaluate(trajectory.period() * k / samples, q, qd, qdd);
-    InverseDynamics(model, *model.parameters(), q, qd, qdd, &ws, tau);
-    for (int i = 0; i < n; ++i) {
-      margin = std::min(margin, model.joint(i).limits.tau_max /
-                                        options.torque_margin -
-                                    std::abs(tau(i)));
-    }
+    margin = std::min(margin, TorqueMarginAt(model, options, q, qd, qdd, &ws));
   }
   return margin;
 }

@@ -6,6 +6,7 @@
 
 #include "excitation/fourier_trajectory.h"
 #include "excitation/workspace_limits.h"
+#include "ident/dynamics.h"
 #include "ident/robot_model.h"
 
 namespace ident {
@@ -76,6 +77,16 @@ ExcitationResult DesignExcitation(const RobotModel& model,
 /// @throws InputError naming the option.
 void CheckExcitationOptions(const RobotModel& model,
                             const ExcitationOptions& options);
+
+/// min over joints of tau_max_i / torque_margin - |tau_i| at one state under
+/// the model's nominal parameters (+inf when options.torque_limits is off or
+/// the model has none).
+double TorqueMarginAt(const RobotModel& model,
+                      const ExcitationOptions& options,
+                      const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& qd,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                      InverseDynamicsWorkspace* ws);
 
 /// The smallest torque margin, min over joints of tau_max_i / torque_margin
 /// - |tau_i|, under the model's nominal parameters on `samples` + 1 states

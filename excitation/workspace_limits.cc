@@ -12,9 +12,10 @@ namespace {
 // joint limits' are in units of their range.
 constexpr double kPenaltyLength = 0.1;  // m
 
-// A constrained point: where it is (world) and on which link it rides.
+// A constrained point: where it is (base and world frames) and on which
+// link it rides.
 struct Point {
-  Eigen::Vector3d world;
+  Eigen::Vector3d base, world;
   int link;  // 0-based
 };
 
@@ -23,10 +24,13 @@ std::vector<Point> Points(const RobotModel& model,
                           const ForwardKinematicsResult& fk) {
   const int n = model.num_joints();
   std::vector<Point> points;
+  auto add = [&](const Eigen::Vector3d& in_base, int link) {
+    points.push_back({in_base, model.base() * in_base, link});
+  };
   for (int i = std::max(0, limits.first_link - 1); i < n; ++i) {
-    points.push_back({model.base() * fk.link_poses[i].translation(), i});
+    add(fk.link_poses[i].translation(), i);
   }
-  points.push_back({model.base() * fk.end_effector.translation(), n - 1});
+  add(fk.end_effector.translation(), n - 1);
   return points;
 }
 
@@ -105,9 +109,8 @@ double WorkspacePenalty(const RobotModel& model,
       }
     }
     if (dp.isZero()) continue;
-    const Eigen::Vector3d in_base = model.base().inverse() * p.world;
     const Eigen::MatrixXd J =
-        LinkJacobian(fk, model, p.link, in_base).topRows(3);
+        LinkJacobian(fk, model, p.link, p.base).topRows(3);
     gradient += (R * J).transpose() * dp;
   }
   return penalty;

@@ -591,9 +591,8 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
       result.message += internal::StrCat(
           " (", result.damped_instruments,
           result.damped_instruments == 1 ? " estimate" : " estimates",
-          " too far from the truth for the loop to run: instruments from "
-          "the nearest point that runs on the way there from the "
-          "controller's model)");
+          " the closed loop could not run with: instruments from the "
+          "nearest point towards it from the controller's model that runs)");
     }
   }
   if (result.message.empty()) result.message = "converged";

@@ -6,7 +6,6 @@
 #include <limits>
 
 #include "excitation/rest_to_rest_move.h"
-#include "ident/dynamics.h"
 #include "ident/error.h"
 #include "reports/robot_inspection.h"
 
@@ -72,21 +71,12 @@ RowMargins MarginsOverRows(const RobotModel& model,
                            const ExcitationOptions& design,
                            const JointLog& rows) {
   RowMargins m;
-  const int n = model.num_joints();
-  const bool torques = design.torque_limits && model.parameters();
   InverseDynamicsWorkspace ws(model);
-  Eigen::VectorXd tau(n);
   for (Eigen::Index k = 0; k < rows.num_samples(); ++k) {
     const Eigen::VectorXd q = rows.q.row(k).transpose();
-    if (torques) {
-      InverseDynamics(model, *model.parameters(), q, rows.qd.row(k).transpose(),
-                      rows.qdd.row(k).transpose(), &ws, tau);
-      for (int i = 0; i < n; ++i) {
-        m.tau = std::min(m.tau, model.joint(i).limits.tau_max /
-                                        design.torque_margin -
-                                    std::abs(tau(i)));
-      }
-    }
+    m.tau = std::min(m.tau, TorqueMarginAt(model, design, q,
+                                           rows.qd.row(k).transpose(),
+                                           rows.qdd.row(k).transpose(), &ws));
     const WorkspaceMargins at = WorkspaceMarginsAt(model, design.workspace, q);
     m.workspace.floor = std::min(m.workspace.floor, at.floor);
     m.workspace.box = std::min(m.workspace.box, at.box);
@@ -117,8 +107,16 @@ void AddMovesFromHome(const RobotModel& model,
   const Eigen::VectorXd end = excitation.q.row(N - 1).transpose();
   const double rate = request.rate;
   double T = QuinticDuration(model, home, start, rate, 0.95);
+  nlohmann::json& j = run->json;
+  j["home"] = ToJson(home);
+  if (T == 0) {  // home is the start: nothing to add
+    j["moves_from_home"] = {{"duration", 0.0},
+                            {"excitation_from", 0.0},
+                            {"excitation_to", excitation.t(N - 1)}};
+    return;
+  }
   RowMargins margins;
-  for (int attempt = 0; T > 0; ++attempt) {
+  for (int attempt = 0;; ++attempt) {
     const RowMargins to = MarginsOverRows(
         model, request.design, QuinticMove(home, start, T, 10 * rate, true));
     const RowMargins back = MarginsOverRows(
@@ -152,8 +150,6 @@ void AddMovesFromHome(const RobotModel& model,
   put(excitation, 0, N, A);
   put(leave, 1, B, A + N);  // its first row is the excitation's last
   run->samples = std::move(all);
-  nlohmann::json& j = run->json;
-  j["home"] = ToJson(home);
   j["moves_from_home"] = {
       {"duration", T},
       {"excitation_from", static_cast<double>(A) / rate},
@@ -172,6 +168,23 @@ void AddMovesFromHome(const RobotModel& model,
 }
 
 }  // namespace
+
+std::string MarginsText(const ExcitationRun& run,
+                        const ExcitationOptions& design) {
+  std::string text = internal::StrCat("q ", run.margins.q, ", qd ",
+                                      run.margins.qd, ", qdd ",
+                                      run.margins.qdd);
+  if (design.workspace.floor) {
+    text += internal::StrCat(", floor ", run.workspace_margins.floor, " m");
+  }
+  if (design.workspace.box) {
+    text += internal::StrCat(", box ", run.workspace_margins.box, " m");
+  }
+  if (std::isfinite(run.torque_margin)) {
+    text += internal::StrCat(", tau ", run.torque_margin, " N m");
+  }
+  return text;
+}
 
 nlohmann::json QualityJson(const TrajectoryQuality& q) {
   auto finite = [](double v) {
@@ -251,29 +264,12 @@ ExcitationRun RunExcitation(const RobotModel& model,
       CheckWorkspace(model, design.workspace, run.trajectory, dense);
   run.torque_margin = TorqueMargin(model, design, run.trajectory, dense);
   const LimitMargins& margins = run.margins;
-  const std::string workspace_text =
-      (design.workspace.floor
-           ? internal::StrCat(", floor ", run.workspace_margins.floor, " m")
-           : std::string()) +
-      (design.workspace.box
-           ? internal::StrCat(", box ", run.workspace_margins.box, " m")
-           : std::string());
-  const std::string torque_text =
-      std::isfinite(run.torque_margin)
-          ? internal::StrCat(", tau ", run.torque_margin, " N m")
-          : std::string();
   IDENT_THROW_UNLESS(margins.Holds() && run.workspace_margins.Holds() &&
                          run.torque_margin >= 0,
                      model_label,
                      ": the trajectory breaks a limit on the dense grid "
-                     "(margins q ",
-                     margins.q,
-                     ", qd ",
-                     margins.qd,
-                     ", qdd ",
-                     margins.qdd,
-                     workspace_text,
-                     torque_text,
+                     "(margins ",
+                     MarginsText(run, design),
                      "); nothing written");
   const FourierTrajectory& t = run.trajectory;
   nlohmann::json& j = run.json;

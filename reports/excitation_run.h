@@ -52,6 +52,11 @@ ExcitationRun RunExcitation(const RobotModel& model,
                             const std::string& output_label,
                             const ExcitationProgress& progress = {});
 
+/// "q .., qd .., qdd ..[, floor .. m][, box .. m][, tau .. N m]": the dense
+/// grid's margins of the limits the run kept.
+std::string MarginsText(const ExcitationRun& run,
+                        const ExcitationOptions& design);
+
 /// The quality as `excite --evaluate` prints it (non-finite as null).
 nlohmann::json QualityJson(const TrajectoryQuality& quality);
 

@@ -209,18 +209,8 @@ int main(int argc, char** argv) {
     ident::CommitTogether(files);
     std::cerr << "excite: wrote " << output << (html ? ", " : " and ")
               << json_path << (html ? " and " + html_path : std::string())
-              << " (margins q " << run.margins.q << ", qd "
-              << run.margins.qd << ", qdd " << run.margins.qdd;
-    if (request.design.workspace.floor) {
-      std::cerr << ", floor " << run.workspace_margins.floor << " m";
-    }
-    if (request.design.workspace.box) {
-      std::cerr << ", box " << run.workspace_margins.box << " m";
-    }
-    if (std::isfinite(run.torque_margin)) {
-      std::cerr << ", tau " << run.torque_margin << " N m";
-    }
-    std::cerr << ")\n";
+              << " (margins " << ident::MarginsText(run, request.design)
+              << ")\n";
     return 0;
   });
 }
