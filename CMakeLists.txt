@@ -65,6 +65,11 @@ find_library(IDENT_CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(IDENT_SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 
 set(IDENT_WARNINGS -Wall -Wextra)
+# Eigen and the standard headers cost every unit 2-8 s of parsing before
+# its own code: they are precompiled once for the libraries (by ident, the
+# others reuse it) and once for the command-line mains (tests/ has its own).
+set(IDENT_LIBRARY_HEADERS <Eigen/Dense> <algorithm> <cmath> <functional>
+    <limits> <memory> <optional> <random> <sstream> <string> <vector>)
 
 
 add_subdirectory(ident)

@@ -7,4 +7,5 @@ add_library(excitation
   workspace_limits.cc
 )
 target_compile_options(excitation PRIVATE ${IDENT_WARNINGS})
+target_precompile_headers(excitation REUSE_FROM ident)
 target_link_libraries(excitation PUBLIC ident PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)

@@ -39,6 +39,7 @@ target_include_directories(ident PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                         $<INSTALL_INTERFACE:include>)
 target_compile_features(ident PUBLIC cxx_std_17)
 target_compile_options(ident PRIVATE ${IDENT_WARNINGS})
+target_precompile_headers(ident PRIVATE ${IDENT_LIBRARY_HEADERS})
 target_include_directories(ident SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS}
                            ${IDENT_SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(ident
@@ -53,6 +54,12 @@ function(ident_executable name)
   add_executable(${name} cli/${name}_main.cc)
   target_compile_options(${name} PRIVATE ${IDENT_WARNINGS})
   target_link_libraries(${name} PRIVATE reports CLI11::CLI11)
+  if(name STREQUAL "robot")
+    target_precompile_headers(robot PRIVATE ${IDENT_LIBRARY_HEADERS}
+                              <CLI/CLI.hpp> <nlohmann/json.hpp> <iostream>)
+  else()
+    target_precompile_headers(${name} REUSE_FROM robot)
+  endif()
 endfunction()
 
 ident_executable(robot)

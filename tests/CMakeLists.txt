@@ -8,11 +8,25 @@ target_compile_definitions(test_support PUBLIC
   IDENT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   IDENT_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
+# Every test unit parses the same third-party headers, about 6 s of its
+# 20 (more under the sanitizers): they are precompiled once, by the first
+# test, and reused by all the others.
+set(IDENT_TEST_HEADERS <gtest/gtest.h> <gmock/gmock.h> <Eigen/Dense>
+    <nlohmann/json.hpp> <filesystem> <fstream> <random> <sstream> <string>
+    <vector>)
+set(IDENT_TEST_HEADERS_OWNER "")
+
 # One executable per unit, as Ceres' ceres_test().
 function(ident_test name)
   add_executable(${name}_test ${name}_test.cc)
   target_compile_options(${name}_test PRIVATE ${IDENT_WARNINGS})
   target_link_libraries(${name}_test PRIVATE test_support GTest::gmock_main ${ARGN})
+  if(IDENT_TEST_HEADERS_OWNER)
+    target_precompile_headers(${name}_test REUSE_FROM ${IDENT_TEST_HEADERS_OWNER})
+  else()
+    target_precompile_headers(${name}_test PRIVATE ${IDENT_TEST_HEADERS})
+    set(IDENT_TEST_HEADERS_OWNER ${name}_test PARENT_SCOPE)
+  endif()
   gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60)
 endfunction()
 
