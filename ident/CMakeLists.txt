@@ -1,5 +1,7 @@
 add_library(ident
   atomic_file.cc
+  capsule.cc
+  mesh_bounds.cc
   commit_journal.cc
   base_parameters.cc
   consistent_fit.cc

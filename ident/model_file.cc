@@ -90,6 +90,42 @@ DriveModel ReadDrive(const YamlFieldReader& r, const YAML::Node& node) {
 
 // `{xyz: [x, y, z], rpy: [roll, pitch, yaw]}` (both optional, URDF's
 // convention: R = Rz(yaw) Ry(pitch) Rx(roll)) as a placement.
+// `collision`: one capsule {a: [x, y, z], b: [x, y, z], radius: r} or a
+// list of them, in the frame of `body`.
+void ReadCapsules(const YamlFieldReader& r,
+                  const YAML::Node& node,
+                  const std::string& field,
+                  int body,
+                  std::vector<Capsule>* out) {
+  if (!node.IsDefined()) return;
+  auto read_one = [&](const YAML::Node& c, const std::string& f) {
+    if (!c.IsMap()) {
+      r.Fail(c, f, "expected a capsule {a: [x, y, z], b: [x, y, z], radius: r}, got " +
+                       YamlFieldReader::Kind(c));
+    }
+    r.OnlyKnownKeys(c, f, {"a", "b", "radius"});
+    Capsule capsule;
+    capsule.body = body;
+    const std::vector<double> a = r.Numbers(r.Required(c, "a", f + ".a"), f + ".a", 3);
+    const std::vector<double> b = r.Numbers(r.Required(c, "b", f + ".b"), f + ".b", 3);
+    capsule.a << a[0], a[1], a[2];
+    capsule.b << b[0], b[1], b[2];
+    capsule.radius = r.Number(r.Required(c, "radius", f + ".radius"), f + ".radius");
+    if (!(capsule.radius > 0)) {
+      r.Fail(c["radius"], f + ".radius",
+             "expected a positive radius [m], got " + c["radius"].Scalar());
+    }
+    out->push_back(capsule);
+  };
+  if (node.IsSequence()) {
+    for (size_t k = 0; k < node.size(); ++k) {
+      read_one(node[k], field + "[" + std::to_string(k) + "]");
+    }
+  } else {
+    read_one(node, field);
+  }
+}
+
 Eigen::Isometry3d ReadPlacement(const YamlFieldReader& r,
                                 const YAML::Node& node,
                                 const std::string& field) {
@@ -97,7 +133,7 @@ Eigen::Isometry3d ReadPlacement(const YamlFieldReader& r,
     r.Fail(node, field, "expected {xyz: [x, y, z], rpy: [r, p, y]}, got " +
                             YamlFieldReader::Kind(node));
   }
-  r.OnlyKnownKeys(node, field, {"xyz", "rpy"});
+  r.OnlyKnownKeys(node, field, {"xyz", "rpy", "collision"});
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   if (node["xyz"]) {
     const std::vector<double> xyz = r.Numbers(node["xyz"], field + ".xyz", 3);
@@ -258,7 +294,8 @@ std::optional<DynamicParameters> ReadParameters(const YamlFieldReader& r,
 
 std::vector<Joint> ReadDhJoints(const YamlFieldReader& r,
                                 const YAML::Node& root,
-                                DhConvention convention) {
+                                DhConvention convention,
+                                std::vector<Capsule>* collision) {
   const YAML::Node joints = r.Required(root, "joints", "joints");
   if (!joints.IsSequence() || joints.size() == 0) {
     r.Fail(joints,
@@ -273,7 +310,8 @@ std::vector<Joint> ReadDhJoints(const YamlFieldReader& r,
     const YAML::Node j = joints[i];
     if (!j.IsMap()) r.Fail(j, field, "expected a map with type and DH row");
     r.OnlyKnownKeys(
-        j, field, {"name", "type", "a", "alpha", "d", "theta", "limits"});
+        j, field,
+        {"name", "type", "a", "alpha", "d", "theta", "limits", "collision"});
     const std::string type_name =
         r.String(r.Required(j, "type", field + ".type"), field + ".type");
     JointType type;
@@ -297,6 +335,8 @@ std::vector<Joint> ReadDhJoints(const YamlFieldReader& r,
                                        : "j" + std::to_string(i + 1);
     Joint joint = JointFromDh(convention, type, row, name);
     joint.limits = ReadLimits(r, j["limits"], field + ".limits", type);
+    ReadCapsules(r, j["collision"], field + ".collision",
+                 static_cast<int>(i) + 1, collision);
     out.push_back(joint);
   }
   return out;
@@ -360,13 +400,17 @@ RobotModel LoadYamlModel(const std::string& path,
           root["dh"], "dh", "expected standard or modified, got '" + dh + "'");
     }
     d.dh = convention;
-    d.joints = ReadDhJoints(r, root, convention);
+    d.joints = ReadDhJoints(r, root, convention, &d.collision);
   }
   d.name = r.String(r.Required(root, "name", "name"), "name");
   const std::vector<double> g =
       r.Numbers(r.Required(root, "gravity", "gravity"), "gravity", 3);
   d.gravity << g[0], g[1], g[2];
-  if (root["base"]) d.base = ReadPlacement(r, root["base"], "base");
+  if (root["base"]) {
+    d.base = ReadPlacement(r, root["base"], "base");
+    ReadCapsules(r, root["base"]["collision"], "base.collision", 0,
+                 &d.collision);
+  }
   // After the URDF's own tip frame, when the model is a URDF.
   if (root["tool"]) d.tool = d.tool * ReadPlacement(r, root["tool"], "tool");
   const int n = static_cast<int>(d.joints.size());

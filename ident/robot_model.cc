@@ -80,6 +80,18 @@ RobotModel::RobotModel(RobotDescription description)
                      "model '",
                      d_.name,
                      "': base and tool: expected finite placements");
+  for (const Capsule& c : d_.collision) {
+    IDENT_THROW_UNLESS(c.body >= 0 && c.body <= n && c.a.allFinite() &&
+                           c.b.allFinite() && std::isfinite(c.radius) &&
+                           c.radius >= 0,
+                       "model '", d_.name,
+                       "': collision capsule: expected a body in 0..", n,
+                       ", finite end points and a radius >= 0, got body ",
+                       c.body, " radius ", c.radius);
+  }
+  // In body order, whatever order the file gave them in.
+  std::stable_sort(d_.collision.begin(), d_.collision.end(),
+                   [](const Capsule& a, const Capsule& b) { return a.body < b.body; });
   gravity_in_base_ = d_.base.linear().transpose() * d_.gravity;
   S_.resize(n);
   for (int i = 0; i < n; ++i) {

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "ident/capsule.h"
+
 namespace ident {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
@@ -88,6 +90,12 @@ struct RobotDescription {
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
   /// Last link frame to the tool (flange) frame.
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  /// Collision geometry for self-collision checks (may be empty).
+  std::vector<Capsule> collision;
+  /// Why the model's collision geometry cannot be used (a URDF mesh of a
+  /// format we do not read); empty when it can. Only a self-collision check
+  /// needs it, so the model still loads.
+  std::string collision_error;
   DriveModel drive;
   /// Nq with q_motor = Nq * q_joint (diagonal gear ratios plus couplings);
   /// empty means identity (direct drive).
@@ -127,6 +135,8 @@ class RobotModel {
   /// World from base frame.
   const Eigen::Isometry3d& base() const { return d_.base; }
   const Eigen::Isometry3d& tool() const { return d_.tool; }
+  const std::vector<Capsule>& collision() const { return d_.collision; }
+  const std::string& collision_error() const { return d_.collision_error; }
   const DriveModel& drive() const { return d_.drive; }
   const Eigen::MatrixXd& motor_from_joint() const { return Nq_; }
   const std::vector<double>& torque_constants() const {

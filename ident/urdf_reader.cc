@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -14,6 +15,7 @@
 
 #include "ident/error.h"
 #include "ident/input_file.h"
+#include "ident/mesh_bounds.h"
 
 namespace ident {
 namespace {
@@ -63,14 +65,104 @@ Eigen::Matrix<double, 10, 1> InertialInFrame(const urdf::Link& link,
   return p;
 }
 
+// Where a URDF mesh file is: file:// and relative names from the URDF's
+// folder; package://pkg/rest (no ROS to ask) as pkg/rest or rest in the
+// URDF's folder or one of its parents. Empty if none exists.
+std::string FindMesh(const std::string& name, const std::string& urdf_path) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::absolute(fs::path(urdf_path)).parent_path();
+  const std::string file = "file://", package = "package://";
+  std::vector<fs::path> candidates;
+  if (name.rfind(package, 0) == 0) {
+    const std::string rest = name.substr(package.size());
+    const std::string pkg = rest.substr(0, rest.find('/'));
+    const std::string inside =
+        rest.find('/') == std::string::npos ? "" : rest.substr(rest.find('/') + 1);
+    for (fs::path dir = folder;; dir = dir.parent_path()) {
+      candidates.push_back(dir / pkg / inside);
+      if (dir.filename() == pkg) candidates.push_back(dir / inside);
+      if (dir == dir.parent_path()) break;
+    }
+  } else if (name.rfind(file, 0) == 0) {
+    candidates.push_back(name.substr(file.size()));
+  } else {
+    candidates.push_back(fs::path(name).is_absolute() ? fs::path(name)
+                                                      : folder / name);
+  }
+  std::error_code error;
+  for (const fs::path& c : candidates) {
+    if (fs::is_regular_file(c, error)) return c.string();
+  }
+  return "";
+}
+
+// Bounding capsules of `link`'s collision geometry, placed by X_F_link in
+// the frame of `body`; a mesh we cannot read leaves its reason in
+// d->collision_error (only a self-collision check needs the geometry).
+void AddCollisionCapsules(const urdf::Link& link,
+                          const Eigen::Isometry3d& X_F_link,
+                          int body,
+                          const std::string& path,
+                          RobotDescription* d) {
+  for (const urdf::CollisionSharedPtr& collision : link.collision_array) {
+    if (!collision || !collision->geometry) continue;
+    const Eigen::Isometry3d X = X_F_link * ToIsometry(collision->origin);
+    const urdf::Geometry& g = *collision->geometry;
+    Capsule c;
+    if (g.type == urdf::Geometry::SPHERE) {
+      c = SphereCapsule(X, static_cast<const urdf::Sphere&>(g).radius);
+    } else if (g.type == urdf::Geometry::BOX) {
+      const urdf::Vector3& dim = static_cast<const urdf::Box&>(g).dim;
+      c = BoxCapsule(X, Eigen::Vector3d(dim.x, dim.y, dim.z));
+    } else if (g.type == urdf::Geometry::CYLINDER) {
+      const auto& cylinder = static_cast<const urdf::Cylinder&>(g);
+      c = CylinderCapsule(X, cylinder.radius, cylinder.length);
+    } else if (g.type == urdf::Geometry::MESH) {
+      const auto& mesh = static_cast<const urdf::Mesh&>(g);
+      const std::string file = FindMesh(mesh.filename, path);
+      if (file.empty()) {
+        if (d->collision_error.empty()) {
+          d->collision_error = internal::StrCat(
+              path, ": link '", link.name, "' collision mesh '", mesh.filename,
+              "': expected a file beside the URDF or in a parent folder, "
+              "found none");
+        }
+        continue;
+      }
+      Eigen::AlignedBox3d box;
+      try {
+        box = MeshBounds(file);
+      } catch (const InputError& e) {
+        if (d->collision_error.empty()) {
+          d->collision_error = internal::StrCat(
+              path, ": link '", link.name, "' collision mesh: ", e.what());
+        }
+        continue;
+      }
+      const Eigen::Vector3d scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
+      Eigen::Isometry3d X_box = X;
+      X_box.translation() = X * box.center().cwiseProduct(scale);
+      c = BoxCapsule(X_box, box.sizes().cwiseProduct(scale));
+    } else {
+      continue;
+    }
+    c.body = body;
+    d->collision.push_back(c);
+  }
+}
+
 // Adds the inertia of `link` and of everything hanging from it through fixed
-// joints (except `skip`, the next link of the chain) to `acc`.
+// joints (except `skip`, the next link of the chain) to `acc` (none for the
+// base), and their collision geometry to body `body` of *d.
 void MergeFixedSubtree(const urdf::Link& link,
                        const Eigen::Isometry3d& X_F_link,
                        const std::string& skip,
                        const std::string& path,
-                       Eigen::Matrix<double, 10, 1>* acc) {
-  *acc += InertialInFrame(link, X_F_link, path);
+                       Eigen::Matrix<double, 10, 1>* acc,
+                       int body,
+                       RobotDescription* d) {
+  if (acc != nullptr) *acc += InertialInFrame(link, X_F_link, path);
+  AddCollisionCapsules(link, X_F_link, body, path, d);
   // Fixed side branches (sensors, flanges) move with this link; moving
   // side branches are outside the chain and ignored.
   for (const auto& child_link : link.child_links) {
@@ -81,7 +173,9 @@ void MergeFixedSubtree(const urdf::Link& link,
         X_F_link * ToIsometry(j->parent_to_joint_origin_transform),
         "",
         path,
-        acc);
+        acc,
+        body,
+        d);
   }
 }
 
@@ -330,6 +424,11 @@ RobotDescription ReadUrdf(const std::string& path,
   std::vector<Eigen::Matrix<double, 10, 1>> links;
   // Placement accumulated since the last moving link (or the base).
   Eigen::Isometry3d X_acc = Eigen::Isometry3d::Identity();
+  // The base (body 0) is the root and what is fixed to it: its inertia
+  // does not matter, its collision geometry does.
+  MergeFixedSubtree(*urdf->getLink(root), X_acc,
+                    chain.empty() ? "" : chain.front()->child_link_name, path,
+                    nullptr, 0, &d);
   for (size_t c = 0; c < chain.size(); ++c) {
     const urdf::Joint& uj = *chain[c];
     const auto child = urdf->getLink(uj.child_link_name);
@@ -339,9 +438,9 @@ RobotDescription ReadUrdf(const std::string& path,
         ToIsometry(uj.parent_to_joint_origin_transform);
     if (uj.type == urdf::Joint::FIXED) {
       X_acc = X_acc * origin;
-      if (!links.empty()) {
-        MergeFixedSubtree(*child, X_acc, next, path, &links.back());
-      }
+      MergeFixedSubtree(*child, X_acc, next, path,
+                        links.empty() ? nullptr : &links.back(),
+                        static_cast<int>(links.size()), &d);
       continue;
     }
     IDENT_THROW_UNLESS(uj.type == urdf::Joint::REVOLUTE ||
@@ -376,7 +475,8 @@ RobotDescription ReadUrdf(const std::string& path,
     d.joints.push_back(j);
     X_acc = Eigen::Isometry3d::Identity();
     links.push_back(Eigen::Matrix<double, 10, 1>::Zero());
-    MergeFixedSubtree(*child, X_acc, next, path, &links.back());
+    MergeFixedSubtree(*child, X_acc, next, path, &links.back(),
+                      static_cast<int>(links.size()), &d);
   }
   IDENT_THROW_UNLESS(!d.joints.empty(),
                      path,
