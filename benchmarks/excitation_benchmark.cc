@@ -45,8 +45,9 @@ BENCHMARK(BM_DesignExcitation7Dof5Harmonics)
 
 // The constrained case of issue 16: the Panda at omega_f = 0.15 pi (13.33 s,
 // rounded to 13.33 s at 100 Hz), a floor at 0.3 m for every frame past
-// joint 2, a workspace box, the torque limits under the nominal
-// parameters. Target: 60 s.
+// joint 2 (stricter than the issue's 0.05 m, which the design does not
+// reach), a workspace box, self-collision of the model's capsules, the
+// torque limits under the nominal parameters. Target: 60 s.
 void BM_DesignConstrainedPanda(benchmark::State& state) {
   const ident::RobotModel model =
       ident::LoadRobotModel(IDENT_DATASETS_DIR "/panda/model.yaml");
@@ -57,19 +58,22 @@ void BM_DesignConstrainedPanda(benchmark::State& state) {
   options.workspace.first_link = 3;
   options.workspace.box = Eigen::AlignedBox3d(Eigen::Vector3d(-0.9, -0.9, 0),
                                               Eigen::Vector3d(0.9, 0.9, 1.3));
-  double condition_number = 0.0, floor_margin = 0.0, torque_margin = 0.0;
+  options.workspace.self_collision = ident::SelfCollisionFromModel(model, 0.0);
+  double condition_number = 0.0, torque_margin = 0.0;
+  ident::WorkspaceMargins margins;
   for (auto _ : state) {
     const ident::ExcitationResult result =
         Design(model, options, &condition_number);
-    floor_margin = ident::CheckWorkspace(model, options.workspace,
-                                         result.trajectory, 13330)
-                       .floor;
+    margins = ident::CheckWorkspace(model, options.workspace,
+                                    result.trajectory, 13330);
     torque_margin =
         ident::TorqueMargin(model, options, result.trajectory, 13330);
     benchmark::DoNotOptimize(condition_number);
   }
   state.counters["cond"] = condition_number;
-  state.counters["floor_margin_m"] = floor_margin;
+  state.counters["floor_margin_m"] = margins.floor;
+  state.counters["box_margin_m"] = margins.box;
+  state.counters["self_collision_margin_m"] = margins.self_collision;
   state.counters["tau_margin_Nm"] = torque_margin;
 }
 BENCHMARK(BM_DesignConstrainedPanda)->Iterations(1)->Unit(benchmark::kSecond);

@@ -4,6 +4,7 @@ add_library(excitation
   fourier_trajectory.cc
   rest_to_rest_move.cc
   trajectory_quality.cc
+  self_collision.cc
   workspace_limits.cc
 )
 target_compile_options(excitation PRIVATE ${IDENT_WARNINGS})

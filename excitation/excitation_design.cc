@@ -437,8 +437,12 @@ void CheckExcitationOptions(const RobotModel& model,
         m.Holds(),
         "start: expected a configuration inside the workspace limits, got "
         "one ",
-        m.floor < 0 ? internal::StrCat(-m.floor, " m below the floor")
-                    : internal::StrCat(-m.box, " m outside the box"));
+        m.floor < 0  ? internal::StrCat(-m.floor, " m below the floor")
+        : m.box < 0 ? internal::StrCat(-m.box, " m outside the box")
+                    : internal::StrCat("with bodies ", m.closest_bodies.first,
+                                       " and ", m.closest_bodies.second, " ",
+                                       -m.self_collision,
+                                       " m closer than the link distance"));
   }
 }
 

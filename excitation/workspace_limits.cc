@@ -36,6 +36,16 @@ std::vector<Point> Points(const RobotModel& model,
 
 }  // namespace
 
+WorkspaceMargins Smallest(const WorkspaceMargins& a, const WorkspaceMargins& b) {
+  WorkspaceMargins m;
+  m.floor = std::min(a.floor, b.floor);
+  m.box = std::min(a.box, b.box);
+  const WorkspaceMargins& closer = b.self_collision < a.self_collision ? b : a;
+  m.self_collision = closer.self_collision;
+  m.closest_bodies = closer.closest_bodies;
+  return m;
+}
+
 std::vector<Eigen::Vector3d> ConstrainedPoints(
     const RobotModel& model,
     const WorkspaceLimits& limits,
@@ -52,7 +62,9 @@ WorkspaceMargins WorkspaceMarginsAt(const RobotModel& model,
                                     const Eigen::Ref<const Eigen::VectorXd>& q) {
   WorkspaceMargins m;
   if (!limits.active()) return m;
-  for (const Eigen::Vector3d& p : ConstrainedPoints(model, limits, q)) {
+  const ForwardKinematicsResult fk = ForwardKinematics(model, q);
+  for (const Point& point : Points(model, limits, fk)) {
+    const Eigen::Vector3d& p = point.world;
     if (limits.floor) m.floor = std::min(m.floor, p.z() - *limits.floor);
     if (limits.box) {
       const Eigen::Vector3d inside_low = p - limits.box->min();
@@ -60,6 +72,14 @@ WorkspaceMargins WorkspaceMarginsAt(const RobotModel& model,
       m.box = std::min(
           {m.box, inside_low.minCoeff(), inside_high.minCoeff()});
     }
+  }
+  if (limits.self_collision && !limits.self_collision->pairs.empty()) {
+    const SelfCollisionLimits& sc = *limits.self_collision;
+    Eigen::Index k;
+    m.self_collision =
+        CapsulePairDistances(model, sc, fk).minCoeff(&k) - sc.min_distance;
+    m.closest_bodies = {sc.capsules[sc.pairs[k].first].body,
+                        sc.capsules[sc.pairs[k].second].body};
   }
   return m;
 }
@@ -74,9 +94,7 @@ WorkspaceMargins CheckWorkspace(const RobotModel& model,
   Eigen::VectorXd q(n), qd(n), qdd(n);
   for (int k = 0; k <= samples; ++k) {
     trajectory.Evaluate(trajectory.period() * k / samples, q, qd, qdd);
-    const WorkspaceMargins at = WorkspaceMarginsAt(model, limits, q);
-    m.floor = std::min(m.floor, at.floor);
-    m.box = std::min(m.box, at.box);
+    m = Smallest(m, WorkspaceMarginsAt(model, limits, q));
   }
   return m;
 }
@@ -91,6 +109,11 @@ double WorkspacePenalty(const RobotModel& model,
   const Eigen::Matrix3d R = model.base().linear();
   constexpr double s2 = kPenaltyLength * kPenaltyLength;
   double penalty = 0.0;
+  if (limits.self_collision) {
+    penalty += SelfCollisionPenalty(model, *limits.self_collision, fk,
+                                    clearance, kPenaltyLength, gradient);
+  }
+  if (!limits.floor && !limits.box) return penalty;
   for (const Point& p : Points(model, limits, fk)) {
     // d penalty / d p (world), then through the point's Jacobian.
     Eigen::Vector3d dp = Eigen::Vector3d::Zero();

@@ -14,6 +14,8 @@ namespace {
 
 // At most this many rows are drawn: a 1 kHz, 13 s trajectory has 13 334.
 constexpr Eigen::Index kMaxDrawnRows = 2000;
+// Link pairs drawn, the closest over the trajectory first.
+constexpr size_t kDrawnLinkPairs = 4;
 
 nlohmann::json FiniteOrNull(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
@@ -36,6 +38,13 @@ nlohmann::json PreviewData(const RobotModel& model,
   std::vector<double> t;
   std::vector<std::vector<double>> q(n), qd(n), qdd(n), tau(n);
   std::vector<double> x, y, z;
+  // Self-collision: per body pair its surface distance at each drawn row.
+  const SelfCollisionLimits* sc = design.workspace.self_collision
+                                      ? &*design.workspace.self_collision
+                                      : nullptr;
+  const std::vector<std::pair<int, int>> pairs =
+      sc != nullptr ? BodyPairs(*sc) : std::vector<std::pair<int, int>>{};
+  std::vector<std::vector<double>> distances(pairs.size());
   InverseDynamicsWorkspace ws(model);
   Eigen::VectorXd torque(n);
   for (Eigen::Index k = 0; k < N; k += stride) {
@@ -52,8 +61,12 @@ nlohmann::json PreviewData(const RobotModel& model,
       qdd[i].push_back(log.qdd(k, i));
       if (torques) tau[i].push_back(torque(i));
     }
-    const Eigen::Vector3d flange =
-        model.base() * ForwardKinematics(model, qk).end_effector.translation();
+    const ForwardKinematicsResult fk = ForwardKinematics(model, qk);
+    const Eigen::Vector3d flange = model.base() * fk.end_effector.translation();
+    if (!pairs.empty()) {
+      const Eigen::VectorXd d = BodyPairDistances(model, *sc, fk);
+      for (size_t p = 0; p < pairs.size(); ++p) distances[p].push_back(d(p));
+    }
     x.push_back(flange.x());
     y.push_back(flange.y());
     z.push_back(flange.z());
@@ -84,6 +97,24 @@ nlohmann::json PreviewData(const RobotModel& model,
     const Eigen::Vector3d hi = design.workspace.box->max();
     data["box"] = {{"min", {lo.x(), lo.y(), lo.z()}},
                    {"max", {hi.x(), hi.y(), hi.z()}}};
+  }
+  if (!pairs.empty()) {
+    // The closest pairs over the whole trajectory, closest first.
+    std::vector<size_t> order(pairs.size());
+    for (size_t p = 0; p < order.size(); ++p) order[p] = p;
+    auto smallest = [&](size_t p) {
+      return *std::min_element(distances[p].begin(), distances[p].end());
+    };
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return smallest(a) < smallest(b); });
+    nlohmann::json closest = nlohmann::json::array();
+    for (size_t k = 0; k < std::min<size_t>(kDrawnLinkPairs, order.size());
+         ++k) {
+      const auto& [a, b] = pairs[order[k]];
+      closest.push_back({{"bodies", {a, b}}, {"distance", distances[order[k]]}});
+    }
+    data["link_pairs"] = closest;
+    data["min_link_distance"] = sc->min_distance;
   }
   data["margins"] = run.json.at("margins_dense_grid");
   return data;
@@ -175,6 +206,13 @@ constexpr const char* kScript = R"JS(
   plot(path, 'flange from the side: z over x [m], floor dashed', 'flange_xz',
        f.x, f.z, data.floor === undefined ? [] : [data.floor],
        box ? [[box.min[0], box.min[2], box.max[0], box.max[2]]] : [], true);
+  const links = document.getElementById('links');
+  (data.link_pairs || []).forEach(p => {
+    const [a, b] = p.bodies;
+    plot(links, 'distance between bodies ' + a + ' and ' + b + ' [m]',
+         'link_distance_' + a + '_' + b, data.t, p.distance,
+         [data.min_link_distance], [], false);
+  });
   document.body.setAttribute('data-rendered', 'yes');
 })();
 )JS";
@@ -209,11 +247,19 @@ std::string ExcitationPreviewHtml(const RobotModel& model,
   }
   out << "</tr><tr>";
   for (const auto& [key, value] : m.items()) {
-    out << "<td>" << FormatNumber("%.4g", value.get<double>()) << "</td>";
+    out << "<td>"
+        << (value.is_number() ? FormatNumber("%.4g", value.get<double>())
+                              : std::string("none"))
+        << "</td>";
   }
   out << "</tr></table>"
       << "<h2>Joints</h2><div id='joints'></div>"
       << "<h2>Flange path (world frame)</h2><div id='path' class='row'></div>"
+      << (design.workspace.self_collision
+              ? "<h2>Self-collision: the closest link pairs (capsule surfaces; "
+                "body 0 the base)</h2>"
+              : "")
+      << "<div id='links' class='row'></div>"
       << "<script type='application/json' id='data'>" << embedded
       << "</script><script>" << kScript << "</script></body></html>\n";
   return out.str();

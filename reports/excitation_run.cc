@@ -77,9 +77,8 @@ RowMargins MarginsOverRows(const RobotModel& model,
     m.tau = std::min(m.tau, TorqueMarginAt(model, design, q,
                                            rows.qd.row(k).transpose(),
                                            rows.qdd.row(k).transpose(), &ws));
-    const WorkspaceMargins at = WorkspaceMarginsAt(model, design.workspace, q);
-    m.workspace.floor = std::min(m.workspace.floor, at.floor);
-    m.workspace.box = std::min(m.workspace.box, at.box);
+    m.workspace = Smallest(m.workspace,
+                           WorkspaceMarginsAt(model, design.workspace, q));
   }
   return m;
 }
@@ -122,8 +121,7 @@ void AddMovesFromHome(const RobotModel& model,
     const RowMargins back = MarginsOverRows(
         model, request.design, QuinticMove(end, home, T, 10 * rate, true));
     margins.tau = std::min(to.tau, back.tau);
-    margins.workspace.floor = std::min(to.workspace.floor, back.workspace.floor);
-    margins.workspace.box = std::min(to.workspace.box, back.workspace.box);
+    margins.workspace = Smallest(to.workspace, back.workspace);
     if (margins.tau >= 0 || attempt == 10) break;
     T = std::ceil(1.25 * T * rate) / rate;
   }
@@ -132,6 +130,7 @@ void AddMovesFromHome(const RobotModel& model,
       "--home: the move between home and the trajectory's start breaks a "
       "limit (margins tau ", margins.tau, " N m, floor ",
       margins.workspace.floor, " m, box ", margins.workspace.box,
+      " m, self-collision ", margins.workspace.self_collision,
       " m); nothing written");
   const JointLog approach = QuinticMove(home, start, T, rate, false);
   const JointLog leave = QuinticMove(end, home, T, rate, true);
@@ -165,6 +164,10 @@ void AddMovesFromHome(const RobotModel& model,
   if (request.design.workspace.box) {
     j["moves_from_home"]["margins"]["box"] = margins.workspace.box;
   }
+  if (request.design.workspace.self_collision) {
+    j["moves_from_home"]["margins"]["self_collision"] =
+        margins.workspace.self_collision;
+  }
 }
 
 }  // namespace
@@ -179,6 +182,10 @@ std::string MarginsText(const ExcitationRun& run,
   }
   if (design.workspace.box) {
     text += internal::StrCat(", box ", run.workspace_margins.box, " m");
+  }
+  if (design.workspace.self_collision) {
+    text += internal::StrCat(", self-collision ",
+                             run.workspace_margins.self_collision, " m");
   }
   if (std::isfinite(run.torque_margin)) {
     text += internal::StrCat(", tau ", run.torque_margin, " N m");
@@ -308,7 +315,26 @@ ExcitationRun RunExcitation(const RobotModel& model,
     const Eigen::VectorXd high = design.workspace.box->max();
     j["workspace"]["box"] = {{"min", ToJson(low)}, {"max", ToJson(high)}};
   }
-  if (design.workspace.active()) {
+  if (design.workspace.self_collision) {
+    const SelfCollisionLimits& sc = *design.workspace.self_collision;
+    // +inf when every pair was left out: no pair to keep apart.
+    j["margins_dense_grid"]["self_collision"] =
+        std::isfinite(run.workspace_margins.self_collision)
+            ? nlohmann::json(run.workspace_margins.self_collision)
+            : nlohmann::json(nullptr);
+    nlohmann::json pairs = nlohmann::json::array();
+    for (const auto& [a, b] : BodyPairs(sc)) pairs.push_back({a, b});
+    nlohmann::json touching = nlohmann::json::array();
+    for (const auto& [a, b] : sc.always_touching) touching.push_back({a, b});
+    j["self_collision"] = {
+        {"min_distance", sc.min_distance},
+        {"capsules", sc.capsules.size()},
+        {"body_pairs", pairs},
+        {"always_touching", touching},
+        {"bodies", "0 the base, i link i; pairs of bodies that are not "
+                   "neighbours, surface to surface"}};
+  }
+  if (design.workspace.floor || design.workspace.box) {
     j["workspace"]["first_link"] = design.workspace.first_link;
     j["workspace"]["frames"] =
         "link origins from first_link on and the flange, world frame";

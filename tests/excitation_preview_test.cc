@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -91,7 +92,8 @@ std::string StdoutOf(const std::string& command) {
 // ran (the plots exist only in the rendered DOM), every joint has its q,
 // qd, qdd and tau plot with the limits drawn, and every drawn point maps
 // back to the CSV's numbers (tau: the nominal inverse dynamics of the CSV's
-// rows; the flange: its forward kinematics in the world frame).
+// rows; the flange: its forward kinematics in the world frame; the closest
+// link pairs: their capsules' surface distance).
 TEST(ExcitePreview, ChromiumRendersPlotsThatHoldTheCsvNumbers) {
   const std::string model_path = testing::DatasetPath("panda/model.yaml");
   const RobotModel model = LoadRobotModel(model_path);
@@ -99,7 +101,8 @@ TEST(ExcitePreview, ChromiumRendersPlotsThatHoldTheCsvNumbers) {
   const std::string csv = testing::UniqueTempPath("preview.csv");
   const testing::ProgramRun excite = testing::RunProgram(
       "excite", model_path + " -o " + csv +
-                    " --random --html --floor 0.1 --box -1,-1,0,1,1,1.3");
+                    " --random --html --floor 0.1 --box -1,-1,0,1,1,1.3"
+                    " --self-collision --link-distance 0.02");
   ASSERT_EQ(excite.exit_code, 0) << excite.err;
   const std::string html = csv.substr(0, csv.size() - 4) + ".html";
   ASSERT_TRUE(std::filesystem::exists(html));
@@ -113,7 +116,8 @@ TEST(ExcitePreview, ChromiumRendersPlotsThatHoldTheCsvNumbers) {
   std::filesystem::remove_all(profile);
   ASSERT_THAT(dom, ::testing::HasSubstr("data-rendered=\"yes\""));
   const std::map<std::string, DrawnPlot> plots = Plots(dom);
-  ASSERT_EQ(plots.size(), static_cast<std::size_t>(4 * n + 2));
+  // Per joint 4, the flange 2, the 4 closest link pairs.
+  ASSERT_EQ(plots.size(), static_cast<std::size_t>(4 * n + 2 + 4));
 
   const JointLog log = ReadJointLog(csv, model);
   const Eigen::Index N = log.num_samples();
@@ -154,6 +158,35 @@ TEST(ExcitePreview, ChromiumRendersPlotsThatHoldTheCsvNumbers) {
   }
   expect_series("flange_xy", flange.col(0), flange.col(1), 1);  // the box
   expect_series("flange_xz", flange.col(0), flange.col(2), 2);  // and floor
+  // Link pairs: surface distances from the capsules, pair by pair.
+  int pairs = 0;
+  for (const auto& [name, plot] : plots) {
+    int a, b;
+    if (std::sscanf(name.c_str(), "link_distance_%d_%d", &a, &b) != 2) continue;
+    ++pairs;
+    Eigen::VectorXd d(N);
+    for (Eigen::Index k = 0; k < N; ++k) {
+      const ForwardKinematicsResult fk =
+          ForwardKinematics(model, log.q.row(k).transpose());
+      auto pose = [&](int body) {
+        return body == 0 ? Eigen::Isometry3d::Identity()
+                         : fk.link_poses[body - 1];
+      };
+      d(k) = std::numeric_limits<double>::infinity();
+      for (const Capsule& ca : model.collision()) {
+        for (const Capsule& cb : model.collision()) {
+          if (ca.body != a || cb.body != b) continue;
+          const SegmentClosestPoints c =
+              ClosestPoints(pose(a) * ca.a, pose(a) * ca.b, pose(b) * cb.a,
+                            pose(b) * cb.b);
+          d(k) = std::min(d(k), c.distance() - ca.radius - cb.radius);
+        }
+      }
+    }
+    expect_series(name, log.t, d, 1);  // the link distance
+    EXPECT_GE(d.minCoeff(), 0.02) << name;
+  }
+  EXPECT_EQ(pairs, 4);
 }
 
 }  // namespace

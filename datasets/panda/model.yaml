@@ -2,21 +2,32 @@
 name: panda
 dh: modified
 gravity: [0, 0, -9.81]
+# Collision capsules (link frames, m): rough bounds of the arm's shells,
+# for excite --self-collision; the base's below.
+base:
+  collision: {a: [0, 0, 0.05], b: [0, 0, 0.12], radius: 0.09}
 joints:
   - {name: j1, type: revolute, a: 0,       alpha: 0,     d: 0.333, theta: 0,
-     limits: {q: [-2.8973, 2.8973], qd: 2.175, qdd: 15.0, tau: 87}}
+     limits: {q: [-2.8973, 2.8973], qd: 2.175, qdd: 15.0, tau: 87},
+     collision: {a: [0, 0, -0.19], b: [0, 0, -0.06], radius: 0.06}}
   - {name: j2, type: revolute, a: 0,       alpha: -pi/2, d: 0,     theta: 0,
-     limits: {q: [-1.7628, 1.7628], qd: 2.175, qdd: 7.5, tau: 87}}
+     limits: {q: [-1.7628, 1.7628], qd: 2.175, qdd: 7.5, tau: 87},
+     collision: {a: [0, -0.04, 0], b: [0, -0.20, 0], radius: 0.06}}
   - {name: j3, type: revolute, a: 0,       alpha: pi/2,  d: 0.316, theta: 0,
-     limits: {q: [-2.8973, 2.8973], qd: 2.175, qdd: 10.0, tau: 87}}
+     limits: {q: [-2.8973, 2.8973], qd: 2.175, qdd: 10.0, tau: 87},
+     collision: {a: [0, 0, -0.10], b: [0.0825, 0, 0], radius: 0.06}}
   - {name: j4, type: revolute, a: 0.0825,  alpha: pi/2,  d: 0,     theta: 0,
-     limits: {q: [-3.0718, -0.0698], qd: 2.175, qdd: 12.5, tau: 87}}
+     limits: {q: [-3.0718, -0.0698], qd: 2.175, qdd: 12.5, tau: 87},
+     collision: {a: [0, 0, 0], b: [-0.0825, 0.10, 0], radius: 0.06}}
   - {name: j5, type: revolute, a: -0.0825, alpha: -pi/2, d: 0.384, theta: 0,
-     limits: {q: [-2.8973, 2.8973], qd: 2.61, qdd: 15.0, tau: 12}}
+     limits: {q: [-2.8973, 2.8973], qd: 2.61, qdd: 15.0, tau: 12},
+     collision: {a: [0, 0, -0.26], b: [0, 0, -0.10], radius: 0.05}}
   - {name: j6, type: revolute, a: 0,       alpha: pi/2,  d: 0,     theta: 0,
-     limits: {q: [-0.0175, 3.7525], qd: 2.61, qdd: 20.0, tau: 12}}
+     limits: {q: [-0.0175, 3.7525], qd: 2.61, qdd: 20.0, tau: 12},
+     collision: {a: [0, 0, -0.02], b: [0.088, 0, 0], radius: 0.05}}
   - {name: j7, type: revolute, a: 0.088,   alpha: pi/2,  d: 0,     theta: 0,
-     limits: {q: [-2.8973, 2.8973], qd: 2.61, qdd: 20.0, tau: 12}}
+     limits: {q: [-2.8973, 2.8973], qd: 2.61, qdd: 20.0, tau: 12},
+     collision: {a: [0, 0, 0.02], b: [0, 0, 0.10], radius: 0.045}}
 drive: [rotor_inertia, viscous, coulomb]
 parameters:
   # Approximately the identified values of Gaz et al. (2019): centre of

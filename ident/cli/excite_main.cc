@@ -91,6 +91,16 @@ int main(int argc, char** argv) {
                  design.workspace_clearance,
                  "distance kept from the floor and the box during the "
                  "design [m]");
+  bool self_collision = false;
+  app.add_flag("--self-collision",
+               self_collision,
+               "keep the model's collision capsules (YAML or URDF collision "
+               "geometry) of links that are not neighbours apart");
+  double link_distance = 0.0;
+  app.add_option("--link-distance",
+                 link_distance,
+                 "with --self-collision: the smallest surface distance "
+                 "allowed between two such links [m]");
   app.add_option("--torque-margin",
                  design.torque_margin,
                  "keep |tau| <= tau_max / F under the nominal parameters "
@@ -156,6 +166,29 @@ int main(int argc, char** argv) {
       request.design.workspace.box = Eigen::AlignedBox3d(
           Eigen::Vector3d(box[0], box[1], box[2]),
           Eigen::Vector3d(box[3], box[4], box[5]));
+    }
+    if (self_collision) {
+      IDENT_THROW_UNLESS(
+          !model.collision().empty() || !model.collision_error().empty(),
+          model_path,
+          ": --self-collision: expected collision capsules (joints[i]."
+          "collision and base.collision in YAML, or the URDF's collision "
+          "geometry), got none");
+      request.design.workspace.self_collision =
+          ident::SelfCollisionFromModel(model, link_distance);
+      const auto& touching =
+          request.design.workspace.self_collision->always_touching;
+      for (const auto& [a, b] : touching) {
+        std::fprintf(stderr,
+                     "excite: bodies %d and %d touch in every sampled state "
+                     "(their capsules are too large to separate): not "
+                     "checked\n",
+                     a, b);
+      }
+    } else {
+      IDENT_THROW_UNLESS(!app.count("--link-distance"),
+                         "--link-distance: expected together with "
+                         "--self-collision, got it alone");
     }
     request.design.seed = seed;
     request.rate = rate;

@@ -1,0 +1,188 @@
+#include "excitation/self_collision.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "ident/error.h"
+
+namespace ident {
+namespace {
+
+// A capsule's segment at fk, in the base frame.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> SegmentAt(
+    const Capsule& c, const ForwardKinematicsResult& fk) {
+  if (c.body == 0) return {c.a, c.b};
+  const Eigen::Isometry3d& X = fk.link_poses[c.body - 1];
+  return {X * c.a, X * c.b};
+}
+
+// Closest points of pair p at fk, and its surface distance.
+struct PairGeometry {
+  SegmentClosestPoints closest;
+  double distance;
+};
+PairGeometry Geometry(const SelfCollisionLimits& limits,
+                      const std::pair<int, int>& p,
+                      const ForwardKinematicsResult& fk) {
+  const Capsule& a = limits.capsules[p.first];
+  const Capsule& b = limits.capsules[p.second];
+  const auto [a0, a1] = SegmentAt(a, fk);
+  const auto [b0, b1] = SegmentAt(b, fk);
+  const SegmentClosestPoints closest = ClosestPoints(a0, a1, b0, b1);
+  return {closest, closest.distance() - a.radius - b.radius};
+}
+
+// Linear velocity Jacobian of a point fixed to `body` (0: the base).
+Eigen::MatrixXd PointJacobian(const RobotModel& model,
+                              const ForwardKinematicsResult& fk,
+                              int body,
+                              const Eigen::Vector3d& point) {
+  if (body == 0) return Eigen::MatrixXd::Zero(3, model.num_joints());
+  return LinkJacobian(fk, model, body - 1, point).topRows(3);
+}
+
+}  // namespace
+
+SelfCollisionLimits SelfCollisionFromModel(const RobotModel& model,
+                                           double min_distance) {
+  IDENT_THROW_UNLESS(model.collision_error().empty(), model.collision_error());
+  IDENT_THROW_UNLESS(
+      !model.collision().empty(), "model '", model.name(),
+      "': self-collision: expected collision capsules (joints[i].collision "
+      "and base.collision in YAML, or the URDF's collision geometry), got "
+      "none");
+  IDENT_THROW_UNLESS(std::isfinite(min_distance) && min_distance >= 0,
+                     "link distance: expected a length >= 0 [m], got ",
+                     min_distance);
+  SelfCollisionLimits limits;
+  limits.capsules = model.collision();
+  limits.min_distance = min_distance;
+  const int m = static_cast<int>(limits.capsules.size());
+  std::vector<std::pair<int, int>> candidates;
+  for (int i = 0; i < m; ++i) {
+    for (int j = i + 1; j < m; ++j) {
+      if (std::abs(limits.capsules[i].body - limits.capsules[j].body) >= 2) {
+        candidates.emplace_back(i, j);
+      }
+    }
+  }
+  // Body pairs that touch in every sampled state.
+  const int n = model.num_joints(), bodies = n + 1;
+  Eigen::MatrixXi touching_count = Eigen::MatrixXi::Zero(bodies, bodies);
+  constexpr int kStates = 200;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Eigen::VectorXd q(n);
+  for (int s = 0; s < kStates; ++s) {
+    for (int i = 0; i < n; ++i) {
+      const JointLimits& lim = model.joint(i).limits;
+      const double lo = std::isfinite(lim.q_min) ? lim.q_min : -M_PI;
+      const double hi = std::isfinite(lim.q_max) ? lim.q_max : M_PI;
+      q(i) = lo + (hi - lo) * unit(rng);
+    }
+    const ForwardKinematicsResult fk = ForwardKinematics(model, q);
+    Eigen::MatrixXi touching = Eigen::MatrixXi::Zero(bodies, bodies);
+    for (const auto& p : candidates) {
+      if (Geometry(limits, p, fk).distance < min_distance) {
+        touching(limits.capsules[p.first].body,
+                 limits.capsules[p.second].body) = 1;
+      }
+    }
+    touching_count += touching;
+  }
+  for (int a = 0; a < bodies; ++a) {
+    for (int b = 0; b < bodies; ++b) {
+      if (touching_count(a, b) + touching_count(b, a) >= kStates) {
+        limits.always_touching.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    }
+  }
+  std::sort(limits.always_touching.begin(), limits.always_touching.end());
+  limits.always_touching.erase(
+      std::unique(limits.always_touching.begin(), limits.always_touching.end()),
+      limits.always_touching.end());
+  for (const auto& p : candidates) {
+    const int a = limits.capsules[p.first].body;
+    const int b = limits.capsules[p.second].body;
+    const std::pair<int, int> bodies_ab(std::min(a, b), std::max(a, b));
+    if (!std::binary_search(limits.always_touching.begin(),
+                            limits.always_touching.end(), bodies_ab)) {
+      limits.pairs.push_back(p);
+    }
+  }
+  return limits;
+}
+
+Eigen::VectorXd CapsulePairDistances(const RobotModel& model,
+                                     const SelfCollisionLimits& limits,
+                                     const ForwardKinematicsResult& fk) {
+  (void)model;
+  Eigen::VectorXd d(limits.pairs.size());
+  for (size_t k = 0; k < limits.pairs.size(); ++k) {
+    d(k) = Geometry(limits, limits.pairs[k], fk).distance;
+  }
+  return d;
+}
+
+std::vector<std::pair<int, int>> BodyPairs(const SelfCollisionLimits& limits) {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& p : limits.pairs) {
+    const int a = limits.capsules[p.first].body;
+    const int b = limits.capsules[p.second].body;
+    out.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+Eigen::VectorXd BodyPairDistances(const RobotModel& model,
+                                  const SelfCollisionLimits& limits,
+                                  const ForwardKinematicsResult& fk) {
+  const std::vector<std::pair<int, int>> bodies = BodyPairs(limits);
+  Eigen::VectorXd out = Eigen::VectorXd::Constant(
+      bodies.size(), std::numeric_limits<double>::infinity());
+  const Eigen::VectorXd d = CapsulePairDistances(model, limits, fk);
+  for (size_t k = 0; k < limits.pairs.size(); ++k) {
+    const int a = limits.capsules[limits.pairs[k].first].body;
+    const int b = limits.capsules[limits.pairs[k].second].body;
+    const auto at = std::lower_bound(
+        bodies.begin(), bodies.end(),
+        std::make_pair(std::min(a, b), std::max(a, b)));
+    double& slot = out(at - bodies.begin());
+    slot = std::min(slot, d(k));
+  }
+  return out;
+}
+
+double SelfCollisionPenalty(const RobotModel& model,
+                            const SelfCollisionLimits& limits,
+                            const ForwardKinematicsResult& fk,
+                            double clearance,
+                            double length,
+                            Eigen::Ref<Eigen::VectorXd> gradient) {
+  const double s2 = length * length;
+  double penalty = 0.0;
+  for (const auto& p : limits.pairs) {
+    const PairGeometry g = Geometry(limits, p, fk);
+    const double e = limits.min_distance + clearance - g.distance;
+    if (e <= 0) continue;
+    penalty += e * e / s2;
+    // d distance / dq = u^T (J_a(p_a) - J_b(p_b)) with u from b's closest
+    // point to a's; the closest points' own motion along the segments
+    // does not change the distance to first order.
+    Eigen::Vector3d u = g.closest.on_p - g.closest.on_q;
+    const double norm = u.norm();
+    if (norm < 1e-12) continue;  // axes cross: no direction to push along
+    u /= norm;
+    const Eigen::MatrixXd Ja = PointJacobian(
+        model, fk, limits.capsules[p.first].body, g.closest.on_p);
+    const Eigen::MatrixXd Jb = PointJacobian(
+        model, fk, limits.capsules[p.second].body, g.closest.on_q);
+    gradient -= (2 * e / s2) * ((Ja - Jb).transpose() * u);
+  }
+  return penalty;
+}
+
+}  // namespace ident

@@ -1,0 +1,57 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <utility>
+#include <vector>
+
+#include "ident/capsule.h"
+#include "ident/kinematics.h"
+#include "ident/robot_model.h"
+
+namespace ident {
+
+/// Self-collision as the design keeps it: the model's capsules, and the
+/// pairs of them on bodies that are not neighbours, which must stay
+/// `min_distance` apart (surface to surface).
+struct SelfCollisionLimits {
+  std::vector<Capsule> capsules;
+  std::vector<std::pair<int, int>> pairs;  // indices into capsules
+  double min_distance = 0.0;               // m
+  /// Body pairs (not neighbours) left out because their capsules are closer
+  /// than min_distance in every sampled state: bounding shapes that always
+  /// touch, which no trajectory can separate.
+  std::vector<std::pair<int, int>> always_touching;
+};
+
+/// The limits for `model`'s capsules: every pair of capsules on bodies i, j
+/// with |i - j| >= 2 (body 0 the base), but for the body pairs that touch
+/// in each of 200 states drawn within the joint limits (fixed seed).
+/// @throws InputError if the model has no capsules, or collision geometry
+/// that cannot be read (its collision_error).
+SelfCollisionLimits SelfCollisionFromModel(const RobotModel& model,
+                                           double min_distance);
+
+/// Surface distance of each of limits.pairs at the pose fk (negative when
+/// the capsules overlap).
+Eigen::VectorXd CapsulePairDistances(const RobotModel& model,
+                                     const SelfCollisionLimits& limits,
+                                     const ForwardKinematicsResult& fk);
+
+/// The body pairs of limits.pairs (distinct, in order), and the smallest
+/// surface distance of each at fk, for the preview.
+std::vector<std::pair<int, int>> BodyPairs(const SelfCollisionLimits& limits);
+Eigen::VectorXd BodyPairDistances(const RobotModel& model,
+                                  const SelfCollisionLimits& limits,
+                                  const ForwardKinematicsResult& fk);
+
+/// The design's penalty at fk: the sum over pairs of (e / length)^2 for
+/// e = min_distance + clearance - distance > 0, and its gradient in q
+/// (through the Jacobians of the closest points) added to *gradient.
+double SelfCollisionPenalty(const RobotModel& model,
+                            const SelfCollisionLimits& limits,
+                            const ForwardKinematicsResult& fk,
+                            double clearance,
+                            double length,
+                            Eigen::Ref<Eigen::VectorXd> gradient);
+
+}  // namespace ident
