@@ -53,6 +53,8 @@ find_library(IDENT_CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)
 # urdfdom writes URDF through TinyXML (a dependency of liburdfdom-dev).
 find_library(IDENT_TINYXML_LIBRARY tinyxml REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Streaming identification parses the next block on another thread.
+find_package(Threads REQUIRED)
 # Ceres: excitation design, robust and physically consistent fits (in few
 # translation units: excitation_design.cc, robust_fit.cc).
 find_package(Ceres 2.1 REQUIRED)

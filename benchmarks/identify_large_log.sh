@@ -18,6 +18,17 @@ if [ ! -f "$dir/log.csv" ]; then
   rm -f "$dir/traj.csv"
 fi
 ls -la "$dir/log.csv" >&2
-/usr/bin/time -f "wall %e s, peak memory %M KB" \
+# The floor to compare with: awk reading the same (cached) file and parsing
+# one column; run first, so that the file is in the page cache for both.
+seconds() { date +%s.%N; }
+minus() { awk -v a="$1" -v b="$2" 'BEGIN {print a - b}'; }
+start=$(seconds)
+awk -F, '{s+=$2} END {print "awk sum", s}' "$dir/log.csv" >&2
+awk_s=$(minus "$(seconds)" "$start")
+start=$(seconds)
+/usr/bin/time -f "identify: wall %e s, peak memory %M KB" \
   "$build/ident/identify" "$dir/log.csv" \
   --model "$root/datasets/panda/model.yaml" -o "$dir/out"
+identify_s=$(minus "$(seconds)" "$start")
+printf 'awk %.2f s, identify %.2f s: %.2fx awk\n' "$awk_s" "$identify_s" \
+  "$(awk -v a="$identify_s" -v b="$awk_s" 'BEGIN {print a / b}')" >&2

@@ -46,7 +46,7 @@ target_include_directories(ident SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS}
                            ${IDENT_SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(ident
   PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres yaml-cpp ${urdfdom_LIBRARIES} ${IDENT_CONSOLE_BRIDGE_LIBRARY}
+  PRIVATE Threads::Threads Ceres::ceres yaml-cpp ${urdfdom_LIBRARIES} ${IDENT_CONSOLE_BRIDGE_LIBRARY}
           ${IDENT_TINYXML_LIBRARY}
           ${IDENT_SPQR_LIBRARY} ${IDENT_CHOLMOD_LIBRARY}
           ${IDENT_SUITESPARSECONFIG_LIBRARY})

@@ -2,6 +2,7 @@
 
 #include <Eigen/QR>
 #include <cmath>
+#include <future>
 #include <memory>
 #include <random>
 
@@ -53,6 +54,45 @@ class RowSource {
   // Scale of the least-squares variance for correlated rows (see
   // PreparedLog::noise_variance_factor), averaged over the rows.
   virtual double noise_variance_factor() const { return 1.0; }
+};
+
+// Another source's blocks, each made on a second thread while the caller
+// folds the one before into its factors: reading and building the rows
+// (the parsing, the regressor) overlap the QR updates on two cores. The
+// blocks and their order are the inner source's, so the estimate is the
+// same to the bit.
+class ReadAheadRows : public RowSource {
+ public:
+  explicit ReadAheadRows(RowSource* inner) : inner_(inner) {}
+  ~ReadAheadRows() override {
+    if (pending_.valid()) pending_.wait();
+  }
+
+  bool Next(Eigen::MatrixXd* A,
+            Eigen::VectorXd* b,
+            Eigen::VectorXd* t) override {
+    if (!pending_.valid()) Start();
+    if (!pending_.get()) return false;  // rethrows the inner source's error
+    A->swap(A_);
+    b->swap(b_);
+    t->swap(t_);
+    Start();
+    return true;
+  }
+  double noise_variance_factor() const override {
+    return inner_->noise_variance_factor();
+  }
+
+ private:
+  void Start() {
+    pending_ = std::async(std::launch::async,
+                          [this] { return inner_->Next(&A_, &b_, &t_); });
+  }
+
+  RowSource* inner_;
+  Eigen::MatrixXd A_;
+  Eigen::VectorXd b_, t_;
+  std::future<bool> pending_;
 };
 
 // Rows of a prepared log in memory, segment after segment. Without a
@@ -617,17 +657,22 @@ IdentificationResult Identify(const RobotModel& model,
   };
   PlotSamples plot;
   const auto first_pass = sources();
+  std::vector<std::unique_ptr<ReadAheadRows>> ahead;
+  std::vector<RowSource*> first;
+  for (const auto& rows : first_pass) {
+    ahead.push_back(std::make_unique<ReadAheadRows>(rows.get()));
+    first.push_back(ahead.back().get());
+  }
   if (options.loss == RobustLoss::kNone && !options.physically_consistent &&
       options.friction == FrictionModel::kLinear) {
-    return with_preparation(
-        Estimate(pointers(first_pass), model, base, options, &plot));
+    return with_preparation(Estimate(first, model, base, options, &plot));
   }
   // Robust: from the OLS estimate (which also checks the rank), over the
   // whole W_b and tau.
   IdentificationOptions linear = options;
   if (options.loss != RobustLoss::kNone) linear.method = EstimationMethod::kOls;
-  IdentificationResult result = with_preparation(
-      Estimate(pointers(first_pass), model, base, linear, &plot));
+  IdentificationResult result =
+      with_preparation(Estimate(first, model, base, linear, &plot));
   if (result.termination_type != TerminationType::kConverged) return result;
   const int n = model.num_joints(), r = base.rank;
   Eigen::MatrixXd W(result.samples * n, r);
@@ -795,16 +840,15 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
     Eigen::Index* seen_;
   };
   Eigen::Index seen = 0;
+  std::vector<std::unique_ptr<StreamedRows>> streamed;
   std::vector<std::unique_ptr<WithProgress>> sources;
   std::vector<RowSource*> pointers;
   for (const auto& reader : readers) {
+    streamed.push_back(std::make_unique<StreamedRows>(
+        model, base, reader.get(), options.preparation.min_speed,
+        options.block_samples));
     sources.push_back(std::make_unique<WithProgress>(
-        std::make_unique<StreamedRows>(model,
-                                       base,
-                                       reader.get(),
-                                       options.preparation.min_speed,
-                                       options.block_samples),
-        progress,
+        std::make_unique<ReadAheadRows>(streamed.back().get()), progress,
         &seen));
     pointers.push_back(sources.back().get());
   }
