@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "ident/error.h"
@@ -114,10 +115,8 @@ SelfCollisionLimits SelfCollisionFromModel(const RobotModel& model,
   return limits;
 }
 
-Eigen::VectorXd CapsulePairDistances(const RobotModel& model,
-                                     const SelfCollisionLimits& limits,
+Eigen::VectorXd CapsulePairDistances(const SelfCollisionLimits& limits,
                                      const ForwardKinematicsResult& fk) {
-  (void)model;
   Eigen::VectorXd d(limits.pairs.size());
   for (size_t k = 0; k < limits.pairs.size(); ++k) {
     d(k) = Geometry(limits, limits.pairs[k], fk).distance;
@@ -137,13 +136,12 @@ std::vector<std::pair<int, int>> BodyPairs(const SelfCollisionLimits& limits) {
   return out;
 }
 
-Eigen::VectorXd BodyPairDistances(const RobotModel& model,
-                                  const SelfCollisionLimits& limits,
+Eigen::VectorXd BodyPairDistances(const SelfCollisionLimits& limits,
                                   const ForwardKinematicsResult& fk) {
   const std::vector<std::pair<int, int>> bodies = BodyPairs(limits);
   Eigen::VectorXd out = Eigen::VectorXd::Constant(
       bodies.size(), std::numeric_limits<double>::infinity());
-  const Eigen::VectorXd d = CapsulePairDistances(model, limits, fk);
+  const Eigen::VectorXd d = CapsulePairDistances(limits, fk);
   for (size_t k = 0; k < limits.pairs.size(); ++k) {
     const int a = limits.capsules[limits.pairs[k].first].body;
     const int b = limits.capsules[limits.pairs[k].second].body;

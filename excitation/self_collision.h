@@ -33,15 +33,13 @@ SelfCollisionLimits SelfCollisionFromModel(const RobotModel& model,
 
 /// Surface distance of each of limits.pairs at the pose fk (negative when
 /// the capsules overlap).
-Eigen::VectorXd CapsulePairDistances(const RobotModel& model,
-                                     const SelfCollisionLimits& limits,
+Eigen::VectorXd CapsulePairDistances(const SelfCollisionLimits& limits,
                                      const ForwardKinematicsResult& fk);
 
 /// The body pairs of limits.pairs (distinct, in order), and the smallest
 /// surface distance of each at fk, for the preview.
 std::vector<std::pair<int, int>> BodyPairs(const SelfCollisionLimits& limits);
-Eigen::VectorXd BodyPairDistances(const RobotModel& model,
-                                  const SelfCollisionLimits& limits,
+Eigen::VectorXd BodyPairDistances(const SelfCollisionLimits& limits,
                                   const ForwardKinematicsResult& fk);
 
 /// The design's penalty at fk: the sum over pairs of (e / length)^2 for

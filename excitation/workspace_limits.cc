@@ -77,7 +77,7 @@ WorkspaceMargins WorkspaceMarginsAt(const RobotModel& model,
     const SelfCollisionLimits& sc = *limits.self_collision;
     Eigen::Index k;
     m.self_collision =
-        CapsulePairDistances(model, sc, fk).minCoeff(&k) - sc.min_distance;
+        CapsulePairDistances(sc, fk).minCoeff(&k) - sc.min_distance;
     m.closest_bodies = {sc.capsules[sc.pairs[k].first].body,
                         sc.capsules[sc.pairs[k].second].body};
   }

@@ -64,7 +64,7 @@ nlohmann::json PreviewData(const RobotModel& model,
     const ForwardKinematicsResult fk = ForwardKinematics(model, qk);
     const Eigen::Vector3d flange = model.base() * fk.end_effector.translation();
     if (!pairs.empty()) {
-      const Eigen::VectorXd d = BodyPairDistances(model, *sc, fk);
+      const Eigen::VectorXd d = BodyPairDistances(*sc, fk);
       for (size_t p = 0; p < pairs.size(); ++p) distances[p].push_back(d(p));
     }
     x.push_back(flange.x());

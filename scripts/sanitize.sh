@@ -24,9 +24,10 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # this suite spent under the sanitizers. So do the closed-loop CLI's IV and
 # DIDIM runs, the PUMA's noise-free closed-loop case (the Panda's stays)
 # and the noisy-log z-score study: together 330 of the 1 330 CPU seconds
-# left. Also the Panda's two robust-loss cases (the PUMA's two stay), the
-# design's same-seed check and the self-collision design study: 220 CPU
-# seconds more.
+# left. Also three of the four robust-loss cases (the PUMA's one-sided
+# stays), the Stribeck friction curve (the sigmoid one stays), the design's
+# same-seed check and the self-collision design study: 340 CPU seconds
+# more.
 statistical='ThreeTimesBetterThanRandom|BootstrapStdMatchesTheLeastSquaresOne'
 statistical+='|Consistent\.OnNoisyDataItCostsUnderOnePercent'
 statistical+='|NoisyPayload\.|DriveGains\.|TwoLogPayload\.|NoisyClosedLoop\.'
@@ -34,6 +35,7 @@ statistical+='|ClosedLoopCli\.IvAndDidim|NoiseFreeClosedLoop\..*puma560'
 statistical+='|NoisyLogs\.ErrorsAreWithinTheReportedUncertainty'
 statistical+='|ExcitationDesign\.AFloorTheUnconstrainedDesignBreaks'
 statistical+='|ExciteCli\.EndsExactlyAtRestAtAnyRate|SelfCollisionDesign\.'
-statistical+='|Outliers\..*/panda|ExcitationDesign\.TheSameSeedGives'
+statistical+='|Outliers\..*/panda|Outliers\..*/puma560EitherSign'
+statistical+='|FrictionCurves\..*/stribeck|ExcitationDesign\.TheSameSeedGives'
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" \
   --timeout 900 -E "$statistical"
