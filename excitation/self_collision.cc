@@ -92,21 +92,18 @@ SelfCollisionLimits SelfCollisionFromModel(const RobotModel& model,
     }
     touching_count += touching;
   }
+  // The model keeps capsules in body order, so a pair's first body is the
+  // smaller: only the upper triangle is filled, and this lists it sorted.
   for (int a = 0; a < bodies; ++a) {
-    for (int b = 0; b < bodies; ++b) {
-      if (touching_count(a, b) + touching_count(b, a) >= kStates) {
-        limits.always_touching.emplace_back(std::min(a, b), std::max(a, b));
+    for (int b = a + 1; b < bodies; ++b) {
+      if (touching_count(a, b) == kStates) {
+        limits.always_touching.emplace_back(a, b);
       }
     }
   }
-  std::sort(limits.always_touching.begin(), limits.always_touching.end());
-  limits.always_touching.erase(
-      std::unique(limits.always_touching.begin(), limits.always_touching.end()),
-      limits.always_touching.end());
   for (const auto& p : candidates) {
-    const int a = limits.capsules[p.first].body;
-    const int b = limits.capsules[p.second].body;
-    const std::pair<int, int> bodies_ab(std::min(a, b), std::max(a, b));
+    const std::pair<int, int> bodies_ab(limits.capsules[p.first].body,
+                                        limits.capsules[p.second].body);
     if (!std::binary_search(limits.always_touching.begin(),
                             limits.always_touching.end(), bodies_ab)) {
       limits.pairs.push_back(p);
