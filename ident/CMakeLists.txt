@@ -22,6 +22,7 @@ add_library(ident
   log_format.cc
   log_reader.cc
   input_file.cc
+  line_reader.cc
   nonlinear_friction.cc
   joint_weighted_fit.cc
   payload.cc

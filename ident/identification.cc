@@ -14,6 +14,16 @@ namespace {
 
 // Writes sample s of a log as rows [row*n, row*n + n) of the base regressor
 // A and torques b.
+// Blocks of base-regressor rows are row-major: a sample's n rows are then
+// one contiguous stretch of n * r values, written in order (a column-major
+// block had each sample write to r places a block's height apart, the
+// slowest step of reading a log), and each joint's row is contiguous where
+// JointFactors gathers it.
+using RowBlock =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Rows row * n ... row * n + n - 1 of W_b and tau: sample s of the log.
+template <typename Matrix>
 void WriteBaseRows(const RobotModel& model,
                    const BaseParameters& base,
                    const JointLog& log,
@@ -21,7 +31,7 @@ void WriteBaseRows(const RobotModel& model,
                    Eigen::Index row,
                    RegressorWorkspace* ws,
                    Eigen::MatrixXd* Y,
-                   Eigen::MatrixXd* A,
+                   Matrix* A,
                    Eigen::VectorXd* b) {
   const int n = model.num_joints();
   ComputeRegressor(model,
@@ -30,16 +40,20 @@ void WriteBaseRows(const RobotModel& model,
                    log.qdd.row(s).transpose(),
                    ws,
                    *Y);
-  // Finite states can still overflow the regressor (qd^2 of 1e200).
-  IDENT_THROW_UNLESS(Y->allFinite(),
+  // Finite states can still overflow the regressor (qd^2 of 1e200). The
+  // sum of 0 * y is 0 unless some y is infinite or NaN, and unlike
+  // allFinite() it vectorises (this runs for every sample of a log).
+  IDENT_THROW_UNLESS((Y->array() * 0.0).sum() == 0.0,
                      "log: sample at t = ",
                      log.t(s),
                      " s: expected states whose regressor is finite, got an ",
                      "overflow (|q|, |qd| or |qdd| too large)");
-  for (int k = 0; k < base.rank; ++k) {
-    A->block(row * n, k, n, 1) = Y->col(base.independent[k]);
+  for (int j = 0; j < n; ++j) {
+    for (int k = 0; k < base.rank; ++k) {
+      (*A)(row * n + j, k) = (*Y)(j, base.independent[k]);
+    }
+    (*b)(row * n + j) = log.tau(s, j);
   }
-  b->segment(row * n, n) = log.tau.row(s).transpose();
 }
 
 // A source of the base-regressor rows W_b and torques, block by block and
@@ -48,7 +62,7 @@ class RowSource {
  public:
   virtual ~RowSource() = default;
   // The next block and the times of its samples; false at the end.
-  virtual bool Next(Eigen::MatrixXd* A,
+  virtual bool Next(RowBlock* A,
                     Eigen::VectorXd* b,
                     Eigen::VectorXd* t) = 0;
   // Scale of the least-squares variance for correlated rows (see
@@ -68,7 +82,7 @@ class ReadAheadRows : public RowSource {
     if (pending_.valid()) pending_.wait();
   }
 
-  bool Next(Eigen::MatrixXd* A,
+  bool Next(RowBlock* A,
             Eigen::VectorXd* b,
             Eigen::VectorXd* t) override {
     if (!pending_.valid()) Start();
@@ -90,7 +104,7 @@ class ReadAheadRows : public RowSource {
   }
 
   RowSource* inner_;
-  Eigen::MatrixXd A_;
+  RowBlock A_;
   Eigen::VectorXd b_, t_;
   std::future<bool> pending_;
 };
@@ -123,7 +137,7 @@ class PreparedRows : public RowSource {
     return rows > 0 ? weighted / static_cast<double>(rows) : 1.0;
   }
 
-  bool Next(Eigen::MatrixXd* A,
+  bool Next(RowBlock* A,
             Eigen::VectorXd* b,
             Eigen::VectorXd* t) override {
     while (segment_ < prepared_.segments.size() &&
@@ -210,7 +224,7 @@ class StreamedRows : public RowSource {
         ws_(model),
         Y_(model.num_joints(), model.num_parameters()) {}
 
-  bool Next(Eigen::MatrixXd* A,
+  bool Next(RowBlock* A,
             Eigen::VectorXd* b,
             Eigen::VectorXd* t) override {
     const int n = model_.num_joints();
@@ -266,31 +280,49 @@ class JointFactors {
     for (int j = 0; j < n_; ++j) {
       factors_.emplace_back(std::max<int>(1, active_[j].size()));
     }
+    recent_ = factors_;
   }
 
-  void Add(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+  void Add(const RowBlock& A, const Eigen::VectorXd& b) {
     const Eigen::Index m = b.size() / n_;
-    using Strided = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<>>;
-    for (int j = 0; j < n_; ++j) {
-      // Rows j, j + n, ... of the active columns, column by column.
-      const std::vector<int>& cols = active_[j];
-      Eigen::MatrixXd Aj =
-          Eigen::MatrixXd::Zero(m, std::max<int>(1, cols.size()));
-      for (size_t k = 0; k < cols.size(); ++k) {
-        Aj.col(k) =
-            Strided(A.col(cols[k]).data() + j, m, Eigen::InnerStride<>(n_));
+    // Samples folded in at a time: each joint's rows of them (active
+    // columns and torque) are gathered into a matrix that stays in the L1
+    // cache through the QR update.
+    constexpr Eigen::Index kChunk = 64;
+    for (Eigen::Index first = 0; first < m; first += kChunk) {
+      const Eigen::Index count = std::min(kChunk, m - first);
+      for (int j = 0; j < n_; ++j) {
+        const std::vector<int>& cols = active_[j];
+        const Eigen::Index c = static_cast<Eigen::Index>(cols.size());
+        chunk_.resize(count, std::max<Eigen::Index>(1, c) + 1);
+        if (c == 0) chunk_.col(0).setZero();
+        const Eigen::Index row0 = first * n_ + j;
+        for (Eigen::Index s = 0; s < count; ++s) {
+          const double* row = A.row(row0 + s * n_).data();
+          for (Eigen::Index k = 0; k < c; ++k) chunk_(s, k) = row[cols[k]];
+        }
+        auto torque = chunk_.col(chunk_.cols() - 1);
+        for (Eigen::Index s = 0; s < count; ++s) {
+          torque(s) = b(row0 + s * n_);
+        }
+        tau_squared_(j) += torque.squaredNorm();
+        recent_[j].FoldRows(chunk_);
       }
-      const Eigen::VectorXd bj =
-          Strided(b.data() + j, m, Eigen::InnerStride<>(n_));
-      factors_[j].AddRows(Aj, bj);
-      tau_squared_(j) += bj.squaredNorm();
+      recent_samples_ += count;
+      if (recent_samples_ >= kRecentSamples) MergeRecent();
     }
     samples_ += m;
+  }
+
+  // Folds in the samples added last; before the factors are used.
+  void Finish() {
+    if (recent_samples_ > 0) MergeRecent();
   }
 
   // Adds the weighted joint factors to a least-squares problem in all r
   // base parameters.
   void AddTo(const Eigen::VectorXd& weight, StreamingLeastSquares* all) const {
+    IDENT_DEMAND(recent_samples_ == 0);
     for (int j = 0; j < n_; ++j) {
       const Eigen::MatrixXd& R = factors_[j].factor();
       const std::vector<int>& cols = active_[j];
@@ -303,6 +335,7 @@ class JointFactors {
   }
 
   Eigen::VectorXd ResidualSquares(const Eigen::VectorXd& beta) const {
+    IDENT_DEMAND(recent_samples_ == 0);
     Eigen::VectorXd ss(n_);
     for (int j = 0; j < n_; ++j) {
       const Eigen::MatrixXd& R = factors_[j].factor();
@@ -320,7 +353,22 @@ class JointFactors {
  private:
   int n_, r_;
   std::vector<std::vector<int>> active_;
-  std::vector<StreamingLeastSquares> factors_;
+  // The factors fold a few samples at a time into those of the last
+  // kRecentSamples, which then fold into the whole log's: the whole-log
+  // factor is rewritten once per 4096 samples, not once per chunk, so its
+  // round-off grows as it did with 4096-sample blocks.
+  static constexpr Eigen::Index kRecentSamples = 4096;
+  void MergeRecent() {
+    for (int j = 0; j < n_; ++j) {
+      factors_[j].AddFactor(recent_[j]);
+      recent_[j] = StreamingLeastSquares(recent_[j].factor().cols() - 1);
+    }
+    recent_samples_ = 0;
+  }
+
+  std::vector<StreamingLeastSquares> factors_, recent_;
+  Eigen::Index recent_samples_ = 0;
+  Eigen::MatrixXd chunk_;  // one joint's rows of a few samples
   Eigen::VectorXd tau_squared_;
   Eigen::Index samples_ = 0;
 };
@@ -351,7 +399,7 @@ std::vector<std::vector<int>> ActiveColumns(const RobotModel& model,
 // 2000 are held.
 class PlotSamples {
  public:
-  void Offer(const Eigen::MatrixXd& A,
+  void Offer(const RowBlock& A,
              const Eigen::VectorXd& b,
              const Eigen::VectorXd& t,
              int n,
@@ -427,7 +475,7 @@ IdentificationResult Estimate(const std::vector<RowSource*>& sources,
   const int r = result.base.rank;
   const std::vector<std::vector<int>> active = ActiveColumns(model, base);
   std::vector<JointFactors> logs;
-  Eigen::MatrixXd A;
+  RowBlock A;
   Eigen::VectorXd b, t;
   Eigen::Index samples = 0;
   Eigen::VectorXd tau_squared = Eigen::VectorXd::Zero(n);
@@ -438,6 +486,7 @@ IdentificationResult Estimate(const std::vector<RowSource*>& sources,
       plot->Offer(A, b, t, n, samples + logs.back().samples());
       logs.back().Add(A, b);
     }
+    logs.back().Finish();
     samples += logs.back().samples();
     tau_squared += logs.back().tau_squared();
     factor_sum += rows->noise_variance_factor() *
@@ -678,7 +727,7 @@ IdentificationResult Identify(const RobotModel& model,
   Eigen::MatrixXd W(result.samples * n, r);
   Eigen::VectorXd tau(result.samples * n);
   {
-    Eigen::MatrixXd A;
+    RowBlock A;
     Eigen::VectorXd b, t;
     Eigen::Index row = 0;
     const auto second_pass = sources();
@@ -826,7 +875,7 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
                  const ProgressCallback& callback,
                  Eigen::Index* seen)
         : inner_(std::move(inner)), callback_(callback), seen_(seen) {}
-    bool Next(Eigen::MatrixXd* A,
+    bool Next(RowBlock* A,
               Eigen::VectorXd* b,
               Eigen::VectorXd* t) override {
       const bool more = inner_->Next(A, b, t);
@@ -874,7 +923,7 @@ ValidationResult Validate(const RobotModel& model,
   const int n = model.num_joints();
   Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
   double tau_squared = 0.0;
-  Eigen::MatrixXd A;
+  RowBlock A;
   Eigen::VectorXd b, t;
   while (rows.Next(&A, &b, &t)) {
     AddResidualSquares(b - A * estimate.beta, &ss);

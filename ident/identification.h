@@ -43,7 +43,7 @@ struct IdentificationOptions {
   PreparationOptions preparation;
   BaseParametersOptions base;
   /// Samples per block of the streaming QR.
-  int block_samples = 4096;
+  int block_samples = 256;
   /// Relative singular value of the column-scaled W_b below which the log
   /// is reported as not exciting the base parameters.
   double rank_tolerance = 1e-8;

@@ -47,33 +47,6 @@ std::string ReadSmallFile(const std::string& path, std::uintmax_t max_bytes) {
   return text.str();
 }
 
-bool ReadBoundedLine(std::istream& in,
-                     const std::string& path,
-                     long line_number,
-                     std::size_t max_bytes,
-                     std::string* line) {
-  line->clear();
-  std::streambuf* buf = in.rdbuf();
-  bool any = false;
-  for (;;) {
-    const int c = buf->sbumpc();
-    if (c == std::char_traits<char>::eof()) {
-      in.setstate(std::ios::eofbit);
-      return any;
-    }
-    any = true;
-    if (c == '\n') return true;
-    IDENT_THROW_UNLESS(line->size() < max_bytes,
-                       path,
-                       ":",
-                       line_number,
-                       ": expected a line of at most ",
-                       max_bytes,
-                       " bytes, got a longer one");
-    line->push_back(static_cast<char>(c));
-  }
-}
-
 bool IsPrintableUtf8(const std::string& text) {
   for (size_t i = 0; i < text.size();) {
     const unsigned char c = static_cast<unsigned char>(text[i]);

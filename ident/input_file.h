@@ -25,15 +25,6 @@ const char* NonRegularFileKind(unsigned int st_mode);
 std::string ReadSmallFile(const std::string& path,
                           std::uintmax_t max_bytes = kMaxSmallFileBytes);
 
-/// Reads one line of a streamed input (a log) into *line, refusing lines
-/// longer than max_bytes before they are held in memory; false at the end.
-/// @throws InputError "path:line: expected a line of at most N bytes".
-bool ReadBoundedLine(std::istream& in,
-                     const std::string& path,
-                     long line_number,
-                     std::size_t max_bytes,
-                     std::string* line);
-
 /// Whether text is valid UTF-8 without control characters: names that end
 /// up in JSON reports and terminals must be.
 bool IsPrintableUtf8(const std::string& text);

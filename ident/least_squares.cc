@@ -16,23 +16,68 @@ StreamingLeastSquares::StreamingLeastSquares(int num_unknowns)
   IDENT_DEMAND(num_unknowns > 0);
 }
 
+// Rows folded in at a time by AddRows: 64 rows of fifty unknowns stay in
+// the L1 cache through the update.
+constexpr Eigen::Index kFoldRows = 64;
+
 void StreamingLeastSquares::AddRows(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                     const Eigen::Ref<const Eigen::VectorXd>& b,
                                     Eigen::Index represented_rows) {
   IDENT_DEMAND(A.cols() == P_ && A.rows() == b.size());
   if (A.rows() == 0) return;
-  if (!A.allFinite() || !b.allFinite()) {
+  chunk_.resize(std::min(kFoldRows, A.rows()), P_ + 1);
+  for (Eigen::Index first = 0; first < A.rows(); first += kFoldRows) {
+    const Eigen::Index m = std::min(kFoldRows, A.rows() - first);
+    chunk_.topLeftCorner(m, P_) = A.middleRows(first, m);
+    chunk_.block(0, P_, m, 1) = b.segment(first, m);
+    FoldRows(chunk_.topRows(m), 0);
+  }
+  rows_ += represented_rows >= 0 ? represented_rows : A.rows();
+}
+
+void StreamingLeastSquares::AddFactor(const StreamingLeastSquares& other) {
+  IDENT_DEMAND(other.P_ == P_);
+  if (!other.finite_) finite_ = false;
+  chunk_ = other.R_;
+  FoldRows(chunk_, other.rows_);
+}
+
+void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
+                                     Eigen::Index represented_rows) {
+  IDENT_DEMAND(B.cols() == P_ + 1);
+  rows_ += represented_rows >= 0 ? represented_rows : B.rows();
+  if (B.rows() == 0 || !finite_) return;
+  if (!B.allFinite()) {
     finite_ = false;
     return;
   }
-  // QR of [R; A b]: its triangular factor is that of all rows so far.
-  Eigen::MatrixXd stacked(P_ + 1 + A.rows(), P_ + 1);
-  stacked.topRows(P_ + 1) = R_;
-  stacked.bottomLeftCorner(A.rows(), P_) = A;
-  stacked.bottomRightCorner(A.rows(), 1) = b;
-  Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(stacked);
-  R_ = qr.matrixQR().topRows(P_ + 1).triangularView<Eigen::Upper>();
-  rows_ += represented_rows >= 0 ? represented_rows : A.rows();
+  // The QR of [R; B] with R upper triangular: reflection k mixes row k of
+  // R with the rows of B only (R's rows below k are zero in column k), so
+  // it costs 4 m (P+1-k) flops instead of touching all P+1+m rows. The
+  // reflections follow Eigen's makeHouseholder convention, so R, signs
+  // included, is that of a HouseholderQR of the stacked matrix. Each is
+  // applied column by column, a dot product and an update of the same m
+  // values: with m of tens, B stays in the L1 cache (a compact-WY blocked
+  // form measured no faster at these sizes).
+  const Eigen::Index q = P_ + 1, m = B.rows();
+  using Column = Eigen::Map<Eigen::VectorXd>;
+  for (Eigen::Index k = 0; k < q; ++k) {
+    Column x(B.col(k).data(), m);
+    const double tail = x.squaredNorm();
+    if (tail <= std::numeric_limits<double>::min()) continue;
+    const double alpha = R_(k, k);
+    double beta = std::sqrt(alpha * alpha + tail);
+    if (alpha >= 0) beta = -beta;
+    const double tau = (beta - alpha) / beta;
+    x /= alpha - beta;
+    R_(k, k) = beta;
+    for (Eigen::Index j = k + 1; j < q; ++j) {
+      Column c(B.col(j).data(), m);
+      const double w = tau * (R_(k, j) + x.dot(c));
+      R_(k, j) -= w;
+      c -= w * x;
+    }
+  }
 }
 
 LeastSquaresSolution StreamingLeastSquares::Solve(double rank_tolerance) const {

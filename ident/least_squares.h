@@ -44,6 +44,15 @@ class StreamingLeastSquares {
                const Eigen::Ref<const Eigen::VectorXd>& b,
                Eigen::Index represented_rows = -1);
 
+  /// Folds rows [A b] (P+1 columns, overwritten) into the factor: the same
+  /// as AddRows without its copy, for callers that gather rows themselves.
+  /// Best with some tens of rows at a time, which stay in the L1 cache.
+  void FoldRows(Eigen::Ref<Eigen::MatrixXd> rows,
+                Eigen::Index represented_rows = -1);
+
+  /// Adds the rows another accumulator (of as many unknowns) has seen.
+  void AddFactor(const StreamingLeastSquares& other);
+
   /// The (P+1)x(P+1) triangular factor R of [A b] so far: any x has
   /// |A x - b|^2 = |R [x; -1]|^2.
   const Eigen::MatrixXd& factor() const { return R_; }
@@ -59,6 +68,7 @@ class StreamingLeastSquares {
   Eigen::MatrixXd R_;  // (P+1) x (P+1), upper triangular factor of [A b]
   Eigen::Index rows_ = 0;
   bool finite_ = true;
+  Eigen::MatrixXd chunk_;  // rows being folded in (AddRows)
 };
 
 /// How well a fit explains torques stacked sample-major (row i belongs to

@@ -8,6 +8,7 @@
 
 #include "ident/error.h"
 #include "ident/input_file.h"
+#include "ident/line_reader.h"
 
 namespace ident {
 namespace {
@@ -101,16 +102,19 @@ std::string Unquote(const std::string& name) {
 
 // Splits one CSV line into fields (no quoting in data rows: logs are
 // numbers).
-void Split(const std::string& line,
+void Split(std::string_view line,
            char delimiter,
            std::vector<std::string_view>* fields) {
   fields->clear();
-  size_t start = 0;
-  for (size_t i = 0; i <= line.size(); ++i) {
-    if (i == line.size() || line[i] == delimiter) {
-      fields->emplace_back(line.data() + start, i - start);
-      start = i + 1;
+  // find() is memchr: a field of tens of bytes is skipped in a few steps.
+  for (size_t start = 0;;) {
+    const size_t at = line.find(delimiter, start);
+    if (at == std::string_view::npos) {
+      fields->push_back(line.substr(start));
+      return;
     }
+    fields->push_back(line.substr(start, at - start));
+    start = at + 1;
   }
 }
 
@@ -186,7 +190,6 @@ const char* RoleName(Role role) {
 // One open CSV: its header, the role of each column, the line counter.
 struct LogReader::File {
   std::string path;
-  std::ifstream in;
   char delimiter = ',';
   std::vector<std::string> names;
   std::vector<Column> columns;
@@ -196,25 +199,26 @@ struct LogReader::File {
   std::map<Role, int> found;
   long line = 0;  // last line read, 1-based
   bool pending = false;  // text holds the first data row (no header)
-  std::string text;
-  std::vector<std::string_view> fields;
+  std::unique_ptr<LineReader> lines;
+  std::string text;  // the header line
+  std::vector<std::string_view> fields;  // views into the current line
 
   // Reads the next data line into fields; false at the end of the file.
   // Blank lines are allowed at the end only.
   bool Next() {
+    std::string_view current;
+    bool terminated = true;
     if (pending) {
       pending = false;
+      current = text;
     } else {
-      if (!ReadBoundedLine(in, path, line + 1, kMaxLogLineBytes, &text)) {
-        return false;
-      }
+      if (!lines->Next(line + 1, &current, &terminated)) return false;
       ++line;
     }
-    const bool truncated = in.eof();  // the last line lacks its newline
-    if (Trim(text).empty()) {
+    if (Trim(current).empty()) {
       const long blank = line;
-      std::string rest;
-      while (ReadBoundedLine(in, path, line + 1, kMaxLogLineBytes, &rest)) {
+      std::string_view rest;
+      while (lines->Next(line + 1, &rest, &terminated)) {
         ++line;
         IDENT_THROW_UNLESS(Trim(rest).empty(),
                            path,
@@ -226,7 +230,8 @@ struct LogReader::File {
       }
       return false;
     }
-    Split(text, delimiter, &fields);
+    const bool truncated = !terminated;  // the last line lacks its newline
+    Split(current, delimiter, &fields);
     if (fields.size() != names.size()) {
       IDENT_THROW_UNLESS(!truncated,
                          path,
@@ -331,10 +336,11 @@ std::unique_ptr<LogReader::File> OpenLog(const std::string& path,
   auto f = std::make_unique<LogReader::File>();
   f->path = path;
   f->delimiter = format.delimiter;
-  f->in.open(path, std::ios::binary);
-  IDENT_THROW_UNLESS(f->in.good(), path, ": cannot open the file");
-  const bool any =
-      ReadBoundedLine(f->in, path, 1, kMaxLogLineBytes, &f->text);
+  f->lines = std::make_unique<LineReader>(path, kMaxLogLineBytes);
+  std::string_view first;
+  bool terminated = true;
+  const bool any = f->lines->Next(1, &first, &terminated);
+  f->text = std::string(first);
   if (f->text.rfind("\xEF\xBB\xBF", 0) == 0) f->text.erase(0, 3);  // BOM
   IDENT_THROW_UNLESS(any && !Trim(f->text).empty(),
                      path,

@@ -46,6 +46,37 @@ INSTANTIATE_TEST_SUITE_P(BlockSizes,
                          StreamingBlocks,
                          ::testing::Values(1, 7, 100, 2000));
 
+// The factor folded a few rows at a time is the R of one Householder QR
+// of all the rows, up to the signs of its rows, including columns that are
+// zero in some blocks (no reflection there) and blocks of fewer rows than
+// unknowns.
+TEST(StreamingLeastSquares, FoldedFactorIsTheQrOfAllTheRows) {
+  std::mt19937 rng(71);
+  Eigen::MatrixXd A = RandomMatrix(500, 25, &rng);
+  A.block(0, 3, 200, 1).setZero();
+  A.block(100, 20, 300, 5).setZero();
+  const Eigen::VectorXd b = RandomMatrix(500, 1, &rng);
+  Eigen::MatrixXd Ab(500, 26);
+  Ab << A, b;
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Ab);
+  const Eigen::MatrixXd expected =
+      qr.matrixQR().topRows(26).triangularView<Eigen::Upper>();
+  for (const Eigen::Index step : {1, 10, 64, 500}) {
+    StreamingLeastSquares ls(25);
+    for (Eigen::Index r = 0; r < 500; r += step) {
+      Eigen::MatrixXd rows =
+          Ab.middleRows(r, std::min<Eigen::Index>(step, 500 - r));
+      ls.FoldRows(rows);
+    }
+    Eigen::MatrixXd R = ls.factor();
+    for (int i = 0; i < 26; ++i) {
+      if ((R(i, i) < 0) != (expected(i, i) < 0)) R.row(i) *= -1.0;
+    }
+    EXPECT_TRUE(MatricesNear(R, expected, 1e-13)) << step << " rows at a time";
+    EXPECT_EQ(ls.num_rows(), 500);
+  }
+}
+
 TEST(StreamingLeastSquares, MatchesInMemoryQrOnNoisyData) {
   std::mt19937 rng(71);
   Eigen::MatrixXd A = RandomMatrix(5000, 30, &rng);

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <filesystem>
 #include <fstream>
 
@@ -85,6 +87,54 @@ TEST_F(LogReaderTest, RefusesAHugeLineBeforeHoldingIt) {
               ::testing::ThrowsMessage<InputError>(HasSubstr(
                   "huge_line.csv:2: expected a line of at most 1048576 "
                   "bytes, got a longer one")));
+}
+
+TEST_F(LogReaderTest, ReadsLinesAcrossTheReadChunksUnchanged) {
+  // 3 MiB of rows of growing length (the reader takes 1 MiB at a time, so
+  // rows straddle chunk ends at several offsets), the last one without its
+  // newline: every value comes back, in order.
+  std::string text = "t,q1,q2\n";
+  std::vector<double> written;
+  for (int k = 0; text.size() < (3u << 20); ++k) {
+    const double q = k + std::string(k % 40, '1').size() * 1e-3;
+    char row[96];
+    std::snprintf(row, sizeof row, "%d,%.17g,%d", k, q, k % 40);
+    text += row;
+    written.push_back(q);
+    text += '\n';
+  }
+  text.pop_back();
+  const JointLog log = ReadJointLog(WriteLog("chunks.csv", text), planar2_);
+  ASSERT_EQ(log.num_samples(), static_cast<Eigen::Index>(written.size()));
+  for (size_t k = 0; k < written.size(); ++k) {
+    ASSERT_EQ(log.q(k, 0), written[k]) << "row " << k;
+    ASSERT_EQ(log.q(k, 1), static_cast<double>(k % 40)) << "row " << k;
+  }
+}
+
+TEST_F(LogReaderTest, RefusesALongLineAcrossAReadEnd) {
+  // Rows up to 50 bytes before the first read's end (2 MiB), then a line
+  // of just over 1 MiB: refused with its line number, as one inside a
+  // read is; so is one that never ends.
+  std::string text = "t,q1,q2\n";
+  long line = 1;
+  while (text.size() < (2u << 20) - 50) {
+    text += std::to_string(line) + ",0,0\n";
+    ++line;
+  }
+  const std::string expected =
+      ":" + std::to_string(line + 1) +
+      ": expected a line of at most 1048576 bytes, got a longer one";
+  const std::string long_line =
+      std::to_string(line) + "," + std::string((1u << 20) + 10, '1');
+  const std::string ended = WriteLog("long.csv", text + long_line + ",0\n");
+  EXPECT_THAT([&] { ReadJointLog(ended, planar2_); },
+              ::testing::ThrowsMessage<InputError>(
+                  HasSubstr("long.csv" + expected)));
+  const std::string endless = WriteLog("endless.csv", text + long_line);
+  EXPECT_THAT([&] { ReadJointLog(endless, planar2_); },
+              ::testing::ThrowsMessage<InputError>(
+                  HasSubstr("endless.csv" + expected)));
 }
 
 TEST_F(LogReaderTest, RefusesDevicesAndDirectories) {

@@ -1,0 +1,69 @@
+#include "ident/line_reader.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "ident/error.h"
+
+namespace ident {
+namespace {
+
+// Bytes read at a time: large enough that a read costs nothing per line,
+// small enough to stay in the caches.
+constexpr std::size_t kChunkBytes = 1u << 20;
+
+}  // namespace
+
+LineReader::LineReader(const std::string& path, std::size_t max_bytes)
+    : path_(path),
+      max_bytes_(max_bytes),
+      in_(path, std::ios::binary),
+      // Room for a whole line of max_bytes plus a chunk after it.
+      buffer_(max_bytes + kChunkBytes) {
+  IDENT_THROW_UNLESS(in_.good(), path, ": cannot open the file");
+}
+
+bool LineReader::Next(long line_number,
+                      std::string_view* line,
+                      bool* terminated) {
+  std::size_t scanned = begin_;  // no '\n' in [begin_, scanned)
+  for (;;) {
+    const char* from = buffer_.data() + scanned;
+    const void* newline = std::memchr(from, '\n', end_ - scanned);
+    if (newline != nullptr) {
+      const std::size_t at = static_cast<const char*>(newline) - buffer_.data();
+      IDENT_THROW_UNLESS(at - begin_ <= max_bytes_,
+                         path_, ":", line_number,
+                         ": expected a line of at most ", max_bytes_,
+                         " bytes, got a longer one");
+      *line = std::string_view(buffer_.data() + begin_, at - begin_);
+      *terminated = true;
+      begin_ = at + 1;
+      return true;
+    }
+    IDENT_THROW_UNLESS(end_ - begin_ <= max_bytes_,
+                       path_, ":", line_number,
+                       ": expected a line of at most ", max_bytes_,
+                       " bytes, got a longer one");
+    if (at_end_) {
+      if (begin_ == end_) return false;
+      *line = std::string_view(buffer_.data() + begin_, end_ - begin_);
+      *terminated = false;
+      begin_ = end_;
+      return true;
+    }
+    // Keep the unfinished line, then append the next chunk after it.
+    std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
+    end_ -= begin_;
+    scanned = end_;
+    begin_ = 0;
+    in_.read(buffer_.data() + end_,
+             static_cast<std::streamsize>(buffer_.size() - end_));
+    const std::size_t got = static_cast<std::size_t>(in_.gcount());
+    IDENT_THROW_UNLESS(got > 0 || in_.eof(), path_, ": cannot read the file");
+    end_ += got;
+    if (got == 0) at_end_ = true;
+  }
+}
+
+}  // namespace ident
