@@ -12,8 +12,6 @@
 namespace ident {
 namespace {
 
-// Writes sample s of a log as rows [row*n, row*n + n) of the base regressor
-// A and torques b.
 // Blocks of base-regressor rows are row-major: a sample's n rows are then
 // one contiguous stretch of n * r values, written in order (a column-major
 // block had each sample write to r places a block's height apart, the
@@ -22,7 +20,8 @@ namespace {
 using RowBlock =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// Rows row * n ... row * n + n - 1 of W_b and tau: sample s of the log.
+// Writes sample s of a log as rows [row*n, row*n + n) of the base regressor
+// A and torques b.
 template <typename Matrix>
 void WriteBaseRows(const RobotModel& model,
                    const BaseParameters& base,
@@ -281,32 +280,34 @@ class JointFactors {
       factors_.emplace_back(std::max<int>(1, active_[j].size()));
     }
     recent_ = factors_;
+    int widest = 1;
+    for (const std::vector<int>& cols : active_) {
+      widest = std::max<int>(widest, cols.size());
+    }
+    chunk_.resize(kChunk, widest + 1);
   }
 
   void Add(const RowBlock& A, const Eigen::VectorXd& b) {
     const Eigen::Index m = b.size() / n_;
-    // Samples folded in at a time: each joint's rows of them (active
-    // columns and torque) are gathered into a matrix that stays in the L1
-    // cache through the QR update.
-    constexpr Eigen::Index kChunk = 64;
     for (Eigen::Index first = 0; first < m; first += kChunk) {
       const Eigen::Index count = std::min(kChunk, m - first);
       for (int j = 0; j < n_; ++j) {
         const std::vector<int>& cols = active_[j];
         const Eigen::Index c = static_cast<Eigen::Index>(cols.size());
-        chunk_.resize(count, std::max<Eigen::Index>(1, c) + 1);
-        if (c == 0) chunk_.col(0).setZero();
+        const Eigen::Index width = std::max<Eigen::Index>(1, c) + 1;
+        auto rows = chunk_.topLeftCorner(count, width);
+        if (c == 0) rows.col(0).setZero();
         const Eigen::Index row0 = first * n_ + j;
         for (Eigen::Index s = 0; s < count; ++s) {
           const double* row = A.row(row0 + s * n_).data();
-          for (Eigen::Index k = 0; k < c; ++k) chunk_(s, k) = row[cols[k]];
+          for (Eigen::Index k = 0; k < c; ++k) rows(s, k) = row[cols[k]];
         }
-        auto torque = chunk_.col(chunk_.cols() - 1);
+        auto torque = rows.col(rows.cols() - 1);
         for (Eigen::Index s = 0; s < count; ++s) {
           torque(s) = b(row0 + s * n_);
         }
         tau_squared_(j) += torque.squaredNorm();
-        recent_[j].FoldRows(chunk_);
+        recent_[j].FoldRows(rows);
       }
       recent_samples_ += count;
       if (recent_samples_ >= kRecentSamples) MergeRecent();
@@ -358,6 +359,10 @@ class JointFactors {
   // factor is rewritten once per 4096 samples, not once per chunk, so its
   // round-off grows as it did with 4096-sample blocks.
   static constexpr Eigen::Index kRecentSamples = 4096;
+  // Samples folded in at a time: each joint's rows of them (active columns
+  // and torque) are gathered into a matrix that stays in the L1 cache
+  // through the QR update.
+  static constexpr Eigen::Index kChunk = 64;
   void MergeRecent() {
     for (int j = 0; j < n_; ++j) {
       factors_[j].AddFactor(recent_[j]);
