@@ -102,16 +102,31 @@ Eigen::MatrixXd ParallelFilterAndSelect(
                      stacked.rows());
   Eigen::MatrixXd out(static_cast<Eigen::Index>(prepared.kept.size()) * n,
                       stacked.cols());
-  for (int j = 0; j < n; ++j) {
-    // Rows of joint j, one per sample (a strided view of the stack).
-    Eigen::MatrixXd rows(N, stacked.cols());
-    for (Eigen::Index s = 0; s < N; ++s) rows.row(s) = stacked.row(s * n + j);
-    if (prepared.parallel_filter) {
-      rows = ZeroPhaseFilter(*prepared.parallel_filter, rows);
-    }
+  if (!prepared.parallel_filter) {
     for (size_t k = 0; k < prepared.kept.size(); ++k) {
-      out.row(static_cast<Eigen::Index>(k) * n + j) =
-          rows.row(prepared.kept[k]);
+      for (int j = 0; j < n; ++j) {
+        out.row(static_cast<Eigen::Index>(k) * n + j) =
+            stacked.row(prepared.kept[k] * n + j);
+      }
+    }
+    return out;
+  }
+  if (N == 0) return out;
+  // One signal at a time (joint j's rows of one column, a strided view of
+  // the stack): a full-rate copy of the stack, and of its filtered copy,
+  // would double the memory of a long log (gigabytes at 1M samples).
+  ZeroPhaseSignalFilter filter(*prepared.parallel_filter, N);
+  for (int j = 0; j < n; ++j) {
+    for (Eigen::Index c = 0; c < stacked.cols(); ++c) {
+      const Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<>> signal(
+          stacked.data() + c * stacked.outerStride() + j,
+          N,
+          Eigen::InnerStride<>(n));
+      const auto filtered = filter.Filter(signal);
+      for (size_t k = 0; k < prepared.kept.size(); ++k) {
+        out(static_cast<Eigen::Index>(k) * n + j, c) =
+            filtered(prepared.kept[k]);
+      }
     }
   }
   return out;

@@ -82,11 +82,10 @@ void CausalPass(const LowPassFilter& filter, Eigen::VectorXd* x) {
 
 }  // namespace
 
-Eigen::MatrixXd ZeroPhaseFilter(const LowPassFilter& filter,
-                                const Eigen::Ref<const Eigen::MatrixXd>& x) {
-  const Eigen::Index n = x.rows();
-  Eigen::MatrixXd out(n, x.cols());
-  if (n == 0) return out;
+ZeroPhaseSignalFilter::ZeroPhaseSignalFilter(const LowPassFilter& filter,
+                                             Eigen::Index length)
+    : filter_(filter), n_(length) {
+  IDENT_DEMAND(length >= 1);
   // Odd reflection about the end points keeps value and slope continuous;
   // it is made long enough for the slowest pole (radius r) to forget the
   // start by 1e-9, so a ramp passes unchanged up to the ends.
@@ -99,21 +98,32 @@ Eigen::MatrixXd ZeroPhaseFilter(const LowPassFilter& filter,
                                   ? static_cast<Eigen::Index>(std::ceil(
                                         std::log(1e-9) / std::log(slowest)))
                                   : 64;
-  const Eigen::Index pad =
-      std::min<Eigen::Index>(n - 1, std::max<Eigen::Index>(settle, 16));
-  Eigen::VectorXd work(n + 2 * pad);
+  pad_ = std::min<Eigen::Index>(n_ - 1, std::max<Eigen::Index>(settle, 16));
+  work_.resize(n_ + 2 * pad_);
+}
+
+Eigen::VectorBlock<const Eigen::VectorXd> ZeroPhaseSignalFilter::Filter(
+    const Signal& x) {
+  IDENT_DEMAND(x.size() == n_);
+  for (Eigen::Index k = 0; k < pad_; ++k) {
+    work_(k) = 2.0 * x(0) - x(pad_ - k);
+    work_(pad_ + n_ + k) = 2.0 * x(n_ - 1) - x(n_ - 2 - k);
+  }
+  work_.segment(pad_, n_) = x;
+  CausalPass(filter_, &work_);
+  work_.reverseInPlace();
+  CausalPass(filter_, &work_);
+  work_.reverseInPlace();
+  return static_cast<const Eigen::VectorXd&>(work_).segment(pad_, n_);
+}
+
+Eigen::MatrixXd ZeroPhaseFilter(const LowPassFilter& filter,
+                                const Eigen::Ref<const Eigen::MatrixXd>& x) {
+  Eigen::MatrixXd out(x.rows(), x.cols());
+  if (x.rows() == 0) return out;
+  ZeroPhaseSignalFilter signal_filter(filter, x.rows());
   for (Eigen::Index c = 0; c < x.cols(); ++c) {
-    const auto col = x.col(c);
-    for (Eigen::Index k = 0; k < pad; ++k) {
-      work(k) = 2.0 * col(0) - col(pad - k);
-      work(pad + n + k) = 2.0 * col(n - 1) - col(n - 2 - k);
-    }
-    work.segment(pad, n) = col;
-    CausalPass(filter, &work);
-    work.reverseInPlace();
-    CausalPass(filter, &work);
-    work.reverseInPlace();
-    out.col(c) = work.segment(pad, n);
+    out.col(c) = signal_filter.Filter(x.col(c));
   }
   return out;
 }

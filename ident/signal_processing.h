@@ -33,6 +33,25 @@ LowPassFilter ButterworthLowPass(int order,
 Eigen::MatrixXd ZeroPhaseFilter(const LowPassFilter& filter,
                                 const Eigen::Ref<const Eigen::MatrixXd>& x);
 
+/// ZeroPhaseFilter one signal at a time, for signals too many or too long
+/// to hold twice (the columns of a full-rate regressor): the padded work
+/// vector is kept from call to call. Gives ZeroPhaseFilter's values, to the
+/// bit.
+class ZeroPhaseSignalFilter {
+ public:
+  /// For signals of `length` samples (at least 1).
+  ZeroPhaseSignalFilter(const LowPassFilter& filter, Eigen::Index length);
+
+  /// The filtered signal, valid until the next call.
+  using Signal = Eigen::Ref<const Eigen::VectorXd, 0, Eigen::InnerStride<>>;
+  Eigen::VectorBlock<const Eigen::VectorXd> Filter(const Signal& x);
+
+ private:
+  const LowPassFilter& filter_;
+  Eigen::Index n_, pad_;
+  Eigen::VectorXd work_;
+};
+
 /// First derivative of each column by central differences (second order;
 /// one-sided second-order differences at the ends). Uniform step dt.
 Eigen::MatrixXd CentralDifference(const Eigen::Ref<const Eigen::MatrixXd>& x,
