@@ -1,5 +1,7 @@
 #include "ident/chain_motion.h"
 
+#include <algorithm>
+
 #include "ident/error.h"
 
 namespace ident {
@@ -16,9 +18,21 @@ void ComputeChainMotion(const RobotModel& model,
   Eigen::Vector3d v_p = Eigen::Vector3d::Zero();
   Eigen::Vector3d dw_p = Eigen::Vector3d::Zero();
   Eigen::Vector3d dv_p = -gravity;
+  // The joints' sines, a batch at a time so that SinCos vectorises without
+  // scratch memory sized by the chain.
+  constexpr int kBatch = 8;
+  double angle[kBatch], sine[kBatch], cosine[kBatch];
   for (int i = 0; i < n; ++i) {
+    if (i % kBatch == 0) {
+      const int count = std::min(kBatch, n - i);
+      for (int k = 0; k < count; ++k) {
+        angle[k] = q(i + k) + model.joint(i + k).offset;
+      }
+      SinCos(angle, count, sine, cosine);
+    }
     LinkMotion& L = (*links)[i];
-    model.JointTransform(i, q(i), &L.E, &L.r);
+    const int k = i % kBatch;
+    model.JointTransform(i, angle[k], cosine[k], sine[k], &L.E, &L.r);
     const Vector6d& S = model.motion_subspace(i);
     const auto sw = S.head<3>();
     const auto sv = S.tail<3>();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ident/capsule.h"
+#include "ident/sincos.h"
 
 namespace ident {
 
@@ -178,16 +179,31 @@ class RobotModel {
                       double q,
                       Eigen::Matrix3d* E,
                       Eigen::Vector3d* r) const {
-    const JointTransformCoefficients& k = X_[i];
     const double qo = q + d_.joints[i].offset;
+    double s, c;
+    SinCos(qo, &s, &c);
+    JointTransform(i, qo, c, s, E, r);
+  }
+  /// The same from qo = q + joint(i).offset and c, s = SinCos(qo), for a
+  /// caller that evaluates a chain's sines in one vectorised loop (unused
+  /// for a prismatic joint).
+  void JointTransform(int i,
+                      double qo,
+                      double c,
+                      double s,
+                      Eigen::Matrix3d* E,
+                      Eigen::Vector3d* r) const {
+    const JointTransformCoefficients& k = X_[i];
     if (d_.joints[i].type == JointType::kRevolute) {
-      const double c = std::cos(qo), s = std::sin(qo);
       *E = k.E0 + c * k.Ec + s * k.Es;
       *r = k.r0 + c * k.rc + s * k.rs;
     } else {
       *E = k.E0;
       *r = k.r0 + qo * k.rc;
     }
+  }
+  const JointTransformCoefficients& transform_coefficients(int i) const {
+    return X_[i];
   }
 
  private:
