@@ -75,14 +75,20 @@ void AddDriveTorque(const RobotModel& model,
                     const Eigen::Ref<const Eigen::VectorXd>& qd,
                     const Eigen::Ref<const Eigen::VectorXd>* qdd,
                     Eigen::Ref<Eigen::VectorXd> tau) {
-  const Eigen::MatrixXd& U = model.drive_directions();
+  // Motor k turns at u_k.qd; its torque acts back along u_k. Through the
+  // non-zero entries of u_k (one without coupling), as the regressor does.
   for (int k = 0; k < model.num_joints(); ++k) {
-    const auto u = U.row(k);
-    const double motor_qd = u.dot(qd);
+    const std::vector<std::pair<int, double>>& u =
+        model.drive_direction_entries(k);
+    double motor_qd = 0.0, motor_qdd = 0.0;
+    for (const auto& [joint, weight] : u) {
+      motor_qd += weight * qd(joint);
+      if (qdd != nullptr) motor_qdd += weight * (*qdd)(joint);
+    }
     double t = params.drive(1, k) * motor_qd +
                params.drive(2, k) * Sign(motor_qd) + params.drive(3, k);
-    if (qdd != nullptr) t += params.drive(0, k) * u.dot(*qdd);
-    tau += t * u.transpose();
+    if (qdd != nullptr) t += params.drive(0, k) * motor_qdd;
+    for (const auto& [joint, weight] : u) tau(joint) += t * weight;
   }
 }
 
