@@ -1,5 +1,7 @@
 #include "ident/regressor.h"
 
+#include <cstring>
+
 #include "ident/error.h"
 
 namespace ident {
@@ -21,8 +23,9 @@ inline void AddSymmetricProductCoefficients(const Eigen::Vector3d& u,
 
 }  // namespace
 
-// GCC turns the short zero-fills of Y's lower blocks into memset calls, which
-// cost more than the stores themselves at these sizes.
+// Without this GCC turns the short copies and stores below into memset and
+// memcpy calls, which cost more than the stores themselves at these sizes
+// (measured: 0.77 -> 0.83 of the reference's time on the Panda).
 #if defined(__GNUC__) && !defined(__clang__)
 __attribute__((optimize("no-tree-loop-distribute-patterns")))
 #endif
@@ -33,6 +36,13 @@ void ComputeRegressor(const RobotModel& model,
                       RegressorWorkspace* ws,
                       Eigen::Ref<Eigen::MatrixXd> Y) {
   const int n = model.num_joints();
+  // Most of Y is structurally zero (joint j after link i, motor k away from
+  // joint j): clear it all in one pass of wide stores, then write the rest.
+  if (Y.outerStride() == n) {
+    std::memset(Y.data(), 0, sizeof(double) * Y.size());
+  } else {
+    Y.setZero();
+  }
   ComputeChainMotion(model, q, qd, qdd, model.gravity(), &ws->links);
   // Component b of the axis of joint j is s[b][j].
   double* s[6];
@@ -40,24 +50,6 @@ void ComputeRegressor(const RobotModel& model,
   const Eigen::Index stride = Y.outerStride();
   for (int i = 0; i < n; ++i) {
     const LinkMotion& L = ws->links[i];
-    const Eigen::Matrix3d& E = L.E;
-    const Eigen::Vector3d& r = L.r;
-    // Carry the axes of joints j < i from frame i-1 into frame i:
-    // sw' = E^T sw, sv' = E^T (sv + sw x r).
-    for (int j = 0; j < i; ++j) {
-      const double t0 = s[3][j] + s[1][j] * r.z() - s[2][j] * r.y();
-      const double t1 = s[4][j] + s[2][j] * r.x() - s[0][j] * r.z();
-      const double t2 = s[5][j] + s[0][j] * r.y() - s[1][j] * r.x();
-      s[3][j] = E(0, 0) * t0 + E(1, 0) * t1 + E(2, 0) * t2;
-      s[4][j] = E(0, 1) * t0 + E(1, 1) * t1 + E(2, 1) * t2;
-      s[5][j] = E(0, 2) * t0 + E(1, 2) * t1 + E(2, 2) * t2;
-      const double w0 = s[0][j], w1 = s[1][j], w2 = s[2][j];
-      s[0][j] = E(0, 0) * w0 + E(1, 0) * w1 + E(2, 0) * w2;
-      s[1][j] = E(0, 1) * w0 + E(1, 1) * w1 + E(2, 1) * w2;
-      s[2][j] = E(0, 2) * w0 + E(1, 2) * w1 + E(2, 2) * w2;
-    }
-    for (int b = 0; b < 6; ++b) s[b][i] = model.motion_subspace(i)(b);
-
     // Newton-Euler of link i is linear in its parameters [m, h, I]:
     //   n = I dw + w x (I w) + h x ac,   f = m ac + (S(dw) + S(w)^2) h,
     // with ac = dv + w x v the classical acceleration of the origin; joint j
@@ -81,40 +73,55 @@ void ComputeRegressor(const RobotModel& model,
         {ac.z(), -dw.y() + w.z() * w.x(), dw.x() + w.z() * w.y(),  w.z() * w.z() - ww}};
     // clang-format on
     // n_I = L(dw) + S(w) L(w), with I v = L(v) [Ixx Ixy Iyy Ixz Iyz Izz]
-    // and L(v) = [vx vy 0 vz 0 0; 0 vx vy 0 vz 0; 0 0 0 vx vy vz].
-    const double Lw[3][6] = {{w.x(), w.y(), 0, w.z(), 0, 0},
-                             {0, w.x(), w.y(), 0, w.z(), 0},
-                             {0, 0, 0, w.x(), w.y(), w.z()}};
-    const double Sw[3][3] = {
-        {0, -w.z(), w.y()}, {w.z(), 0, -w.x()}, {-w.y(), w.x(), 0}};
-    double KB[3][6] = {{dw.x(), dw.y(), 0, dw.z(), 0, 0},
-                       {0, dw.x(), dw.y(), 0, dw.z(), 0},
-                       {0, 0, 0, dw.x(), dw.y(), dw.z()}};
-    for (int b = 0; b < 3; ++b) {
-      for (int k = 0; k < 6; ++k) {
-        KB[b][k] +=
-            Sw[b][0] * Lw[0][k] + Sw[b][1] * Lw[1][k] + Sw[b][2] * Lw[2][k];
-      }
-    }
+    // and L(v) = [vx vy 0 vz 0 0; 0 vx vy 0 vz 0; 0 0 0 vx vy vz], written
+    // out: S(w) L(w) needs only the six products w_a w_b.
+    const double xx = w.x() * w.x(), yy = w.y() * w.y(), zz = w.z() * w.z();
+    const double xy = w.x() * w.y(), xz = w.x() * w.z(), yz = w.y() * w.z();
+    // clang-format off
+    const double KB[3][6] = {
+        {dw.x(), dw.y() - xz,  -yz,    dw.z() + xy, yy - zz,     yz},
+        {xz,     dw.x() + yz,  dw.y(), zz - xx,     dw.z() - xy, -xz},
+        {-xy,    xx - yy,      xy,     dw.x() - yz, dw.y() + xz, dw.z()}};
+    // clang-format on
 
-    // Row j <= i of the block: [s_j]^T K (fixed-size loops that vectorise);
-    // rows j > i are structurally zero (joint j comes after link i).
+    // Row j <= i of the block: [s_j]^T K, with s_j the axis of joint j in
+    // frame i; rows j > i stay zero (joint j comes after link i). The axes
+    // of joints j < i are carried from frame i-1 into frame i on the way:
+    // sw' = E^T sw, sv' = E^T (sv + sw x r).
+    const Eigen::Matrix3d& E = L.E;
+    const Eigen::Vector3d& r = L.r;
+    const Vector6d& S = model.motion_subspace(i);
     double* y = &Y(0, 10 * i);
     for (int j = 0; j <= i; ++j) {
-      const double sj[6] = {
-          s[0][j], s[1][j], s[2][j], s[3][j], s[4][j], s[5][j]};
-      double c[10];
-      for (int k = 0; k < 4; ++k) {
-        c[k] = sj[0] * KA[0][k] + sj[1] * KA[1][k] + sj[2] * KA[2][k] +
-               sj[3] * KA[3][k] + sj[4] * KA[4][k] + sj[5] * KA[5][k];
+      double sj[6];
+      if (j < i) {
+        const double t0 = s[3][j] + s[1][j] * r.z() - s[2][j] * r.y();
+        const double t1 = s[4][j] + s[2][j] * r.x() - s[0][j] * r.z();
+        const double t2 = s[5][j] + s[0][j] * r.y() - s[1][j] * r.x();
+        const double w0 = s[0][j], w1 = s[1][j], w2 = s[2][j];
+        sj[0] = E(0, 0) * w0 + E(1, 0) * w1 + E(2, 0) * w2;
+        sj[1] = E(0, 1) * w0 + E(1, 1) * w1 + E(2, 1) * w2;
+        sj[2] = E(0, 2) * w0 + E(1, 2) * w1 + E(2, 2) * w2;
+        sj[3] = E(0, 0) * t0 + E(1, 0) * t1 + E(2, 0) * t2;
+        sj[4] = E(0, 1) * t0 + E(1, 1) * t1 + E(2, 1) * t2;
+        sj[5] = E(0, 2) * t0 + E(1, 2) * t1 + E(2, 2) * t2;
+      } else {
+        for (int b = 0; b < 6; ++b) sj[b] = S(b);
       }
+      for (int b = 0; b < 6; ++b) s[b][j] = sj[b];
+      double c[10];
+      // The products with KA's structural zeros left out.
+      c[0] = sj[3] * KA[3][0] + sj[4] * KA[4][0] + sj[5] * KA[5][0];
+      c[1] = sj[1] * KA[1][1] + sj[2] * KA[2][1] + sj[3] * KA[3][1] +
+             sj[4] * KA[4][1] + sj[5] * KA[5][1];
+      c[2] = sj[0] * KA[0][2] + sj[2] * KA[2][2] + sj[3] * KA[3][2] +
+             sj[4] * KA[4][2] + sj[5] * KA[5][2];
+      c[3] = sj[0] * KA[0][3] + sj[1] * KA[1][3] + sj[3] * KA[3][3] +
+             sj[4] * KA[4][3] + sj[5] * KA[5][3];
       for (int k = 0; k < 6; ++k) {
         c[4 + k] = sj[0] * KB[0][k] + sj[1] * KB[1][k] + sj[2] * KB[2][k];
       }
       for (int k = 0; k < 10; ++k) y[j + k * stride] = c[k];
-    }
-    for (int j = i + 1; j < n; ++j) {
-      for (int k = 0; k < 10; ++k) y[j + k * stride] = 0.0;
     }
   }
 
@@ -137,7 +144,6 @@ void ComputeRegressor(const RobotModel& model,
     for (int kind = 0; kind < 4; ++kind) {
       if (!used[kind]) continue;
       double* y = &Y(0, col++);
-      for (int j = 0; j < n; ++j) y[j] = 0.0;
       for (const auto& [joint, weight] : u) y[joint] = scale[kind] * weight;
     }
   }
