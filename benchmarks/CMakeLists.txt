@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
-add_executable(dynamics_benchmark dynamics_benchmark.cc)
+add_executable(dynamics_benchmark dynamics_benchmark.cc reference_dynamics.cc)
 target_compile_options(dynamics_benchmark PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(dynamics_benchmark PRIVATE ident benchmark::benchmark)
 target_compile_definitions(dynamics_benchmark PRIVATE

@@ -1,94 +1,235 @@
-// Regressor and inverse dynamics timings on the shipped models.
+// Regressor and inverse dynamics timings on the shipped models, against a
+// frozen copy of the 2026-12-17 code (benchmarks/reference_dynamics.cc).
+//
+// States are drawn within each joint's limits and cycled from a pool far
+// larger than the caches (about 40 MB for the Panda), in the order a log
+// would feed them.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <random>
 
+#include "benchmarks/reference_dynamics.h"
 #include "ident/dynamics.h"
 #include "ident/model_file.h"
 #include "ident/regressor.h"
 
 namespace {
 
-ident::RobotModel Load(const char* name) {
-  return ident::LoadRobotModel(std::string(IDENT_DATASETS_DIR) + "/" + name +
-                               "/model.yaml");
+const char* ModelName(int64_t index) {
+  static const char* kNames[] = {
+      "planar2", "uarm2", "puma560", "stanford", "panda", "tx40"};
+  return kNames[index];
+}
+constexpr int kNumModels = 6;
+
+ident::RobotModel Load(int64_t index) {
+  return ident::LoadRobotModel(std::string(IDENT_DATASETS_DIR) + "/" +
+                               ModelName(index) + "/model.yaml");
 }
 
-// A pool of random states so that branch prediction and caches see varied
-// inputs, as in a real log.
-struct States {
-  explicit States(const ident::RobotModel& model, int count = 256) {
+// Column s holds [q; qd; qdd] of state s, uniform within the joint limits
+// (a velocity or acceleration limit the model leaves open counts as 2 rad/s
+// and 10 rad/s^2).
+class StatePool {
+ public:
+  static constexpr int kCount = 1 << 18;
+
+  explicit StatePool(const ident::RobotModel& model)
+      : n_(model.num_joints()), x_(3 * model.num_joints(), kCount) {
     std::mt19937 rng(7);
-    std::normal_distribution<double> normal;
-    const int n = model.num_joints();
-    q.resize(n, count);
-    qd.resize(n, count);
-    qdd.resize(n, count);
-    for (int s = 0; s < count; ++s) {
-      for (int i = 0; i < n; ++i) {
-        q(i, s) = normal(rng);
-        qd(i, s) = normal(rng);
-        qdd(i, s) = normal(rng);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (int s = 0; s < kCount; ++s) {
+      for (int i = 0; i < n_; ++i) {
+        const ident::JointLimits& l = model.joint(i).limits;
+        const double qd_max = std::isfinite(l.qd_max) ? l.qd_max : 2.0;
+        const double qdd_max = std::isfinite(l.qdd_max) ? l.qdd_max : 10.0;
+        x_(i, s) = 0.5 * (l.q_min + l.q_max) +
+                   0.5 * (l.q_max - l.q_min) * unit(rng);
+        x_(n_ + i, s) = qd_max * unit(rng);
+        x_(2 * n_ + i, s) = qdd_max * unit(rng);
       }
     }
   }
-  Eigen::MatrixXd q, qd, qdd;
+  auto q(int s) const { return x_.col(s).head(n_); }
+  auto qd(int s) const { return x_.col(s).segment(n_, n_); }
+  auto qdd(int s) const { return x_.col(s).tail(n_); }
+
+ private:
+  int n_;
+  Eigen::MatrixXd x_;
 };
 
-const char* ModelName(int64_t index) {
-  static const char* kNames[] = {"planar2", "uarm2", "puma560", "panda"};
-  return kNames[index];
+void Label(benchmark::State& state, const ident::RobotModel& model) {
+  state.SetLabel(std::string(ModelName(state.range(0))) +
+                 " n=" + std::to_string(model.num_joints()));
 }
 
+// The two implementations behind one call, so that each benchmark below
+// times either with the same loop.
+struct Library {
+  explicit Library(const ident::RobotModel& model)
+      : regressor(model), dynamics(model) {}
+  void Regressor(const ident::RobotModel& model,
+                 const StatePool& x,
+                 int s,
+                 Eigen::MatrixXd& Y) {
+    ident::ComputeRegressor(model, x.q(s), x.qd(s), x.qdd(s), &regressor, Y);
+  }
+  void Dynamics(const ident::RobotModel& model,
+                const ident::DynamicParameters& p,
+                const StatePool& x,
+                int s,
+                Eigen::VectorXd& tau) {
+    ident::InverseDynamics(model, p, x.q(s), x.qd(s), x.qdd(s), &dynamics, tau);
+  }
+  ident::RegressorWorkspace regressor;
+  ident::InverseDynamicsWorkspace dynamics;
+};
+
+struct Reference {
+  explicit Reference(const ident::RobotModel& model) : ws(model) {}
+  void Regressor(const ident::RobotModel& model,
+                 const StatePool& x,
+                 int s,
+                 Eigen::MatrixXd& Y) {
+    ident::reference::ComputeRegressor(model, x.q(s), x.qd(s), x.qdd(s), &ws, Y);
+  }
+  void Dynamics(const ident::RobotModel& model,
+                const ident::DynamicParameters& p,
+                const StatePool& x,
+                int s,
+                Eigen::VectorXd& tau) {
+    ident::reference::InverseDynamics(
+        model, p, x.q(s), x.qd(s), x.qdd(s), &ws, tau);
+  }
+  ident::reference::Workspace ws;
+};
+
+template <typename Implementation>
 void BM_Regressor(benchmark::State& state) {
-  const ident::RobotModel model = Load(ModelName(state.range(0)));
-  const States states(model);
-  ident::RegressorWorkspace ws(model);
+  const ident::RobotModel model = Load(state.range(0));
+  const StatePool pool(model);
+  Implementation impl(model);
   Eigen::MatrixXd Y(model.num_joints(), model.num_parameters());
   int s = 0;
   for (auto _ : state) {
-    ident::ComputeRegressor(
-        model, states.q.col(s), states.qd.col(s), states.qdd.col(s), &ws, Y);
+    impl.Regressor(model, pool, s, Y);
     benchmark::DoNotOptimize(Y.data());
-    s = (s + 1) & 255;
+    s = (s + 1) & (StatePool::kCount - 1);
   }
-  state.SetLabel(std::string(ModelName(state.range(0))) +
-                 " n=" + std::to_string(model.num_joints()));
+  Label(state, model);
 }
-BENCHMARK(BM_Regressor)->DenseRange(0, 3);
+BENCHMARK_TEMPLATE(BM_Regressor, Library)->DenseRange(0, kNumModels - 1);
+BENCHMARK_TEMPLATE(BM_Regressor, Reference)->DenseRange(0, kNumModels - 1);
 
+template <typename Implementation>
 void BM_InverseDynamics(benchmark::State& state) {
-  const ident::RobotModel model = Load(ModelName(state.range(0)));
-  const States states(model);
+  const ident::RobotModel model = Load(state.range(0));
+  const StatePool pool(model);
   const ident::DynamicParameters params = *model.parameters();
-  ident::InverseDynamicsWorkspace ws(model);
+  Implementation impl(model);
   Eigen::VectorXd tau(model.num_joints());
   int s = 0;
   for (auto _ : state) {
-    ident::InverseDynamics(model,
-                           params,
-                           states.q.col(s),
-                           states.qd.col(s),
-                           states.qdd.col(s),
-                           &ws,
-                           tau);
+    impl.Dynamics(model, params, pool, s, tau);
     benchmark::DoNotOptimize(tau.data());
-    s = (s + 1) & 255;
+    s = (s + 1) & (StatePool::kCount - 1);
   }
-  state.SetLabel(std::string(ModelName(state.range(0))) +
-                 " n=" + std::to_string(model.num_joints()));
+  Label(state, model);
 }
-BENCHMARK(BM_InverseDynamics)->DenseRange(0, 3);
+BENCHMARK_TEMPLATE(BM_InverseDynamics, Library)
+    ->DenseRange(0, kNumModels - 1);
+BENCHMARK_TEMPLATE(BM_InverseDynamics, Reference)
+    ->DenseRange(0, kNumModels - 1);
+
+// Library against reference on the same states, in alternating rounds of
+// 4096 states each, so that both see the same machine load: `ratio` is the
+// median over rounds of library time / reference time. The exactness of
+// the library's regressor is printed beside it: `Ypi_vs_rnea`, the largest
+// |Y pi - tau| / |tau| over 1000 pool states, with tau from the library's
+// inverse dynamics (the property tests/regressor_test.cc demands to 1e-12).
+void BM_SideBySide(benchmark::State& state) {
+  const ident::RobotModel model = Load(state.range(0));
+  const bool regressor = state.range(1) == 0;
+  const StatePool pool(model);
+  const ident::DynamicParameters params = *model.parameters();
+  Library library(model);
+  Reference reference(model);
+  Eigen::MatrixXd Y(model.num_joints(), model.num_parameters());
+  Eigen::VectorXd tau(model.num_joints());
+
+  double worst = 0.0;
+  const Eigen::VectorXd pi = model.ToVector(params);
+  for (int s = 0; s < 1000; ++s) {
+    library.Regressor(model, pool, s, Y);
+    library.Dynamics(model, params, pool, s, tau);
+    worst = std::max(worst, (Y * pi - tau).norm() / tau.norm());
+  }
+
+  constexpr int kRound = 4096;
+  using Clock = std::chrono::steady_clock;
+  std::vector<double> ratios, library_ns, reference_ns;
+  int start = 0;
+  auto run = [&](auto& impl) {
+    const Clock::time_point t0 = Clock::now();
+    for (int s = start; s < start + kRound; ++s) {
+      if (regressor) {
+        impl.Regressor(model, pool, s, Y);
+        benchmark::DoNotOptimize(Y.data());
+      } else {
+        impl.Dynamics(model, params, pool, s, tau);
+        benchmark::DoNotOptimize(tau.data());
+      }
+    }
+    return std::chrono::duration<double, std::nano>(Clock::now() - t0)
+               .count() /
+           kRound;
+  };
+  for (auto _ : state) {
+    // Alternate which goes first, so neither always meets a warm cache.
+    double a, b;
+    if (ratios.size() % 2 == 0) {
+      a = run(library);
+      b = run(reference);
+    } else {
+      b = run(reference);
+      a = run(library);
+    }
+    library_ns.push_back(a);
+    reference_ns.push_back(b);
+    ratios.push_back(a / b);
+    start = (start + kRound) & (StatePool::kCount - 1);
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["library_ns"] = median(library_ns);
+  state.counters["reference_ns"] = median(reference_ns);
+  state.counters["ratio"] = median(ratios);
+  state.counters["Ypi_vs_rnea"] = worst;
+  state.SetLabel(std::string(ModelName(state.range(0))) +
+                 (regressor ? " regressor" : " inverse dynamics"));
+}
+BENCHMARK(BM_SideBySide)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, kNumModels - 1, 1), {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 // The stacked observation matrix of 10 000 states into preallocated
 // storage (reported per state). A fresh 55 MB allocation per iteration would
 // measure this VM's page faults instead.
 void BM_ObservationMatrix10k(benchmark::State& state) {
-  const ident::RobotModel model = Load(ModelName(state.range(0)));
+  const ident::RobotModel model = Load(state.range(0));
   const int n = model.num_joints();
-  const States pool(model, 10000);
-  const Eigen::MatrixXd Q = pool.q.transpose(), Qd = pool.qd.transpose(),
-                        Qdd = pool.qdd.transpose();
+  const StatePool pool(model);
+  Eigen::MatrixXd Q(10000, n), Qd(10000, n), Qdd(10000, n);
+  for (int s = 0; s < 10000; ++s) {
+    Q.row(s) = pool.q(s).transpose();
+    Qd.row(s) = pool.qd(s).transpose();
+    Qdd.row(s) = pool.qdd(s).transpose();
+  }
   ident::RegressorWorkspace ws(model);
   Eigen::MatrixXd W(10000 * n, model.num_parameters());
   for (auto _ : state) {
@@ -96,11 +237,10 @@ void BM_ObservationMatrix10k(benchmark::State& state) {
     benchmark::DoNotOptimize(W.data());
   }
   state.SetItemsProcessed(state.iterations() * 10000);
-  state.SetLabel(std::string(ModelName(state.range(0))) +
-                 " n=" + std::to_string(n));
+  Label(state, model);
 }
 BENCHMARK(BM_ObservationMatrix10k)
-    ->DenseRange(0, 3)
+    ->DenseRange(0, kNumModels - 1)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
