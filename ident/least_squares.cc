@@ -20,6 +20,79 @@ StreamingLeastSquares::StreamingLeastSquares(int num_unknowns)
 // the L1 cache through the update.
 constexpr Eigen::Index kFoldRows = 64;
 
+namespace {
+
+// Two doubles in a register (GCC and clang vector extensions: SSE2 on
+// x86-64, NEON on ARM), loaded and stored without alignment.
+typedef double Pair __attribute__((vector_size(16)));
+typedef double UnalignedPair
+    __attribute__((vector_size(16), aligned(8), may_alias));
+
+inline Pair Load(const double* p) {
+  return *reinterpret_cast<const UnalignedPair*>(p);
+}
+inline void Store(double* p, Pair v) {
+  *reinterpret_cast<UnalignedPair*>(p) = v;
+}
+
+// The reflection I - tau [1; x][1; x]^T applied to four neighbouring
+// columns of [R's row k; B]: the four dot products in one pass over x and
+// the four updates in another, so that each value of x is loaded once per
+// four columns. The L1 cache's load rate, not the arithmetic, bounds this
+// kernel; one column at a time loads x twice for every two flops.
+inline void ReflectFourColumns(const double* x,
+                               Eigen::Index m,
+                               double tau,
+                               double* c,
+                               Eigen::Index column_stride,
+                               double* r,
+                               Eigen::Index r_stride) {
+  double* c0 = c;
+  double* c1 = c + column_stride;
+  double* c2 = c + 2 * column_stride;
+  double* c3 = c + 3 * column_stride;
+  Pair s0 = {0, 0}, s1 = {0, 0}, s2 = {0, 0}, s3 = {0, 0};
+  Eigen::Index i = 0;
+  for (; i + 2 <= m; i += 2) {
+    const Pair xi = Load(x + i);
+    s0 += xi * Load(c0 + i);
+    s1 += xi * Load(c1 + i);
+    s2 += xi * Load(c2 + i);
+    s3 += xi * Load(c3 + i);
+  }
+  double d0 = s0[0] + s0[1], d1 = s1[0] + s1[1], d2 = s2[0] + s2[1],
+         d3 = s3[0] + s3[1];
+  if (i < m) {
+    d0 += x[i] * c0[i];
+    d1 += x[i] * c1[i];
+    d2 += x[i] * c2[i];
+    d3 += x[i] * c3[i];
+  }
+  const double w0 = tau * (r[0] + d0), w1 = tau * (r[r_stride] + d1),
+               w2 = tau * (r[2 * r_stride] + d2),
+               w3 = tau * (r[3 * r_stride] + d3);
+  r[0] -= w0;
+  r[r_stride] -= w1;
+  r[2 * r_stride] -= w2;
+  r[3 * r_stride] -= w3;
+  const Pair v0 = {w0, w0}, v1 = {w1, w1}, v2 = {w2, w2}, v3 = {w3, w3};
+  for (i = 0; i + 2 <= m; i += 2) {
+    const Pair xi = Load(x + i);
+    Store(c0 + i, Load(c0 + i) - v0 * xi);
+    Store(c1 + i, Load(c1 + i) - v1 * xi);
+    Store(c2 + i, Load(c2 + i) - v2 * xi);
+    Store(c3 + i, Load(c3 + i) - v3 * xi);
+  }
+  if (i < m) {
+    c0[i] -= w0 * x[i];
+    c1[i] -= w1 * x[i];
+    c2[i] -= w2 * x[i];
+    c3[i] -= w3 * x[i];
+  }
+}
+
+}  // namespace
+
 void StreamingLeastSquares::AddRows(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                     const Eigen::Ref<const Eigen::VectorXd>& b,
                                     Eigen::Index represented_rows) {
@@ -71,7 +144,12 @@ void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
     const double tau = (beta - alpha) / beta;
     x /= alpha - beta;
     R_(k, k) = beta;
-    for (Eigen::Index j = k + 1; j < q; ++j) {
+    Eigen::Index j = k + 1;
+    for (; j + 4 <= q; j += 4) {
+      ReflectFourColumns(x.data(), m, tau, &B(0, j), B.outerStride(),
+                         &R_(k, j), R_.outerStride());
+    }
+    for (; j < q; ++j) {
       Column c(B.col(j).data(), m);
       const double w = tau * (R_(k, j) + x.dot(c));
       R_(k, j) -= w;
