@@ -2,9 +2,12 @@
 
 #include <Eigen/QR>
 #include <cmath>
-#include <future>
+#include <condition_variable>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <random>
+#include <thread>
 
 #include "ident/error.h"
 #include "ident/regressor.h"
@@ -20,40 +23,57 @@ namespace {
 using RowBlock =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// Writes sample s of a log as rows [row*n, row*n + n) of the base regressor
-// A and torques b.
-template <typename Matrix>
-void WriteBaseRows(const RobotModel& model,
-                   const BaseParameters& base,
-                   const JointLog& log,
-                   Eigen::Index s,
-                   Eigen::Index row,
-                   RegressorWorkspace* ws,
-                   Eigen::MatrixXd* Y,
-                   Matrix* A,
-                   Eigen::VectorXd* b) {
-  const int n = model.num_joints();
-  ComputeRegressor(model,
-                   log.q.row(s).transpose(),
-                   log.qd.row(s).transpose(),
-                   log.qdd.row(s).transpose(),
-                   ws,
-                   *Y);
-  // Finite states can still overflow the regressor (qd^2 of 1e200). The
-  // sum of 0 * y is 0 unless some y is infinite or NaN, and unlike
-  // allFinite() it vectorises (this runs for every sample of a log).
-  IDENT_THROW_UNLESS((Y->array() * 0.0).sum() == 0.0,
-                     "log: sample at t = ",
-                     log.t(s),
-                     " s: expected states whose regressor is finite, got an ",
-                     "overflow (|q|, |qd| or |qdd| too large)");
-  for (int j = 0; j < n; ++j) {
-    for (int k = 0; k < base.rank; ++k) {
-      (*A)(row * n + j, k) = (*Y)(j, base.independent[k]);
+// Writes samples of a log as rows of the base regressor W_b and torques,
+// with its scratch memory allocated once.
+class BaseRowWriter {
+ public:
+  BaseRowWriter(const RobotModel& model, const BaseParameters& base)
+      : model_(model),
+        base_(base),
+        ws_(model),
+        Y_(model.num_joints(), model.num_parameters()),
+        q_(model.num_joints()),
+        qd_(model.num_joints()),
+        qdd_(model.num_joints()) {}
+
+  // Sample s of the log as rows [row*n, row*n + n) of A and b.
+  template <typename Matrix>
+  void Write(const JointLog& log,
+             Eigen::Index s,
+             Eigen::Index row,
+             Matrix* A,
+             Eigen::VectorXd* b) {
+    const int n = model_.num_joints();
+    // The log's rows are strided: copied once here, rather than into a
+    // temporary allocated per sample by the regressor's Ref arguments.
+    q_ = log.q.row(s).transpose();
+    qd_ = log.qd.row(s).transpose();
+    qdd_ = log.qdd.row(s).transpose();
+    ComputeRegressor(model_, q_, qd_, qdd_, &ws_, Y_);
+    // Finite states can still overflow the regressor (qd^2 of 1e200). The
+    // sum of 0 * y is 0 unless some y is infinite or NaN, and unlike
+    // allFinite() it vectorises (this runs for every sample of a log).
+    IDENT_THROW_UNLESS((Y_.array() * 0.0).sum() == 0.0,
+                       "log: sample at t = ",
+                       log.t(s),
+                       " s: expected states whose regressor is finite, got ",
+                       "an overflow (|q|, |qd| or |qdd| too large)");
+    // Column by column: each independent column of Y is n contiguous
+    // values, so its index is read once per n entries.
+    for (int k = 0; k < base_.rank; ++k) {
+      const double* y = Y_.col(base_.independent[k]).data();
+      for (int j = 0; j < n; ++j) (*A)(row * n + j, k) = y[j];
     }
-    (*b)(row * n + j) = log.tau(s, j);
+    for (int j = 0; j < n; ++j) (*b)(row * n + j) = log.tau(s, j);
   }
-}
+
+ private:
+  const RobotModel& model_;
+  const BaseParameters& base_;
+  RegressorWorkspace ws_;
+  Eigen::MatrixXd Y_;
+  Eigen::VectorXd q_, qd_, qdd_;
+};
 
 // A source of the base-regressor rows W_b and torques, block by block and
 // sample-major (row s*n + j is joint j of sample s).
@@ -69,27 +89,42 @@ class RowSource {
   virtual double noise_variance_factor() const { return 1.0; }
 };
 
-// Another source's blocks, each made on a second thread while the caller
-// folds the one before into its factors: reading and building the rows
-// (the parsing, the regressor) overlap the QR updates on two cores. The
-// blocks and their order are the inner source's, so the estimate is the
-// same to the bit.
+// Another source's blocks, made on a second thread while the caller folds
+// the ones before into its factors: reading and building the rows (the
+// parsing, the regressor) overlap the QR updates on two cores. One thread
+// for the whole log, up to kDepth blocks ahead, so that a slow block on
+// either side does not stall the other (a thread per block cost 4 000
+// thread starts for 1M samples). The blocks and their order are the inner
+// source's, so the estimate is the same to the bit.
 class ReadAheadRows : public RowSource {
  public:
   explicit ReadAheadRows(RowSource* inner) : inner_(inner) {}
   ~ReadAheadRows() override {
-    if (pending_.valid()) pending_.wait();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    if (producer_.joinable()) producer_.join();
   }
 
   bool Next(RowBlock* A,
             Eigen::VectorXd* b,
             Eigen::VectorXd* t) override {
-    if (!pending_.valid()) Start();
-    if (!pending_.get()) return false;  // rethrows the inner source's error
-    A->swap(A_);
-    b->swap(b_);
-    t->swap(t_);
-    Start();
+    if (!producer_.joinable()) producer_ = std::thread([this] { Produce(); });
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return ready_ > 0; });
+    Slot& slot = slots_[first_];
+    if (slot.error) std::rethrow_exception(slot.error);
+    if (!slot.more) return false;
+    // Swapped, not copied: the slot keeps the caller's old buffers to fill.
+    A->swap(slot.A);
+    b->swap(slot.b);
+    t->swap(slot.t);
+    first_ = (first_ + 1) % kDepth;
+    --ready_;
+    lock.unlock();
+    changed_.notify_all();
     return true;
   }
   double noise_variance_factor() const override {
@@ -97,15 +132,46 @@ class ReadAheadRows : public RowSource {
   }
 
  private:
-  void Start() {
-    pending_ = std::async(std::launch::async,
-                          [this] { return inner_->Next(&A_, &b_, &t_); });
+  static constexpr int kDepth = 4;
+  struct Slot {
+    RowBlock A;
+    Eigen::VectorXd b, t;
+    bool more = false;
+    std::exception_ptr error;
+  };
+
+  void Produce() {
+    for (int next = 0;; next = (next + 1) % kDepth) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [this] { return stop_ || ready_ < kDepth; });
+        if (stop_) return;
+      }
+      // The slot is the producer's alone until ready_ counts it.
+      Slot& slot = slots_[next];
+      try {
+        slot.more = inner_->Next(&slot.A, &slot.b, &slot.t);
+      } catch (...) {
+        slot.error = std::current_exception();
+      }
+      const bool last = !slot.more || slot.error;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++ready_;
+      }
+      changed_.notify_all();
+      if (last) return;
+    }
   }
 
   RowSource* inner_;
-  RowBlock A_;
-  Eigen::VectorXd b_, t_;
-  std::future<bool> pending_;
+  std::thread producer_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  Slot slots_[kDepth];
+  int first_ = 0;  // the oldest block not yet taken
+  int ready_ = 0;  // blocks made and not yet taken
+  bool stop_ = false;
 };
 
 // Rows of a prepared log in memory, segment after segment. Without a
@@ -122,8 +188,7 @@ class PreparedRows : public RowSource {
         base_(base),
         prepared_(prepared),
         block_(std::max(1, block_samples)),
-        ws_(model),
-        Y_(model.num_joints(), model.num_parameters()) {}
+        writer_(model, base) {}
 
   double noise_variance_factor() const override {
     double weighted = 0.0;
@@ -164,15 +229,7 @@ class PreparedRows : public RowSource {
       A->resize(count * n, r);
       b->resize(count * n);
       for (Eigen::Index c = 0; c < count; ++c) {
-        WriteBaseRows(model_,
-                      base_,
-                      segment.log,
-                      segment.kept[next_ + c],
-                      c,
-                      &ws_,
-                      &Y_,
-                      A,
-                      b);
+        writer_.Write(segment.log, segment.kept[next_ + c], c, A, b);
       }
     }
     next_ += count;
@@ -187,7 +244,7 @@ class PreparedRows : public RowSource {
     Eigen::MatrixXd W_b(N * n, base_.rank);
     Eigen::VectorXd tau(N * n);
     for (Eigen::Index s = 0; s < N; ++s) {
-      WriteBaseRows(model_, base_, segment.log, s, s, &ws_, &Y_, &W_b, &tau);
+      writer_.Write(segment.log, s, s, &W_b, &tau);
     }
     filtered_W_b_ = ParallelFilterAndSelect(segment, n, W_b);
     filtered_tau_ = ParallelFilterAndSelect(segment, n, tau);
@@ -198,8 +255,7 @@ class PreparedRows : public RowSource {
   const BaseParameters& base_;
   const PreparedSegments& prepared_;
   Eigen::Index block_;
-  RegressorWorkspace ws_;
-  Eigen::MatrixXd Y_;
+  BaseRowWriter writer_;
   Eigen::MatrixXd filtered_W_b_, filtered_tau_;
   bool filtered_ = false;
   size_t segment_ = 0;
@@ -220,8 +276,7 @@ class StreamedRows : public RowSource {
         reader_(reader),
         min_speed_(min_speed),
         block_(std::max(1, block_samples)),
-        ws_(model),
-        Y_(model.num_joints(), model.num_parameters()) {}
+        writer_(model, base) {}
 
   bool Next(RowBlock* A,
             Eigen::VectorXd* b,
@@ -239,7 +294,7 @@ class StreamedRows : public RowSource {
           block_log_.qd.row(s).cwiseAbs().minCoeff() < min_speed_) {
         continue;
       }
-      WriteBaseRows(model_, base_, block_log_, s, used, &ws_, &Y_, A, b);
+      writer_.Write(block_log_, s, used, A, b);
       (*t)(used) = block_log_.t(s);
       ++used;
     }
@@ -255,8 +310,7 @@ class StreamedRows : public RowSource {
   LogReader* reader_;
   double min_speed_;
   Eigen::Index block_;
-  RegressorWorkspace ws_;
-  Eigen::MatrixXd Y_;
+  BaseRowWriter writer_;
   JointLog block_log_;
 };
 
