@@ -202,6 +202,7 @@ class RobotModel {
       *r = k.r0 + qo * k.rc;
     }
   }
+  /// The coefficients JointTransform evaluates for joint i.
   const JointTransformCoefficients& transform_coefficients(int i) const {
     return X_[i];
   }
