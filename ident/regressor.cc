@@ -9,18 +9,6 @@ namespace {
 
 double Sign(double x) { return (x > 0.0) - (x < 0.0); }
 
-// Coefficients of u^T I w in (Ixx, Ixy, Iyy, Ixz, Iyz, Izz) for symmetric I.
-inline void AddSymmetricProductCoefficients(const Eigen::Vector3d& u,
-                                            const Eigen::Vector3d& w,
-                                            double* c) {
-  c[0] += u.x() * w.x();
-  c[1] += u.x() * w.y() + u.y() * w.x();
-  c[2] += u.y() * w.y();
-  c[3] += u.x() * w.z() + u.z() * w.x();
-  c[4] += u.y() * w.z() + u.z() * w.y();
-  c[5] += u.z() * w.z();
-}
-
 }  // namespace
 
 // Without this GCC turns the short copies and stores below into memset and
@@ -62,21 +50,22 @@ void ComputeRegressor(const RobotModel& model,
     // split by the columns each part feeds: KA for (m, hx, hy, hz) from all
     // six components, KB for the six inertias from sw only.
     // f_h = S(dw) + S(w)^2 = S(dw) + w w^T - |w|^2 1, n_h = -S(ac).
+    // Both parts need only the six products w_a w_b.
+    const double xx = w.x() * w.x(), yy = w.y() * w.y(), zz = w.z() * w.z();
+    const double xy = w.x() * w.y(), xz = w.x() * w.z(), yz = w.y() * w.z();
     const double ww = w.squaredNorm();
     // clang-format off
     const double KA[6][4] = {
-        {0,      0,                       ac.z(),                  -ac.y()},
-        {0,      -ac.z(),                 0,                       ac.x()},
-        {0,      ac.y(),                  -ac.x(),                 0},
-        {ac.x(), w.x() * w.x() - ww,      -dw.z() + w.x() * w.y(), dw.y() + w.x() * w.z()},
-        {ac.y(), dw.z() + w.y() * w.x(),  w.y() * w.y() - ww,      -dw.x() + w.y() * w.z()},
-        {ac.z(), -dw.y() + w.z() * w.x(), dw.x() + w.z() * w.y(),  w.z() * w.z() - ww}};
+        {0,      0,            ac.z(),       -ac.y()},
+        {0,      -ac.z(),      0,            ac.x()},
+        {0,      ac.y(),       -ac.x(),      0},
+        {ac.x(), xx - ww,      -dw.z() + xy, dw.y() + xz},
+        {ac.y(), dw.z() + xy,  yy - ww,      -dw.x() + yz},
+        {ac.z(), -dw.y() + xz, dw.x() + yz,  zz - ww}};
     // clang-format on
     // n_I = L(dw) + S(w) L(w), with I v = L(v) [Ixx Ixy Iyy Ixz Iyz Izz]
     // and L(v) = [vx vy 0 vz 0 0; 0 vx vy 0 vz 0; 0 0 0 vx vy vz], written
-    // out: S(w) L(w) needs only the six products w_a w_b.
-    const double xx = w.x() * w.x(), yy = w.y() * w.y(), zz = w.z() * w.z();
-    const double xy = w.x() * w.y(), xz = w.x() * w.z(), yz = w.y() * w.z();
+    // out.
     // clang-format off
     const double KB[3][6] = {
         {dw.x(), dw.y() - xz,  -yz,    dw.z() + xy, yy - zz,     yz},

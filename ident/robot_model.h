@@ -180,8 +180,8 @@ class RobotModel {
                       Eigen::Matrix3d* E,
                       Eigen::Vector3d* r) const {
     const double qo = q + d_.joints[i].offset;
-    double s, c;
-    SinCos(qo, &s, &c);
+    double s = 0.0, c = 1.0;  // unused for a prismatic joint
+    if (d_.joints[i].type == JointType::kRevolute) SinCos(qo, &s, &c);
     JointTransform(i, qo, c, s, E, r);
   }
   /// The same from qo = q + joint(i).offset and c, s = SinCos(qo), for a
