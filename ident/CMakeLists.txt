@@ -14,6 +14,8 @@ add_library(ident
   error.cc
   identification.cc
   interrupt.cc
+  joint_factors.cc
+  two_lane_fold.cc
   inverse_kinematics.cc
   kinematics.cc
   least_squares.cc

@@ -2,193 +2,50 @@
 
 #include <Eigen/QR>
 #include <cmath>
-#include <condition_variable>
-#include <exception>
 #include <memory>
-#include <mutex>
 #include <random>
-#include <thread>
 
 #include "ident/error.h"
+#include "ident/joint_factors.h"
 #include "ident/regressor.h"
+#include "ident/two_lane_fold.h"
 
 namespace ident {
 namespace {
 
-// Blocks of base-regressor rows are row-major: a sample's n rows are then
-// one contiguous stretch of n * r values, written in order (a column-major
-// block had each sample write to r places a block's height apart, the
-// slowest step of reading a log), and each joint's row is contiguous where
-// JointFactors gathers it.
-using RowBlock =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// Writes samples of a log as rows of the base regressor W_b and torques,
-// with its scratch memory allocated once.
-class BaseRowWriter {
- public:
-  BaseRowWriter(const RobotModel& model, const BaseParameters& base)
-      : model_(model),
-        base_(base),
-        ws_(model),
-        Y_(model.num_joints(), model.num_parameters()),
-        q_(model.num_joints()),
-        qd_(model.num_joints()),
-        qdd_(model.num_joints()) {}
-
-  // Sample s of the log as rows [row*n, row*n + n) of A and b.
-  template <typename Matrix>
-  void Write(const JointLog& log,
-             Eigen::Index s,
-             Eigen::Index row,
-             Matrix* A,
-             Eigen::VectorXd* b) {
-    const int n = model_.num_joints();
-    // The log's rows are strided: copied once here, rather than into a
-    // temporary allocated per sample by the regressor's Ref arguments.
-    q_ = log.q.row(s).transpose();
-    qd_ = log.qd.row(s).transpose();
-    qdd_ = log.qdd.row(s).transpose();
-    ComputeRegressor(model_, q_, qd_, qdd_, &ws_, Y_);
-    // Finite states can still overflow the regressor (qd^2 of 1e200). The
-    // sum of 0 * y is 0 unless some y is infinite or NaN, and unlike
-    // allFinite() it vectorises (this runs for every sample of a log).
-    IDENT_THROW_UNLESS((Y_.array() * 0.0).sum() == 0.0,
-                       "log: sample at t = ",
-                       log.t(s),
-                       " s: expected states whose regressor is finite, got ",
-                       "an overflow (|q|, |qd| or |qdd| too large)");
-    // Column by column: each independent column of Y is n contiguous
-    // values, so its index is read once per n entries.
-    for (int k = 0; k < base_.rank; ++k) {
-      const double* y = Y_.col(base_.independent[k]).data();
-      for (int j = 0; j < n; ++j) (*A)(row * n + j, k) = y[j];
-    }
-    for (int j = 0; j < n; ++j) (*b)(row * n + j) = log.tau(s, j);
-  }
-
- private:
-  const RobotModel& model_;
-  const BaseParameters& base_;
-  RegressorWorkspace ws_;
-  Eigen::MatrixXd Y_;
-  Eigen::VectorXd q_, qd_, qdd_;
-};
+using internal::ActiveColumns;
+using internal::BlockSource;
+using internal::FoldBlock;
+using internal::JointFactors;
+using internal::RowBlock;
+using internal::SampleRegressor;
 
 // A source of the base-regressor rows W_b and torques, block by block and
-// sample-major (row s*n + j is joint j of sample s).
+// sample-major (row s*n + j is joint j of sample s): the passes that need
+// the rows themselves (the robust and consistent fits, validation).
 class RowSource {
  public:
   virtual ~RowSource() = default;
   // The next block and the times of its samples; false at the end.
-  virtual bool Next(RowBlock* A,
-                    Eigen::VectorXd* b,
-                    Eigen::VectorXd* t) = 0;
-  // Scale of the least-squares variance for correlated rows (see
-  // PreparedLog::noise_variance_factor), averaged over the rows.
-  virtual double noise_variance_factor() const { return 1.0; }
+  virtual bool Next(RowBlock* A, Eigen::VectorXd* b, Eigen::VectorXd* t) = 0;
 };
 
-// Another source's blocks, made on a second thread while the caller folds
-// the ones before into its factors: reading and building the rows (the
-// parsing, the regressor) overlap the QR updates on two cores. One thread
-// for the whole log, up to kDepth blocks ahead, so that a slow block on
-// either side does not stall the other (a thread per block cost 4 000
-// thread starts for 1M samples). The blocks and their order are the inner
-// source's, so the estimate is the same to the bit.
-class ReadAheadRows : public RowSource {
+// A prepared log in memory, segment after segment, block by block. Without
+// a parallel filter a block holds the kept samples' states; with one
+// (decimation, torque cut-off) the same low-pass runs over tau and the
+// segment's full-rate W_b before the kept rows are taken, and a block holds
+// those rows.
+class PreparedBlocks : public BlockSource, public RowSource {
  public:
-  explicit ReadAheadRows(RowSource* inner) : inner_(inner) {}
-  ~ReadAheadRows() override {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    changed_.notify_all();
-    if (producer_.joinable()) producer_.join();
-  }
-
-  bool Next(RowBlock* A,
-            Eigen::VectorXd* b,
-            Eigen::VectorXd* t) override {
-    if (!producer_.joinable()) producer_ = std::thread([this] { Produce(); });
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [this] { return ready_ > 0; });
-    Slot& slot = slots_[first_];
-    if (slot.error) std::rethrow_exception(slot.error);
-    if (!slot.more) return false;
-    // Swapped, not copied: the slot keeps the caller's old buffers to fill.
-    A->swap(slot.A);
-    b->swap(slot.b);
-    t->swap(slot.t);
-    first_ = (first_ + 1) % kDepth;
-    --ready_;
-    lock.unlock();
-    changed_.notify_all();
-    return true;
-  }
-  double noise_variance_factor() const override {
-    return inner_->noise_variance_factor();
-  }
-
- private:
-  static constexpr int kDepth = 4;
-  struct Slot {
-    RowBlock A;
-    Eigen::VectorXd b, t;
-    bool more = false;
-    std::exception_ptr error;
-  };
-
-  void Produce() {
-    for (int next = 0;; next = (next + 1) % kDepth) {
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        changed_.wait(lock, [this] { return stop_ || ready_ < kDepth; });
-        if (stop_) return;
-      }
-      // The slot is the producer's alone until ready_ counts it.
-      Slot& slot = slots_[next];
-      try {
-        slot.more = inner_->Next(&slot.A, &slot.b, &slot.t);
-      } catch (...) {
-        slot.error = std::current_exception();
-      }
-      const bool last = !slot.more || slot.error;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        ++ready_;
-      }
-      changed_.notify_all();
-      if (last) return;
-    }
-  }
-
-  RowSource* inner_;
-  std::thread producer_;
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  Slot slots_[kDepth];
-  int first_ = 0;  // the oldest block not yet taken
-  int ready_ = 0;  // blocks made and not yet taken
-  bool stop_ = false;
-};
-
-// Rows of a prepared log in memory, segment after segment. Without a
-// parallel filter W_b is built per block; with one (decimation, torque
-// cut-off) the same low-pass runs over tau and the segment's full-rate W_b
-// before the kept rows are taken.
-class PreparedRows : public RowSource {
- public:
-  PreparedRows(const RobotModel& model,
-               const BaseParameters& base,
-               const PreparedSegments& prepared,
-               int block_samples)
+  PreparedBlocks(const RobotModel& model,
+                 const BaseParameters& base,
+                 const PreparedSegments& prepared,
+                 int block_samples)
       : model_(model),
         base_(base),
         prepared_(prepared),
         block_(std::max(1, block_samples)),
-        writer_(model, base) {}
+        regressor_(model, base) {}
 
   double noise_variance_factor() const override {
     double weighted = 0.0;
@@ -201,9 +58,7 @@ class PreparedRows : public RowSource {
     return rows > 0 ? weighted / static_cast<double>(rows) : 1.0;
   }
 
-  bool Next(RowBlock* A,
-            Eigen::VectorXd* b,
-            Eigen::VectorXd* t) override {
+  bool Next(FoldBlock* block) override {
     while (segment_ < prepared_.segments.size() &&
            next_ >= static_cast<Eigen::Index>(
                         prepared_.segments[segment_].kept.size())) {
@@ -213,26 +68,50 @@ class PreparedRows : public RowSource {
     }
     if (segment_ >= prepared_.segments.size()) return false;
     const PreparedLog& segment = prepared_.segments[segment_];
+    const JointLog& log = segment.log;
     const int n = model_.num_joints();
     const Eigen::Index total = static_cast<Eigen::Index>(segment.kept.size());
     const Eigen::Index count = std::min<Eigen::Index>(block_, total - next_);
-    const int r = base_.rank;
-    t->resize(count);
-    for (Eigen::Index c = 0; c < count; ++c) {
-      (*t)(c) = segment.log.t(segment.kept[next_ + c]);
-    }
-    if (segment.parallel_filter) {
+    const Eigen::Index* kept = segment.kept.data() + next_;
+    JointLog& samples = block->samples;
+    samples.t.resize(count);
+    for (Eigen::Index c = 0; c < count; ++c) samples.t(c) = log.t(kept[c]);
+    block->rows_given = segment.parallel_filter.has_value();
+    if (block->rows_given) {
       if (!filtered_) FilterSegment(segment);
-      *A = filtered_W_b_.middleRows(next_ * n, count * n);
-      *b = filtered_tau_.middleRows(next_ * n, count * n);
+      block->A = filtered_W_b_.middleRows(next_ * n, count * n);
+      block->b = filtered_tau_.middleRows(next_ * n, count * n);
     } else {
-      A->resize(count * n, r);
-      b->resize(count * n);
+      samples.q.resize(count, n);
+      samples.qd.resize(count, n);
+      samples.qdd.resize(count, n);
+      samples.tau.resize(count, n);
       for (Eigen::Index c = 0; c < count; ++c) {
-        writer_.Write(segment.log, segment.kept[next_ + c], c, A, b);
+        samples.q.row(c) = log.q.row(kept[c]);
+        samples.qd.row(c) = log.qd.row(kept[c]);
+        samples.qdd.row(c) = log.qdd.row(kept[c]);
+        samples.tau.row(c) = log.tau.row(kept[c]);
       }
     }
     next_ += count;
+    return true;
+  }
+
+  bool Next(RowBlock* A, Eigen::VectorXd* b, Eigen::VectorXd* t) override {
+    if (!Next(&block_rows_)) return false;
+    t->swap(block_rows_.samples.t);
+    if (block_rows_.rows_given) {
+      A->swap(block_rows_.A);
+      b->swap(block_rows_.b);
+      return true;
+    }
+    const JointLog& samples = block_rows_.samples;
+    const Eigen::Index count = samples.q.rows();
+    A->resize(count * model_.num_joints(), base_.rank);
+    b->resize(count * model_.num_joints());
+    for (Eigen::Index c = 0; c < count; ++c) {
+      regressor_.WriteBaseRows(samples, c, c, A, b);
+    }
     return true;
   }
 
@@ -244,7 +123,7 @@ class PreparedRows : public RowSource {
     Eigen::MatrixXd W_b(N * n, base_.rank);
     Eigen::VectorXd tau(N * n);
     for (Eigen::Index s = 0; s < N; ++s) {
-      writer_.Write(segment.log, s, s, &W_b, &tau);
+      regressor_.WriteBaseRows(segment.log, s, s, &W_b, &tau);
     }
     filtered_W_b_ = ParallelFilterAndSelect(segment, n, W_b);
     filtered_tau_ = ParallelFilterAndSelect(segment, n, tau);
@@ -255,221 +134,88 @@ class PreparedRows : public RowSource {
   const BaseParameters& base_;
   const PreparedSegments& prepared_;
   Eigen::Index block_;
-  BaseRowWriter writer_;
+  SampleRegressor regressor_;
+  FoldBlock block_rows_;  // the block Next(A, b, t) turns into rows
   Eigen::MatrixXd filtered_W_b_, filtered_tau_;
   bool filtered_ = false;
   size_t segment_ = 0;
   Eigen::Index next_ = 0;
 };
 
-// Rows read straight from a log file block by block: memory stays bounded
-// whatever the log's length (no filtering, rates taken from the log).
-class StreamedRows : public RowSource {
+// A log file's samples read block by block: memory stays bounded whatever
+// the log's length (no filtering, rates taken from the log).
+class StreamedBlocks : public BlockSource {
  public:
-  StreamedRows(const RobotModel& model,
-               const BaseParameters& base,
-               LogReader* reader,
-               double min_speed,
-               int block_samples)
-      : model_(model),
-        base_(base),
-        reader_(reader),
+  StreamedBlocks(LogReader* reader, double min_speed, int block_samples)
+      : reader_(reader),
         min_speed_(min_speed),
-        block_(std::max(1, block_samples)),
-        writer_(model, base) {}
+        block_(std::max(1, block_samples)) {}
 
-  bool Next(RowBlock* A,
-            Eigen::VectorXd* b,
-            Eigen::VectorXd* t) override {
-    const int n = model_.num_joints();
-    const int r = base_.rank;
-    const Eigen::Index rows = reader_->ReadBlock(block_, &block_log_);
+  bool Next(FoldBlock* block) override {
+    JointLog& samples = block->samples;
+    const Eigen::Index rows = reader_->ReadBlock(block_, &samples);
     if (rows == 0) return false;
-    A->resize(rows * n, r);
-    b->resize(rows * n);
-    t->resize(rows);
-    Eigen::Index used = 0;
-    for (Eigen::Index s = 0; s < rows; ++s) {
-      if (min_speed_ > 0 &&
-          block_log_.qd.row(s).cwiseAbs().minCoeff() < min_speed_) {
-        continue;
-      }
-      writer_.Write(block_log_, s, used, A, b);
-      (*t)(used) = block_log_.t(s);
-      ++used;
-    }
-    A->conservativeResize(used * n, r);
-    b->conservativeResize(used * n);
-    t->conservativeResize(used);
+    block->rows_given = false;
+    if (min_speed_ > 0) KeepMoving(&samples);
     return true;
   }
 
  private:
-  const RobotModel& model_;
-  const BaseParameters& base_;
+  // Drops the samples where some joint moves slower than min_speed_.
+  void KeepMoving(JointLog* samples) const {
+    const Eigen::Index rows = samples->t.size();
+    Eigen::Index used = 0;
+    for (Eigen::Index s = 0; s < rows; ++s) {
+      if (samples->qd.row(s).cwiseAbs().minCoeff() < min_speed_) continue;
+      if (used != s) {
+        samples->t(used) = samples->t(s);
+        samples->q.row(used) = samples->q.row(s);
+        samples->qd.row(used) = samples->qd.row(s);
+        samples->qdd.row(used) = samples->qdd.row(s);
+        samples->tau.row(used) = samples->tau.row(s);
+      }
+      ++used;
+    }
+    const Eigen::Index n = samples->q.cols();
+    samples->t.conservativeResize(used);
+    samples->q.conservativeResize(used, n);
+    samples->qd.conservativeResize(used, n);
+    samples->qdd.conservativeResize(used, n);
+    samples->tau.conservativeResize(used, n);
+  }
+
   LogReader* reader_;
   double min_speed_;
   Eigen::Index block_;
-  BaseRowWriter writer_;
-  JointLog block_log_;
 };
-
-// Per joint, the triangular factor of [W_b,j tau_j] over all its rows: one
-// pass over the data then gives OLS, the per-joint noise, WLS and the
-// per-joint residuals of any beta, since |tau_j - W_b,j beta|^2 =
-// |R_j [beta; -1]|^2.
-//
-// Joint j's rows are zero in the columns of links before j (Y is block
-// upper triangular), so each factor keeps only the columns that can be
-// non-zero for its joint: for a 7-joint arm this more than halves the QR
-// work, which dominates long logs.
-class JointFactors {
- public:
-  JointFactors(int r, std::vector<std::vector<int>> active)
-      : n_(static_cast<int>(active.size())),
-        r_(r),
-        active_(std::move(active)),
-        tau_squared_(Eigen::VectorXd::Zero(n_)) {
-    for (int j = 0; j < n_; ++j) {
-      factors_.emplace_back(std::max<int>(1, active_[j].size()));
-    }
-    recent_ = factors_;
-    int widest = 1;
-    for (const std::vector<int>& cols : active_) {
-      widest = std::max<int>(widest, cols.size());
-    }
-    chunk_.resize(kChunk, widest + 1);
-  }
-
-  void Add(const RowBlock& A, const Eigen::VectorXd& b) {
-    const Eigen::Index m = b.size() / n_;
-    for (Eigen::Index first = 0; first < m; first += kChunk) {
-      const Eigen::Index count = std::min(kChunk, m - first);
-      for (int j = 0; j < n_; ++j) {
-        const std::vector<int>& cols = active_[j];
-        const Eigen::Index c = static_cast<Eigen::Index>(cols.size());
-        const Eigen::Index width = std::max<Eigen::Index>(1, c) + 1;
-        auto rows = chunk_.topLeftCorner(count, width);
-        if (c == 0) rows.col(0).setZero();
-        const Eigen::Index row0 = first * n_ + j;
-        for (Eigen::Index s = 0; s < count; ++s) {
-          const double* row = A.row(row0 + s * n_).data();
-          for (Eigen::Index k = 0; k < c; ++k) rows(s, k) = row[cols[k]];
-        }
-        auto torque = rows.col(rows.cols() - 1);
-        for (Eigen::Index s = 0; s < count; ++s) {
-          torque(s) = b(row0 + s * n_);
-        }
-        tau_squared_(j) += torque.squaredNorm();
-        recent_[j].FoldRows(rows);
-      }
-      recent_samples_ += count;
-      if (recent_samples_ >= kRecentSamples) MergeRecent();
-    }
-    samples_ += m;
-  }
-
-  // Folds in the samples added last; before the factors are used.
-  void Finish() {
-    if (recent_samples_ > 0) MergeRecent();
-  }
-
-  // Adds the weighted joint factors to a least-squares problem in all r
-  // base parameters.
-  void AddTo(const Eigen::VectorXd& weight, StreamingLeastSquares* all) const {
-    IDENT_DEMAND(recent_samples_ == 0);
-    for (int j = 0; j < n_; ++j) {
-      const Eigen::MatrixXd& R = factors_[j].factor();
-      const std::vector<int>& cols = active_[j];
-      const int c = static_cast<int>(R.cols()) - 1;
-      Eigen::MatrixXd R_full = Eigen::MatrixXd::Zero(R.rows(), r_);
-      for (size_t k = 0; k < cols.size(); ++k) R_full.col(cols[k]) = R.col(k);
-      all->AddRows(
-          weight(j) * R_full, weight(j) * R.col(c), factors_[j].num_rows());
-    }
-  }
-
-  Eigen::VectorXd ResidualSquares(const Eigen::VectorXd& beta) const {
-    IDENT_DEMAND(recent_samples_ == 0);
-    Eigen::VectorXd ss(n_);
-    for (int j = 0; j < n_; ++j) {
-      const Eigen::MatrixXd& R = factors_[j].factor();
-      Eigen::VectorXd x = Eigen::VectorXd::Zero(R.cols());
-      for (size_t k = 0; k < active_[j].size(); ++k) x(k) = beta(active_[j][k]);
-      x(R.cols() - 1) = -1.0;
-      ss(j) = (R * x).squaredNorm();
-    }
-    return ss;
-  }
-
-  Eigen::Index samples() const { return samples_; }
-  const Eigen::VectorXd& tau_squared() const { return tau_squared_; }
-
- private:
-  int n_, r_;
-  std::vector<std::vector<int>> active_;
-  // The factors fold a few samples at a time into those of the last
-  // kRecentSamples, which then fold into the whole log's: the whole-log
-  // factor is rewritten once per 4096 samples, not once per chunk, so its
-  // round-off grows as it did with 4096-sample blocks.
-  static constexpr Eigen::Index kRecentSamples = 4096;
-  // Samples folded in at a time: each joint's rows of them (active columns
-  // and torque) are gathered into a matrix that stays in the L1 cache
-  // through the QR update.
-  static constexpr Eigen::Index kChunk = 64;
-  void MergeRecent() {
-    for (int j = 0; j < n_; ++j) {
-      factors_[j].AddFactor(recent_[j]);
-      recent_[j] = StreamingLeastSquares(recent_[j].factor().cols() - 1);
-    }
-    recent_samples_ = 0;
-  }
-
-  std::vector<StreamingLeastSquares> factors_, recent_;
-  Eigen::Index recent_samples_ = 0;
-  Eigen::MatrixXd chunk_;  // one joint's rows of a few samples
-  Eigen::VectorXd tau_squared_;
-  Eigen::Index samples_ = 0;
-};
-
-// For each joint, the base columns that can be non-zero in its rows: the
-// union of the non-zeros of Y at a few random states (structural zeros stay
-// exactly zero, everything else is non-zero at generic states).
-std::vector<std::vector<int>> ActiveColumns(const RobotModel& model,
-                                            const BaseParameters& base) {
-  const int n = model.num_joints();
-  Eigen::MatrixXd Q, Qd, Qdd;
-  RandomStates(model, 3, 12345, &Q, &Qd, &Qdd);
-  const Eigen::MatrixXd W =
-      BaseRegressor(base, ObservationMatrix(model, Q, Qd, Qdd));
-  std::vector<std::vector<int>> active(n);
-  for (int j = 0; j < n; ++j) {
-    for (int k = 0; k < base.rank; ++k) {
-      bool nonzero = false;
-      for (int s = 0; s < 3; ++s) nonzero |= W(s * n + j, k) != 0.0;
-      if (nonzero) active[j].push_back(k);
-    }
-  }
-  return active;
-}
 
 // Keeps about 1000 evenly spaced samples of an unknown-length stream: every
 // `stride`-th, the stride doubling (and every other kept one dropped) when
 // 2000 are held.
 class PlotSamples {
  public:
-  void Offer(const RowBlock& A,
-             const Eigen::VectorXd& b,
-             const Eigen::VectorXd& t,
-             int n,
-             Eigen::Index first_sample) {
-    for (Eigen::Index s = 0; s < b.size() / n; ++s) {
+  // The block's samples, the first of them sample `first_sample` of the
+  // stream; the rows of the ones kept are built here when not given.
+  void Offer(const FoldBlock& block,
+             Eigen::Index first_sample,
+             SampleRegressor* regressor) {
+    for (Eigen::Index s = 0; s < block.num_samples(); ++s) {
       const Eigen::Index sample = first_sample + s;
       if (sample % stride_ != 0) continue;
       index_.push_back(sample);
-      t_.push_back(t(s));
-      A_.push_back(A.middleRows(s * n, n));
-      b_.push_back(b.segment(s * n, n));
+      t_.push_back(block.samples.t(s));
+      if (block.rows_given) {
+        const Eigen::Index joints = block.b.size() / block.num_samples();
+        A_.push_back(block.A.middleRows(s * joints, joints));
+        b_.push_back(block.b.segment(s * joints, joints));
+      } else {
+        const Eigen::Index joints = block.samples.q.cols();
+        rows_.resize(joints, regressor->base().rank);
+        torques_.resize(joints);
+        regressor->WriteBaseRows(block.samples, s, 0, &rows_, &torques_);
+        A_.push_back(rows_);
+        b_.push_back(torques_);
+      }
       if (index_.size() >= 2000) Thin();
     }
   }
@@ -508,6 +254,8 @@ class PlotSamples {
   std::vector<double> t_;
   std::vector<Eigen::MatrixXd> A_;
   std::vector<Eigen::VectorXd> b_;
+  RowBlock rows_;  // a sample's rows being built
+  Eigen::VectorXd torques_;
 };
 
 // The estimate from the joint factors of every log.
@@ -522,11 +270,12 @@ LeastSquaresSolution SolveFactors(const std::vector<JointFactors>& logs,
 
 // One pass over the rows of every log (a source each), then the estimates
 // from the joint factors, and the figures of each log.
-IdentificationResult Estimate(const std::vector<RowSource*>& sources,
+IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
                               const RobotModel& model,
                               const BaseParameters& base,
                               const IdentificationOptions& options,
-                              PlotSamples* plot) {
+                              PlotSamples* plot,
+                              const ProgressCallback& progress = {}) {
   const int n = model.num_joints();
   IdentificationResult result;
   result.method = options.method;
@@ -534,21 +283,23 @@ IdentificationResult Estimate(const std::vector<RowSource*>& sources,
   const int r = result.base.rank;
   const std::vector<std::vector<int>> active = ActiveColumns(model, base);
   std::vector<JointFactors> logs;
-  RowBlock A;
-  Eigen::VectorXd b, t;
   Eigen::Index samples = 0;
   Eigen::VectorXd tau_squared = Eigen::VectorXd::Zero(n);
   double factor_sum = 0.0;
-  for (RowSource* rows : sources) {
-    logs.emplace_back(r, active);
-    while (rows->Next(&A, &b, &t)) {
-      plot->Offer(A, b, t, n, samples + logs.back().samples());
-      logs.back().Add(A, b);
-    }
-    logs.back().Finish();
+  // Builds the rows of the plot's samples, on the reading thread.
+  SampleRegressor plot_regressor(model, base);
+  for (BlockSource* source : sources) {
+    logs.emplace_back(base, active);
+    const auto offer = [&](const FoldBlock& block, Eigen::Index first) {
+      plot->Offer(block, samples + first, &plot_regressor);
+    };
+    std::function<void(Eigen::Index)> folded;
+    if (progress) folded = [&](Eigen::Index s) { progress(samples + s); };
+    internal::FoldInTwoLanes(
+        source, model, base, offer, folded, &logs.back());
     samples += logs.back().samples();
     tau_squared += logs.back().tau_squared();
-    factor_sum += rows->noise_variance_factor() *
+    factor_sum += source->noise_variance_factor() *
                   static_cast<double>(logs.back().samples());
   }
   result.noise_variance_factor =
@@ -738,14 +489,14 @@ IdentificationResult Identify(const RobotModel& model,
   const BaseParameters base = ComputeBaseParameters(model, options.base);
   // One row source per log, fresh for each pass.
   auto sources = [&] {
-    std::vector<std::unique_ptr<PreparedRows>> rows;
+    std::vector<std::unique_ptr<PreparedBlocks>> rows;
     for (const PreparedSegments& p : prepared) {
-      rows.push_back(std::make_unique<PreparedRows>(
+      rows.push_back(std::make_unique<PreparedBlocks>(
           model, base, p, options.block_samples));
     }
     return rows;
   };
-  auto pointers = [](const std::vector<std::unique_ptr<PreparedRows>>& rows) {
+  auto pointers = [](const std::vector<std::unique_ptr<PreparedBlocks>>& rows) {
     std::vector<RowSource*> out;
     for (const auto& r : rows) out.push_back(r.get());
     return out;
@@ -765,12 +516,8 @@ IdentificationResult Identify(const RobotModel& model,
   };
   PlotSamples plot;
   const auto first_pass = sources();
-  std::vector<std::unique_ptr<ReadAheadRows>> ahead;
-  std::vector<RowSource*> first;
-  for (const auto& rows : first_pass) {
-    ahead.push_back(std::make_unique<ReadAheadRows>(rows.get()));
-    first.push_back(ahead.back().get());
-  }
+  std::vector<BlockSource*> first;
+  for (const auto& blocks : first_pass) first.push_back(blocks.get());
   if (options.loss == RobustLoss::kNone && !options.physically_consistent &&
       options.friction == FrictionModel::kLinear) {
     return with_preparation(Estimate(first, model, base, options, &plot));
@@ -927,41 +674,16 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
     IDENT_THROW_UNLESS(reader.has_torque(), path, ": expected torque columns");
   }
   const BaseParameters base = ComputeBaseParameters(model, options.base);
-  // Report progress every block, counting over all logs.
-  class WithProgress : public RowSource {
-   public:
-    WithProgress(std::unique_ptr<RowSource> inner,
-                 const ProgressCallback& callback,
-                 Eigen::Index* seen)
-        : inner_(std::move(inner)), callback_(callback), seen_(seen) {}
-    bool Next(RowBlock* A,
-              Eigen::VectorXd* b,
-              Eigen::VectorXd* t) override {
-      const bool more = inner_->Next(A, b, t);
-      if (more && callback_) callback_(*seen_ += t->size());
-      return more;
-    }
-
-   private:
-    std::unique_ptr<RowSource> inner_;
-    const ProgressCallback& callback_;
-    Eigen::Index* seen_;
-  };
-  Eigen::Index seen = 0;
-  std::vector<std::unique_ptr<StreamedRows>> streamed;
-  std::vector<std::unique_ptr<WithProgress>> sources;
-  std::vector<RowSource*> pointers;
+  std::vector<std::unique_ptr<StreamedBlocks>> streamed;
+  std::vector<BlockSource*> pointers;
   for (const auto& reader : readers) {
-    streamed.push_back(std::make_unique<StreamedRows>(
-        model, base, reader.get(), options.preparation.min_speed,
-        options.block_samples));
-    sources.push_back(std::make_unique<WithProgress>(
-        std::make_unique<ReadAheadRows>(streamed.back().get()), progress,
-        &seen));
-    pointers.push_back(sources.back().get());
+    streamed.push_back(std::make_unique<StreamedBlocks>(
+        reader.get(), options.preparation.min_speed, options.block_samples));
+    pointers.push_back(streamed.back().get());
   }
   PlotSamples plot;
-  IdentificationResult result = Estimate(pointers, model, base, options, &plot);
+  IdentificationResult result =
+      Estimate(pointers, model, base, options, &plot, progress);
   for (size_t i = 0; i < result.logs.size(); ++i) {
     IDENT_THROW_UNLESS(result.logs[i].samples > 0,
                        paths[i],
@@ -978,7 +700,7 @@ ValidationResult Validate(const RobotModel& model,
                      "validation: expected a converged estimate");
   IDENT_THROW_UNLESS(log.has_torque, "validation log: expected torque columns");
   const PreparedSegments prepared = PrepareSegments(log, preparation);
-  PreparedRows rows(model, estimate.base, prepared, 4096);
+  PreparedBlocks rows(model, estimate.base, prepared, 4096);
   const int n = model.num_joints();
   Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
   double tau_squared = 0.0;

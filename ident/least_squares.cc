@@ -22,18 +22,25 @@ constexpr Eigen::Index kFoldRows = 64;
 
 namespace {
 
-// Two doubles in a register (GCC and clang vector extensions: SSE2 on
-// x86-64, NEON on ARM), loaded and stored without alignment.
-typedef double Pair __attribute__((vector_size(16)));
-typedef double UnalignedPair
-    __attribute__((vector_size(16), aligned(8), may_alias));
+// Four doubles (GCC and clang vector extensions), loaded and stored
+// without alignment. Their arithmetic is lane by lane whatever the target:
+// one AVX register where FoldRows runs its AVX2 clone, two SSE2 ones (or
+// NEON) elsewhere, with the same results to the bit.
+// (GCC warns that passing them by value changes the ABI without AVX; they
+// never cross a call, the helpers are inlined. The warning comes at the end
+// of the file, so it is off for all of it.)
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef double Quad __attribute__((vector_size(32)));
+typedef double UnalignedQuad
+    __attribute__((vector_size(32), aligned(8), may_alias));
 
-inline Pair Load(const double* p) {
-  return *reinterpret_cast<const UnalignedPair*>(p);
+inline Quad Load(const double* p) {
+  return *reinterpret_cast<const UnalignedQuad*>(p);
 }
-inline void Store(double* p, Pair v) {
-  *reinterpret_cast<UnalignedPair*>(p) = v;
+inline void Store(double* p, Quad v) {
+  *reinterpret_cast<UnalignedQuad*>(p) = v;
 }
+inline double Sum(Quad v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
 // The reflection I - tau [1; x][1; x]^T applied to four neighbouring
 // columns of [R's row k; B]: the four dot products in one pass over x and
@@ -51,18 +58,18 @@ inline void ReflectFourColumns(const double* x,
   double* c1 = c + column_stride;
   double* c2 = c + 2 * column_stride;
   double* c3 = c + 3 * column_stride;
-  Pair s0 = {0, 0}, s1 = {0, 0}, s2 = {0, 0}, s3 = {0, 0};
+  Quad s0 = {0, 0, 0, 0}, s1 = s0, s2 = s0, s3 = s0;
   Eigen::Index i = 0;
-  for (; i + 2 <= m; i += 2) {
-    const Pair xi = Load(x + i);
+  for (; i + 4 <= m; i += 4) {
+    const Quad xi = Load(x + i);
     s0 += xi * Load(c0 + i);
     s1 += xi * Load(c1 + i);
     s2 += xi * Load(c2 + i);
     s3 += xi * Load(c3 + i);
   }
-  double d0 = s0[0] + s0[1], d1 = s1[0] + s1[1], d2 = s2[0] + s2[1],
-         d3 = s3[0] + s3[1];
-  if (i < m) {
+  const Eigen::Index whole = i;
+  double d0 = Sum(s0), d1 = Sum(s1), d2 = Sum(s2), d3 = Sum(s3);
+  for (; i < m; ++i) {
     d0 += x[i] * c0[i];
     d1 += x[i] * c1[i];
     d2 += x[i] * c2[i];
@@ -75,15 +82,16 @@ inline void ReflectFourColumns(const double* x,
   r[r_stride] -= w1;
   r[2 * r_stride] -= w2;
   r[3 * r_stride] -= w3;
-  const Pair v0 = {w0, w0}, v1 = {w1, w1}, v2 = {w2, w2}, v3 = {w3, w3};
-  for (i = 0; i + 2 <= m; i += 2) {
-    const Pair xi = Load(x + i);
+  const Quad v0 = {w0, w0, w0, w0}, v1 = {w1, w1, w1, w1},
+             v2 = {w2, w2, w2, w2}, v3 = {w3, w3, w3, w3};
+  for (i = 0; i < whole; i += 4) {
+    const Quad xi = Load(x + i);
     Store(c0 + i, Load(c0 + i) - v0 * xi);
     Store(c1 + i, Load(c1 + i) - v1 * xi);
     Store(c2 + i, Load(c2 + i) - v2 * xi);
     Store(c3 + i, Load(c3 + i) - v3 * xi);
   }
-  if (i < m) {
+  for (; i < m; ++i) {
     c0[i] -= w0 * x[i];
     c1[i] -= w1 * x[i];
     c2[i] -= w2 * x[i];
@@ -115,6 +123,11 @@ void StreamingLeastSquares::AddFactor(const StreamingLeastSquares& other) {
   FoldRows(chunk_, other.rows_);
 }
 
+// Compiled twice, for AVX2 and for the baseline, and chosen when the
+// program loads; no FMA, so that both give the same results.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
                                      Eigen::Index represented_rows) {
   IDENT_DEMAND(B.cols() == P_ + 1);

@@ -1,0 +1,133 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "ident/base_parameters.h"
+#include "ident/least_squares.h"
+#include "ident/log_reader.h"
+#include "ident/regressor.h"
+#include "ident/robot_model.h"
+
+namespace ident {
+namespace internal {
+
+// The pieces identification folds a log into, one pass over its samples
+// (used by identification.cc and two_lane_fold.cc).
+
+/// Rows of the base regressor W_b, sample-major (row s*n + j is joint j of
+/// sample s), row-major: a sample's n rows are one contiguous stretch.
+using RowBlock =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// The regressor Y of one sample at a time, with its scratch memory
+/// allocated once (one per thread).
+class SampleRegressor {
+ public:
+  SampleRegressor(const RobotModel& model, const BaseParameters& base);
+
+  /// Y (n x p, column-major) of sample s of the log.
+  /// @throws InputError naming the sample's time when Y overflows.
+  const Eigen::MatrixXd& Compute(const JointLog& log, Eigen::Index s);
+
+  /// Sample s as rows [row*n, row*n + n) of W_b and tau in *A and *b.
+  template <typename Matrix>
+  void WriteBaseRows(const JointLog& log,
+                     Eigen::Index s,
+                     Eigen::Index row,
+                     Matrix* A,
+                     Eigen::VectorXd* b) {
+    const Eigen::Index n = Y_.rows();
+    Compute(log, s);
+    // Column by column: each independent column of Y is n contiguous
+    // values, so its index is read once per n entries.
+    for (int k = 0; k < base_.rank; ++k) {
+      const double* y = Y_.col(base_.independent[k]).data();
+      for (Eigen::Index j = 0; j < n; ++j) (*A)(row * n + j, k) = y[j];
+    }
+    for (Eigen::Index j = 0; j < n; ++j) (*b)(row * n + j) = log.tau(s, j);
+  }
+
+  const BaseParameters& base() const { return base_; }
+
+ private:
+  const RobotModel& model_;
+  const BaseParameters& base_;
+  RegressorWorkspace ws_;
+  Eigen::MatrixXd Y_;
+  Eigen::VectorXd q_, qd_, qdd_;
+};
+
+/// For each joint, the base columns that can be non-zero in its rows: the
+/// union of the non-zeros of Y at a few random states (structural zeros stay
+/// exactly zero, everything else is non-zero at generic states).
+std::vector<std::vector<int>> ActiveColumns(const RobotModel& model,
+                                            const BaseParameters& base);
+
+/// Per joint, the triangular factor of [W_b,j tau_j] over all its rows: one
+/// pass over the data then gives OLS, the per-joint noise, WLS and the
+/// per-joint residuals of any beta, since |tau_j - W_b,j beta|^2 =
+/// |R_j [beta; -1]|^2.
+///
+/// Joint j's rows are zero in the columns of links before j (Y is block
+/// upper triangular), so each factor keeps only the columns that can be
+/// non-zero for its joint (ActiveColumns): for a 7-joint arm this more than
+/// halves the QR work, which dominates long logs.
+class JointFactors {
+ public:
+  JointFactors(const BaseParameters& base,
+               std::vector<std::vector<int>> active);
+
+  /// Rows of W_b and tau (sample-major) already built.
+  void Add(const RowBlock& A, const Eigen::VectorXd& b);
+
+  /// The samples of a log (t, q, qd, qdd, tau): each joint's active columns
+  /// of Y go straight into the rows that fold, with no W_b in between.
+  void AddSamples(const JointLog& samples, SampleRegressor* regressor);
+
+  /// Folds in the samples added last; before the factors are used.
+  void Finish();
+
+  /// Adds the rows of another log part's factors (both finished).
+  void Merge(const JointFactors& other);
+
+  /// Adds the weighted joint factors to a least-squares problem in all r
+  /// base parameters.
+  void AddTo(const Eigen::VectorXd& weight, StreamingLeastSquares* all) const;
+
+  /// |tau_j - W_b,j beta|^2 for each joint j.
+  Eigen::VectorXd ResidualSquares(const Eigen::VectorXd& beta) const;
+
+  Eigen::Index samples() const { return samples_; }
+  const Eigen::VectorXd& tau_squared() const { return tau_squared_; }
+
+ private:
+  // Samples folded in at a time: each joint's rows of them (active columns
+  // and torque) are gathered into a matrix that stays in the L1 cache
+  // through the QR update.
+  static constexpr Eigen::Index kChunk = 64;
+  // The factors fold a chunk at a time into those of the last
+  // kRecentSamples, which then fold into the whole log's: the whole-log
+  // factor is rewritten once per 4096 samples, not once per chunk, so its
+  // round-off grows as it did with 4096-sample blocks.
+  static constexpr Eigen::Index kRecentSamples = 4096;
+
+  // Folds the first `count` rows of every joint's chunk.
+  void FoldChunks(Eigen::Index count);
+  void MergeRecent();
+
+  int n_, r_;
+  std::vector<std::vector<int>> active_;
+  // Per joint, where its active columns are in Y (column-major n x p):
+  // Y.data()[y_offset_[j][k]] is active column k of joint j's row.
+  std::vector<std::vector<int>> y_offset_;
+  std::vector<StreamingLeastSquares> factors_, recent_;
+  Eigen::Index recent_samples_ = 0;
+  // Per joint, kChunk rows of its active columns and torque.
+  std::vector<Eigen::MatrixXd> chunks_;
+  Eigen::VectorXd tau_squared_;
+  Eigen::Index samples_ = 0;
+};
+
+}  // namespace internal
+}  // namespace ident
