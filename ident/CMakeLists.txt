@@ -3,6 +3,7 @@ add_library(ident
   capsule.cc
   mesh_bounds.cc
   commit_journal.cc
+  computed_signal_filter.cc
   base_parameters.cc
   consistent_fit.cc
   controller_clock.cc

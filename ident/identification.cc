@@ -5,6 +5,7 @@
 #include <memory>
 #include <random>
 
+#include "ident/computed_signal_filter.h"
 #include "ident/error.h"
 #include "ident/joint_factors.h"
 #include "ident/regressor.h"
@@ -45,7 +46,8 @@ class PreparedBlocks : public BlockSource, public RowSource {
         base_(base),
         prepared_(prepared),
         block_(std::max(1, block_samples)),
-        regressor_(model, base) {}
+        regressor_(model, base),
+        second_regressor_(model, base) {}
 
   double noise_variance_factor() const override {
     double weighted = 0.0;
@@ -79,8 +81,13 @@ class PreparedBlocks : public BlockSource, public RowSource {
     block->rows_given = segment.parallel_filter.has_value();
     if (block->rows_given) {
       if (!filtered_) FilterSegment(segment);
-      block->A = filtered_W_b_.middleRows(next_ * n, count * n);
-      block->b = filtered_tau_.middleRows(next_ * n, count * n);
+      // Sample k's n x r rows are row k of filtered_W_b_, and its n
+      // torques row k of filtered_tau_.
+      const int r = base_.rank;
+      block->A = Eigen::Map<const RowBlock>(
+          filtered_W_b_.row(next_).data(), count * n, r);
+      block->b = Eigen::Map<const Eigen::VectorXd>(
+          filtered_tau_.row(next_).data(), count * n);
     } else {
       samples.q.resize(count, n);
       samples.qd.resize(count, n);
@@ -116,17 +123,42 @@ class PreparedBlocks : public BlockSource, public RowSource {
   }
 
  private:
-  // W_b and tau of every sample of the segment, low-passed in parallel.
+  // W_b and tau of the kept samples of the segment, low-passed in parallel
+  // at the full rate: W_b's rows are computed as the filter needs them,
+  // never all held (3.5 GB for a Panda at 1M samples).
   void FilterSegment(const PreparedLog& segment) {
-    const int n = model_.num_joints();
-    const Eigen::Index N = segment.log.num_samples();
-    Eigen::MatrixXd W_b(N * n, base_.rank);
-    Eigen::VectorXd tau(N * n);
-    for (Eigen::Index s = 0; s < N; ++s) {
-      regressor_.WriteBaseRows(segment.log, s, s, &W_b, &tau);
-    }
-    filtered_W_b_ = ParallelFilterAndSelect(segment, n, W_b);
-    filtered_tau_ = ParallelFilterAndSelect(segment, n, tau);
+    const int n = model_.num_joints(), r = base_.rank;
+    const JointLog& log = segment.log;
+    SampleRegressor* regressors[2] = {&regressor_, &second_regressor_};
+    Eigen::VectorXd torques[2];
+    // A sample's n x r rows of W_b are one row of n * r signals.
+    const ComputeSamples base_rows = [&](Eigen::Index first,
+                                         Eigen::Index count,
+                                         double* out,
+                                         Eigen::Index stride,
+                                         int thread) {
+      torques[thread].resize(n);
+      for (Eigen::Index s = 0; s < count; ++s) {
+        Eigen::Map<RowBlock> A(out + s * stride, n, r);
+        regressors[thread]->WriteBaseRows(
+            log, first + s, 0, &A, &torques[thread]);
+      }
+    };
+    const ComputeSamples torque_rows = [&](Eigen::Index first,
+                                           Eigen::Index count,
+                                           double* out,
+                                           Eigen::Index stride,
+                                           int) {
+      for (Eigen::Index s = 0; s < count; ++s) {
+        for (int j = 0; j < n; ++j) out[s * stride + j] = log.tau(first + s, j);
+      }
+    };
+    const LowPassFilter& filter = *segment.parallel_filter;
+    const Eigen::Index N = log.num_samples();
+    filtered_W_b_ =
+        ZeroPhaseFilterComputed(filter, N, n * r, base_rows, segment.kept);
+    filtered_tau_ =
+        ZeroPhaseFilterComputed(filter, N, n, torque_rows, segment.kept);
     filtered_ = true;
   }
 
@@ -134,9 +166,10 @@ class PreparedBlocks : public BlockSource, public RowSource {
   const BaseParameters& base_;
   const PreparedSegments& prepared_;
   Eigen::Index block_;
-  SampleRegressor regressor_;
+  SampleRegressor regressor_, second_regressor_;
   FoldBlock block_rows_;  // the block Next(A, b, t) turns into rows
-  Eigen::MatrixXd filtered_W_b_, filtered_tau_;
+  // Kept samples' rows, filtered: W_b (n * r values a sample), tau (n).
+  RowMajorMatrix filtered_W_b_, filtered_tau_;
   bool filtered_ = false;
   size_t segment_ = 0;
   Eigen::Index next_ = 0;
@@ -486,6 +519,7 @@ IdentificationResult Identify(const RobotModel& model,
                        ", got none");
     prepared.push_back(PrepareSegments(logs[i], options.preparation));
   }
+
   const BaseParameters base = ComputeBaseParameters(model, options.base);
   // One row source per log, fresh for each pass.
   auto sources = [&] {

@@ -36,14 +36,28 @@ PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
 
   PreparedLog out;
   out.sample_period = dt;
-  out.log = log;
   const double rate = 1.0 / dt;
+  const bool derive =
+      options.derive_rates || !log.has_velocity || !log.has_acceleration;
+  // Copied field by field: what is filtered or derived is not copied first
+  // (at 1M samples each column block is 56 MB to write).
+  out.log.t = log.t;
+  out.log.tau = log.tau;
+  out.log.has_velocity = log.has_velocity;
+  out.log.has_acceleration = log.has_acceleration;
+  out.log.has_torque = log.has_torque;
+  if (!derive) {
+    out.log.qd = log.qd;
+    out.log.qdd = log.qdd;
+  }
   if (options.cutoff_hz > 0) {
     const LowPassFilter f =
         ButterworthLowPass(options.order, options.cutoff_hz, rate);
     out.log.q = ZeroPhaseFilter(f, log.q);
+  } else {
+    out.log.q = log.q;
   }
-  if (options.derive_rates || !log.has_velocity || !log.has_acceleration) {
+  if (derive) {
     if (options.method == DerivativeMethod::kCentralDifference) {
       out.log.qd = CentralDifference(out.log.q, dt);
       out.log.qdd = CentralDifference(out.log.qd, dt);

@@ -82,9 +82,8 @@ void CausalPass(const LowPassFilter& filter, Eigen::VectorXd* x) {
 
 }  // namespace
 
-ZeroPhaseSignalFilter::ZeroPhaseSignalFilter(const LowPassFilter& filter,
-                                             Eigen::Index length)
-    : filter_(filter), n_(length) {
+Eigen::Index ZeroPhasePadding(const LowPassFilter& filter,
+                              Eigen::Index length) {
   IDENT_DEMAND(length >= 1);
   // Odd reflection about the end points keeps value and slope continuous;
   // it is made long enough for the slowest pole (radius r) to forget the
@@ -98,7 +97,12 @@ ZeroPhaseSignalFilter::ZeroPhaseSignalFilter(const LowPassFilter& filter,
                                   ? static_cast<Eigen::Index>(std::ceil(
                                         std::log(1e-9) / std::log(slowest)))
                                   : 64;
-  pad_ = std::min<Eigen::Index>(n_ - 1, std::max<Eigen::Index>(settle, 16));
+  return std::min<Eigen::Index>(length - 1, std::max<Eigen::Index>(settle, 16));
+}
+
+ZeroPhaseSignalFilter::ZeroPhaseSignalFilter(const LowPassFilter& filter,
+                                             Eigen::Index length)
+    : filter_(filter), n_(length), pad_(ZeroPhasePadding(filter, length)) {
   work_.resize(n_ + 2 * pad_);
 }
 

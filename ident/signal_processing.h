@@ -33,6 +33,12 @@ LowPassFilter ButterworthLowPass(int order,
 Eigen::MatrixXd ZeroPhaseFilter(const LowPassFilter& filter,
                                 const Eigen::Ref<const Eigen::MatrixXd>& x);
 
+/// The samples ZeroPhaseFilter pads each end of a signal of `length`
+/// samples with (odd reflections): enough for the slowest pole to forget
+/// the start by 1e-9, at most length - 1.
+Eigen::Index ZeroPhasePadding(const LowPassFilter& filter,
+                              Eigen::Index length);
+
 /// ZeroPhaseFilter one signal at a time, for signals too many or too long
 /// to hold twice (the columns of a full-rate regressor): the padded work
 /// vector is kept from call to call. Gives ZeroPhaseFilter's values, to the
