@@ -9,6 +9,7 @@
 #include <mutex>
 #include <thread>
 
+#include "ident/avx2_clone.h"
 #include "ident/error.h"
 
 namespace ident {
@@ -128,11 +129,8 @@ class RowBuffer {
 // place. The arithmetic is CausalPass's (signal_processing.cc) operation for
 // operation, sample by sample instead of section by section, so the values
 // are the same to the bit; on the first sample each section starts in the
-// steady state of its input, as CausalPass does. Compiled for AVX2 too
-// (no FMA, so both versions round alike).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
-#endif
+// steady state of its input, as CausalPass does.
+IDENT_ALSO_FOR_AVX2
 void Step(const LowPassFilter& filter,
           double* __restrict u,
           Eigen::Index width,

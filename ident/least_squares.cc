@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ident/avx2_clone.h"
 #include "ident/dense_svd.h"
 #include "ident/error.h"
 
@@ -123,11 +124,8 @@ void StreamingLeastSquares::AddFactor(const StreamingLeastSquares& other) {
   FoldRows(chunk_, other.rows_);
 }
 
-// Compiled twice, for AVX2 and for the baseline, and chosen when the
-// program loads; no FMA, so that both give the same results.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
-#endif
+// Also compiled for AVX2, which takes the four-wide kernel in one register.
+IDENT_ALSO_FOR_AVX2
 void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
                                      Eigen::Index represented_rows) {
   IDENT_DEMAND(B.cols() == P_ + 1);
