@@ -21,30 +21,17 @@ if [ ! -f "$dir/log_t_q_tau.csv" ]; then
     "$dir/log.csv" > "$dir/log_t_q_tau.csv.part"
   mv "$dir/log_t_q_tau.csv.part" "$dir/log_t_q_tau.csv"
 fi
-seconds() { date +%s.%N; }
-minus() { awk -v a="$1" -v b="$2" 'BEGIN {print a - b}'; }
-median() { sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
+source "$root/benchmarks/rounds.sh"
 run() {  # label, identify arguments...
-  local label="$1" start
+  local label="$1"
   shift
-  start=$(seconds)
   /usr/bin/time -f "$label: wall %e s, peak memory %M KB" \
     "$build/ident/identify" "$@" --model "$root/datasets/panda/model.yaml" \
     2>&1 >/dev/null | grep 'peak memory' >&2
-  minus "$(seconds)" "$start"
 }
-streamed_all="" memory_all="" ratio_all=""
-for round in $(seq "$rounds"); do
-  streamed=$(run streamed "$dir/log.csv" -o "$dir/out_streamed")
-  memory=$(run "in memory" "$dir/log_t_q_tau.csv" --cutoff 20 \
-    --torque-cutoff 20 --decimate 10 -o "$dir/out_in_memory")
-  ratio=$(awk -v a="$memory" -v b="$streamed" 'BEGIN {print a / b}')
-  printf 'round %d: streamed %.2f s, in memory %.2f s: %.2fx\n' "$round" \
-    "$streamed" "$memory" "$ratio" >&2
-  streamed_all+="$streamed"$'\n' memory_all+="$memory"$'\n'
-  ratio_all+="$ratio"$'\n'
-done
-printf 'median of %d rounds: streamed %.2f s, in memory %.2f s, ratio %.2f\n' \
-  "$rounds" "$(printf '%s' "$streamed_all" | median)" \
-  "$(printf '%s' "$memory_all" | median)" \
-  "$(printf '%s' "$ratio_all" | median)" >&2
+run_streamed() { run streamed "$dir/log.csv" -o "$dir/out_streamed"; }
+run_in_memory() {
+  run "in memory" "$dir/log_t_q_tau.csv" --cutoff 20 --torque-cutoff 20 \
+    --decimate 10 -o "$dir/out_in_memory"
+}
+alternate_rounds "$rounds" streamed run_streamed "in memory" run_in_memory
