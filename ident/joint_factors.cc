@@ -15,7 +15,12 @@ SampleRegressor::SampleRegressor(const RobotModel& model,
       Y_(model.num_joints(), model.num_parameters()),
       q_(model.num_joints()),
       qd_(model.num_joints()),
-      qdd_(model.num_joints()) {}
+      qdd_(model.num_joints()) {
+  for (const int k : base.independent) {
+    independent_offset_.push_back(static_cast<Eigen::Index>(k) *
+                                  model.num_joints());
+  }
+}
 
 const Eigen::MatrixXd& SampleRegressor::Compute(const JointLog& log,
                                                 Eigen::Index s) {

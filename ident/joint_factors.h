@@ -39,11 +39,21 @@ class SampleRegressor {
                      Eigen::VectorXd* b) {
     const Eigen::Index n = Y_.rows();
     Compute(log, s);
-    // Column by column: each independent column of Y is n contiguous
-    // values, so its index is read once per n entries.
-    for (int k = 0; k < base_.rank; ++k) {
-      const double* y = Y_.col(base_.independent[k]).data();
-      for (Eigen::Index j = 0; j < n; ++j) (*A)(row * n + j, k) = y[j];
+    if constexpr (Matrix::IsRowMajor) {
+      // Row by row: the stores are contiguous, the loads from Y (in the L1
+      // cache) gathered.
+      for (Eigen::Index j = 0; j < n; ++j) {
+        double* a = &(*A)(row * n + j, 0);
+        const double* y = Y_.data() + j;
+        for (int k = 0; k < base_.rank; ++k) a[k] = y[independent_offset_[k]];
+      }
+    } else {
+      // Column by column: each independent column of Y is n contiguous
+      // values, so its index is read once per n entries.
+      for (int k = 0; k < base_.rank; ++k) {
+        const double* y = Y_.col(base_.independent[k]).data();
+        for (Eigen::Index j = 0; j < n; ++j) (*A)(row * n + j, k) = y[j];
+      }
     }
     for (Eigen::Index j = 0; j < n; ++j) (*b)(row * n + j) = log.tau(s, j);
   }
@@ -56,6 +66,8 @@ class SampleRegressor {
   RegressorWorkspace ws_;
   Eigen::MatrixXd Y_;
   Eigen::VectorXd q_, qd_, qdd_;
+  // Where each independent column of Y starts (independent[k] * n).
+  std::vector<Eigen::Index> independent_offset_;
 };
 
 /// For each joint, the base columns that can be non-zero in its rows: the
