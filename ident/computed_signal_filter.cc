@@ -51,8 +51,8 @@ class TwoThreads {
     } catch (...) {
       mine = std::current_exception();
     }
-    Await([&] { return finished_jobs_.load() == posted; },
-                       &mutex_, &changed_);
+    Await([&] { return finished_jobs_.load() == posted; }, &mutex_,
+          &changed_);
     if (mine) std::rethrow_exception(mine);
     if (error_) std::rethrow_exception(error_);
   }
@@ -67,9 +67,8 @@ class TwoThreads {
 
   void Serve() {
     for (long done = 0;;) {
-      Await(
-          [&] { return quit_.load() || posted_jobs_.load() != done; },
-          &mutex_, &changed_);
+      Await([&] { return quit_.load() || posted_jobs_.load() != done; },
+            &mutex_, &changed_);
       if (quit_) return;
       std::exception_ptr error;
       try {
