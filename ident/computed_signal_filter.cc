@@ -93,9 +93,7 @@ class TwoThreads {
   std::thread other_;  // last: it starts once the rest is initialised
 };
 
-// The cascade's state for the signals: z1 and z2 of each, per section,
-// from z.data() + kGuard on (a cache line's worth of guard either side).
-constexpr Eigen::Index kGuard = 8;
+// The cascade's state for the signals: z1 and z2 of each, per section.
 struct CascadeState {
   std::vector<double> z;
   bool started = false;
@@ -107,10 +105,10 @@ struct CascadeState {
 class RowBuffer {
  public:
   explicit RowBuffer(Eigen::Index width)
-      : stride_((width + kGuard - 1) / kGuard * kGuard) {}
+      : stride_((width + kLine - 1) / kLine * kLine) {}
   void Reserve(Eigen::Index rows) {
     if (rows <= rows_) return;
-    storage_.assign(rows * stride_ + kGuard, 0.0);
+    storage_.assign(rows * stride_ + kLine, 0.0);
     const auto address = reinterpret_cast<std::uintptr_t>(storage_.data());
     base_ = storage_.data() + (64 - address % 64) % 64 / sizeof(double);
     rows_ = rows;
@@ -119,6 +117,7 @@ class RowBuffer {
   Eigen::Index stride() const { return stride_; }
 
  private:
+  static constexpr Eigen::Index kLine = 64 / sizeof(double);
   Eigen::Index stride_, rows_ = 0;
   std::vector<double> storage_;
   double* base_ = nullptr;
@@ -134,7 +133,7 @@ void Step(const LowPassFilter& filter,
           double* __restrict u,
           Eigen::Index width,
           CascadeState* state) {
-  double* z = state->z.data() + kGuard;
+  double* z = state->z.data();
   for (const BiquadSection& s : filter.sections) {
     double* __restrict z1 = z;
     double* __restrict z2 = z + width;
@@ -224,7 +223,7 @@ RowMajorMatrix ZeroPhaseFilterComputed(const LowPassFilter& filter,
   };
   const auto fresh = [&] {
     CascadeState state;
-    state.z.assign(2 * filter.sections.size() * W + 2 * kGuard, 0.0);
+    state.z.assign(2 * filter.sections.size() * W, 0.0);
     return state;
   };
   const Eigen::Index chunks = (N + chunk - 1) / chunk;

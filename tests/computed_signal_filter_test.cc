@@ -42,7 +42,7 @@ Stored RandomSignals(Eigen::Index length, Eigen::Index width, unsigned seed) {
 }
 
 TEST(ComputedSignalFilter, GivesZeroPhaseFilterToTheBit) {
-  // 13 signals stay on one thread; 45 are split between the two.
+  // Rows of 13 and of 45 signals (under and over a few cache lines).
   for (const Eigen::Index width : {13, 45}) {
     for (const int order : {1, 4, 5}) {
       const LowPassFilter f = ButterworthLowPass(order, 20.0, 1000.0);
