@@ -33,39 +33,34 @@ Eigen::MatrixXd KeptBaseRows(const RobotModel& model,
                              bool with_tau) {
   const int n = model.num_joints(), r = base.rank;
   const int cols = r + (with_tau ? 1 : 0);
-  RegressorWorkspace ws(model);
-  Eigen::MatrixXd Y(n, model.num_parameters());
-  Eigen::VectorXd q(n), qd(n), qdd(n);
-  auto write = [&](const PreparedLog& segment,
-                   Eigen::Index s,
-                   Eigen::Ref<Eigen::MatrixXd> rows) {
-    state(segment, s, &q, &qd, &qdd);
-    ComputeRegressor(model, q, qd, qdd, &ws, Y);
-    IDENT_THROW_UNLESS(Y.allFinite(),
-                       "log: sample at t = ",
-                       segment.log.t(s),
-                       " s: expected states whose regressor is finite, got ",
-                       "an overflow");
-    for (int k = 0; k < r; ++k) rows.col(k) = Y.col(base.independent[k]);
-    if (with_tau) rows.col(r) = segment.log.tau.row(s).transpose();
-  };
+  // Scratch memory for each of the two threads that write samples.
+  RegressorWorkspace ws[2] = {RegressorWorkspace(model),
+                              RegressorWorkspace(model)};
+  Eigen::MatrixXd Y[2];
+  Eigen::VectorXd q[2], qd[2], qdd[2];
+  for (int t = 0; t < 2; ++t) {
+    Y[t].resize(n, model.num_parameters());
+    q[t].resize(n);
+    qd[t].resize(n);
+    qdd[t].resize(n);
+  }
   Eigen::MatrixXd out(prepared.num_kept() * n, cols);
   Eigen::Index next = 0;
   for (const PreparedLog& segment : prepared.segments) {
     const Eigen::Index kept = static_cast<Eigen::Index>(segment.kept.size());
-    if (segment.parallel_filter) {
-      const Eigen::Index N = segment.log.num_samples();
-      Eigen::MatrixXd full(N * n, cols);
-      for (Eigen::Index s = 0; s < N; ++s) {
-        write(segment, s, full.middleRows(s * n, n));
-      }
-      out.middleRows(next * n, kept * n) =
-          ParallelFilterAndSelect(segment, n, full);
-    } else {
-      for (Eigen::Index c = 0; c < kept; ++c) {
-        write(segment, segment.kept[c], out.middleRows((next + c) * n, n));
-      }
-    }
+    out.middleRows(next * n, kept * n) = ParallelFilteredRows(
+        segment, n, cols,
+        [&](Eigen::Index s, Eigen::Ref<Eigen::MatrixXd> rows, int t) {
+          state(segment, s, &q[t], &qd[t], &qdd[t]);
+          ComputeRegressor(model, q[t], qd[t], qdd[t], &ws[t], Y[t]);
+          IDENT_THROW_UNLESS(Y[t].allFinite(),
+                             "log: sample at t = ",
+                             segment.log.t(s),
+                             " s: expected states whose regressor is finite, "
+                             "got an overflow");
+          for (int k = 0; k < r; ++k) rows.col(k) = Y[t].col(base.independent[k]);
+          if (with_tau) rows.col(r) = segment.log.tau.row(s).transpose();
+        });
     next += kept;
   }
   return out;

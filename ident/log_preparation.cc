@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ident/computed_signal_filter.h"
 #include "ident/error.h"
 
 namespace ident {
@@ -104,44 +105,40 @@ PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
   return out;
 }
 
-Eigen::MatrixXd ParallelFilterAndSelect(
-    const PreparedLog& prepared,
-    int n,
-    const Eigen::Ref<const Eigen::MatrixXd>& stacked) {
-  const Eigen::Index N = prepared.log.num_samples();
-  IDENT_THROW_UNLESS(stacked.rows() == N * n,
-                     "stacked signal: expected ",
-                     N * n,
-                     " rows, got ",
-                     stacked.rows());
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(prepared.kept.size()) * n,
-                      stacked.cols());
+Eigen::MatrixXd ParallelFilteredRows(const PreparedLog& prepared,
+                                     int n,
+                                     Eigen::Index cols,
+                                     const SampleRowsWriter& write) {
+  const Eigen::Index kept = static_cast<Eigen::Index>(prepared.kept.size());
+  Eigen::MatrixXd out(kept * n, cols);
   if (!prepared.parallel_filter) {
-    for (size_t k = 0; k < prepared.kept.size(); ++k) {
-      for (int j = 0; j < n; ++j) {
-        out.row(static_cast<Eigen::Index>(k) * n + j) =
-            stacked.row(prepared.kept[k] * n + j);
-      }
+    for (Eigen::Index k = 0; k < kept; ++k) {
+      write(prepared.kept[k], out.middleRows(k * n, n), 0);
     }
     return out;
   }
-  if (N == 0) return out;
-  // One signal at a time (joint j's rows of one column, a strided view of
-  // the stack): a full-rate copy of the stack, and of its filtered copy,
-  // would double the memory of a long log (gigabytes at 1M samples).
-  ZeroPhaseSignalFilter filter(*prepared.parallel_filter, N);
-  for (int j = 0; j < n; ++j) {
-    for (Eigen::Index c = 0; c < stacked.cols(); ++c) {
-      const Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<>> signal(
-          stacked.data() + c * stacked.outerStride() + j,
-          N,
-          Eigen::InnerStride<>(n));
-      const auto filtered = filter.Filter(signal);
-      for (size_t k = 0; k < prepared.kept.size(); ++k) {
-        out(static_cast<Eigen::Index>(k) * n + j, c) =
-            filtered(prepared.kept[k]);
-      }
+  // A sample's n x cols rows are one row of n * cols signals.
+  Eigen::MatrixXd scratch[2] = {Eigen::MatrixXd(n, cols),
+                                Eigen::MatrixXd(n, cols)};
+  const ComputeSamples compute = [&](Eigen::Index first,
+                                     Eigen::Index count,
+                                     double* rows,
+                                     Eigen::Index stride,
+                                     int thread) {
+    for (Eigen::Index s = 0; s < count; ++s) {
+      write(first + s, scratch[thread], thread);
+      Eigen::Map<RowMajorMatrix>(rows + s * stride, n, cols) = scratch[thread];
     }
+  };
+  const RowMajorMatrix filtered =
+      ZeroPhaseFilterComputed(*prepared.parallel_filter,
+                              prepared.log.num_samples(),
+                              n * cols,
+                              compute,
+                              prepared.kept);
+  for (Eigen::Index k = 0; k < kept; ++k) {
+    out.middleRows(k * n, n) =
+        Eigen::Map<const RowMajorMatrix>(filtered.row(k).data(), n, cols);
   }
   return out;
 }

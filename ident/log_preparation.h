@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -92,13 +93,21 @@ Eigen::Index MinimumSegmentSamples(const PreparationOptions& options);
 PreparedSegments PrepareSegments(const JointLog& log,
                                  const PreparationOptions& options);
 
-/// Applies the decimation filter of `prepared` to a signal stacked by sample
-/// (rows s*n .. s*n+n-1 of `stacked` belong to sample s, as in the
-/// observation matrix W or the torque vector) and keeps the rows of the
-/// kept samples. Applying it to W and to tau keeps tau = W beta exact.
-Eigen::MatrixXd ParallelFilterAndSelect(
-    const PreparedLog& prepared,
-    int n,
-    const Eigen::Ref<const Eigen::MatrixXd>& stacked);
+/// Writes the n rows (n x cols) of full-rate sample s of a prepared log's
+/// stacked signal into `rows` (rows s*n .. s*n+n-1 of the stack, as in the
+/// observation matrix W). It is called from two threads at once, `thread`
+/// (0 or 1) saying which, for scratch memory of each.
+using SampleRowsWriter = std::function<void(
+    Eigen::Index s, Eigen::Ref<Eigen::MatrixXd> rows, int thread)>;
+
+/// The rows of the kept samples of a stacked signal written sample by
+/// sample, low-passed first by the decimation filter of `prepared` if it has
+/// one; applied to W and to tau it keeps tau = W beta exact. The full-rate
+/// stack is never held (ZeroPhaseFilterComputed): each sample is written
+/// twice instead.
+Eigen::MatrixXd ParallelFilteredRows(const PreparedLog& prepared,
+                                     int n,
+                                     Eigen::Index cols,
+                                     const SampleRowsWriter& write);
 
 }  // namespace ident

@@ -25,36 +25,31 @@ Eigen::MatrixXd SegmentRows(const RobotModel& model,
                             int cols,
                             const Fill& fill) {
   const int n = model.num_joints();
-  RegressorWorkspace ws(model);
-  Eigen::MatrixXd Y(n, model.num_parameters());
-  Eigen::MatrixXd block(n, cols);
-  auto rows_of = [&](Eigen::Index s) {
-    ComputeRegressor(model,
-                     segment.log.q.row(s).transpose(),
-                     segment.log.qd.row(s).transpose(),
-                     segment.log.qdd.row(s).transpose(),
-                     &ws,
-                     Y);
-    IDENT_THROW_UNLESS(Y.allFinite(),
-                       "log: sample at t = ",
-                       segment.log.t(s),
-                       " s: expected states whose regressor is finite, got ",
-                       "an overflow (|q|, |qd| or |qdd| too large)");
-    fill(segment.log, s, Y, &block);
-    return block;
-  };
-  if (segment.parallel_filter) {
-    const Eigen::Index N = segment.log.num_samples();
-    Eigen::MatrixXd full(N * n, cols);
-    for (Eigen::Index s = 0; s < N; ++s) full.middleRows(s * n, n) = rows_of(s);
-    return ParallelFilterAndSelect(segment, n, full);
+  // Scratch memory for each of the two threads that write samples.
+  RegressorWorkspace ws[2] = {RegressorWorkspace(model),
+                              RegressorWorkspace(model)};
+  Eigen::MatrixXd Y[2], block[2];
+  for (int t = 0; t < 2; ++t) {
+    Y[t].resize(n, model.num_parameters());
+    block[t].resize(n, cols);
   }
-  const Eigen::Index kept = static_cast<Eigen::Index>(segment.kept.size());
-  Eigen::MatrixXd out(kept * n, cols);
-  for (Eigen::Index c = 0; c < kept; ++c) {
-    out.middleRows(c * n, n) = rows_of(segment.kept[c]);
-  }
-  return out;
+  return ParallelFilteredRows(
+      segment, n, cols,
+      [&](Eigen::Index s, Eigen::Ref<Eigen::MatrixXd> rows, int t) {
+        ComputeRegressor(model,
+                         segment.log.q.row(s).transpose(),
+                         segment.log.qd.row(s).transpose(),
+                         segment.log.qdd.row(s).transpose(),
+                         &ws[t],
+                         Y[t]);
+        IDENT_THROW_UNLESS(Y[t].allFinite(),
+                           "log: sample at t = ",
+                           segment.log.t(s),
+                           " s: expected states whose regressor is finite, ",
+                           "got an overflow (|q|, |qd| or |qdd| too large)");
+        fill(segment.log, s, Y[t], &block[t]);
+        rows = block[t];
+      });
 }
 
 // Kept samples of a prepared log, in time order: the time since the log's

@@ -38,9 +38,15 @@ double KeptRelativeError(const RobotModel& model,
   const int n = model.num_joints();
   const Eigen::MatrixXd W =
       ObservationMatrix(model, p.log.q, p.log.qd, p.log.qdd);
-  const Eigen::MatrixXd W_kept = ParallelFilterAndSelect(p, n, W);
-  const Eigen::MatrixXd tau_kept =
-      ParallelFilterAndSelect(p, n, Stack(p.log.tau));
+  const Eigen::MatrixXd tau = Stack(p.log.tau);
+  // Sample s's rows of a stack, written as the filter asks for them.
+  const auto rows_of = [n](const Eigen::MatrixXd& stack) {
+    return [&stack, n](Eigen::Index s, Eigen::Ref<Eigen::MatrixXd> rows,
+                       int) { rows = stack.middleRows(s * n, n); };
+  };
+  const Eigen::MatrixXd W_kept =
+      ParallelFilteredRows(p, n, W.cols(), rows_of(W));
+  const Eigen::MatrixXd tau_kept = ParallelFilteredRows(p, n, 1, rows_of(tau));
   *kept_rows = static_cast<size_t>(W_kept.rows());
   const Eigen::VectorXd pi = model.ToVector(*model.parameters());
   return (W_kept * pi - tau_kept).norm() / tau_kept.norm();
