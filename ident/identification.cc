@@ -18,6 +18,7 @@ using internal::ActiveColumns;
 using internal::BlockSource;
 using internal::FoldBlock;
 using internal::JointFactors;
+using internal::PackedRows;
 using internal::RowBlock;
 using internal::SampleRegressor;
 
@@ -35,7 +36,7 @@ class RowSource {
 // a parallel filter a block holds the kept samples' states; with one
 // (decimation, torque cut-off) the same low-pass runs over tau and the
 // segment's full-rate W_b before the kept rows are taken, and a block holds
-// those rows.
+// those rows, packed (PackedRows).
 class PreparedBlocks : public BlockSource, public RowSource {
  public:
   PreparedBlocks(const RobotModel& model,
@@ -46,6 +47,7 @@ class PreparedBlocks : public BlockSource, public RowSource {
         base_(base),
         prepared_(prepared),
         block_(std::max(1, block_samples)),
+        layout_(base, ActiveColumns(model, base)),
         regressor_(model, base),
         second_regressor_(model, base) {}
 
@@ -66,7 +68,7 @@ class PreparedBlocks : public BlockSource, public RowSource {
                         prepared_.segments[segment_].kept.size())) {
       ++segment_;
       next_ = 0;
-      filtered_ = false;
+      is_filtered_ = false;
     }
     if (segment_ >= prepared_.segments.size()) return false;
     const PreparedLog& segment = prepared_.segments[segment_];
@@ -80,14 +82,8 @@ class PreparedBlocks : public BlockSource, public RowSource {
     for (Eigen::Index c = 0; c < count; ++c) samples.t(c) = log.t(kept[c]);
     block->rows_given = segment.parallel_filter.has_value();
     if (block->rows_given) {
-      if (!filtered_) FilterSegment(segment);
-      // Sample k's n x r rows are row k of filtered_W_b_, and its n
-      // torques row k of filtered_tau_.
-      const int r = base_.rank;
-      block->A = Eigen::Map<const RowBlock>(
-          filtered_W_b_.row(next_).data(), count * n, r);
-      block->b = Eigen::Map<const Eigen::VectorXd>(
-          filtered_tau_.row(next_).data(), count * n);
+      if (!is_filtered_) FilterSegment(segment);
+      block->packed = filtered_.middleRows(next_, count);
     } else {
       samples.q.resize(count, n);
       samples.qd.resize(count, n);
@@ -107,70 +103,54 @@ class PreparedBlocks : public BlockSource, public RowSource {
   bool Next(RowBlock* A, Eigen::VectorXd* b, Eigen::VectorXd* t) override {
     if (!Next(&block_rows_)) return false;
     t->swap(block_rows_.samples.t);
-    if (block_rows_.rows_given) {
-      A->swap(block_rows_.A);
-      b->swap(block_rows_.b);
-      return true;
-    }
-    const JointLog& samples = block_rows_.samples;
-    const Eigen::Index count = samples.q.rows();
+    const Eigen::Index count = t->size();
     A->resize(count * model_.num_joints(), base_.rank);
     b->resize(count * model_.num_joints());
     for (Eigen::Index c = 0; c < count; ++c) {
-      regressor_.WriteBaseRows(samples, c, c, A, b);
+      if (block_rows_.rows_given) {
+        layout_.Unpack(block_rows_.packed.row(c).data(), c, A, b);
+      } else {
+        regressor_.WriteBaseRows(block_rows_.samples, c, c, A, b);
+      }
     }
     return true;
   }
 
  private:
-  // W_b and tau of the kept samples of the segment, low-passed in parallel
-  // at the full rate: W_b's rows are computed as the filter needs them,
-  // never all held (3.5 GB for a Panda at 1M samples).
+  // The kept samples' rows of W_b and tau, packed, low-passed in parallel
+  // at the full rate: the rows are computed as the filter needs them, never
+  // all held (3.5 GB for a Panda at 1M samples), and only their active
+  // values are filtered (the others stay zero).
   void FilterSegment(const PreparedLog& segment) {
-    const int n = model_.num_joints(), r = base_.rank;
     const JointLog& log = segment.log;
     SampleRegressor* regressors[2] = {&regressor_, &second_regressor_};
-    Eigen::VectorXd torques[2];
-    // A sample's n x r rows of W_b are one row of n * r signals.
-    const ComputeSamples base_rows = [&](Eigen::Index first,
-                                         Eigen::Index count,
-                                         double* out,
-                                         Eigen::Index stride,
-                                         int thread) {
-      torques[thread].resize(n);
-      for (Eigen::Index s = 0; s < count; ++s) {
-        Eigen::Map<RowBlock> A(out + s * stride, n, r);
-        regressors[thread]->WriteBaseRows(
-            log, first + s, 0, &A, &torques[thread]);
-      }
-    };
-    const ComputeSamples torque_rows = [&](Eigen::Index first,
+    const ComputeSamples packed_rows = [&](Eigen::Index first,
                                            Eigen::Index count,
                                            double* out,
                                            Eigen::Index stride,
-                                           int) {
+                                           int thread) {
       for (Eigen::Index s = 0; s < count; ++s) {
-        for (int j = 0; j < n; ++j) out[s * stride + j] = log.tau(first + s, j);
+        const Eigen::MatrixXd& Y = regressors[thread]->Compute(log, first + s);
+        layout_.Pack(Y, log, first + s, out + s * stride);
       }
     };
-    const LowPassFilter& filter = *segment.parallel_filter;
-    const Eigen::Index N = log.num_samples();
-    filtered_W_b_ =
-        ZeroPhaseFilterComputed(filter, N, n * r, base_rows, segment.kept);
-    filtered_tau_ =
-        ZeroPhaseFilterComputed(filter, N, n, torque_rows, segment.kept);
-    filtered_ = true;
+    filtered_ = ZeroPhaseFilterComputed(*segment.parallel_filter,
+                                        log.num_samples(),
+                                        layout_.width(),
+                                        packed_rows,
+                                        segment.kept);
+    is_filtered_ = true;
   }
 
   const RobotModel& model_;
   const BaseParameters& base_;
   const PreparedSegments& prepared_;
   Eigen::Index block_;
+  PackedRows layout_;
   SampleRegressor regressor_, second_regressor_;
   FoldBlock block_rows_;  // the block Next(A, b, t) turns into rows
-  // Kept samples' rows, filtered: W_b (n * r values a sample), tau (n).
-  RowMajorMatrix filtered_W_b_, filtered_tau_;
-  bool filtered_ = false;
+  RowMajorMatrix filtered_;  // the kept samples' packed rows, filtered
+  bool is_filtered_ = false;
   size_t segment_ = 0;
   Eigen::Index next_ = 0;
 };
@@ -228,27 +208,26 @@ class StreamedBlocks : public BlockSource {
 class PlotSamples {
  public:
   // The block's samples, the first of them sample `first_sample` of the
-  // stream; the rows of the ones kept are built here when not given.
+  // stream; the rows of the ones kept are built here when not given, and
+  // unpacked (`layout`) when given.
   void Offer(const FoldBlock& block,
              Eigen::Index first_sample,
-             SampleRegressor* regressor) {
+             SampleRegressor* regressor,
+             const PackedRows& layout) {
     for (Eigen::Index s = 0; s < block.num_samples(); ++s) {
       const Eigen::Index sample = first_sample + s;
       if (sample % stride_ != 0) continue;
       index_.push_back(sample);
       t_.push_back(block.samples.t(s));
+      rows_.resize(layout.num_joints(), regressor->base().rank);
+      torques_.resize(layout.num_joints());
       if (block.rows_given) {
-        const Eigen::Index joints = block.b.size() / block.num_samples();
-        A_.push_back(block.A.middleRows(s * joints, joints));
-        b_.push_back(block.b.segment(s * joints, joints));
+        layout.Unpack(block.packed.row(s).data(), 0, &rows_, &torques_);
       } else {
-        const Eigen::Index joints = block.samples.q.cols();
-        rows_.resize(joints, regressor->base().rank);
-        torques_.resize(joints);
         regressor->WriteBaseRows(block.samples, s, 0, &rows_, &torques_);
-        A_.push_back(rows_);
-        b_.push_back(torques_);
       }
+      A_.push_back(rows_);
+      b_.push_back(torques_);
       if (index_.size() >= 2000) Thin();
     }
   }
@@ -323,8 +302,9 @@ IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
   SampleRegressor plot_regressor(model, base);
   for (BlockSource* source : sources) {
     logs.emplace_back(base, active);
+    const PackedRows& layout = logs.back().layout();
     const auto offer = [&](const FoldBlock& block, Eigen::Index first) {
-      plot->Offer(block, samples + first, &plot_regressor);
+      plot->Offer(block, samples + first, &plot_regressor, layout);
     };
     std::function<void(Eigen::Index)> folded;
     if (progress) folded = [&](Eigen::Index s) { progress(samples + s); };

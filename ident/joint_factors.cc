@@ -59,21 +59,44 @@ std::vector<std::vector<int>> ActiveColumns(const RobotModel& model,
   return active;
 }
 
+PackedRows::PackedRows(const BaseParameters& base,
+                       const std::vector<std::vector<int>>& active)
+    : n_(static_cast<int>(active.size())), active_(active), y_offset_(n_) {
+  for (int j = 0; j < n_; ++j) {
+    start_.push_back(width_);
+    for (const int k : active_[j]) {
+      y_offset_[j].push_back(static_cast<Eigen::Index>(base.independent[k]) *
+                                 n_ +
+                             j);
+      y_flat_.push_back(y_offset_[j].back());
+    }
+    width_ += static_cast<Eigen::Index>(active_[j].size());
+  }
+  width_ += n_;
+}
+
+void PackedRows::Pack(const Eigen::MatrixXd& Y,
+                      const JointLog& log,
+                      Eigen::Index s,
+                      double* out) const {
+  const double* y = Y.data();
+  const size_t values = y_flat_.size();
+  for (size_t i = 0; i < values; ++i) out[i] = y[y_flat_[i]];
+  for (int j = 0; j < n_; ++j) out[values + j] = log.tau(s, j);
+}
+
 JointFactors::JointFactors(const BaseParameters& base,
                            std::vector<std::vector<int>> active)
     : n_(static_cast<int>(active.size())),
       r_(base.rank),
       active_(std::move(active)),
-      y_offset_(n_),
+      layout_(base, active_),
       tau_squared_(Eigen::VectorXd::Zero(n_)) {
   for (int j = 0; j < n_; ++j) {
     const int c = static_cast<int>(active_[j].size());
     factors_.emplace_back(std::max(1, c));
     // A joint without active columns keeps one zero column.
     chunks_.push_back(Eigen::MatrixXd::Zero(kChunk, std::max(1, c) + 1));
-    for (const int k : active_[j]) {
-      y_offset_[j].push_back(base.independent[k] * n_ + j);
-    }
   }
   recent_ = factors_;
 }
@@ -108,10 +131,31 @@ void JointFactors::AddSamples(const JointLog& samples,
       const double* y = regressor->Compute(samples, first + s).data();
       for (int j = 0; j < n_; ++j) {
         double* row = chunks_[j].data() + s;
-        const std::vector<int>& offsets = y_offset_[j];
+        const std::vector<Eigen::Index>& offsets = layout_.y_offsets(j);
         const size_t c = offsets.size();
         for (size_t k = 0; k < c; ++k) row[k * kChunk] = y[offsets[k]];
         row[(chunks_[j].cols() - 1) * kChunk] = samples.tau(first + s, j);
+      }
+    }
+    FoldChunks(count);
+  }
+  samples_ += m;
+}
+
+void JointFactors::AddPacked(const Eigen::Ref<const RowBlock>& packed) {
+  IDENT_DEMAND(packed.cols() == layout_.width());
+  const Eigen::Index m = packed.rows();
+  const Eigen::Index torques = layout_.width() - n_;
+  for (Eigen::Index first = 0; first < m; first += kChunk) {
+    const Eigen::Index count = std::min(kChunk, m - first);
+    for (Eigen::Index s = 0; s < count; ++s) {
+      const double* values = packed.row(first + s).data();
+      for (int j = 0; j < n_; ++j) {
+        double* row = chunks_[j].data() + s;
+        const double* own = values + layout_.start(j);
+        const Eigen::Index c = layout_.num_active(j);
+        for (Eigen::Index k = 0; k < c; ++k) row[k * kChunk] = own[k];
+        row[(chunks_[j].cols() - 1) * kChunk] = values[torques + j];
       }
     }
     FoldChunks(count);

@@ -72,9 +72,66 @@ class SampleRegressor {
 
 /// For each joint, the base columns that can be non-zero in its rows: the
 /// union of the non-zeros of Y at a few random states (structural zeros stay
-/// exactly zero, everything else is non-zero at generic states).
+/// zero, everything else is non-zero at generic states). A column left out
+/// can still carry round-off at other states: 1e-31 of the row for the
+/// Panda and the TX40, the square of cos(pi/2) = 6e-17 of a DH twist.
 std::vector<std::vector<int>> ActiveColumns(const RobotModel& model,
                                             const BaseParameters& base);
+
+/// A sample's rows of W_b and tau packed into one row of values: joint 0's
+/// active columns (ActiveColumns, in order), joint 1's, ..., then the n
+/// torques. Only what can be non-zero is held: 207 + 7 values a Panda
+/// sample instead of 434 + 7, which is what the parallel filter runs over.
+class PackedRows {
+ public:
+  PackedRows(const BaseParameters& base,
+             const std::vector<std::vector<int>>& active);
+
+  Eigen::Index width() const { return width_; }
+  int num_joints() const { return n_; }
+  /// Where joint j's active values start in a packed row; its torque is at
+  /// width() - n + j.
+  Eigen::Index start(int j) const { return start_[j]; }
+  Eigen::Index num_active(int j) const {
+    return static_cast<Eigen::Index>(y_offset_[j].size());
+  }
+  /// Where active value k of joint j is in Y (n x p, column-major).
+  const std::vector<Eigen::Index>& y_offsets(int j) const {
+    return y_offset_[j];
+  }
+
+  /// Sample s of `log` packed into out[0, width()), from its regressor Y.
+  void Pack(const Eigen::MatrixXd& Y,
+            const JointLog& log,
+            Eigen::Index s,
+            double* out) const;
+
+  /// A packed row as the sample's n rows of W_b (zero where inactive) and
+  /// torques: rows [row*n, row*n + n) of *A and *b.
+  template <typename Matrix>
+  void Unpack(const double* packed,
+              Eigen::Index row,
+              Matrix* A,
+              Eigen::VectorXd* b) const {
+    const Eigen::Index torques = width_ - n_;
+    for (int j = 0; j < n_; ++j) {
+      const Eigen::Index i = row * n_ + j;
+      A->row(i).setZero();
+      const double* values = packed + start_[j];
+      const std::vector<int>& cols = active_[j];
+      for (size_t k = 0; k < cols.size(); ++k) (*A)(i, cols[k]) = values[k];
+      (*b)(i) = packed[torques + j];
+    }
+  }
+
+ private:
+  int n_;
+  std::vector<std::vector<int>> active_;
+  std::vector<std::vector<Eigen::Index>> y_offset_;
+  std::vector<Eigen::Index> y_flat_;  // y_offset_ joint after joint
+  std::vector<Eigen::Index> start_;
+  Eigen::Index width_ = 0;
+};
 
 /// Per joint, the triangular factor of [W_b,j tau_j] over all its rows: one
 /// pass over the data then gives OLS, the per-joint noise, WLS and the
@@ -96,6 +153,12 @@ class JointFactors {
   /// The samples of a log (t, q, qd, qdd, tau): each joint's active columns
   /// of Y go straight into the rows that fold, with no W_b in between.
   void AddSamples(const JointLog& samples, SampleRegressor* regressor);
+
+  /// Samples already packed (layout()), one a row.
+  void AddPacked(const Eigen::Ref<const RowBlock>& packed);
+
+  /// The packing of this factor's active columns.
+  const PackedRows& layout() const { return layout_; }
 
   /// Folds in the samples added last; before the factors are used.
   void Finish();
@@ -130,9 +193,7 @@ class JointFactors {
 
   int n_, r_;
   std::vector<std::vector<int>> active_;
-  // Per joint, where its active columns are in Y (column-major n x p):
-  // Y.data()[y_offset_[j][k]] is active column k of joint j's row.
-  std::vector<std::vector<int>> y_offset_;
+  PackedRows layout_;
   std::vector<StreamingLeastSquares> factors_, recent_;
   Eigen::Index recent_samples_ = 0;
   // Per joint, kChunk rows of its active columns and torque.

@@ -129,7 +129,7 @@ void FoldLane(int lane,
   while (handoff->Pop(lane, &block, &index, &end_sample)) {
     try {
       if (block.rows_given) {
-        factors->Add(block.A, block.b);
+        factors->AddPacked(block.packed);
       } else {
         factors->AddSamples(block.samples, regressor);
       }

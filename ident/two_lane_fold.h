@@ -9,14 +9,13 @@ namespace ident {
 namespace internal {
 
 /// A block of a log's samples to fold into joint factors: their states, from
-/// which the rows are built where they fold, or (rows_given) rows of W_b and
-/// tau already built, for instance low-passed in parallel. samples.t holds
-/// the samples' times either way.
+/// which the rows are built where they fold, or (rows_given) their rows of
+/// W_b and tau already built, for instance low-passed in parallel, packed a
+/// sample a row (PackedRows). samples.t holds the samples' times either way.
 struct FoldBlock {
   JointLog samples;
   bool rows_given = false;
-  RowBlock A;
-  Eigen::VectorXd b;
+  RowBlock packed;
   Eigen::Index num_samples() const { return samples.t.size(); }
 };
 
