@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <utility>
 
 #include "ident/computed_signal_filter.h"
 #include "ident/error.h"
@@ -480,13 +481,15 @@ const char* EstimationMethodName(EstimationMethod method) {
 }
 
 IdentificationResult Identify(const RobotModel& model,
-                              const JointLog& log,
+                              JointLog log,
                               const IdentificationOptions& options) {
-  return Identify(model, std::vector<JointLog>{log}, options);
+  std::vector<JointLog> logs;
+  logs.push_back(std::move(log));
+  return Identify(model, std::move(logs), options);
 }
 
 IdentificationResult Identify(const RobotModel& model,
-                              const std::vector<JointLog>& logs,
+                              std::vector<JointLog> logs,
                               const IdentificationOptions& options) {
   IDENT_THROW_UNLESS(!logs.empty(), "identify: expected a log, got none");
   std::vector<PreparedSegments> prepared;
@@ -497,7 +500,8 @@ IdentificationResult Identify(const RobotModel& model,
                        ": expected torque columns tau1..tau",
                        model.num_joints(),
                        ", got none");
-    prepared.push_back(PrepareSegments(logs[i], options.preparation));
+    prepared.push_back(
+        PrepareSegments(std::move(logs[i]), options.preparation));
   }
 
   const BaseParameters base = ComputeBaseParameters(model, options.base);

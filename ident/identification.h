@@ -139,15 +139,16 @@ struct IdentificationResult {
 
 /// Base parameters of `model` from a log: prepares it, builds the base
 /// regressor block by block and estimates beta by OLS or WLS.
+/// A log passed as an rvalue is prepared in place, not copied.
 /// @throws InputError when the log lacks torques or preparation fails.
 IdentificationResult Identify(const RobotModel& model,
-                              const JointLog& log,
+                              JointLog log,
                               const IdentificationOptions& options);
 
 /// One estimate from several logs (experiments): each is prepared on its
 /// own and their rows are stacked; the result has figures per log.
 IdentificationResult Identify(const RobotModel& model,
-                              const std::vector<JointLog>& logs,
+                              std::vector<JointLog> logs,
                               const IdentificationOptions& options);
 
 /// Whether a log can be identified straight from its file (no filtering,

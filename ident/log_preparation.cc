@@ -2,13 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "ident/computed_signal_filter.h"
 #include "ident/error.h"
 
 namespace ident {
 
-PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
+PreparedLog PrepareLog(JointLog log, const PreparationOptions& options) {
   const Eigen::Index N = log.num_samples();
   IDENT_THROW_UNLESS(N >= 3, "log: expected at least 3 samples, got ", N);
   const double dt = UniformStep(log.t, "log: sample");
@@ -40,23 +41,24 @@ PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options) {
   const double rate = 1.0 / dt;
   const bool derive =
       options.derive_rates || !log.has_velocity || !log.has_acceleration;
-  // Copied field by field: what is filtered or derived is not copied first
-  // (at 1M samples each column block is 56 MB to write).
-  out.log.t = log.t;
-  out.log.tau = log.tau;
+  // Taken field by field: what is kept as logged is moved, what is filtered
+  // or derived is written once (at 1M samples each 7-joint column block is
+  // 56 MB of fresh memory).
+  out.log.t = std::move(log.t);
+  out.log.tau = std::move(log.tau);
   out.log.has_velocity = log.has_velocity;
   out.log.has_acceleration = log.has_acceleration;
   out.log.has_torque = log.has_torque;
   if (!derive) {
-    out.log.qd = log.qd;
-    out.log.qdd = log.qdd;
+    out.log.qd = std::move(log.qd);
+    out.log.qdd = std::move(log.qdd);
   }
   if (options.cutoff_hz > 0) {
     const LowPassFilter f =
         ButterworthLowPass(options.order, options.cutoff_hz, rate);
     out.log.q = ZeroPhaseFilter(f, log.q);
   } else {
-    out.log.q = log.q;
+    out.log.q = std::move(log.q);
   }
   if (derive) {
     if (options.method == DerivativeMethod::kCentralDifference) {
@@ -181,22 +183,23 @@ Eigen::Index MinimumSegmentSamples(const PreparationOptions& options) {
   return minimum;
 }
 
-PreparedSegments PrepareSegments(const JointLog& log,
+PreparedSegments PrepareSegments(JointLog log,
                                  const PreparationOptions& options) {
-  const UniformSegments uniform = ResampleUniformly(log, options.resampling);
+  UniformSegments uniform =
+      ResampleUniformly(std::move(log), options.resampling);
   PreparedSegments out;
   out.clock = uniform.clock;
   const Eigen::Index minimum = MinimumSegmentSamples(options);
   Eigen::Index longest = 0;
   for (size_t i = 0; i < uniform.segments.size(); ++i) {
-    const JointLog& segment = uniform.segments[i];
+    JointLog& segment = uniform.segments[i];
     longest = std::max(longest, segment.num_samples());
     if (segment.num_samples() < minimum) {
       ++out.dropped_segments;
       out.dropped_samples += segment.num_samples();
       continue;
     }
-    PreparedLog prepared = PrepareLog(segment, options);
+    PreparedLog prepared = PrepareLog(std::move(segment), options);
     // A filter's correlation dominates that of the interpolation, which
     // only matters without one (their product would count it twice).
     if (!prepared.parallel_filter) {

@@ -65,8 +65,10 @@ double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k);
 
 /// Filters, differentiates and selects one uniformly sampled segment. The
 /// time step must be uniform (to 1e-6 relative).
+/// What is kept as logged (t, tau, unfiltered q, logged rates) is moved
+/// from an rvalue log rather than copied.
 /// @throws InputError for a non-uniform or too short log, bad options.
-PreparedLog PrepareLog(const JointLog& log, const PreparationOptions& options);
+PreparedLog PrepareLog(JointLog log, const PreparationOptions& options);
 
 /// A whole log prepared: split at its gaps, each segment resampled onto a
 /// uniform grid and prepared on its own (no filter or derivative crosses a
@@ -88,9 +90,10 @@ struct PreparedSegments {
 /// Savitzky-Golay window).
 Eigen::Index MinimumSegmentSamples(const PreparationOptions& options);
 
-/// ResampleUniformly, then PrepareLog on every segment long enough.
+/// ResampleUniformly, then PrepareLog on every segment long enough (a log
+/// passed as an rvalue is not copied when uniform and without gaps).
 /// @throws InputError when no segment is long enough, or as PrepareLog.
-PreparedSegments PrepareSegments(const JointLog& log,
+PreparedSegments PrepareSegments(JointLog log,
                                  const PreparationOptions& options);
 
 /// Writes the n rows (n x cols) of full-rate sample s of a prepared log's

@@ -102,7 +102,10 @@ JointLog ResamplePiece(const JointLog& log,
 // Samples [first, last] of a log as they are.
 JointLog Piece(const JointLog& log, Eigen::Index first, Eigen::Index last) {
   const Eigen::Index count = last - first + 1;
-  JointLog out = log;
+  JointLog out;
+  out.has_velocity = log.has_velocity;
+  out.has_acceleration = log.has_acceleration;
+  out.has_torque = log.has_torque;
   out.t = log.t.segment(first, count);
   out.q = log.q.middleRows(first, count);
   if (log.qd.size()) out.qd = log.qd.middleRows(first, count);
@@ -147,7 +150,7 @@ double MedianStep(const Eigen::Ref<const Eigen::VectorXd>& t) {
   return median;
 }
 
-UniformSegments ResampleUniformly(const JointLog& log,
+UniformSegments ResampleUniformly(JointLog log,
                                   const ResamplingOptions& options) {
   const Eigen::Index N = log.num_samples();
   IDENT_THROW_UNLESS(N >= 3, "log: expected at least 3 samples, got ", N);
@@ -192,6 +195,13 @@ UniformSegments ResampleUniformly(const JointLog& log,
   clock.resampled = !uniform || std::abs(h - clock.median_step) >
                                     kUniformTolerance * clock.median_step;
   clock.sample_period = h;
+  if (!clock.resampled && starts.size() == 2) {
+    // Exactly as logged: the mean step (equal to the median to 1e-6).
+    clock.sample_period = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
+    out.segments.push_back(std::move(log));
+    out.noise_variance_factor.push_back(1.0);
+    return out;
+  }
   for (size_t p = 0; p + 1 < starts.size(); ++p) {
     const Eigen::Index first = starts[p], last = starts[p + 1] - 1;
     if (last - first + 1 < 2) continue;  // a lone sample between two gaps
@@ -208,10 +218,6 @@ UniformSegments ResampleUniformly(const JointLog& log,
       out.segments.push_back(Piece(log, first, last));
       out.noise_variance_factor.push_back(1.0);
     }
-  }
-  if (!clock.resampled && out.segments.size() == 1) {
-    // Exactly as logged: the mean step (equal to the median to 1e-6).
-    clock.sample_period = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
   }
   return out;
 }

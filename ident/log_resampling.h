@@ -48,8 +48,10 @@ struct UniformSegments {
 /// three-point derivative on the uneven grid), qd likewise from qdd, and
 /// qdd and tau linearly: at control rates the interpolation error is far
 /// below the noise, and no filter sees the jitter as high-frequency noise.
+/// A log already uniform and without gaps becomes the one segment as it is
+/// (moved, not copied, when passed as an rvalue).
 /// @throws InputError for time that does not increase or bad options.
-UniformSegments ResampleUniformly(const JointLog& log,
+UniformSegments ResampleUniformly(JointLog log,
                                   const ResamplingOptions& options);
 
 /// The step of a uniform clock, (t(N-1) - t(0)) / (N-1), after checking

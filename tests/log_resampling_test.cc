@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <utility>
 
 #include "ident/identification.h"
 #include "ident/log_preparation.h"
@@ -56,6 +57,26 @@ TEST(Resampling, LeavesAUniformClockUntouched) {
   EXPECT_TRUE(u.segments[0].t == log.t);
   EXPECT_TRUE(u.segments[0].q == log.q);
   EXPECT_TRUE(u.segments[0].tau == log.tau);
+}
+
+TEST(Resampling, TakesAUniformLogPassedAsAnRvalueWithoutACopy) {
+  JointLog log = CubicLog(Eigen::VectorXd::LinSpaced(101, 0, 1), 2);
+  const double* t = log.t.data();
+  const double* tau = log.tau.data();
+  const UniformSegments u = ResampleUniformly(std::move(log), {});
+  ASSERT_EQ(u.segments.size(), 1u);
+  EXPECT_EQ(u.segments[0].t.data(), t);
+  EXPECT_EQ(u.segments[0].tau.data(), tau);
+  // And preparation keeps what it does not filter or derive where it is.
+  JointLog again = CubicLog(Eigen::VectorXd::LinSpaced(101, 0, 1), 2);
+  const double* q = again.q.data();
+  tau = again.tau.data();
+  PreparationOptions options;
+  options.derive_rates = true;
+  const PreparedSegments p = PrepareSegments(std::move(again), options);
+  ASSERT_EQ(p.segments.size(), 1u);
+  EXPECT_EQ(p.segments[0].log.q.data(), q);
+  EXPECT_EQ(p.segments[0].log.tau.data(), tau);
 }
 
 TEST(Resampling, IsExactForCubicPositionsAndLinearTorques) {

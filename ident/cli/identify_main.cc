@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "ident/atomic_file.h"
@@ -699,7 +700,8 @@ int main(int argc, char** argv) {
         std::cerr << "identify: " << samples
                   << " samples, preparing and estimating\n";
       }
-      result = ident::Identify(model, logs, options);
+      // Moved: the logs are prepared in place, not copied.
+      result = ident::Identify(model, std::move(logs), options);
     }
     if (result.termination_type == ident::TerminationType::kRankDeficient) {
       throw ident::InputError(log_path + ": " +
