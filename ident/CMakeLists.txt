@@ -13,6 +13,7 @@ add_library(ident
   dynamic_bounds.cc
   dynamics.cc
   error.cc
+  huge_pages.cc
   identification.cc
   interrupt.cc
   joint_factors.cc

@@ -11,6 +11,7 @@
 
 #include "ident/avx2_clone.h"
 #include "ident/error.h"
+#include "ident/huge_pages.h"
 
 namespace ident {
 namespace {
@@ -166,7 +167,8 @@ RowMajorMatrix ZeroPhaseFilterComputed(const LowPassFilter& filter,
                                        Eigen::Index chunk) {
   IDENT_DEMAND(length >= 1 && width >= 0 && chunk >= 1);
   const Eigen::Index N = length, W = width;
-  RowMajorMatrix out(static_cast<Eigen::Index>(kept.size()), W);
+  RowMajorMatrix out = UntouchedMatrix<RowMajorMatrix>(
+      static_cast<Eigen::Index>(kept.size()), W);
   if (W == 0) return out;
   const Eigen::Index P = ZeroPhasePadding(filter, N);
   TwoThreads threads;

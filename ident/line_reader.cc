@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 
 #include "ident/error.h"
 
@@ -64,6 +65,25 @@ bool LineReader::Next(long line_number,
     end_ += got;
     if (got == 0) at_end_ = true;
   }
+}
+
+long CountLines(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return -1;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return -1;
+  std::vector<char> chunk(kChunkBytes);
+  long lines = 0;
+  char last = '\n';
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    const std::size_t got = static_cast<std::size_t>(in.gcount());
+    if (got == 0) break;
+    lines += std::count(chunk.data(), chunk.data() + got, '\n');
+    last = chunk[got - 1];
+  }
+  if (in.bad()) return -1;
+  return lines + (last != '\n' ? 1 : 0);
 }
 
 }  // namespace ident

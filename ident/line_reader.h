@@ -32,4 +32,9 @@ class LineReader {
   bool at_end_ = false;              // the file has no more bytes
 };
 
+/// The lines of a regular file (a last line without its newline counts),
+/// or -1 for anything else (a pipe cannot be read twice) or a file that
+/// cannot be read.
+long CountLines(const std::string& path);
+
 }  // namespace ident

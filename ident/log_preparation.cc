@@ -6,6 +6,7 @@
 
 #include "ident/computed_signal_filter.h"
 #include "ident/error.h"
+#include "ident/huge_pages.h"
 
 namespace ident {
 
@@ -112,7 +113,7 @@ Eigen::MatrixXd ParallelFilteredRows(const PreparedLog& prepared,
                                      Eigen::Index cols,
                                      const SampleRowsWriter& write) {
   const Eigen::Index kept = static_cast<Eigen::Index>(prepared.kept.size());
-  Eigen::MatrixXd out(kept * n, cols);
+  Eigen::MatrixXd out = UntouchedMatrix<Eigen::MatrixXd>(kept * n, cols);
   if (!prepared.parallel_filter) {
     for (Eigen::Index k = 0; k < kept; ++k) {
       write(prepared.kept[k], out.middleRows(k * n, n), 0);

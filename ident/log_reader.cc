@@ -7,6 +7,7 @@
 #include <map>
 
 #include "ident/error.h"
+#include "ident/huge_pages.h"
 #include "ident/input_file.h"
 #include "ident/line_reader.h"
 
@@ -632,6 +633,18 @@ Eigen::Index LogReader::ReadBlock(Eigen::Index max_rows, JointLog* block) {
   block->has_velocity = has_velocity_;
   block->has_acceleration = has_acceleration_;
   block->has_torque = has_torque_;
+  const Eigen::Index rows = ReadRows(0, max_rows, block);
+  block->t.conservativeResize(rows);
+  block->q.conservativeResize(rows, n);
+  if (has_velocity_) block->qd.conservativeResize(rows, n);
+  if (has_acceleration_) block->qdd.conservativeResize(rows, n);
+  if (has_torque_) block->tau.conservativeResize(rows, n);
+  return rows;
+}
+
+Eigen::Index LogReader::ReadRows(Eigen::Index first,
+                                 Eigen::Index max_rows,
+                                 JointLog* log) {
   Eigen::Index rows = 0;
   for (; rows < max_rows; ++rows) {
     if (!main_->Next()) {
@@ -654,30 +667,32 @@ Eigen::Index LogReader::ReadBlock(Eigen::Index max_rows, JointLog* block) {
                          ", got only ",
                          samples_read_);
     }
-    ReadRow(rows, block);
+    ReadRow(first + rows, log);
     ++samples_read_;
   }
-  block->t.conservativeResize(rows);
-  block->q.conservativeResize(rows, n);
-  if (has_velocity_) block->qd.conservativeResize(rows, n);
-  if (has_acceleration_) block->qdd.conservativeResize(rows, n);
-  if (has_torque_) block->tau.conservativeResize(rows, n);
-  ConvertToJointSide(block, rows);
+  ConvertToJointSide(log, first, rows);
   // Scales, degrees and the transmission can overflow what was finite.
-  for (Eigen::Index r = 0; r < rows; ++r) {
+  for (Eigen::Index r = first; r < first + rows; ++r) {
     const bool finite =
-        block->q.row(r).allFinite() &&
-        (!has_velocity_ || block->qd.row(r).allFinite()) &&
-        (!has_acceleration_ || block->qdd.row(r).allFinite()) &&
-        (!has_torque_ || block->tau.row(r).allFinite());
+        log->q.row(r).allFinite() &&
+        (!has_velocity_ || log->qd.row(r).allFinite()) &&
+        (!has_acceleration_ || log->qdd.row(r).allFinite()) &&
+        (!has_torque_ || log->tau.row(r).allFinite());
     IDENT_THROW_UNLESS(finite,
                        main_->path,
                        ":",
-                       main_->line - (rows - 1 - r),
+                       main_->line - (first + rows - 1 - r),
                        ": expected values that stay finite after scaling and "
                        "conversion to the joint side, got an overflow");
   }
   return rows;
+}
+
+Eigen::Index LogReader::RowsLeftAtMost() const {
+  const long lines = CountLines(main_->path);
+  if (lines < 0) return -1;
+  // The first data row is already read when the file has no header.
+  return std::max<long>(0, lines - main_->line + (main_->pending ? 1 : 0));
 }
 
 void LogReader::ReadRow(Eigen::Index row, JointLog* block) {
@@ -795,73 +810,90 @@ void LogReader::CheckJointNames() {
   }
 }
 
-void LogReader::ConvertToJointSide(JointLog* block, Eigen::Index rows) const {
+void LogReader::ConvertToJointSide(JointLog* log,
+                                   Eigen::Index first,
+                                   Eigen::Index rows) const {
   if (rows == 0) return;
   const int n = model_.num_joints();
+  auto q = log->q.middleRows(first, rows);
+  auto qd = log->qd.middleRows(first, has_velocity_ ? rows : 0);
+  auto qdd = log->qdd.middleRows(first, has_acceleration_ ? rows : 0);
+  auto tau = log->tau.middleRows(first, has_torque_ ? rows : 0);
   if (format_.degrees) {
     Eigen::RowVectorXd scale(n);
     for (int i = 0; i < n; ++i) {
       scale(i) =
           model_.joint(i).type == JointType::kRevolute ? M_PI / 180.0 : 1.0;
     }
-    block->q.array().rowwise() *= scale.array();
-    if (has_velocity_) block->qd.array().rowwise() *= scale.array();
-    if (has_acceleration_) block->qdd.array().rowwise() *= scale.array();
+    q.array().rowwise() *= scale.array();
+    if (has_velocity_) qd.array().rowwise() *= scale.array();
+    if (has_acceleration_) qdd.array().rowwise() *= scale.array();
   }
   if (format_.motor_side) {
     // Row vectors: q_joint^T = q_motor^T Nq^-T, tau_joint^T = tau_motor^T Nq.
     const Eigen::MatrixXd& Nq = model_.motor_from_joint();
     const Eigen::MatrixXd Nq_inv_T = Nq.inverse().transpose();
-    block->q = block->q * Nq_inv_T;
-    if (has_velocity_) block->qd = block->qd * Nq_inv_T;
-    if (has_acceleration_) block->qdd = block->qdd * Nq_inv_T;
-    if (has_torque_ && !from_currents_) block->tau = block->tau * Nq;
+    q = q * Nq_inv_T;
+    if (has_velocity_) qd = qd * Nq_inv_T;
+    if (has_acceleration_) qdd = qdd * Nq_inv_T;
+    if (has_torque_ && !from_currents_) tau = tau * Nq;
   }
   if (from_currents_) {
     // tau_motor = k i, then to the joint side: tau = Nq^T tau_motor.
-    block->tau = (block->tau.array().rowwise() *
-                  torque_constants_.transpose().array())
-                     .matrix() *
-                 model_.motor_from_joint();
+    tau = (tau.array().rowwise() * torque_constants_.transpose().array())
+              .matrix() *
+          model_.motor_from_joint();
   }
   if (!format_.position_offsets.empty()) {
-    block->q.rowwise() += Eigen::Map<const Eigen::RowVectorXd>(
+    q.rowwise() += Eigen::Map<const Eigen::RowVectorXd>(
         format_.position_offsets.data(), n);
   }
+}
+
+JointLog LogReader::ReadAll(Eigen::Index capacity) {
+  const int n = model_.num_joints();
+  JointLog all;
+  all.has_velocity = has_velocity_;
+  all.has_acceleration = has_acceleration_;
+  all.has_torque = has_torque_;
+  auto resize = [&all, n](Eigen::Index rows) {
+    auto resize_one = [rows](auto* x, Eigen::Index cols) {
+      x->conservativeResize(rows, cols);
+      AdviseHugePages(x->data(), sizeof(double) * x->size());
+    };
+    resize_one(&all.t, 1);
+    resize_one(&all.q, n);
+    if (all.has_velocity) resize_one(&all.qd, n);
+    if (all.has_acceleration) resize_one(&all.qdd, n);
+    if (all.has_torque) resize_one(&all.tau, n);
+  };
+  if (capacity <= 0) capacity = RowsLeftAtMost();
+  if (capacity <= 0) capacity = Eigen::Index{1} << 16;
+  resize(capacity);
+  Eigen::Index total = 0;
+  JointLog next;  // the row after a full capacity, if there is one
+  for (;;) {
+    total += ReadRows(total, capacity - total, &all);
+    if (total < capacity || ReadBlock(1, &next) == 0) break;
+    capacity *= 2;
+    resize(capacity);
+    all.t(total) = next.t(0);
+    all.q.row(total) = next.q.row(0);
+    if (all.has_velocity) all.qd.row(total) = next.qd.row(0);
+    if (all.has_acceleration) all.qdd.row(total) = next.qdd.row(0);
+    if (all.has_torque) all.tau.row(total) = next.tau.row(0);
+    ++total;
+  }
+  if (total != capacity) resize(total);
+  return all;
 }
 
 JointLog ReadJointLog(const std::string& path,
                       const RobotModel& model,
                       const LogFormat& format) {
   LogReader reader(path, model, format);
-  JointLog all, block;
-  constexpr Eigen::Index kBlock = 1 << 16;
-  std::vector<JointLog> blocks;
-  Eigen::Index total = 0;
-  while (const Eigen::Index rows = reader.ReadBlock(kBlock, &block)) {
-    total += rows;
-    blocks.push_back(block);
-  }
-  const int n = model.num_joints();
-  all.has_velocity = reader.has_velocity();
-  all.has_acceleration = reader.has_acceleration();
-  all.has_torque = reader.has_torque();
-  all.t.resize(total);
-  all.q.resize(total, n);
-  all.qd.resize(all.has_velocity ? total : 0, n);
-  all.qdd.resize(all.has_acceleration ? total : 0, n);
-  all.tau.resize(all.has_torque ? total : 0, n);
-  Eigen::Index at = 0;
-  for (const JointLog& b : blocks) {
-    const Eigen::Index rows = b.num_samples();
-    all.t.segment(at, rows) = b.t;
-    all.q.middleRows(at, rows) = b.q;
-    if (all.has_velocity) all.qd.middleRows(at, rows) = b.qd;
-    if (all.has_acceleration) all.qdd.middleRows(at, rows) = b.qdd;
-    if (all.has_torque) all.tau.middleRows(at, rows) = b.tau;
-    at += rows;
-  }
-  IDENT_THROW_UNLESS(total > 0,
+  JointLog all = reader.ReadAll();
+  IDENT_THROW_UNLESS(all.num_samples() > 0,
                      path,
                      ": expected at least one data row, got ",
                      "only the header");

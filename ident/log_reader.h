@@ -49,6 +49,27 @@ class LogReader {
   /// @throws InputError on a bad cell, a short row, time not increasing...
   Eigen::Index ReadBlock(Eigen::Index max_rows, JointLog* block);
 
+  /// Reads up to max_rows samples into rows [first, first + max_rows) of
+  /// *log, whose arrays are at least that long (qd, qdd and tau as this
+  /// reader has them); returns the number read, 0 at the end.
+  /// @throws InputError as ReadBlock.
+  Eigen::Index ReadRows(Eigen::Index first,
+                        Eigen::Index max_rows,
+                        JointLog* log);
+
+  /// An upper bound on the samples left: the file's lines not read yet, or
+  /// -1 when the input cannot be counted ahead (not a regular file).
+  Eigen::Index RowsLeftAtMost() const;
+
+  /// The samples left, read straight into arrays of `capacity` rows (0:
+  /// RowsLeftAtMost), with no blocks joined afterwards: at 1M samples their
+  /// copy into fresh memory cost as much as the parsing. The arrays double
+  /// when full and more rows follow (a file that grew since it was
+  /// counted), and are cut to the rows read (a copy, for blank lines at
+  /// the end).
+  /// @throws InputError as ReadBlock.
+  JointLog ReadAll(Eigen::Index capacity = 0);
+
   bool has_velocity() const { return has_velocity_; }
   bool has_acceleration() const { return has_acceleration_; }
   bool has_torque() const { return has_torque_; }
@@ -57,7 +78,9 @@ class LogReader {
   struct File;
 
  private:
-  void ConvertToJointSide(JointLog* block, Eigen::Index rows) const;
+  void ConvertToJointSide(JointLog* log,
+                          Eigen::Index first,
+                          Eigen::Index rows) const;
   void ReadRow(Eigen::Index row, JointLog* block);
   void CheckJointNames();
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ident/error.h"
+#include "ident/huge_pages.h"
 
 namespace ident {
 namespace {
@@ -58,11 +59,11 @@ JointLog ResamplePiece(const JointLog& log,
   out.has_velocity = log.has_velocity;
   out.has_acceleration = log.has_acceleration;
   out.has_torque = log.has_torque;
-  out.t.resize(J);
-  out.q.resize(J, n);
-  out.qd.resize(log.has_velocity ? J : 0, n);
-  out.qdd.resize(log.has_acceleration ? J : 0, n);
-  out.tau.resize(log.has_torque ? J : 0, n);
+  out.t = UntouchedMatrix<Eigen::VectorXd>(J, 1);
+  out.q = UntouchedMatrix<Eigen::MatrixXd>(J, n);
+  out.qd = UntouchedMatrix<Eigen::MatrixXd>(log.has_velocity ? J : 0, n);
+  out.qdd = UntouchedMatrix<Eigen::MatrixXd>(log.has_acceleration ? J : 0, n);
+  out.tau = UntouchedMatrix<Eigen::MatrixXd>(log.has_torque ? J : 0, n);
   across_reversal->assign(J, false);
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(count);  // w_k
   double pointwise = 0.0;                                  // sum a^2 + b^2

@@ -6,6 +6,7 @@
 #include <complex>
 
 #include "ident/error.h"
+#include "ident/huge_pages.h"
 
 namespace ident {
 
@@ -103,7 +104,7 @@ Eigen::Index ZeroPhasePadding(const LowPassFilter& filter,
 ZeroPhaseSignalFilter::ZeroPhaseSignalFilter(const LowPassFilter& filter,
                                              Eigen::Index length)
     : filter_(filter), n_(length), pad_(ZeroPhasePadding(filter, length)) {
-  work_.resize(n_ + 2 * pad_);
+  work_ = UntouchedMatrix<Eigen::VectorXd>(n_ + 2 * pad_, 1);
 }
 
 Eigen::VectorBlock<const Eigen::VectorXd> ZeroPhaseSignalFilter::Filter(
@@ -123,7 +124,7 @@ Eigen::VectorBlock<const Eigen::VectorXd> ZeroPhaseSignalFilter::Filter(
 
 Eigen::MatrixXd ZeroPhaseFilter(const LowPassFilter& filter,
                                 const Eigen::Ref<const Eigen::MatrixXd>& x) {
-  Eigen::MatrixXd out(x.rows(), x.cols());
+  Eigen::MatrixXd out = UntouchedMatrix<Eigen::MatrixXd>(x.rows(), x.cols());
   if (x.rows() == 0) return out;
   ZeroPhaseSignalFilter signal_filter(filter, x.rows());
   for (Eigen::Index c = 0; c < x.cols(); ++c) {
@@ -139,7 +140,7 @@ Eigen::MatrixXd CentralDifference(const Eigen::Ref<const Eigen::MatrixXd>& x,
       n >= 3, "differentiation: expected at least 3 samples, ", "got ", n);
   IDENT_THROW_UNLESS(
       dt > 0, "differentiation: expected a positive step, got ", dt);
-  Eigen::MatrixXd d(n, x.cols());
+  Eigen::MatrixXd d = UntouchedMatrix<Eigen::MatrixXd>(n, x.cols());
   d.middleRows(1, n - 2) =
       (x.bottomRows(n - 2) - x.topRows(n - 2)) / (2.0 * dt);
   d.row(0) = (-3.0 * x.row(0) + 4.0 * x.row(1) - x.row(2)) / (2.0 * dt);
@@ -187,7 +188,7 @@ Eigen::MatrixXd SavitzkyGolay(const Eigen::Ref<const Eigen::MatrixXd>& x,
     return Eigen::RowVectorXd(w / std::pow(dt, derivative));
   };
   const Eigen::RowVectorXd centre = weights(0);
-  Eigen::MatrixXd out(n, x.cols());
+  Eigen::MatrixXd out = UntouchedMatrix<Eigen::MatrixXd>(n, x.cols());
   for (Eigen::Index k = half; k < n - half; ++k) {
     out.row(k) = centre * x.middleRows(k - half, window);
   }

@@ -164,6 +164,30 @@ TEST_F(LogReaderTest, ReadsInBlocks) {
   EXPECT_EQ(blocks, 4);
 }
 
+TEST_F(LogReaderTest, ReadsAllWhateverTheFirstCapacity) {
+  std::string text = "t,q1,q2,tau1,tau2\n";
+  for (int k = 0; k < 1000; ++k) {
+    text += std::to_string(0.001 * k) + "," + std::to_string(k) + ",0,1," +
+            std::to_string(-k) + "\n";
+  }
+  const std::string path = WriteLog("all.csv", text + "\n\n");
+  JointLog block;
+  ASSERT_EQ(LogReader(path, planar2_).ReadBlock(5000, &block), 1000);
+  // Counted (the two blank lines make it 2 too many), too small (grows
+  // from 1 and from 3), exact, and too large.
+  for (const Eigen::Index capacity : {0, 1, 3, 1000, 1500}) {
+    SCOPED_TRACE(capacity);
+    const JointLog all = LogReader(path, planar2_).ReadAll(capacity);
+    ASSERT_EQ(all.num_samples(), 1000);
+    EXPECT_EQ(all.t, block.t);
+    EXPECT_EQ(all.q, block.q);
+    EXPECT_EQ(all.tau, block.tau);
+    EXPECT_EQ(all.qd.size(), 0);
+  }
+  LogReader reader(path, planar2_);
+  EXPECT_EQ(reader.RowsLeftAtMost(), 1002);
+}
+
 TEST(Tx40Recording, ReadsMotorSideAt5kHz) {
   if (!std::filesystem::exists(std::string(IDENT_SHARED_DATA_DIR) + "/tx40")) {
     GTEST_SKIP() << "the TX40 recording (../shared/data/tx40) is not beside "
