@@ -40,17 +40,24 @@ JointLog ResamplePiece(const JointLog& log,
   const Eigen::Index count = last - first + 1;
   const auto t = log.t.segment(first, count);
   const int n = static_cast<int>(log.q.cols());
-  auto piece = [&](const Eigen::MatrixXd& x) {
-    return x.size() ? Eigen::MatrixXd(x.middleRows(first, count))
-                    : Eigen::MatrixXd(0, n);
+  // The piece's rows where they are: at 1M samples each copy would be
+  // 56 MB of fresh memory per column block.
+  using Rows = Eigen::Ref<const Eigen::MatrixXd>;
+  auto piece = [&](const Eigen::MatrixXd& x) -> Rows {
+    return x.middleRows(x.size() ? first : 0, x.size() ? count : 0);
   };
-  const Eigen::MatrixXd q = piece(log.q), qd = piece(log.qd),
-                        qdd = piece(log.qdd), tau = piece(log.tau);
-  const Eigen::MatrixXd q_slope = log.has_velocity ? qd : ThreePointSlopes(t, q);
-  Eigen::MatrixXd qd_slope;
-  if (log.has_velocity) {
-    qd_slope = log.has_acceleration ? qdd : ThreePointSlopes(t, qd);
-  }
+  const Rows q = piece(log.q), qd = piece(log.qd), qdd = piece(log.qdd),
+             tau = piece(log.tau);
+  // Hermite slopes: the logged derivative, else three-point ones.
+  const Eigen::MatrixXd q_three_point =
+      log.has_velocity ? Eigen::MatrixXd() : ThreePointSlopes(t, q);
+  const Eigen::MatrixXd qd_three_point =
+      log.has_velocity && !log.has_acceleration ? ThreePointSlopes(t, qd)
+                                                : Eigen::MatrixXd();
+  const Rows q_slope = log.has_velocity ? qd : Rows(q_three_point);
+  const Rows qd_slope = !log.has_velocity    ? Rows(qd_three_point)
+                        : log.has_acceleration ? qdd
+                                               : Rows(qd_three_point);
   const double span = t(count - 1) - t(0);
   const Eigen::Index J = static_cast<Eigen::Index>(
                              std::floor(span / h * (1.0 + 1e-12) + 1e-9)) +
@@ -76,12 +83,12 @@ JointLog ResamplePiece(const JointLog& log,
     // Cubic Hermite basis.
     const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s),
                  h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
-    auto hermite = [&](const Eigen::MatrixXd& y, const Eigen::MatrixXd& m) {
+    auto hermite = [&](const Rows& y, const Rows& m) {
       return (h00 * y.row(k) + h10 * step * m.row(k) + h01 * y.row(k + 1) +
               h11 * step * m.row(k + 1))
           .eval();
     };
-    auto linear = [&](const Eigen::MatrixXd& y) {
+    auto linear = [&](const Rows& y) {
       return ((1 - s) * y.row(k) + s * y.row(k + 1)).eval();
     };
     weight(k) += 1 - s;
