@@ -54,6 +54,29 @@ INSTANTIATE_TEST_SUITE_P(
     NoiseFree,
     ::testing::Values("planar2", "uarm2", "puma560", "panda", "tx40"));
 
+// Torques and regressor low-passed in parallel and decimated keep tau = W
+// beta exact: the linear fit (from the packed rows folded in two lanes) and
+// the robust one (from the same rows unpacked into W) both find the truth.
+TEST(NoiseFreeFiltered, LinearAndRobustFitsRecoverTheBaseParameters) {
+  const RobotModel model = testing::LoadDataset("panda");
+  const SimulatedLog sim = Simulate(model, {}, 1, 40.0);
+  for (const RobustLoss loss : {RobustLoss::kNone, RobustLoss::kHuber}) {
+    SCOPED_TRACE(RobustLossName(loss));
+    IdentificationOptions options;
+    options.loss = loss;
+    options.preparation.torque_cutoff_hz = 10.0;
+    options.preparation.decimation = 3;
+    const IdentificationResult r = Identify(model, sim.log, options);
+    ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
+    EXPECT_EQ(r.samples, (sim.log.num_samples() + 2) / 3);
+    const Eigen::VectorXd truth = TrueBase(model, r.base);
+    for (int k = 0; k < r.base.rank; ++k) {
+      ASSERT_NEAR(r.beta(k), truth(k), 1e-7 * std::max(1.0, std::abs(truth(k))))
+          << r.base.combinations[k];
+    }
+  }
+}
+
 // Errors over their reported std behave like a standard normal, and the
 // spread over seeds agrees with the mean reported sigma.
 TEST(NoisyLogs, ErrorsAreWithinTheReportedUncertainty) {
