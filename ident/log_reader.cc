@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <map>
+#include <new>
 
 #include "ident/error.h"
 #include "ident/huge_pages.h"
@@ -692,7 +694,15 @@ Eigen::Index LogReader::RowsLeftAtMost() const {
   const long lines = CountLines(main_->path);
   if (lines < 0) return -1;
   // The first data row is already read when the file has no header.
-  return std::max<long>(0, lines - main_->line + (main_->pending ? 1 : 0));
+  const long left = std::max<long>(0, lines - main_->line + (main_->pending ? 1 : 0));
+  // A row of c numbers takes at least 2c bytes: a file of blank or short
+  // lines (bad input, refused at its first row) does not size arrays
+  // beyond what its bytes could hold.
+  std::error_code error;
+  const auto bytes = std::filesystem::file_size(main_->path, error);
+  if (error) return left;
+  const auto columns = std::max<std::size_t>(1, main_->names.size());
+  return std::min<long>(left, static_cast<long>(bytes / (2 * columns)) + 1);
 }
 
 void LogReader::ReadRow(Eigen::Index row, JointLog* block) {
@@ -869,7 +879,13 @@ JointLog LogReader::ReadAll(Eigen::Index capacity) {
   };
   if (capacity <= 0) capacity = RowsLeftAtMost();
   if (capacity <= 0) capacity = Eigen::Index{1} << 16;
-  resize(capacity);
+  try {
+    resize(capacity);
+  } catch (const std::bad_alloc&) {
+    // Counted but not allocatable up front: grow as the rows come.
+    capacity = Eigen::Index{1} << 16;
+    resize(capacity);
+  }
   Eigen::Index total = 0;
   JointLog next;  // the row after a full capacity, if there is one
   for (;;) {

@@ -188,6 +188,17 @@ TEST_F(LogReaderTest, ReadsAllWhateverTheFirstCapacity) {
   EXPECT_EQ(reader.RowsLeftAtMost(), 1002);
 }
 
+TEST_F(LogReaderTest, SizesNoArraysBeyondWhatTheBytesCouldHold) {
+  // 3 rows, then 100 000 blank lines: 100 003 lines, but 5 numbers a row
+  // take at least 10 bytes, so at most 10 000 rows fit in the file.
+  const std::string path =
+      WriteLog("blank_tail.csv", "t,q1,q2,tau1,tau2\n0,1,2,3,4\n0.1,1,2,3,4\n"
+                                 "0.2,1,2,3,4\n" + std::string(100000, '\n'));
+  LogReader reader(path, planar2_);
+  EXPECT_LE(reader.RowsLeftAtMost(), 10100);
+  EXPECT_EQ(reader.ReadAll().num_samples(), 3);
+}
+
 TEST(Tx40Recording, ReadsMotorSideAt5kHz) {
   if (!std::filesystem::exists(std::string(IDENT_SHARED_DATA_DIR) + "/tx40")) {
     GTEST_SKIP() << "the TX40 recording (../shared/data/tx40) is not beside "
