@@ -1,6 +1,5 @@
 #include "ident/least_squares.h"
 
-#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <limits>

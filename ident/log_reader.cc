@@ -825,10 +825,14 @@ void LogReader::ConvertToJointSide(JointLog* log,
                                    Eigen::Index rows) const {
   if (rows == 0) return;
   const int n = model_.num_joints();
-  auto q = log->q.middleRows(first, rows);
-  auto qd = log->qd.middleRows(first, has_velocity_ ? rows : 0);
-  auto qdd = log->qdd.middleRows(first, has_acceleration_ ? rows : 0);
-  auto tau = log->tau.middleRows(first, has_torque_ ? rows : 0);
+  // The rows read; no rows of a quantity the log lacks (its array is empty).
+  auto part = [first, rows](Eigen::MatrixXd& x, bool has) {
+    return has ? x.middleRows(first, rows) : x.middleRows(0, 0);
+  };
+  auto q = part(log->q, true);
+  auto qd = part(log->qd, has_velocity_);
+  auto qdd = part(log->qdd, has_acceleration_);
+  auto tau = part(log->tau, has_torque_);
   if (format_.degrees) {
     Eigen::RowVectorXd scale(n);
     for (int i = 0; i < n; ++i) {

@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ident/base_parameters.h"
@@ -299,7 +300,8 @@ py::object IdentifyLogs(const RobotModel& model,
   IdentificationResult result;
   {
     py::gil_scoped_release release;
-    result = Identify(model, joint_logs, options);
+    // Moved: the logs are prepared in place, not copied.
+    result = Identify(model, std::move(joint_logs), options);
   }
   if (result.termination_type == TerminationType::kRankDeficient) {
     throw InputError(names.front() + ": " + UndeterminedMessage(result));
