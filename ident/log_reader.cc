@@ -694,7 +694,8 @@ Eigen::Index LogReader::RowsLeftAtMost() const {
   const long lines = CountLines(main_->path);
   if (lines < 0) return -1;
   // The first data row is already read when the file has no header.
-  const long left = std::max<long>(0, lines - main_->line + (main_->pending ? 1 : 0));
+  const long left =
+      std::max<long>(0, lines - main_->line + (main_->pending ? 1 : 0));
   // A row of c numbers takes at least 2c bytes: a file of blank or short
   // lines (bad input, refused at its first row) does not size arrays
   // beyond what its bytes could hold.
@@ -870,6 +871,11 @@ JointLog LogReader::ReadAll(Eigen::Index capacity) {
   all.has_velocity = has_velocity_;
   all.has_acceleration = has_acceleration_;
   all.has_torque = has_torque_;
+  // What the log lacks stays 0 x n, as ReadBlock leaves it.
+  all.q.resize(0, n);
+  all.qd.resize(0, n);
+  all.qdd.resize(0, n);
+  all.tau.resize(0, n);
   auto resize = [&all, n](Eigen::Index rows) {
     auto resize_one = [rows](auto* x, Eigen::Index cols) {
       x->conservativeResize(rows, cols);

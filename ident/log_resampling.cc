@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "ident/error.h"
 #include "ident/huge_pages.h"
@@ -205,7 +206,8 @@ UniformSegments ResampleUniformly(JointLog log,
   clock.sample_period = h;
   if (!clock.resampled && starts.size() == 2) {
     // Exactly as logged: the mean step (equal to the median to 1e-6).
-    clock.sample_period = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
+    clock.sample_period =
+        (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
     out.segments.push_back(std::move(log));
     out.noise_variance_factor.push_back(1.0);
     return out;

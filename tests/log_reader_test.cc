@@ -182,7 +182,8 @@ TEST_F(LogReaderTest, ReadsAllWhateverTheFirstCapacity) {
     EXPECT_EQ(all.t, block.t);
     EXPECT_EQ(all.q, block.q);
     EXPECT_EQ(all.tau, block.tau);
-    EXPECT_EQ(all.qd.size(), 0);
+    EXPECT_EQ(all.qd.rows(), 0);
+    EXPECT_EQ(all.qd.cols(), 2);
   }
   LogReader reader(path, planar2_);
   EXPECT_EQ(reader.RowsLeftAtMost(), 1002);
