@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <new>
@@ -103,24 +104,6 @@ std::string Unquote(const std::string& name) {
   return out;
 }
 
-// Splits one CSV line into fields (no quoting in data rows: logs are
-// numbers).
-void Split(std::string_view line,
-           char delimiter,
-           std::vector<std::string_view>* fields) {
-  fields->clear();
-  // find() is memchr: a field of tens of bytes is skipped in a few steps.
-  for (size_t start = 0;;) {
-    const size_t at = line.find(delimiter, start);
-    if (at == std::string_view::npos) {
-      fields->push_back(line.substr(start));
-      return;
-    }
-    fields->push_back(line.substr(start, at - start));
-    start = at + 1;
-  }
-}
-
 // Splits a header line, where names may be quoted (and hold delimiters).
 std::vector<std::string> SplitHeader(const std::string& line, char delimiter) {
   std::vector<std::string> names;
@@ -205,6 +188,10 @@ struct LogReader::File {
   std::unique_ptr<LineReader> lines;
   std::string text;  // the header line
   std::vector<std::string_view> fields;  // views into the current line
+  // Per column: whether it holds a number (not skipped, not a joint name),
+  // and the number read while splitting, where that read the whole field.
+  std::vector<char> numeric, parsed;
+  std::vector<double> values;
 
   // Reads the next data line into fields; false at the end of the file.
   // Blank lines are allowed at the end only.
@@ -234,7 +221,7 @@ struct LogReader::File {
       return false;
     }
     const bool truncated = !terminated;  // the last line lacks its newline
-    Split(current, delimiter, &fields);
+    SplitAndParse(current);
     if (fields.size() != names.size()) {
       IDENT_THROW_UNLESS(!truncated,
                          path,
@@ -270,9 +257,54 @@ struct LogReader::File {
 
   double Cell(size_t c) const {
     double value = 0.0;
-    if (!ParseDouble(fields[c], &value)) BadCell(c, "a number");
+    if (c < parsed.size() && parsed[c]) {
+      value = values[c];
+    } else if (!ParseDouble(fields[c], &value)) {
+      BadCell(c, "a number");
+    }
     if (!std::isfinite(value)) BadCell(c, "a finite number");
     return value;
+  }
+
+  // The line split into fields at the delimiter, and in the same pass the number of each
+  // column that holds one: a field that from_chars reads to its end is
+  // what ParseDouble would read (no blanks or '+' to trim), so its value
+  // is kept and the field is not scanned twice. Any other field is found
+  // with memchr and left to Cell, which parses it as before or names it.
+  void SplitAndParse(std::string_view line) {
+    const size_t n = columns.size();
+    if (numeric.size() != n) {
+      // Only where the delimiter cannot be read as part of a number.
+      const bool plain =
+          delimiter != '\0' && std::strchr(",;|\t ", delimiter) != nullptr;
+      numeric.resize(n);
+      for (size_t c = 0; c < n; ++c) {
+        numeric[c] = plain && columns[c].role != Role::kSkip &&
+                     columns[c].role != Role::kJointName;
+      }
+      values.resize(n);
+      parsed.resize(n);
+    }
+    fields.clear();
+    const char* at = line.data();
+    const char* const end = at + line.size();
+    for (size_t c = 0;; ++c) {
+      const char* field_end = nullptr;
+      if (c < n && numeric[c]) {
+        const auto [stop, error] = std::from_chars(at, end, values[c]);
+        parsed[c] = error == std::errc() && (stop == end || *stop == delimiter);
+        if (parsed[c]) field_end = stop;
+      } else if (c < n) {
+        parsed[c] = false;
+      }
+      if (field_end == nullptr) {
+        const void* next = std::memchr(at, delimiter, end - at);
+        field_end = next ? static_cast<const char*>(next) : end;
+      }
+      fields.emplace_back(at, field_end - at);
+      if (field_end == end) return;
+      at = field_end + 1;
+    }
   }
 };
 

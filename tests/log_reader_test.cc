@@ -189,6 +189,32 @@ TEST_F(LogReaderTest, ReadsAllWhateverTheFirstCapacity) {
   EXPECT_EQ(reader.RowsLeftAtMost(), 1002);
 }
 
+TEST_F(LogReaderTest, ReadsPaddedSignedAndPlainCellsAlike) {
+  // The same numbers as plain cells (read while splitting) and padded,
+  // signed or CRLF-ended ones (left to the cell parser).
+  const JointLog plain = ReadJointLog(
+      WriteLog("plain.csv", "t,q1,q2,tau1,tau2\n0,1.5,-2,3e-3,4\n0.1,5,6,7,8\n"),
+      planar2_);
+  const JointLog padded = ReadJointLog(
+      WriteLog("padded.csv",
+               "t,q1,q2,tau1,tau2\r\n0, 1.5,-2 ,+3e-3,4\r\n0.1,5,6,7,\t8\r\n"),
+      planar2_);
+  EXPECT_EQ(padded.t, plain.t);
+  EXPECT_EQ(padded.q, plain.q);
+  EXPECT_EQ(padded.tau, plain.tau);
+  EXPECT_EQ(plain.tau(0, 0), 3e-3);
+  // Refused as before, naming the cell.
+  for (const char* cell : {"1e999", "nan", "1.5.2", "", "0x10"}) {
+    SCOPED_TRACE(cell);
+    const std::string path = WriteLog(
+        "bad_cell.csv", std::string("t,q1,q2,tau1,tau2\n0,1,2,3,4\n0.1,") +
+                            cell + ",2,3,4\n");
+    EXPECT_THAT([&] { ReadJointLog(path, planar2_); },
+                ::testing::ThrowsMessage<InputError>(
+                    HasSubstr(":3: column 'q1': expected a")));
+  }
+}
+
 TEST_F(LogReaderTest, SizesNoArraysBeyondWhatTheBytesCouldHold) {
   // 3 rows, then 100 000 blank lines: 100 003 lines, but 5 numbers a row
   // take at least 10 bytes, so at most 10 000 rows fit in the file.
