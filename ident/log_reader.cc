@@ -266,11 +266,12 @@ struct LogReader::File {
     return value;
   }
 
-  // The line split into fields at the delimiter, and in the same pass the number of each
-  // column that holds one: a field that from_chars reads to its end is
-  // what ParseDouble would read (no blanks or '+' to trim), so its value
-  // is kept and the field is not scanned twice. Any other field is found
-  // with memchr and left to Cell, which parses it as before or names it.
+  // The line split into fields at the delimiter and, in the same pass, the
+  // number of each column that holds one: a field that from_chars reads to
+  // its end is what ParseDouble would read (no blanks or '+' to trim), so
+  // its value is kept and the field is not scanned twice. Any other field
+  // is found with memchr and left to Cell, which parses it as before or
+  // names it.
   void SplitAndParse(std::string_view line) {
     const size_t n = columns.size();
     if (numeric.size() != n) {
