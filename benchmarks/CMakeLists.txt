@@ -24,3 +24,9 @@ target_link_libraries(long_log_writer PRIVATE excitation)
 add_executable(closed_loop_monte_carlo closed_loop_monte_carlo.cc)
 target_compile_options(closed_loop_monte_carlo PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(closed_loop_monte_carlo PRIVATE excitation)
+
+add_executable(fold_benchmark fold_benchmark.cc)
+target_compile_options(fold_benchmark PRIVATE ${IDENT_WARNINGS})
+target_link_libraries(fold_benchmark PRIVATE ident benchmark::benchmark)
+target_compile_definitions(fold_benchmark PRIVATE
+  IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

@@ -42,22 +42,45 @@ inline void Store(double* p, Quad v) {
 }
 inline double Sum(Quad v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
-// The reflection I - tau [1; x][1; x]^T applied to four neighbouring
-// columns of [R's row k; B]: the four dot products in one pass over x and
-// the four updates in another, so that each value of x is loaded once per
-// four columns. The L1 cache's load rate, not the arithmetic, bounds this
-// kernel; one column at a time loads x twice for every two flops.
-inline void ReflectFourColumns(const double* x,
-                               Eigen::Index m,
-                               double tau,
-                               double* c,
-                               Eigen::Index column_stride,
-                               double* r,
-                               Eigen::Index r_stride) {
-  double* c0 = c;
-  double* c1 = c + column_stride;
-  double* c2 = c + 2 * column_stride;
-  double* c3 = c + 3 * column_stride;
+// x / divisor four at a time: a division is exact to the last bit, so this
+// is what Eigen's x /= divisor gives, at twice its two-wide rate (the
+// divisions of the reflections' vectors took an eighth of FoldRows).
+inline void DivideInPlace(double* x, Eigen::Index m, double divisor) {
+  const Quad d = {divisor, divisor, divisor, divisor};
+  Eigen::Index i = 0;
+  for (; i + 4 <= m; i += 4) Store(x + i, Load(x + i) / d);
+  for (; i < m; ++i) x[i] /= divisor;
+}
+
+// Whether all of B is finite: 0 * b is 0 for a finite b and NaN otherwise,
+// and unlike Eigen's allFinite() the sum vectorises.
+inline bool AllFinite(const Eigen::Ref<Eigen::MatrixXd>& B) {
+  Quad zero = {0, 0, 0, 0};
+  double rest = 0.0;
+  for (Eigen::Index j = 0; j < B.cols(); ++j) {
+    const double* b = B.col(j).data();
+    Eigen::Index i = 0;
+    for (; i + 4 <= B.rows(); i += 4) zero += Load(b + i) * 0.0;
+    for (; i < B.rows(); ++i) rest += b[i] * 0.0;
+  }
+  return Sum(zero) + rest == 0.0;
+}
+
+// The reflection I - tau [1; x][1; x]^T of [R's row k; B] needs, for each
+// column c of B to its right, the dot product x.c. FoldRows takes the
+// columns four at a time: the four dot products in one pass over x, each
+// column's summed four lanes wide and then across them (Sum), so that each
+// value of x is loaded once per four columns. The L1 cache's load rate, not
+// the arithmetic, bounds these kernels.
+inline void DotFourColumns(const double* x,
+                           Eigen::Index m,
+                           const double* c,
+                           Eigen::Index column_stride,
+                           double* d) {
+  const double* c0 = c;
+  const double* c1 = c + column_stride;
+  const double* c2 = c + 2 * column_stride;
+  const double* c3 = c + 3 * column_stride;
   Quad s0 = {0, 0, 0, 0}, s1 = s0, s2 = s0, s3 = s0;
   Eigen::Index i = 0;
   for (; i + 4 <= m; i += 4) {
@@ -67,35 +90,81 @@ inline void ReflectFourColumns(const double* x,
     s2 += xi * Load(c2 + i);
     s3 += xi * Load(c3 + i);
   }
-  const Eigen::Index whole = i;
-  double d0 = Sum(s0), d1 = Sum(s1), d2 = Sum(s2), d3 = Sum(s3);
+  d[0] = Sum(s0), d[1] = Sum(s1), d[2] = Sum(s2), d[3] = Sum(s3);
   for (; i < m; ++i) {
-    d0 += x[i] * c0[i];
-    d1 += x[i] * c1[i];
-    d2 += x[i] * c2[i];
-    d3 += x[i] * c3[i];
+    d[0] += x[i] * c0[i];
+    d[1] += x[i] * c1[i];
+    d[2] += x[i] * c2[i];
+    d[3] += x[i] * c3[i];
   }
-  const double w0 = tau * (r[0] + d0), w1 = tau * (r[r_stride] + d1),
-               w2 = tau * (r[2 * r_stride] + d2),
-               w3 = tau * (r[3 * r_stride] + d3);
+}
+
+// Reflection k applied to four neighbouring columns, given their dot
+// products d with its x, and in the same pass over the updated values
+// their dot products with the next reflection's x_next (written to d; none
+// when x_next is null). Each value is computed as by a pass of its own,
+// in the same order, so the results are those of DotFourColumns on the
+// updated columns: the fusion only saves the second pass's loads.
+inline void ReflectFourColumns(const double* x,
+                               Eigen::Index m,
+                               double tau,
+                               const double* x_next,
+                               double* c,
+                               Eigen::Index column_stride,
+                               double* r,
+                               Eigen::Index r_stride,
+                               double* d) {
+  double* c0 = c;
+  double* c1 = c + column_stride;
+  double* c2 = c + 2 * column_stride;
+  double* c3 = c + 3 * column_stride;
+  const double w0 = tau * (r[0] + d[0]), w1 = tau * (r[r_stride] + d[1]),
+               w2 = tau * (r[2 * r_stride] + d[2]),
+               w3 = tau * (r[3 * r_stride] + d[3]);
   r[0] -= w0;
   r[r_stride] -= w1;
   r[2 * r_stride] -= w2;
   r[3 * r_stride] -= w3;
   const Quad v0 = {w0, w0, w0, w0}, v1 = {w1, w1, w1, w1},
              v2 = {w2, w2, w2, w2}, v3 = {w3, w3, w3, w3};
-  for (i = 0; i < whole; i += 4) {
-    const Quad xi = Load(x + i);
-    Store(c0 + i, Load(c0 + i) - v0 * xi);
-    Store(c1 + i, Load(c1 + i) - v1 * xi);
-    Store(c2 + i, Load(c2 + i) - v2 * xi);
-    Store(c3 + i, Load(c3 + i) - v3 * xi);
+  Eigen::Index i = 0;
+  if (x_next == nullptr) {
+    for (; i + 4 <= m; i += 4) {
+      const Quad xi = Load(x + i);
+      Store(c0 + i, Load(c0 + i) - v0 * xi);
+      Store(c1 + i, Load(c1 + i) - v1 * xi);
+      Store(c2 + i, Load(c2 + i) - v2 * xi);
+      Store(c3 + i, Load(c3 + i) - v3 * xi);
+    }
+  } else {
+    Quad s0 = {0, 0, 0, 0}, s1 = s0, s2 = s0, s3 = s0;
+    for (; i + 4 <= m; i += 4) {
+      const Quad xi = Load(x + i), ni = Load(x_next + i);
+      const Quad u0 = Load(c0 + i) - v0 * xi, u1 = Load(c1 + i) - v1 * xi,
+                 u2 = Load(c2 + i) - v2 * xi, u3 = Load(c3 + i) - v3 * xi;
+      Store(c0 + i, u0);
+      Store(c1 + i, u1);
+      Store(c2 + i, u2);
+      Store(c3 + i, u3);
+      s0 += ni * u0;
+      s1 += ni * u1;
+      s2 += ni * u2;
+      s3 += ni * u3;
+    }
+    d[0] = Sum(s0), d[1] = Sum(s1), d[2] = Sum(s2), d[3] = Sum(s3);
   }
+  for (Eigen::Index t = i; t < m; ++t) {
+    c0[t] -= w0 * x[t];
+    c1[t] -= w1 * x[t];
+    c2[t] -= w2 * x[t];
+    c3[t] -= w3 * x[t];
+  }
+  if (x_next == nullptr) return;
   for (; i < m; ++i) {
-    c0[i] -= w0 * x[i];
-    c1[i] -= w1 * x[i];
-    c2[i] -= w2 * x[i];
-    c3[i] -= w3 * x[i];
+    d[0] += x_next[i] * c0[i];
+    d[1] += x_next[i] * c1[i];
+    d[2] += x_next[i] * c2[i];
+    d[3] += x_next[i] * c3[i];
   }
 }
 
@@ -123,14 +192,14 @@ void StreamingLeastSquares::AddFactor(const StreamingLeastSquares& other) {
   FoldRows(chunk_, other.rows_);
 }
 
-// Also compiled for AVX2, which takes the four-wide kernel in one register.
+// Also compiled for AVX2, which takes the four-wide kernels in one register.
 IDENT_ALSO_FOR_AVX2
 void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
                                      Eigen::Index represented_rows) {
   IDENT_DEMAND(B.cols() == P_ + 1);
   rows_ += represented_rows >= 0 ? represented_rows : B.rows();
   if (B.rows() == 0 || !finite_) return;
-  if (!B.allFinite()) {
+  if (!AllFinite(B)) {
     finite_ = false;
     return;
   }
@@ -138,33 +207,73 @@ void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
   // R with the rows of B only (R's rows below k are zero in column k), so
   // it costs 4 m (P+1-k) flops instead of touching all P+1+m rows. The
   // reflections follow Eigen's makeHouseholder convention, so R, signs
-  // included, is that of a HouseholderQR of the stacked matrix. Each is
-  // applied column by column, a dot product and an update of the same m
-  // values: with m of tens, B stays in the L1 cache (a compact-WY blocked
-  // form measured no faster at these sizes).
-  const Eigen::Index q = P_ + 1, m = B.rows();
+  // included, is that of a HouseholderQR of the stacked matrix. With m of
+  // tens, B stays in the L1 cache (a compact-WY blocked form measured no
+  // faster at these sizes).
+  //
+  // Each reflection is applied to a column as a dot product with x and an
+  // update of the same m values. Column k+1 is updated first, which gives
+  // reflection k+1; the other columns' updates then also take their dot
+  // products with it, so each reflection passes over the columns once.
+  const Eigen::Index q = P_ + 1, m = B.rows(), stride = B.outerStride();
   using Column = Eigen::Map<Eigen::VectorXd>;
-  for (Eigen::Index k = 0; k < q; ++k) {
+  dots_.resize(q);
+  // Reflection k from column k (after the reflections before it), its x
+  // in place of the column; false, and no reflection, when it is zero.
+  const auto reflection = [&](Eigen::Index k, double* tau) {
     Column x(B.col(k).data(), m);
     const double tail = x.squaredNorm();
-    if (tail <= std::numeric_limits<double>::min()) continue;
+    if (tail <= std::numeric_limits<double>::min()) return false;
     const double alpha = R_(k, k);
     double beta = std::sqrt(alpha * alpha + tail);
     if (alpha >= 0) beta = -beta;
-    const double tau = (beta - alpha) / beta;
-    x /= alpha - beta;
+    *tau = (beta - alpha) / beta;
+    DivideInPlace(x.data(), m, alpha - beta);
     R_(k, k) = beta;
-    Eigen::Index j = k + 1;
+    return true;
+  };
+  double tau = 0.0;
+  bool reflects = reflection(0, &tau);
+  bool dots_known = false;  // dots_(j) = x_k.c_j for j > k
+  for (Eigen::Index k = 0; k + 1 < q; ++k) {
+    if (!reflects) {
+      reflects = reflection(k + 1, &tau);
+      dots_known = false;
+      continue;
+    }
+    const Column x(B.col(k).data(), m);
+    if (!dots_known) {
+      // Four columns at a time from k+1, the last (q-k-1) % 4 one by one,
+      // as the fused pass below groups them.
+      Eigen::Index j = k + 1;
+      for (; j + 4 <= q; j += 4) {
+        DotFourColumns(x.data(), m, &B(0, j), stride, &dots_(j));
+      }
+      for (; j < q; ++j) dots_(j) = x.dot(B.col(j));
+    }
+    {
+      const double w = tau * (R_(k, k + 1) + dots_(k + 1));
+      R_(k, k + 1) -= w;
+      B.col(k + 1) -= w * x;
+    }
+    double tau_next = 0.0;
+    const bool next_reflects = reflection(k + 1, &tau_next);
+    const double* x_next = next_reflects ? &B(0, k + 1) : nullptr;
+    Eigen::Index j = k + 2;
     for (; j + 4 <= q; j += 4) {
-      ReflectFourColumns(x.data(), m, tau, &B(0, j), B.outerStride(),
-                         &R_(k, j), R_.outerStride());
+      ReflectFourColumns(x.data(), m, tau, x_next, &B(0, j), stride,
+                         &R_(k, j), R_.outerStride(), &dots_(j));
     }
     for (; j < q; ++j) {
       Column c(B.col(j).data(), m);
-      const double w = tau * (R_(k, j) + x.dot(c));
+      const double w = tau * (R_(k, j) + dots_(j));
       R_(k, j) -= w;
       c -= w * x;
+      if (next_reflects) dots_(j) = Column(B.col(k + 1).data(), m).dot(c);
     }
+    tau = tau_next;
+    reflects = next_reflects;
+    dots_known = next_reflects;
   }
 }
 

@@ -69,6 +69,7 @@ class StreamingLeastSquares {
   Eigen::Index rows_ = 0;
   bool finite_ = true;
   Eigen::MatrixXd chunk_;  // rows being folded in (AddRows)
+  Eigen::VectorXd dots_;   // FoldRows' dot products of a reflection
 };
 
 /// How well a fit explains torques stacked sample-major (row i belongs to
