@@ -1,4 +1,5 @@
 add_library(ident
+  all_finite.cc
   atomic_file.cc
   capsule.cc
   mesh_bounds.cc

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "ident/all_finite.h"
 #include "ident/error.h"
 
 namespace ident {
@@ -30,10 +31,8 @@ const Eigen::MatrixXd& SampleRegressor::Compute(const JointLog& log,
   qd_ = log.qd.row(s).transpose();
   qdd_ = log.qdd.row(s).transpose();
   ComputeRegressor(model_, q_, qd_, qdd_, &ws_, Y_);
-  // Finite states can still overflow the regressor (qd^2 of 1e200). The
-  // sum of 0 * y is 0 unless some y is infinite or NaN, and unlike
-  // allFinite() it vectorises (this runs for every sample of a log).
-  IDENT_THROW_UNLESS((Y_.array() * 0.0).sum() == 0.0,
+  // Finite states can still overflow the regressor (qd^2 of 1e200).
+  IDENT_THROW_UNLESS(AllFinite(Y_.data(), Y_.size()),
                      "log: sample at t = ",
                      log.t(s),
                      " s: expected states whose regressor is finite, got ",

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ident/all_finite.h"
 #include "ident/avx2_clone.h"
 #include "ident/dense_svd.h"
 #include "ident/error.h"
@@ -52,18 +53,11 @@ inline void DivideInPlace(double* x, Eigen::Index m, double divisor) {
   for (; i < m; ++i) x[i] /= divisor;
 }
 
-// Whether all of B is finite: 0 * b is 0 for a finite b and NaN otherwise,
-// and unlike Eigen's allFinite() the sum vectorises.
-inline bool AllFinite(const Eigen::Ref<Eigen::MatrixXd>& B) {
-  Quad zero = {0, 0, 0, 0};
-  double rest = 0.0;
+inline bool AllFiniteColumns(const Eigen::Ref<Eigen::MatrixXd>& B) {
   for (Eigen::Index j = 0; j < B.cols(); ++j) {
-    const double* b = B.col(j).data();
-    Eigen::Index i = 0;
-    for (; i + 4 <= B.rows(); i += 4) zero += Load(b + i) * 0.0;
-    for (; i < B.rows(); ++i) rest += b[i] * 0.0;
+    if (!internal::AllFinite(B.col(j).data(), B.rows())) return false;
   }
-  return Sum(zero) + rest == 0.0;
+  return true;
 }
 
 // The reflection I - tau [1; x][1; x]^T of [R's row k; B] needs, for each
@@ -199,7 +193,7 @@ void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
   IDENT_DEMAND(B.cols() == P_ + 1);
   rows_ += represented_rows >= 0 ? represented_rows : B.rows();
   if (B.rows() == 0 || !finite_) return;
-  if (!AllFinite(B)) {
+  if (!AllFiniteColumns(B)) {
     finite_ = false;
     return;
   }

@@ -9,6 +9,7 @@
 #include <map>
 #include <new>
 
+#include "ident/all_finite.h"
 #include "ident/error.h"
 #include "ident/huge_pages.h"
 #include "ident/input_file.h"
@@ -707,6 +708,20 @@ Eigen::Index LogReader::ReadRows(Eigen::Index first,
   }
   ConvertToJointSide(log, first, rows);
   // Scales, degrees and the transmission can overflow what was finite.
+  // Checked a column at a time (contiguous), then row by row for the line
+  // to name.
+  const auto finite_rows = [&](const Eigen::MatrixXd& values) {
+    for (Eigen::Index c = 0; c < values.cols(); ++c) {
+      if (!internal::AllFinite(&values(first, c), rows)) return false;
+    }
+    return true;
+  };
+  if (rows > 0 && finite_rows(log->q) &&
+      (!has_velocity_ || finite_rows(log->qd)) &&
+      (!has_acceleration_ || finite_rows(log->qdd)) &&
+      (!has_torque_ || finite_rows(log->tau))) {
+    return rows;
+  }
   for (Eigen::Index r = first; r < first + rows; ++r) {
     const bool finite =
         log->q.row(r).allFinite() &&
