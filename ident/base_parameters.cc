@@ -47,12 +47,20 @@ std::string Combination(const Eigen::RowVectorXd& k,
 
 // Rank and span cross-check with SuiteSparseQR on the sparse W (the
 // regressor's block triangular zeros make it genuinely sparse).
+// The span is compared on R, the triangular factor of Ws's columns in
+// the order `position` gives (Ws.col(j) = Q R.col(position[j]) with Q's
+// columns orthonormal: the same ranks at P rows instead of W's).
 void CrossCheckWithSpqr(const Eigen::MatrixXd& Ws,
+                        const Eigen::MatrixXd& R,
+                        const std::vector<int>& position,
                         const std::vector<int>& independent,
                         double tolerance,
                         BaseParameters* base) {
-  const Eigen::SparseMatrix<double> S = Ws.sparseView(0.0, 0.0);
-  Eigen::SPQR<Eigen::SparseMatrix<double>> spqr;
+  // In SPQR's own index type: no conversion inside it.
+  using Sparse =
+      Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
+  const Sparse S = Ws.sparseView(0.0, 0.0);
+  Eigen::SPQR<Sparse> spqr;
   // SPQR treats columns with norm below the threshold as dependent; the
   // columns are unit-scaled, so this is the same relative tolerance.
   spqr.setPivotThreshold(tolerance * std::sqrt(double(Ws.rows())));
@@ -65,12 +73,12 @@ void CrossCheckWithSpqr(const Eigen::MatrixXd& Ws,
   // indices are read (ASan found the dangling reference).
   const auto permutation = spqr.colsPermutation();
   const auto& perm = permutation.indices();
-  Eigen::MatrixXd both(Ws.rows(), independent.size() + base->rank_spqr);
+  Eigen::MatrixXd both(R.rows(), independent.size() + base->rank_spqr);
   for (size_t k = 0; k < independent.size(); ++k) {
-    both.col(k) = Ws.col(independent[k]);
+    both.col(k) = R.col(position[independent[k]]);
   }
   for (int k = 0; k < base->rank_spqr; ++k) {
-    both.col(independent.size() + k) = Ws.col(perm(k));
+    both.col(independent.size() + k) = R.col(position[perm(k)]);
   }
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(both);
   qr.setThreshold(tolerance);
@@ -248,7 +256,7 @@ BaseParameters BaseParametersFromObservations(
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(R);
     qr.setThreshold(tolerance);
     base.rank_pivoted_qr = static_cast<int>(qr.rank());
-    CrossCheckWithSpqr(Ws, base.independent, tolerance, &base);
+    CrossCheckWithSpqr(Ws, R, position, base.independent, tolerance, &base);
   } else {
     base.rank_pivoted_qr = base.rank_spqr = -1;
   }

@@ -62,103 +62,81 @@ inline bool AllFiniteColumns(const Eigen::Ref<Eigen::MatrixXd>& B) {
 
 // The reflection I - tau [1; x][1; x]^T of [R's row k; B] needs, for each
 // column c of B to its right, the dot product x.c. FoldRows takes the
-// columns four at a time: the four dot products in one pass over x, each
-// column's summed four lanes wide and then across them (Sum), so that each
-// value of x is loaded once per four columns. The L1 cache's load rate, not
-// the arithmetic, bounds these kernels.
-inline void DotFourColumns(const double* x,
-                           Eigen::Index m,
-                           const double* c,
-                           Eigen::Index column_stride,
-                           double* d) {
-  const double* c0 = c;
-  const double* c1 = c + column_stride;
-  const double* c2 = c + 2 * column_stride;
-  const double* c3 = c + 3 * column_stride;
-  Quad s0 = {0, 0, 0, 0}, s1 = s0, s2 = s0, s3 = s0;
+// columns up to four at a time: their dot products in one pass over x,
+// each column's summed four lanes wide and then across them (Sum), so that
+// each value of x is loaded once per four columns. The L1 cache's load
+// rate, not the arithmetic, bounds these kernels.
+template <int N>
+inline void DotColumns(const double* x,
+                       Eigen::Index m,
+                       const double* c,
+                       Eigen::Index column_stride,
+                       double* d) {
+  Quad s[N];
+  for (int l = 0; l < N; ++l) s[l] = Quad{0, 0, 0, 0};
   Eigen::Index i = 0;
   for (; i + 4 <= m; i += 4) {
     const Quad xi = Load(x + i);
-    s0 += xi * Load(c0 + i);
-    s1 += xi * Load(c1 + i);
-    s2 += xi * Load(c2 + i);
-    s3 += xi * Load(c3 + i);
+    for (int l = 0; l < N; ++l) s[l] += xi * Load(c + l * column_stride + i);
   }
-  d[0] = Sum(s0), d[1] = Sum(s1), d[2] = Sum(s2), d[3] = Sum(s3);
+  for (int l = 0; l < N; ++l) d[l] = Sum(s[l]);
   for (; i < m; ++i) {
-    d[0] += x[i] * c0[i];
-    d[1] += x[i] * c1[i];
-    d[2] += x[i] * c2[i];
-    d[3] += x[i] * c3[i];
+    for (int l = 0; l < N; ++l) d[l] += x[i] * c[l * column_stride + i];
   }
 }
 
-// Reflection k applied to four neighbouring columns, given their dot
+// Reflection k applied to up to four neighbouring columns, given their dot
 // products d with its x, and in the same pass over the updated values
 // their dot products with the next reflection's x_next (written to d; none
 // when x_next is null). Each value is computed as by a pass of its own,
-// in the same order, so the results are those of DotFourColumns on the
+// in the same order, so the results are those of DotColumns on the
 // updated columns: the fusion only saves the second pass's loads.
-inline void ReflectFourColumns(const double* x,
-                               Eigen::Index m,
-                               double tau,
-                               const double* x_next,
-                               double* c,
-                               Eigen::Index column_stride,
-                               double* r,
-                               Eigen::Index r_stride,
-                               double* d) {
-  double* c0 = c;
-  double* c1 = c + column_stride;
-  double* c2 = c + 2 * column_stride;
-  double* c3 = c + 3 * column_stride;
-  const double w0 = tau * (r[0] + d[0]), w1 = tau * (r[r_stride] + d[1]),
-               w2 = tau * (r[2 * r_stride] + d[2]),
-               w3 = tau * (r[3 * r_stride] + d[3]);
-  r[0] -= w0;
-  r[r_stride] -= w1;
-  r[2 * r_stride] -= w2;
-  r[3 * r_stride] -= w3;
-  const Quad v0 = {w0, w0, w0, w0}, v1 = {w1, w1, w1, w1},
-             v2 = {w2, w2, w2, w2}, v3 = {w3, w3, w3, w3};
+template <int N>
+inline void ReflectColumns(const double* x,
+                           Eigen::Index m,
+                           double tau,
+                           const double* x_next,
+                           double* c,
+                           Eigen::Index column_stride,
+                           double* r,
+                           Eigen::Index r_stride,
+                           double* d) {
+  double w[N];
+  Quad v[N];
+  for (int l = 0; l < N; ++l) {
+    w[l] = tau * (r[l * r_stride] + d[l]);
+    r[l * r_stride] -= w[l];
+    v[l] = Quad{w[l], w[l], w[l], w[l]};
+  }
   Eigen::Index i = 0;
   if (x_next == nullptr) {
     for (; i + 4 <= m; i += 4) {
       const Quad xi = Load(x + i);
-      Store(c0 + i, Load(c0 + i) - v0 * xi);
-      Store(c1 + i, Load(c1 + i) - v1 * xi);
-      Store(c2 + i, Load(c2 + i) - v2 * xi);
-      Store(c3 + i, Load(c3 + i) - v3 * xi);
+      for (int l = 0; l < N; ++l) {
+        double* cl = c + l * column_stride + i;
+        Store(cl, Load(cl) - v[l] * xi);
+      }
     }
   } else {
-    Quad s0 = {0, 0, 0, 0}, s1 = s0, s2 = s0, s3 = s0;
+    Quad s[N];
+    for (int l = 0; l < N; ++l) s[l] = Quad{0, 0, 0, 0};
     for (; i + 4 <= m; i += 4) {
       const Quad xi = Load(x + i), ni = Load(x_next + i);
-      const Quad u0 = Load(c0 + i) - v0 * xi, u1 = Load(c1 + i) - v1 * xi,
-                 u2 = Load(c2 + i) - v2 * xi, u3 = Load(c3 + i) - v3 * xi;
-      Store(c0 + i, u0);
-      Store(c1 + i, u1);
-      Store(c2 + i, u2);
-      Store(c3 + i, u3);
-      s0 += ni * u0;
-      s1 += ni * u1;
-      s2 += ni * u2;
-      s3 += ni * u3;
+      for (int l = 0; l < N; ++l) {
+        double* cl = c + l * column_stride + i;
+        const Quad u = Load(cl) - v[l] * xi;
+        Store(cl, u);
+        s[l] += ni * u;
+      }
     }
-    d[0] = Sum(s0), d[1] = Sum(s1), d[2] = Sum(s2), d[3] = Sum(s3);
+    for (int l = 0; l < N; ++l) d[l] = Sum(s[l]);
   }
   for (Eigen::Index t = i; t < m; ++t) {
-    c0[t] -= w0 * x[t];
-    c1[t] -= w1 * x[t];
-    c2[t] -= w2 * x[t];
-    c3[t] -= w3 * x[t];
+    for (int l = 0; l < N; ++l) c[l * column_stride + t] -= w[l] * x[t];
   }
   if (x_next == nullptr) return;
   for (; i < m; ++i) {
-    d[0] += x_next[i] * c0[i];
-    d[1] += x_next[i] * c1[i];
-    d[2] += x_next[i] * c2[i];
-    d[3] += x_next[i] * c3[i];
+    for (int l = 0; l < N; ++l) d[l] += x_next[i] * c[l * column_stride + i];
   }
 }
 
@@ -241,7 +219,7 @@ void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
       // as the fused pass below groups them.
       Eigen::Index j = k + 1;
       for (; j + 4 <= q; j += 4) {
-        DotFourColumns(x.data(), m, &B(0, j), stride, &dots_(j));
+        DotColumns<4>(x.data(), m, &B(0, j), stride, &dots_(j));
       }
       for (; j < q; ++j) dots_(j) = x.dot(B.col(j));
     }
@@ -255,7 +233,7 @@ void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
     const double* x_next = next_reflects ? &B(0, k + 1) : nullptr;
     Eigen::Index j = k + 2;
     for (; j + 4 <= q; j += 4) {
-      ReflectFourColumns(x.data(), m, tau, x_next, &B(0, j), stride,
+      ReflectColumns<4>(x.data(), m, tau, x_next, &B(0, j), stride,
                          &R_(k, j), R_.outerStride(), &dots_(j));
     }
     for (; j < q; ++j) {

@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,9 +28,13 @@ class LineReader {
   std::string path_;
   std::size_t max_bytes_;
   std::ifstream in_;
-  std::vector<char> buffer_;
+  // max_bytes plus a chunk, not initialised: its pages are touched only as
+  // reads fill them.
+  std::unique_ptr<char[]> buffer_;
+  std::size_t capacity_;
   std::size_t begin_ = 0, end_ = 0;  // unread bytes of buffer_
   bool at_end_ = false;              // the file has no more bytes
+  bool read_before_ = false;          // the first read is a short one
 };
 
 /// The lines of a regular file (a last line without its newline counts),

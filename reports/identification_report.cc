@@ -1,5 +1,6 @@
 #include "reports/identification_report.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -9,6 +10,17 @@
 
 namespace ident {
 namespace {
+
+// A chart coordinate as "%.1f" prints it. to_chars gives the same digits
+// (both round exactly) without snprintf's cost, which took most of the
+// report's time with a chart point for each of thousands of samples.
+void AppendCoordinate(double value, std::string* out) {
+  char buffer[64];
+  const auto end = std::to_chars(buffer, buffer + sizeof buffer, value,
+                                 std::chars_format::fixed, 1)
+                       .ptr;
+  out->append(buffer, end);
+}
 
 // One SVG line chart of several series over x.
 std::string LineChart(const std::string& title,
@@ -47,10 +59,14 @@ std::string LineChart(const std::string& title,
   for (size_t s = 0; s < series.size(); ++s) {
     out << "<polyline fill='none' stroke-width='1' stroke='" << colors[s]
         << "' points='";
+    std::string points;
     for (size_t k = 0; k < x.size() && k < series[s].size(); ++k) {
-      out << FormatNumber("%.1f", px(x[k])) << "," << FormatNumber("%.1f", py(series[s][k]))
-          << " ";
+      AppendCoordinate(px(x[k]), &points);
+      points += ',';
+      AppendCoordinate(py(series[s][k]), &points);
+      points += ' ';
     }
+    out << points;
     out << "'/><text x='" << W - R - 160 + 80 * s << "' y='16' font-size='11' "
         << "fill='" << colors[s] << "'>" << HtmlEscape(labels[s]) << "</text>";
   }
