@@ -5,6 +5,8 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <future>
 #include <iomanip>
 #include <random>
 #include <sstream>
@@ -45,17 +47,17 @@ std::string Combination(const Eigen::RowVectorXd& k,
   return s;
 }
 
-// Rank and span cross-check with SuiteSparseQR on the sparse W (the
-// regressor's block triangular zeros make it genuinely sparse).
-// The span is compared on R, the triangular factor of Ws's columns in
-// the order `position` gives (Ws.col(j) = Q R.col(position[j]) with Q's
-// columns orthonormal: the same ranks at P rows instead of W's).
-void CrossCheckWithSpqr(const Eigen::MatrixXd& Ws,
-                        const Eigen::MatrixXd& R,
-                        const std::vector<int>& position,
-                        const std::vector<int>& independent,
-                        double tolerance,
-                        BaseParameters* base) {
+// SuiteSparseQR's rank of the sparse Ws (the regressor's block triangular
+// zeros make it genuinely sparse) and the columns it leads with: the
+// cross-check of our rank and span. It takes longer than the rest of
+// BaseParametersFromObservations together, so it runs on a thread of its
+// own meanwhile.
+struct SpqrColumns {
+  int rank = -1;  // -1 when SPQR failed
+  std::vector<int> leading;
+};
+
+SpqrColumns SpqrRankAndColumns(const Eigen::MatrixXd& Ws, double tolerance) {
   // In SPQR's own index type: no conversion inside it.
   using Sparse =
       Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
@@ -65,20 +67,37 @@ void CrossCheckWithSpqr(const Eigen::MatrixXd& Ws,
   // columns are unit-scaled, so this is the same relative tolerance.
   spqr.setPivotThreshold(tolerance * std::sqrt(double(Ws.rows())));
   spqr.compute(S);
-  base->rank_spqr = spqr.info() == Eigen::Success ? spqr.rank() : -1;
-  if (base->rank_spqr < 0) return;
-  // Same span: SPQR's leading columns together with ours still have the
-  // common rank.
+  SpqrColumns columns;
+  if (spqr.info() != Eigen::Success) return columns;
+  columns.rank = static_cast<int>(spqr.rank());
   // colsPermutation() returns a Map by value: keep it alive while its
   // indices are read (ASan found the dangling reference).
   const auto permutation = spqr.colsPermutation();
   const auto& perm = permutation.indices();
-  Eigen::MatrixXd both(R.rows(), independent.size() + base->rank_spqr);
+  for (int k = 0; k < columns.rank; ++k) {
+    columns.leading.push_back(static_cast<int>(perm(k)));
+  }
+  return columns;
+}
+
+// Same span: SPQR's leading columns together with ours still have the
+// common rank. Compared on R, the triangular factor of Ws's columns in
+// the order `position` gives (Ws.col(j) = Q R.col(position[j]) with Q's
+// columns orthonormal: the same ranks at P rows instead of W's).
+void CrossCheckWithSpqr(const SpqrColumns& spqr,
+                        const Eigen::MatrixXd& R,
+                        const std::vector<int>& position,
+                        const std::vector<int>& independent,
+                        double tolerance,
+                        BaseParameters* base) {
+  base->rank_spqr = spqr.rank;
+  if (spqr.rank < 0) return;
+  Eigen::MatrixXd both(R.rows(), independent.size() + spqr.leading.size());
   for (size_t k = 0; k < independent.size(); ++k) {
     both.col(k) = R.col(position[independent[k]]);
   }
-  for (int k = 0; k < base->rank_spqr; ++k) {
-    both.col(independent.size() + k) = R.col(position[perm(k)]);
+  for (size_t k = 0; k < spqr.leading.size(); ++k) {
+    both.col(independent.size() + k) = R.col(position[spqr.leading[k]]);
   }
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(both);
   qr.setThreshold(tolerance);
@@ -132,6 +151,12 @@ BaseParameters BaseParametersFromObservations(
     } else {
       Ws.col(j).setZero();
     }
+  }
+
+  std::future<SpqrColumns> spqr;
+  if (P <= kMaxCrossCheckedParameters) {
+    spqr = std::async(std::launch::async, SpqrRankAndColumns, std::cref(Ws),
+                      tolerance);
   }
 
   // Greedy selection in order of preference: keep a column when its
@@ -256,7 +281,8 @@ BaseParameters BaseParametersFromObservations(
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(R);
     qr.setThreshold(tolerance);
     base.rank_pivoted_qr = static_cast<int>(qr.rank());
-    CrossCheckWithSpqr(Ws, R, position, base.independent, tolerance, &base);
+    CrossCheckWithSpqr(spqr.get(), R, position, base.independent, tolerance,
+                       &base);
   } else {
     base.rank_pivoted_qr = base.rank_spqr = -1;
   }
