@@ -13,7 +13,7 @@ SampleRegressor::SampleRegressor(const RobotModel& model,
     : model_(model),
       base_(base),
       ws_(model),
-      Y_(model.num_joints(), model.num_parameters()),
+      Y_(Eigen::MatrixXd::Zero(model.num_joints(), model.num_parameters())),
       q_(model.num_joints()),
       qd_(model.num_joints()),
       qdd_(model.num_joints()) {
@@ -23,21 +23,31 @@ SampleRegressor::SampleRegressor(const RobotModel& model,
   }
 }
 
-const Eigen::MatrixXd& SampleRegressor::Compute(const JointLog& log,
-                                                Eigen::Index s) {
+const Eigen::MatrixXd& SampleRegressor::ComputeUnchecked(const JointLog& log,
+                                                         Eigen::Index s) {
   // The log's rows are strided: copied once here, rather than into a
   // temporary allocated per sample by the regressor's Ref arguments.
   q_ = log.q.row(s).transpose();
   qd_ = log.qd.row(s).transpose();
   qdd_ = log.qdd.row(s).transpose();
-  ComputeRegressor(model_, q_, qd_, qdd_, &ws_, Y_);
-  // Finite states can still overflow the regressor (qd^2 of 1e200).
-  IDENT_THROW_UNLESS(AllFinite(Y_.data(), Y_.size()),
-                     "log: sample at t = ",
-                     log.t(s),
-                     " s: expected states whose regressor is finite, got ",
-                     "an overflow (|q|, |qd| or |qdd| too large)");
+  ComputeRegressorOverZeros(model_, q_, qd_, qdd_, &ws_, Y_);
   return Y_;
+}
+
+const Eigen::MatrixXd& SampleRegressor::Compute(const JointLog& log,
+                                                Eigen::Index s) {
+  ComputeUnchecked(log, s);
+  // Finite states can still overflow the regressor (qd^2 of 1e200).
+  if (!AllFinite(Y_.data(), Y_.size())) ThrowOverflow(log, s);
+  return Y_;
+}
+
+void SampleRegressor::ThrowOverflow(const JointLog& log, Eigen::Index s) {
+  internal::ThrowInputError(internal::StrCat(
+      "log: sample at t = ",
+      log.t(s),
+      " s: expected states whose regressor is finite, got ",
+      "an overflow (|q|, |qd| or |qdd| too large)"));
 }
 
 std::vector<std::vector<int>> ActiveColumns(const RobotModel& model,
@@ -127,7 +137,7 @@ void JointFactors::AddSamples(const JointLog& samples,
   for (Eigen::Index first = 0; first < m; first += kChunk) {
     const Eigen::Index count = std::min(kChunk, m - first);
     for (Eigen::Index s = 0; s < count; ++s) {
-      const double* y = regressor->Compute(samples, first + s).data();
+      const double* y = regressor->ComputeUnchecked(samples, first + s).data();
       for (int j = 0; j < n_; ++j) {
         double* row = chunks_[j].data() + s;
         const std::vector<Eigen::Index>& offsets = layout_.y_offsets(j);
@@ -136,6 +146,9 @@ void JointFactors::AddSamples(const JointLog& samples,
         row[(chunks_[j].cols() - 1) * kChunk] = samples.tau(first + s, j);
       }
     }
+    // The overflow check on what folds, contiguous here: Y's other
+    // entries are structural zeros, which the fold leaves out.
+    CheckChunksFinite(samples, first, count);
     FoldChunks(count);
   }
   samples_ += m;
@@ -160,6 +173,27 @@ void JointFactors::AddPacked(const Eigen::Ref<const RowBlock>& packed) {
     FoldChunks(count);
   }
   samples_ += m;
+}
+
+void JointFactors::CheckChunksFinite(const JointLog& samples,
+                                     Eigen::Index first,
+                                     Eigen::Index count) const {
+  const auto finite = [&](Eigen::Index s) {
+    for (int j = 0; j < n_; ++j) {
+      if (!chunks_[j].row(s).allFinite()) return false;
+    }
+    return true;
+  };
+  for (int j = 0; j < n_; ++j) {
+    const Eigen::MatrixXd& rows = chunks_[j];
+    for (Eigen::Index k = 0; k < rows.cols(); ++k) {
+      if (AllFinite(rows.col(k).data(), count)) continue;
+      // The first sample with a non-finite value, for the message.
+      for (Eigen::Index s = 0; s < count; ++s) {
+        if (!finite(s)) SampleRegressor::ThrowOverflow(samples, first + s);
+      }
+    }
+  }
 }
 
 void JointFactors::FoldChunks(Eigen::Index count) {

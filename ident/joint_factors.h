@@ -30,6 +30,13 @@ class SampleRegressor {
   /// @throws InputError naming the sample's time when Y overflows.
   const Eigen::MatrixXd& Compute(const JointLog& log, Eigen::Index s);
 
+  /// The same without the overflow check, for a caller that checks the
+  /// values it keeps and calls ThrowOverflow.
+  const Eigen::MatrixXd& ComputeUnchecked(const JointLog& log, Eigen::Index s);
+
+  /// The overflow error of sample s.
+  [[noreturn]] static void ThrowOverflow(const JointLog& log, Eigen::Index s);
+
   /// Sample s as rows [row*n, row*n + n) of W_b and tau in *A and *b.
   template <typename Matrix>
   void WriteBaseRows(const JointLog& log,
@@ -64,6 +71,8 @@ class SampleRegressor {
   const RobotModel& model_;
   const BaseParameters& base_;
   RegressorWorkspace ws_;
+  // Zeroed once and written only by the regressor: its structural zeros
+  // stay in place from sample to sample.
   Eigen::MatrixXd Y_;
   Eigen::VectorXd q_, qd_, qdd_;
   // Where each independent column of Y starts (independent[k] * n).
@@ -187,6 +196,11 @@ class JointFactors {
   // round-off grows as it did with 4096-sample blocks.
   static constexpr Eigen::Index kRecentSamples = 4096;
 
+  // Throws the overflow error of the first of the chunks' first `count`
+  // samples (samples first, first + 1, ...) with a non-finite value.
+  void CheckChunksFinite(const JointLog& samples,
+                         Eigen::Index first,
+                         Eigen::Index count) const;
   // Folds the first `count` rows of every joint's chunk.
   void FoldChunks(Eigen::Index count);
   void MergeRecent();

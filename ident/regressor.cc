@@ -9,7 +9,39 @@ namespace {
 
 double Sign(double x) { return (x > 0.0) - (x < 0.0); }
 
+void WriteRegressor(const RobotModel& model,
+                    const Eigen::Ref<const Eigen::VectorXd>& q,
+                    const Eigen::Ref<const Eigen::VectorXd>& qd,
+                    const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                    RegressorWorkspace* ws,
+                    bool zeros_in_place,
+                    Eigen::Ref<Eigen::MatrixXd> Y);
+
 }  // namespace
+
+void ComputeRegressor(const RobotModel& model,
+                      const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& qd,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                      RegressorWorkspace* ws,
+                      Eigen::Ref<Eigen::MatrixXd> Y) {
+  WriteRegressor(model, q, qd, qdd, ws, false, Y);
+}
+
+namespace internal {
+
+void ComputeRegressorOverZeros(const RobotModel& model,
+                               const Eigen::Ref<const Eigen::VectorXd>& q,
+                               const Eigen::Ref<const Eigen::VectorXd>& qd,
+                               const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                               RegressorWorkspace* ws,
+                               Eigen::Ref<Eigen::MatrixXd> Y) {
+  WriteRegressor(model, q, qd, qdd, ws, true, Y);
+}
+
+}  // namespace internal
+
+namespace {
 
 // Without this GCC turns the short copies and stores below into memset and
 // memcpy calls, which cost more than the stores themselves at these sizes
@@ -17,18 +49,20 @@ double Sign(double x) { return (x > 0.0) - (x < 0.0); }
 #if defined(__GNUC__) && !defined(__clang__)
 __attribute__((optimize("no-tree-loop-distribute-patterns")))
 #endif
-void ComputeRegressor(const RobotModel& model,
-                      const Eigen::Ref<const Eigen::VectorXd>& q,
-                      const Eigen::Ref<const Eigen::VectorXd>& qd,
-                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
-                      RegressorWorkspace* ws,
-                      Eigen::Ref<Eigen::MatrixXd> Y) {
+void WriteRegressor(const RobotModel& model,
+                    const Eigen::Ref<const Eigen::VectorXd>& q,
+                    const Eigen::Ref<const Eigen::VectorXd>& qd,
+                    const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                    RegressorWorkspace* ws,
+                    bool zeros_in_place,
+                    Eigen::Ref<Eigen::MatrixXd> Y) {
   const int n = model.num_joints();
   // Most of Y is structurally zero (joint j after link i, motor k away from
-  // joint j): clear it all in one pass of wide stores, then write the rest.
-  if (Y.outerStride() == n) {
+  // joint j): clear it all in one pass of wide stores, then write the rest
+  // (unless the zeros are already there).
+  if (!zeros_in_place && Y.outerStride() == n) {
     std::memset(Y.data(), 0, sizeof(double) * Y.size());
-  } else {
+  } else if (!zeros_in_place) {
     Y.setZero();
   }
   ComputeChainMotion(model, q, qd, qdd, model.gravity(), &ws->links);
@@ -137,6 +171,8 @@ void ComputeRegressor(const RobotModel& model,
     }
   }
 }
+
+}  // namespace
 
 Eigen::MatrixXd Regressor(const RobotModel& model,
                           const Eigen::Ref<const Eigen::VectorXd>& q,

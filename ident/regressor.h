@@ -38,6 +38,21 @@ void ComputeRegressor(const RobotModel& model,
                       RegressorWorkspace* workspace,
                       Eigen::Ref<Eigen::MatrixXd> Y);
 
+namespace internal {
+
+/// ComputeRegressor into a Y that already holds zeros wherever the
+/// regressor is structurally zero (a Y only ever written by this function
+/// for this model, zeroed once): the clearing pass over all of Y is
+/// skipped, which is a tenth of a Panda regressor's time.
+void ComputeRegressorOverZeros(const RobotModel& model,
+                               const Eigen::Ref<const Eigen::VectorXd>& q,
+                               const Eigen::Ref<const Eigen::VectorXd>& qd,
+                               const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                               RegressorWorkspace* workspace,
+                               Eigen::Ref<Eigen::MatrixXd> Y);
+
+}  // namespace internal
+
 /// Checked, allocating form of ComputeRegressor.
 /// @throws InputError on wrong sizes or non-finite values.
 Eigen::MatrixXd Regressor(const RobotModel& model,

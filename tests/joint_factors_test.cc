@@ -1,5 +1,6 @@
 #include "ident/joint_factors.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -96,6 +97,31 @@ TEST(PackedRows, FoldLikeTheRowsTheyPack) {
   EXPECT_EQ(from_packed.ResidualSquares(beta), from_rows.ResidualSquares(beta));
   EXPECT_EQ(from_packed.tau_squared(), from_rows.tau_squared());
   EXPECT_EQ(from_packed.samples(), N);
+}
+
+// The overflow check runs on each chunk of samples as it is gathered: the
+// error names the first sample that overflows, wherever it is in its
+// chunk, whichever joint's values it spoils, and in a later chunk too.
+TEST(JointFactors, NamesTheFirstSampleWhoseRegressorOverflows) {
+  const RobotModel model = testing::LoadDataset("panda");
+  const BaseParameters base = ComputeBaseParameters(model);
+  SampleRegressor regressor(model, base);
+  for (const std::vector<Eigen::Index>& overflows :
+       std::vector<std::vector<Eigen::Index>>{
+           {40, 10}, {0}, {63, 64}, {130, 200}, {199}}) {
+    JointLog log = RandomLog(model, 200, 5);
+    for (const Eigen::Index s : overflows) {
+      // The last joint's speed reaches only the last links' columns.
+      log.qd(s, model.num_joints() - 1) = 1e200;
+    }
+    const Eigen::Index first =
+        *std::min_element(overflows.begin(), overflows.end());
+    JointFactors factors(base, ActiveColumns(model, base));
+    EXPECT_THAT([&] { factors.AddSamples(log, &regressor); },
+                ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(
+                    "t = " + std::to_string(first) + " s: expected states "
+                    "whose regressor is finite")));
+  }
 }
 
 }  // namespace
