@@ -79,7 +79,12 @@ class Handoff {
   }
 
  private:
-  static constexpr int kDepth = 3;
+  // Blocks alternate between the lanes, so a lane can run ahead of the
+  // other only as far as the queues reach. Three threads share two cores:
+  // the scheduler stops a lane for milliseconds at a time. With 3 blocks
+  // a lane (1 ms of work) the other lane then starved and a core idled:
+  // the 1M-sample Panda log took 1.60 s, with 32 (13 ms, 4 MB) 1.36 s.
+  static constexpr int kDepth = 32;
   struct Slot {
     FoldBlock block;
     long index = 0;
