@@ -227,8 +227,15 @@ class PlotSamples {
       } else {
         regressor->WriteBaseRows(block.samples, s, 0, &rows_, &torques_);
       }
-      A_.push_back(rows_);
-      b_.push_back(torques_);
+      // Into the storage of a sample dropped before, if any: no allocation
+      // (and no fresh pages) per kept sample once 2000 are held.
+      const size_t kept = index_.size() - 1;
+      if (A_.size() == kept) {
+        A_.emplace_back();
+        b_.emplace_back();
+      }
+      A_[kept] = rows_;
+      b_[kept] = torques_;
       if (index_.size() >= 2000) Thin();
     }
   }
@@ -253,18 +260,18 @@ class PlotSamples {
       if (index_[i] % stride_ != 0) continue;
       index_[out] = index_[i];
       t_[out] = t_[i];
-      A_[out] = A_[i];
-      b_[out] = b_[i];
+      A_[out].swap(A_[i]);
+      b_[out].swap(b_[i]);
       ++out;
     }
     index_.resize(out);
     t_.resize(out);
-    A_.resize(out);
-    b_.resize(out);
   }
   Eigen::Index stride_ = 1;
   std::vector<Eigen::Index> index_;
   std::vector<double> t_;
+  // The kept samples' rows and torques, index_.size() of them; the ones
+  // after are storage to reuse.
   std::vector<Eigen::MatrixXd> A_;
   std::vector<Eigen::VectorXd> b_;
   RowBlock rows_;  // a sample's rows being built
