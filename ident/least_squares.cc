@@ -42,6 +42,10 @@ inline void Store(double* p, Quad v) {
   *reinterpret_cast<UnalignedQuad*>(p) = v;
 }
 inline double Sum(Quad v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+inline Quad Broadcast(double w) {
+  const Quad v = {w, w, w, w};
+  return v;
+}
 
 // x / divisor four at a time: a division is exact to the last bit, so this
 // is what Eigen's x /= divisor gives, at twice its two-wide rate (the
@@ -106,7 +110,7 @@ inline void ReflectColumns(const double* x,
   for (int l = 0; l < N; ++l) {
     w[l] = tau * (r[l * r_stride] + d[l]);
     r[l * r_stride] -= w[l];
-    v[l] = Quad{w[l], w[l], w[l], w[l]};
+    v[l] = Broadcast(w[l]);
   }
   Eigen::Index i = 0;
   if (x_next == nullptr) {
