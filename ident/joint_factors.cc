@@ -100,6 +100,7 @@ JointFactors::JointFactors(const BaseParameters& base,
       r_(base.rank),
       active_(std::move(active)),
       layout_(base, active_),
+      batch_(kBatch * layout_.width()),
       tau_squared_(Eigen::VectorXd::Zero(n_)) {
   for (int j = 0; j < n_; ++j) {
     const int c = static_cast<int>(active_[j].size());
@@ -136,14 +137,28 @@ void JointFactors::AddSamples(const JointLog& samples,
   const Eigen::Index m = samples.num_samples();
   for (Eigen::Index first = 0; first < m; first += kChunk) {
     const Eigen::Index count = std::min(kChunk, m - first);
-    for (Eigen::Index s = 0; s < count; ++s) {
-      const double* y = regressor->ComputeUnchecked(samples, first + s).data();
+    // kBatch samples at a time are packed (contiguous stores into a buffer
+    // that stays in the L1 cache), then moved into the chunks a cache line
+    // (kBatch samples of one column) at a time. Sample by sample, each
+    // value went to a line of its own in chunks larger than the L1 cache.
+    for (Eigen::Index s0 = 0; s0 < count; s0 += kBatch) {
+      const Eigen::Index batch = std::min(kBatch, count - s0);
+      const Eigen::Index width = layout_.width();
+      for (Eigen::Index i = 0; i < batch; ++i) {
+        const Eigen::Index s = first + s0 + i;
+        layout_.Pack(regressor->ComputeUnchecked(samples, s), samples, s,
+                     batch_.data() + i * width);
+      }
       for (int j = 0; j < n_; ++j) {
-        double* row = chunks_[j].data() + s;
-        const std::vector<Eigen::Index>& offsets = layout_.y_offsets(j);
-        const size_t c = offsets.size();
-        for (size_t k = 0; k < c; ++k) row[k * kChunk] = y[offsets[k]];
-        row[(chunks_[j].cols() - 1) * kChunk] = samples.tau(first + s, j);
+        Eigen::MatrixXd& rows = chunks_[j];
+        const Eigen::Index c = layout_.num_active(j);
+        for (Eigen::Index k = 0; k <= c; ++k) {
+          // Column c is the torque, at the end of the packed row.
+          const double* from = batch_.data() + (k < c ? layout_.start(j) + k
+                                                      : width - n_ + j);
+          double* to = rows.col(k < c ? k : rows.cols() - 1).data() + s0;
+          for (Eigen::Index i = 0; i < batch; ++i) to[i] = from[i * width];
+        }
       }
     }
     // The overflow check on what folds, contiguous here: Y's other

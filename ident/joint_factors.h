@@ -190,6 +190,9 @@ class JointFactors {
   // and torque) are gathered into a matrix that stays in the L1 cache
   // through the QR update.
   static constexpr Eigen::Index kChunk = 64;
+  // Samples packed at a time before they go into the chunks: a cache line
+  // of each column.
+  static constexpr Eigen::Index kBatch = 8;
   // The factors fold a chunk at a time into those of the last
   // kRecentSamples, which then fold into the whole log's: the whole-log
   // factor is rewritten once per 4096 samples, not once per chunk, so its
@@ -212,6 +215,8 @@ class JointFactors {
   Eigen::Index recent_samples_ = 0;
   // Per joint, kChunk rows of its active columns and torque.
   std::vector<Eigen::MatrixXd> chunks_;
+  // kBatch packed samples (AddSamples).
+  std::vector<double> batch_;
   Eigen::VectorXd tau_squared_;
   Eigen::Index samples_ = 0;
 };
