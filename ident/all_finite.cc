@@ -1,21 +1,13 @@
 #include "ident/all_finite.h"
 
 #include "ident/avx2_clone.h"
+#include "ident/quad.h"
 
 namespace ident {
 namespace internal {
 
-// Four doubles a vector (GCC and clang vector extensions; two SSE2 ones
-// without AVX2), loaded without alignment. (GCC warns that passing them by
-// value changes the ABI without AVX: Load is inlined, they cross no call.)
-#pragma GCC diagnostic ignored "-Wpsabi"
-typedef double Quad __attribute__((vector_size(32)));
-typedef double UnalignedQuad
-    __attribute__((vector_size(32), aligned(8), may_alias));
-
-inline Quad Load(const double* p) {
-  return *reinterpret_cast<const UnalignedQuad*>(p);
-}
+using quad::Load;
+using quad::Quad;
 
 IDENT_ALSO_FOR_AVX2
 bool AllFinite(const double* values, std::ptrdiff_t count) {

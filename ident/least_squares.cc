@@ -8,6 +8,7 @@
 #include "ident/avx2_clone.h"
 #include "ident/dense_svd.h"
 #include "ident/error.h"
+#include "ident/quad.h"
 
 namespace ident {
 
@@ -23,29 +24,11 @@ constexpr Eigen::Index kFoldRows = 64;
 
 namespace {
 
-// Four doubles (GCC and clang vector extensions), loaded and stored
-// without alignment. Their arithmetic is lane by lane whatever the target:
-// one AVX register where FoldRows runs its AVX2 clone, two SSE2 ones (or
-// NEON) elsewhere, with the same results to the bit.
-// (GCC warns that passing them by value changes the ABI without AVX; they
-// never cross a call, the helpers are inlined. The warning comes at the end
-// of the file, so it is off for all of it.)
-#pragma GCC diagnostic ignored "-Wpsabi"
-typedef double Quad __attribute__((vector_size(32)));
-typedef double UnalignedQuad
-    __attribute__((vector_size(32), aligned(8), may_alias));
-
-inline Quad Load(const double* p) {
-  return *reinterpret_cast<const UnalignedQuad*>(p);
-}
-inline void Store(double* p, Quad v) {
-  *reinterpret_cast<UnalignedQuad*>(p) = v;
-}
-inline double Sum(Quad v) { return (v[0] + v[1]) + (v[2] + v[3]); }
-inline Quad Broadcast(double w) {
-  const Quad v = {w, w, w, w};
-  return v;
-}
+using internal::quad::Broadcast;
+using internal::quad::Load;
+using internal::quad::Quad;
+using internal::quad::Store;
+using internal::quad::Sum;
 
 // x / divisor four at a time: a division is exact to the last bit, so this
 // is what Eigen's x /= divisor gives, at twice its two-wide rate (the

@@ -9,40 +9,6 @@ namespace {
 
 double Sign(double x) { return (x > 0.0) - (x < 0.0); }
 
-void WriteRegressor(const RobotModel& model,
-                    const Eigen::Ref<const Eigen::VectorXd>& q,
-                    const Eigen::Ref<const Eigen::VectorXd>& qd,
-                    const Eigen::Ref<const Eigen::VectorXd>& qdd,
-                    RegressorWorkspace* ws,
-                    bool zeros_in_place,
-                    Eigen::Ref<Eigen::MatrixXd> Y);
-
-}  // namespace
-
-void ComputeRegressor(const RobotModel& model,
-                      const Eigen::Ref<const Eigen::VectorXd>& q,
-                      const Eigen::Ref<const Eigen::VectorXd>& qd,
-                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
-                      RegressorWorkspace* ws,
-                      Eigen::Ref<Eigen::MatrixXd> Y) {
-  WriteRegressor(model, q, qd, qdd, ws, false, Y);
-}
-
-namespace internal {
-
-void ComputeRegressorOverZeros(const RobotModel& model,
-                               const Eigen::Ref<const Eigen::VectorXd>& q,
-                               const Eigen::Ref<const Eigen::VectorXd>& qd,
-                               const Eigen::Ref<const Eigen::VectorXd>& qdd,
-                               RegressorWorkspace* ws,
-                               Eigen::Ref<Eigen::MatrixXd> Y) {
-  WriteRegressor(model, q, qd, qdd, ws, true, Y);
-}
-
-}  // namespace internal
-
-namespace {
-
 // Without this GCC turns the short copies and stores below into memset and
 // memcpy calls, which cost more than the stores themselves at these sizes
 // (measured: 0.77 -> 0.83 of the reference's time on the Panda).
@@ -173,6 +139,28 @@ void WriteRegressor(const RobotModel& model,
 }
 
 }  // namespace
+
+void ComputeRegressor(const RobotModel& model,
+                      const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& qd,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                      RegressorWorkspace* ws,
+                      Eigen::Ref<Eigen::MatrixXd> Y) {
+  WriteRegressor(model, q, qd, qdd, ws, false, Y);
+}
+
+namespace internal {
+
+void ComputeRegressorOverZeros(const RobotModel& model,
+                               const Eigen::Ref<const Eigen::VectorXd>& q,
+                               const Eigen::Ref<const Eigen::VectorXd>& qd,
+                               const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                               RegressorWorkspace* ws,
+                               Eigen::Ref<Eigen::MatrixXd> Y) {
+  WriteRegressor(model, q, qd, qdd, ws, true, Y);
+}
+
+}  // namespace internal
 
 Eigen::MatrixXd Regressor(const RobotModel& model,
                           const Eigen::Ref<const Eigen::VectorXd>& q,
