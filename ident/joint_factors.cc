@@ -70,14 +70,12 @@ std::vector<std::vector<int>> ActiveColumns(const RobotModel& model,
 
 PackedRows::PackedRows(const BaseParameters& base,
                        const std::vector<std::vector<int>>& active)
-    : n_(static_cast<int>(active.size())), active_(active), y_offset_(n_) {
+    : n_(static_cast<int>(active.size())), active_(active) {
   for (int j = 0; j < n_; ++j) {
     start_.push_back(width_);
     for (const int k : active_[j]) {
-      y_offset_[j].push_back(static_cast<Eigen::Index>(base.independent[k]) *
-                                 n_ +
-                             j);
-      y_flat_.push_back(y_offset_[j].back());
+      y_offset_.push_back(static_cast<Eigen::Index>(base.independent[k]) * n_ +
+                          j);
     }
     width_ += static_cast<Eigen::Index>(active_[j].size());
   }
@@ -89,8 +87,8 @@ void PackedRows::Pack(const Eigen::MatrixXd& Y,
                       Eigen::Index s,
                       double* out) const {
   const double* y = Y.data();
-  const size_t values = y_flat_.size();
-  for (size_t i = 0; i < values; ++i) out[i] = y[y_flat_[i]];
+  const size_t values = y_offset_.size();
+  for (size_t i = 0; i < values; ++i) out[i] = y[y_offset_[i]];
   for (int j = 0; j < n_; ++j) out[values + j] = log.tau(s, j);
 }
 

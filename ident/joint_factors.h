@@ -102,11 +102,7 @@ class PackedRows {
   /// width() - n + j.
   Eigen::Index start(int j) const { return start_[j]; }
   Eigen::Index num_active(int j) const {
-    return static_cast<Eigen::Index>(y_offset_[j].size());
-  }
-  /// Where active value k of joint j is in Y (n x p, column-major).
-  const std::vector<Eigen::Index>& y_offsets(int j) const {
-    return y_offset_[j];
+    return static_cast<Eigen::Index>(active_[j].size());
   }
 
   /// Sample s of `log` packed into out[0, width()), from its regressor Y.
@@ -136,8 +132,9 @@ class PackedRows {
  private:
   int n_;
   std::vector<std::vector<int>> active_;
-  std::vector<std::vector<Eigen::Index>> y_offset_;
-  std::vector<Eigen::Index> y_flat_;  // y_offset_ joint after joint
+  // Where each packed value is in Y (n x p, column-major), joint after
+  // joint.
+  std::vector<Eigen::Index> y_offset_;
   std::vector<Eigen::Index> start_;
   Eigen::Index width_ = 0;
 };
