@@ -38,7 +38,8 @@ TEST(AllFinite, FindsANonFiniteValueAnywhereAndOnlyThen) {
 }
 
 TEST(AllFinite, UnalignedValues) {
-  std::vector<double> v(37, 1.0);
+  // Room for the last window read: from 21 + 3, 16 values.
+  std::vector<double> v(40, 1.0);
   v[20] = std::numeric_limits<double>::infinity();
   for (int offset = 0; offset < 4; ++offset) {
     EXPECT_FALSE(AllFinite(v.data() + offset, 30));

@@ -108,8 +108,8 @@ TEST(JointFactors, NamesTheFirstSampleWhoseRegressorOverflows) {
   SampleRegressor regressor(model, base);
   for (const std::vector<Eigen::Index>& overflows :
        std::vector<std::vector<Eigen::Index>>{
-           {40, 10}, {0}, {63, 64}, {130, 200}, {199}}) {
-    JointLog log = RandomLog(model, 200, 5);
+           {40, 10}, {0}, {63, 64}, {130, 200}, {255}}) {
+    JointLog log = RandomLog(model, 256, 5);
     for (const Eigen::Index s : overflows) {
       // The last joint's speed reaches only the last links' columns.
       log.qd(s, model.num_joints() - 1) = 1e200;
