@@ -121,15 +121,29 @@ RobustFit FitRobustly(const Eigen::MatrixXd& W,
     case RobustLoss::kNone:
       break;
   }
+  // Ceres solves for z = S beta, S the norms of the columns of the rows as
+  // it sees them (each divided by its joint's noise scale). The parameters
+  // come in different units: unscaled, J^T J of a Panda log has a
+  // reciprocal condition number near 1e-15, under what Ceres' covariance
+  // accepts (1e-14), where the column-scaled one is about 1e-7.
+  Eigen::VectorXd S = Eigen::VectorXd::Zero(W.cols());
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    S += (W.row(i).transpose() / fit.scale(i % n)).cwiseAbs2();
+  }
+  S = S.cwiseSqrt();
+  for (Eigen::Index k = 0; k < S.size(); ++k) {
+    if (!(S(k) > 0.0)) S(k) = 1.0;
+  }
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  fit.beta = beta0;
+  Eigen::VectorXd z = beta0.cwiseProduct(S);
   for (Eigen::Index i = 0; i < rows; ++i) {
     problem.AddResidualBlock(
-        new TorqueRowResidual(W.row(i).transpose(), tau(i), fit.scale(i % n)),
+        new TorqueRowResidual(W.row(i).transpose().cwiseQuotient(S), tau(i),
+                              fit.scale(i % n)),
         rho.get(),
-        fit.beta.data());
+        z.data());
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
@@ -139,6 +153,7 @@ RobustFit FitRobustly(const Eigen::MatrixXd& W,
   options.parameter_tolerance = 1e-12;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+  fit.beta = z.cwiseQuotient(S);
   fit.iterations = static_cast<int>(summary.iterations.size());
   // An iteration limit is not convergence: the point may be far from it.
   fit.converged = summary.termination_type == ceres::CONVERGENCE;
@@ -149,13 +164,13 @@ RobustFit FitRobustly(const Eigen::MatrixXd& W,
   covariance_options.algorithm_type = ceres::DENSE_SVD;
   ceres::Covariance covariance(covariance_options);
   const std::vector<std::pair<const double*, const double*>> blocks = {
-      {fit.beta.data(), fit.beta.data()}};
-  const int r = static_cast<int>(fit.beta.size());
+      {z.data(), z.data()}};
+  const int r = static_cast<int>(z.size());
   Eigen::MatrixXd cov(r, r);
   if (covariance.Compute(blocks, &problem) &&
-      covariance.GetCovarianceBlock(
-          fit.beta.data(), fit.beta.data(), cov.data())) {
-    fit.beta_std = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+      covariance.GetCovarianceBlock(z.data(), z.data(), cov.data())) {
+    // cov(beta) = S^-1 cov(z) S^-1.
+    fit.beta_std = cov.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseQuotient(S);
   } else {
     fit.converged = false;
     fit.message = "the covariance at the robust solution is singular";

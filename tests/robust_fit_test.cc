@@ -6,10 +6,14 @@
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
+
 #include <random>
 
+#include "ident/base_parameters.h"
 #include "ident/identification.h"
 #include "ident/measurement_simulation.h"
+#include "ident/regressor.h"
 #include "tests/test_support.h"
 
 namespace ident {
@@ -30,6 +34,45 @@ TEST(RobustFit, TheRowResidualsJacobianMatchesFiniteDifferences) {
   ceres::GradientChecker::ProbeResults results;
   const double* parameters[] = {beta.data()};
   EXPECT_TRUE(checker.Probe(parameters, 1e-9, &results)) << results.error_log;
+}
+
+// The fit and its std do not depend on the parameters' units: with one
+// column of W scaled by 1e6 and another by 1e-6 (those parameters in other
+// units) the fit is the same in those units. Ceres' covariance is taken
+// on the column-scaled problem: on the raw one it refused a long Panda log
+// whose J^T J had a reciprocal condition number near 1e-15.
+TEST(RobustFit, IndependentOfTheParametersUnits) {
+  const RobotModel model = testing::LoadDataset("panda");
+  const int n = model.num_joints();
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(n, 0.2);
+  const JointLog log =
+      SimulateMeasurements(model, *model.parameters(),
+                           testing::FourierTrajectory(model, 20.0, 100.0, 5, 11),
+                           SimulationOptions{}, noise)
+          .log;
+  const BaseParameters base = ComputeBaseParameters(model);
+  const Eigen::MatrixXd W =
+      BaseRegressor(base, ObservationMatrix(model, log.q, log.qd, log.qdd));
+  Eigen::VectorXd tau(W.rows());
+  for (Eigen::Index s = 0; s < log.num_samples(); ++s) {
+    tau.segment(s * n, n) = log.tau.row(s).transpose();
+  }
+  const Eigen::VectorXd beta0 = W.colPivHouseholderQr().solve(tau);
+  const RobustFit plain = FitRobustly(W, tau, n, beta0, RobustLoss::kHuber);
+  ASSERT_TRUE(plain.converged) << plain.message;
+  Eigen::VectorXd units = Eigen::VectorXd::Ones(W.cols());
+  units(0) = 1e6;
+  units(W.cols() - 1) = 1e-6;
+  const RobustFit other =
+      FitRobustly(W * units.asDiagonal(), tau, n, beta0.cwiseQuotient(units),
+                  RobustLoss::kHuber);
+  ASSERT_TRUE(other.converged) << other.message;
+  const auto in_std = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return (a - b).cwiseQuotient(plain.beta_std).cwiseAbs().maxCoeff();
+  };
+  EXPECT_LT(in_std(other.beta.cwiseProduct(units), plain.beta), 1e-6);
+  EXPECT_LT(in_std(other.beta_std.cwiseProduct(units), plain.beta_std), 1e-6);
 }
 
 // The error of an estimate in units of the clean OLS fit's std: the RMS
