@@ -33,7 +33,9 @@ struct RobustFit {
 /// (Levenberg-Marquardt, dense QR) from `beta0`, for rows sample-major (row i
 /// is joint i mod n). `scale` per joint, or empty: 1.4826 MAD of the
 /// residuals at beta0 (a robust estimate of the noise). The std of beta is
-/// from Ceres' covariance at the solution, (J^T J)^-1 with the loss applied.
+/// from Ceres' covariance at the solution, (J^T J)^-1 with the loss applied,
+/// taken for the column-scaled parameters so that it does not depend on
+/// their units.
 RobustFit FitRobustly(const Eigen::MatrixXd& W,
                       const Eigen::VectorXd& tau,
                       int num_joints,
