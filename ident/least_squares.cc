@@ -49,36 +49,38 @@ inline bool AllFiniteColumns(const Eigen::Ref<Eigen::MatrixXd>& B) {
 
 // The reflection I - tau [1; x][1; x]^T of [R's row k; B] needs, for each
 // column c of B to its right, the dot product x.c. FoldRows takes the
-// columns up to four at a time: their dot products in one pass over x,
+// columns kGroup = 4 at a time: their dot products in one pass over x,
 // each column's summed four lanes wide and then across them (Sum), so that
 // each value of x is loaded once per four columns. The L1 cache's load
 // rate, not the arithmetic, bounds these kernels.
-template <int N>
+constexpr int kGroup = 4;
+
 inline void DotColumns(const double* x,
                        Eigen::Index m,
                        const double* c,
                        Eigen::Index column_stride,
                        double* d) {
-  Quad s[N];
-  for (int l = 0; l < N; ++l) s[l] = Quad{0, 0, 0, 0};
+  Quad s[kGroup];
+  for (int l = 0; l < kGroup; ++l) s[l] = Quad{0, 0, 0, 0};
   Eigen::Index i = 0;
   for (; i + 4 <= m; i += 4) {
     const Quad xi = Load(x + i);
-    for (int l = 0; l < N; ++l) s[l] += xi * Load(c + l * column_stride + i);
+    for (int l = 0; l < kGroup; ++l) {
+      s[l] += xi * Load(c + l * column_stride + i);
+    }
   }
-  for (int l = 0; l < N; ++l) d[l] = Sum(s[l]);
+  for (int l = 0; l < kGroup; ++l) d[l] = Sum(s[l]);
   for (; i < m; ++i) {
-    for (int l = 0; l < N; ++l) d[l] += x[i] * c[l * column_stride + i];
+    for (int l = 0; l < kGroup; ++l) d[l] += x[i] * c[l * column_stride + i];
   }
 }
 
-// Reflection k applied to up to four neighbouring columns, given their dot
+// Reflection k applied to kGroup neighbouring columns, given their dot
 // products d with its x, and in the same pass over the updated values
 // their dot products with the next reflection's x_next (written to d; none
 // when x_next is null). Each value is computed as by a pass of its own,
 // in the same order, so the results are those of DotColumns on the
 // updated columns: the fusion only saves the second pass's loads.
-template <int N>
 inline void ReflectColumns(const double* x,
                            Eigen::Index m,
                            double tau,
@@ -88,9 +90,9 @@ inline void ReflectColumns(const double* x,
                            double* r,
                            Eigen::Index r_stride,
                            double* d) {
-  double w[N];
-  Quad v[N];
-  for (int l = 0; l < N; ++l) {
+  double w[kGroup];
+  Quad v[kGroup];
+  for (int l = 0; l < kGroup; ++l) {
     w[l] = tau * (r[l * r_stride] + d[l]);
     r[l * r_stride] -= w[l];
     v[l] = Broadcast(w[l]);
@@ -99,31 +101,33 @@ inline void ReflectColumns(const double* x,
   if (x_next == nullptr) {
     for (; i + 4 <= m; i += 4) {
       const Quad xi = Load(x + i);
-      for (int l = 0; l < N; ++l) {
+      for (int l = 0; l < kGroup; ++l) {
         double* cl = c + l * column_stride + i;
         Store(cl, Load(cl) - v[l] * xi);
       }
     }
   } else {
-    Quad s[N];
-    for (int l = 0; l < N; ++l) s[l] = Quad{0, 0, 0, 0};
+    Quad s[kGroup];
+    for (int l = 0; l < kGroup; ++l) s[l] = Quad{0, 0, 0, 0};
     for (; i + 4 <= m; i += 4) {
       const Quad xi = Load(x + i), ni = Load(x_next + i);
-      for (int l = 0; l < N; ++l) {
+      for (int l = 0; l < kGroup; ++l) {
         double* cl = c + l * column_stride + i;
         const Quad u = Load(cl) - v[l] * xi;
         Store(cl, u);
         s[l] += ni * u;
       }
     }
-    for (int l = 0; l < N; ++l) d[l] = Sum(s[l]);
+    for (int l = 0; l < kGroup; ++l) d[l] = Sum(s[l]);
   }
   for (Eigen::Index t = i; t < m; ++t) {
-    for (int l = 0; l < N; ++l) c[l * column_stride + t] -= w[l] * x[t];
+    for (int l = 0; l < kGroup; ++l) c[l * column_stride + t] -= w[l] * x[t];
   }
   if (x_next == nullptr) return;
   for (; i < m; ++i) {
-    for (int l = 0; l < N; ++l) d[l] += x_next[i] * c[l * column_stride + i];
+    for (int l = 0; l < kGroup; ++l) {
+      d[l] += x_next[i] * c[l * column_stride + i];
+    }
   }
 }
 
@@ -205,8 +209,8 @@ void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
       // Four columns at a time from k+1, the last (q-k-1) % 4 one by one,
       // as the fused pass below groups them.
       Eigen::Index j = k + 1;
-      for (; j + 4 <= q; j += 4) {
-        DotColumns<4>(x.data(), m, &B(0, j), stride, &dots_(j));
+      for (; j + kGroup <= q; j += kGroup) {
+        DotColumns(x.data(), m, &B(0, j), stride, &dots_(j));
       }
       for (; j < q; ++j) dots_(j) = x.dot(B.col(j));
     }
@@ -219,8 +223,8 @@ void StreamingLeastSquares::FoldRows(Eigen::Ref<Eigen::MatrixXd> B,
     const bool next_reflects = reflection(k + 1, &tau_next);
     const double* x_next = next_reflects ? &B(0, k + 1) : nullptr;
     Eigen::Index j = k + 2;
-    for (; j + 4 <= q; j += 4) {
-      ReflectColumns<4>(x.data(), m, tau, x_next, &B(0, j), stride,
+    for (; j + kGroup <= q; j += kGroup) {
+      ReflectColumns(x.data(), m, tau, x_next, &B(0, j), stride,
                          &R_(k, j), R_.outerStride(), &dots_(j));
     }
     for (; j < q; ++j) {

@@ -123,9 +123,10 @@ RobustFit FitRobustly(const Eigen::MatrixXd& W,
   }
   // Ceres solves for z = S beta, S the norms of the columns of the rows as
   // it sees them (each divided by its joint's noise scale). The parameters
-  // come in different units: unscaled, J^T J of a Panda log has a
-  // reciprocal condition number near 1e-15, under what Ceres' covariance
-  // accepts (1e-14), where the column-scaled one is about 1e-7.
+  // come in different units: unscaled, J^T J of a 100k-sample Panda log
+  // had a reciprocal condition number of 4e-15, under what Ceres'
+  // covariance accepts (1e-14); column-scaled, its W has a condition
+  // number of 6.8e5, so J^T J about 2e-12.
   Eigen::VectorXd S = Eigen::VectorXd::Zero(W.cols());
   for (Eigen::Index i = 0; i < rows; ++i) {
     S += (W.row(i).transpose() / fit.scale(i % n)).cwiseAbs2();
