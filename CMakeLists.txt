@@ -80,9 +80,19 @@ set(IDENT_LIBRARY_HEADERS <Eigen/Dense> <algorithm> <cmath> <functional>
     <limits> <memory> <optional> <random> <sstream> <string> <vector>)
 
 
+# The include direction of DESIGN.md (front ends -> tasks -> reports ->
+# excitation -> ident, and inside ident/ estimation -> logs -> dynamics ->
+# model -> support), checked at every build before anything compiles.
+add_custom_target(check_layers ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "Checking the include direction of the layers" VERBATIM)
+
 add_subdirectory(ident)
+add_dependencies(ident check_layers)
 add_subdirectory(excitation)
 add_subdirectory(reports)
+add_subdirectory(cli)
 if(IDENT_BUILD_PYTHON)
   # Debian's interpreter, the one python3-numpy and python3-pytest are for
   # (a pyenv or venv python3 earlier in PATH may lack them).
@@ -103,9 +113,11 @@ install(TARGETS robot simulate identify excite
 install(TARGETS ident excitation reports EXPORT identTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# Only the public headers: internal/ folders hold the plumbing, which a
+# consumer cannot reach (no public header includes it: cmake/check_layers).
 foreach(dir ident excitation reports)
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir}
-          FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE)
+          FILES_MATCHING PATTERN "*.h" PATTERN "internal" EXCLUDE)
 endforeach()
 set(IDENT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ident)
 install(EXPORT identTargets NAMESPACE ident:: DESTINATION ${IDENT_CMAKE_DIR})

@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "excitation/fourier_trajectory.h"
-#include "ident/closed_loop_estimation.h"
-#include "ident/identification.h"
-#include "ident/measurement_simulation.h"
-#include "ident/model_file.h"
+#include "ident/estimation/closed_loop_estimation.h"
+#include "ident/estimation/identification.h"
+#include "ident/logs/measurement_simulation.h"
+#include "ident/model/model_file.h"
 
 namespace {
 

@@ -11,9 +11,9 @@
 #include <random>
 
 #include "benchmarks/reference_dynamics.h"
-#include "ident/dynamics.h"
-#include "ident/model_file.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/model/model_file.h"
 
 namespace {
 

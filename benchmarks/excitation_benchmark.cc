@@ -5,8 +5,8 @@
 
 #include "excitation/excitation_design.h"
 #include "excitation/trajectory_quality.h"
-#include "ident/base_parameters.h"
-#include "ident/model_file.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/model/model_file.h"
 
 namespace {
 

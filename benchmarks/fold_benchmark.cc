@@ -5,10 +5,10 @@
 
 #include <random>
 
-#include "ident/base_parameters.h"
-#include "ident/joint_factors.h"
-#include "ident/least_squares.h"
-#include "ident/model_file.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/estimation/internal/joint_factors.h"
+#include "ident/estimation/least_squares.h"
+#include "ident/model/model_file.h"
 
 namespace {
 

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "ident/log_reader.h"
-#include "ident/model_file.h"
-#include "ident/signal_processing.h"
+#include "ident/logs/log_reader.h"
+#include "ident/logs/signal_processing.h"
+#include "ident/model/model_file.h"
 
 namespace {
 

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "excitation/fourier_trajectory.h"
-#include "ident/dynamics.h"
-#include "ident/model_file.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/model/model_file.h"
 
 int main(int argc, char** argv) {
   if (argc != 6) {

@@ -1,5 +1,5 @@
-// Frozen copy of ident/chain_motion.cc, ident/regressor.cc and the
-// rigid-body part of ident/dynamics.cc at commit 7bff3ff (see the header).
+// Frozen copy of ident/dynamics/chain_motion.cc, ident/dynamics/regressor.cc and the
+// rigid-body part of ident/dynamics/dynamics.cc at commit 7bff3ff (see the header).
 #include "benchmarks/reference_dynamics.h"
 
 namespace ident::reference {

@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "ident/robot_model.h"
+#include "ident/model/robot_model.h"
 
 namespace ident::reference {
 

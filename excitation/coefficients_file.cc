@@ -4,8 +4,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "ident/error.h"
-#include "ident/input_file.h"
+#include "ident/support/error.h"
+#include "ident/support/internal/input_file.h"
 
 namespace ident {
 namespace {

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <limits>
 
-#include "ident/base_parameters.h"
-#include "ident/error.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/support/error.h"
 
 namespace ident {
 namespace {

@@ -6,8 +6,8 @@
 
 #include "excitation/fourier_trajectory.h"
 #include "excitation/workspace_limits.h"
-#include "ident/dynamics.h"
-#include "ident/robot_model.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

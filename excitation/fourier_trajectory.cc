@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "ident/error.h"
+#include "ident/support/error.h"
 
 namespace ident {
 

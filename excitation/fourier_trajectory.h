@@ -3,8 +3,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "ident/log_reader.h"
-#include "ident/robot_model.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

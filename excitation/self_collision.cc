@@ -5,7 +5,7 @@
 #include <limits>
 #include <random>
 
-#include "ident/error.h"
+#include "ident/support/error.h"
 
 namespace ident {
 namespace {

@@ -4,9 +4,9 @@
 #include <utility>
 #include <vector>
 
-#include "ident/capsule.h"
-#include "ident/kinematics.h"
-#include "ident/robot_model.h"
+#include "ident/dynamics/kinematics.h"
+#include "ident/model/capsule.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

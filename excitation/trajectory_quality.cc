@@ -1,14 +1,14 @@
 #include "excitation/trajectory_quality.h"
 
-#include "ident/least_squares.h"
+#include "ident/estimation/least_squares.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "ident/dynamics.h"
-#include "ident/error.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/support/error.h"
 
 namespace ident {
 

@@ -3,9 +3,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "ident/base_parameters.h"
-#include "ident/log_reader.h"
-#include "ident/robot_model.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "ident/error.h"
-#include "ident/kinematics.h"
+#include "ident/dynamics/kinematics.h"
+#include "ident/support/error.h"
 
 namespace ident {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "excitation/fourier_trajectory.h"
 #include "excitation/self_collision.h"
-#include "ident/robot_model.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

@@ -1,47 +1,52 @@
 add_library(ident
-  all_finite.cc
-  atomic_file.cc
-  capsule.cc
-  mesh_bounds.cc
-  commit_journal.cc
-  computed_signal_filter.cc
-  base_parameters.cc
-  consistent_fit.cc
-  controller_clock.cc
-  chain_motion.cc
-  dense_svd.cc
-  dh.cc
-  dynamic_bounds.cc
-  dynamics.cc
-  error.cc
-  huge_pages.cc
-  identification.cc
-  interrupt.cc
-  joint_factors.cc
-  two_lane_fold.cc
-  inverse_kinematics.cc
-  kinematics.cc
-  least_squares.cc
-  log_preparation.cc
-  log_resampling.cc
-  log_format.cc
-  log_reader.cc
-  input_file.cc
-  line_reader.cc
-  nonlinear_friction.cc
-  joint_weighted_fit.cc
-  payload.cc
-  closed_loop_estimation.cc
-  measurement_simulation.cc
-  model_file.cc
-  regressor.cc
-  robot_model.cc
-  robust_fit.cc
-  rotations.cc
-  signal_processing.cc
-  simulation.cc
-  urdf_reader.cc
-  yaml_field_reader.cc
+  # support/
+  support/error.cc
+  support/internal/all_finite.cc
+  support/internal/atomic_file.cc
+  support/internal/commit_journal.cc
+  support/internal/dense_svd.cc
+  support/internal/huge_pages.cc
+  support/internal/input_file.cc
+  support/internal/interrupt.cc
+  # model/
+  model/capsule.cc
+  model/dh.cc
+  model/model_file.cc
+  model/robot_model.cc
+  model/rotations.cc
+  model/urdf_reader.cc
+  model/internal/mesh_bounds.cc
+  model/internal/yaml_field_reader.cc
+  # dynamics/
+  dynamics/chain_motion.cc
+  dynamics/dynamic_bounds.cc
+  dynamics/dynamics.cc
+  dynamics/inverse_kinematics.cc
+  dynamics/kinematics.cc
+  dynamics/regressor.cc
+  dynamics/simulation.cc
+  # logs/
+  logs/controller_clock.cc
+  logs/log_format.cc
+  logs/log_preparation.cc
+  logs/log_reader.cc
+  logs/log_resampling.cc
+  logs/measurement_simulation.cc
+  logs/signal_processing.cc
+  logs/internal/computed_signal_filter.cc
+  logs/internal/line_reader.cc
+  # estimation/
+  estimation/base_parameters.cc
+  estimation/closed_loop_estimation.cc
+  estimation/consistent_fit.cc
+  estimation/identification.cc
+  estimation/joint_weighted_fit.cc
+  estimation/least_squares.cc
+  estimation/nonlinear_friction.cc
+  estimation/payload.cc
+  estimation/robust_fit.cc
+  estimation/internal/joint_factors.cc
+  estimation/internal/two_lane_fold.cc
 )
 target_include_directories(ident PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                         $<INSTALL_INTERFACE:include>)
@@ -56,21 +61,3 @@ target_link_libraries(ident
           ${IDENT_TINYXML_LIBRARY}
           ${IDENT_SPQR_LIBRARY} ${IDENT_CHOLMOD_LIBRARY}
           ${IDENT_SUITESPARSECONFIG_LIBRARY})
-
-# The front ends: thin mains over the reports library.
-function(ident_executable name)
-  add_executable(${name} cli/${name}_main.cc)
-  target_compile_options(${name} PRIVATE ${IDENT_WARNINGS})
-  target_link_libraries(${name} PRIVATE reports CLI11::CLI11)
-  if(name STREQUAL "robot")
-    target_precompile_headers(robot PRIVATE ${IDENT_LIBRARY_HEADERS}
-                              <CLI/CLI.hpp> <nlohmann/json.hpp> <iostream>)
-  else()
-    target_precompile_headers(${name} REUSE_FROM robot)
-  endif()
-endfunction()
-
-ident_executable(robot)
-ident_executable(simulate)
-ident_executable(identify)
-ident_executable(excite)

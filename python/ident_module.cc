@@ -11,14 +11,14 @@
 #include <utility>
 #include <vector>
 
-#include "ident/base_parameters.h"
-#include "ident/dynamics.h"
-#include "ident/error.h"
-#include "ident/identification.h"
-#include "ident/log_format.h"
-#include "ident/log_reader.h"
-#include "ident/model_file.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/estimation/identification.h"
+#include "ident/logs/log_format.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/model_file.h"
+#include "ident/support/error.h"
 #include "reports/excitation_run.h"
 #include "reports/identification_report.h"
 

@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "ident/dynamics.h"
-#include "ident/kinematics.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/kinematics.h"
 #include "reports/html_text.h"
 
 namespace ident {

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "excitation/rest_to_rest_move.h"
-#include "ident/error.h"
+#include "ident/support/error.h"
 #include "reports/robot_inspection.h"
 
 namespace ident {

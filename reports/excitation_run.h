@@ -6,9 +6,9 @@
 #include "excitation/excitation_design.h"
 #include "excitation/fourier_trajectory.h"
 #include "excitation/trajectory_quality.h"
-#include "ident/base_parameters.h"
-#include "ident/log_reader.h"
-#include "ident/robot_model.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

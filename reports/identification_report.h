@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "ident/identification.h"
-#include "ident/robot_model.h"
+#include "ident/estimation/identification.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

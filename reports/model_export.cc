@@ -4,8 +4,8 @@
 
 #include <filesystem>
 
-#include "ident/error.h"
-#include "ident/urdf_reader.h"
+#include "ident/model/urdf_reader.h"
+#include "ident/support/error.h"
 
 namespace ident {
 namespace {

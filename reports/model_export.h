@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "ident/robot_model.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

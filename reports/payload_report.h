@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "ident/payload.h"
-#include "ident/robot_model.h"
+#include "ident/estimation/payload.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

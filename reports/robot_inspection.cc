@@ -6,12 +6,12 @@
 #include <cstdio>
 #include <sstream>
 
-#include "ident/chain_motion.h"
-#include "ident/dense_svd.h"
-#include "ident/dh.h"
-#include "ident/dynamic_bounds.h"
-#include "ident/dynamics.h"
-#include "ident/kinematics.h"
+#include "ident/dynamics/chain_motion.h"
+#include "ident/dynamics/dynamic_bounds.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/kinematics.h"
+#include "ident/model/dh.h"
+#include "ident/support/internal/dense_svd.h"
 
 namespace ident {
 namespace {

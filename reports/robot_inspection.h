@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "ident/base_parameters.h"
-#include "ident/robot_model.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

@@ -3,8 +3,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "ident/measurement_simulation.h"
-#include "ident/robot_model.h"
+#include "ident/logs/measurement_simulation.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 

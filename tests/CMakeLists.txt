@@ -108,3 +108,8 @@ if(IDENT_BUILD_PYTHON)
   add_test(NAME Docs.EveryBlockRunsAsWritten
     COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_docs.sh ${PROJECT_BINARY_DIR})
 endif()
+
+# The include direction: the check that every build runs passes here and
+# refuses a tree with one wrong include of each kind.
+add_test(NAME Layers.CheckRefusesEveryWrongInclude
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers/check.sh ${PROJECT_SOURCE_DIR})

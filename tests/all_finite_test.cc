@@ -1,4 +1,4 @@
-#include "ident/all_finite.h"
+#include "ident/support/internal/all_finite.h"
 
 #include <gtest/gtest.h>
 

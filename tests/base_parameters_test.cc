@@ -1,4 +1,4 @@
-#include "ident/base_parameters.h"
+#include "ident/estimation/base_parameters.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -6,8 +6,8 @@
 #include <fstream>
 #include <random>
 
-#include "ident/model_file.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {

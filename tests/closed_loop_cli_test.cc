@@ -6,8 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "ident/base_parameters.h"
-#include "ident/model_file.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {

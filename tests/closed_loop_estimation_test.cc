@@ -1,12 +1,12 @@
-#include "ident/closed_loop_estimation.h"
+#include "ident/estimation/closed_loop_estimation.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
-#include "ident/identification.h"
-#include "ident/measurement_simulation.h"
+#include "ident/estimation/identification.h"
+#include "ident/logs/measurement_simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

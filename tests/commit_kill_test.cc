@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "ident/atomic_file.h"
+#include "ident/support/internal/atomic_file.h"
 #include "tests/test_support.h"
 
 namespace ident {

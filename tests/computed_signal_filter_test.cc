@@ -1,4 +1,4 @@
-#include "ident/computed_signal_filter.h"
+#include "ident/logs/internal/computed_signal_filter.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Physically consistent estimation: the log-Cholesky map, its Jacobian, and
 // fits that keep every link valid while matching the data.
-#include "ident/consistent_fit.h"
+#include "ident/estimation/consistent_fit.h"
 
 #include <ceres/ceres.h>
 #include <ceres/gradient_checker.h>
@@ -8,8 +8,8 @@
 
 #include <random>
 
-#include "ident/identification.h"
-#include "ident/measurement_simulation.h"
+#include "ident/estimation/identification.h"
+#include "ident/logs/measurement_simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

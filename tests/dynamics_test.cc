@@ -1,11 +1,11 @@
-#include "ident/dynamics.h"
+#include "ident/dynamics/dynamics.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "ident/dynamic_bounds.h"
-#include "ident/simulation.h"
+#include "ident/dynamics/dynamic_bounds.h"
+#include "ident/dynamics/simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

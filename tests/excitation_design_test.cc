@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "excitation/trajectory_quality.h"
-#include "ident/base_parameters.h"
-#include "ident/rotations.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/model/rotations.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "ident/dynamics.h"
-#include "ident/kinematics.h"
-#include "ident/log_reader.h"
-#include "ident/model_file.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/kinematics.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -10,9 +10,9 @@
 
 #include "excitation/fourier_trajectory.h"
 #include "excitation/trajectory_quality.h"
-#include "ident/log_reader.h"
-#include "ident/model_file.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "ident/identification.h"
-#include "ident/measurement_simulation.h"
+#include "ident/estimation/identification.h"
+#include "ident/logs/measurement_simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

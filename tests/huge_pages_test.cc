@@ -1,4 +1,4 @@
-#include "ident/huge_pages.h"
+#include "ident/support/internal/huge_pages.h"
 
 #include <gtest/gtest.h>
 

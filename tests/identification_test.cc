@@ -1,4 +1,4 @@
-#include "ident/identification.h"
+#include "ident/estimation/identification.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <random>
 
-#include "ident/measurement_simulation.h"
+#include "ident/logs/measurement_simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

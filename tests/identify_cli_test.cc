@@ -6,9 +6,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "ident/base_parameters.h"
-#include "ident/measurement_simulation.h"
-#include "ident/model_file.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/logs/measurement_simulation.h"
+#include "ident/model/model_file.h"
 #include "reports/identification_report.h"
 #include "tests/test_support.h"
 

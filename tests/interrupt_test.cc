@@ -1,6 +1,6 @@
 // SIGINT and SIGTERM: no partial file, no temporary left, a non-zero exit,
 // and an existing output never replaced.
-#include "ident/interrupt.h"
+#include "ident/support/internal/interrupt.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -18,7 +18,7 @@
 #include <sstream>
 #include <thread>
 
-#include "ident/atomic_file.h"
+#include "ident/support/internal/atomic_file.h"
 #include "tests/test_support.h"
 
 extern char** environ;

@@ -1,11 +1,11 @@
-#include "ident/inverse_kinematics.h"
+#include "ident/dynamics/inverse_kinematics.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "ident/kinematics.h"
+#include "ident/dynamics/kinematics.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -1,4 +1,4 @@
-#include "ident/joint_factors.h"
+#include "ident/estimation/internal/joint_factors.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

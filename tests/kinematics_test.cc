@@ -1,13 +1,13 @@
-#include "ident/kinematics.h"
+#include "ident/dynamics/kinematics.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <random>
 
-#include "ident/dh.h"
-#include "ident/dynamics.h"
-#include "ident/model_file.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/model/dh.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {

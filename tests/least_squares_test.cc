@@ -1,4 +1,4 @@
-#include "ident/least_squares.h"
+#include "ident/estimation/least_squares.h"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
-#include "ident/log_format.h"
+#include "ident/logs/log_format.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
 
-#include "ident/identification.h"
-#include "ident/log_reader.h"
-#include "ident/measurement_simulation.h"
+#include "ident/estimation/identification.h"
+#include "ident/logs/log_reader.h"
+#include "ident/logs/measurement_simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -1,10 +1,10 @@
-#include "ident/log_preparation.h"
+#include "ident/logs/log_preparation.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "ident/measurement_simulation.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/logs/measurement_simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

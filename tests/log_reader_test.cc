@@ -1,4 +1,4 @@
-#include "ident/log_reader.h"
+#include "ident/logs/log_reader.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

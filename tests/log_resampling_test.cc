@@ -1,4 +1,4 @@
-#include "ident/log_resampling.h"
+#include "ident/logs/log_resampling.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -6,9 +6,9 @@
 #include <random>
 #include <utility>
 
-#include "ident/identification.h"
-#include "ident/log_preparation.h"
-#include "ident/measurement_simulation.h"
+#include "ident/estimation/identification.h"
+#include "ident/logs/log_preparation.h"
+#include "ident/logs/measurement_simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

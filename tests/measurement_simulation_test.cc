@@ -1,4 +1,4 @@
-#include "ident/measurement_simulation.h"
+#include "ident/logs/measurement_simulation.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "ident/dynamics.h"
-#include "ident/signal_processing.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/logs/signal_processing.h"
 #include "tests/test_support.h"
 
 namespace ident {

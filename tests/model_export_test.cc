@@ -7,10 +7,10 @@
 #include <fstream>
 #include <random>
 
-#include "ident/dynamics.h"
-#include "ident/measurement_simulation.h"
-#include "ident/model_file.h"
-#include "ident/urdf_reader.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/logs/measurement_simulation.h"
+#include "ident/model/model_file.h"
+#include "ident/model/urdf_reader.h"
 #include "tests/test_support.h"
 
 namespace ident {

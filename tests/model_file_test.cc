@@ -1,4 +1,4 @@
-#include "ident/model_file.h"
+#include "ident/model/model_file.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -6,9 +6,9 @@
 #include <fstream>
 #include <random>
 
-#include "ident/dynamics.h"
-#include "ident/kinematics.h"
-#include "ident/rotations.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/kinematics.h"
+#include "ident/model/rotations.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -1,6 +1,6 @@
 // Stribeck and sigmoid friction fitted jointly with the base parameters:
 // analytic Jacobians, and a log simulated with Stribeck friction.
-#include "ident/nonlinear_friction.h"
+#include "ident/estimation/nonlinear_friction.h"
 
 #include <ceres/ceres.h>
 #include <ceres/gradient_checker.h>
@@ -8,8 +8,8 @@
 
 #include <random>
 
-#include "ident/dynamics.h"
-#include "ident/identification.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/estimation/identification.h"
 #include "tests/test_support.h"
 
 namespace ident {

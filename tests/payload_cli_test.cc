@@ -6,8 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "ident/model_file.h"
-#include "ident/payload.h"
+#include "ident/estimation/payload.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -1,13 +1,13 @@
-#include "ident/payload.h"
+#include "ident/estimation/payload.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "ident/dynamics.h"
-#include "ident/measurement_simulation.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/logs/measurement_simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

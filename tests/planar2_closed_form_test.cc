@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "ident/dynamics.h"
-#include "ident/kinematics.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/kinematics.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -1,12 +1,12 @@
-#include "ident/regressor.h"
+#include "ident/dynamics/regressor.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <random>
 
-#include "ident/dynamics.h"
-#include "ident/model_file.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {

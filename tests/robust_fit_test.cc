@@ -1,6 +1,6 @@
 // Robust fitting: outliers of 20 sigma in 5 % of the samples barely move a
 // robust estimate but ruin OLS; the Ceres cost's Jacobian is checked.
-#include "ident/robust_fit.h"
+#include "ident/estimation/robust_fit.h"
 
 #include <ceres/ceres.h>
 #include <ceres/gradient_checker.h>
@@ -10,10 +10,10 @@
 
 #include <random>
 
-#include "ident/base_parameters.h"
-#include "ident/identification.h"
-#include "ident/measurement_simulation.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/estimation/identification.h"
+#include "ident/logs/measurement_simulation.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -1,4 +1,4 @@
-#include "ident/rotations.h"
+#include "ident/model/rotations.h"
 
 #include <gtest/gtest.h>
 

@@ -11,9 +11,9 @@
 
 #include "excitation/excitation_design.h"
 #include "excitation/trajectory_quality.h"
-#include "ident/base_parameters.h"
-#include "ident/mesh_bounds.h"
-#include "ident/model_file.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/model/internal/mesh_bounds.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {

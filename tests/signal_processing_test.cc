@@ -1,11 +1,11 @@
-#include "ident/signal_processing.h"
+#include "ident/logs/signal_processing.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "ident/error.h"
+#include "ident/support/error.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -1,4 +1,4 @@
-#include "ident/sincos.h"
+#include "ident/support/sincos.h"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 #include <iterator>
 #include <sstream>
 
-#include "ident/model_file.h"
+#include "ident/model/model_file.h"
 
 namespace ident::testing {
 

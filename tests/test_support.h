@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "ident/error.h"
-#include "ident/log_reader.h"
-#include "ident/robot_model.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/robot_model.h"
+#include "ident/support/error.h"
 
 namespace ident::testing {
 

@@ -1,4 +1,4 @@
-#include "ident/two_lane_fold.h"
+#include "ident/estimation/internal/two_lane_fold.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "ident/error.h"
-#include "ident/measurement_simulation.h"
+#include "ident/logs/measurement_simulation.h"
+#include "ident/support/error.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -5,10 +5,10 @@
 #include <exception>
 #include <random>
 
-#include "ident/base_parameters.h"
-#include "ident/dynamics.h"
-#include "ident/model_file.h"
-#include "ident/regressor.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/dynamics/regressor.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/model/model_file.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

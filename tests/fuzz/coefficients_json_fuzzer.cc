@@ -4,8 +4,8 @@
 #include <cstdlib>
 
 #include "excitation/coefficients_file.h"
-#include "ident/error.h"
-#include "ident/model_file.h"
+#include "ident/model/model_file.h"
+#include "ident/support/error.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,

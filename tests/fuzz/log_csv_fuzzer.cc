@@ -4,10 +4,10 @@
 // what is read is finite.
 #include <cstdlib>
 
-#include "ident/error.h"
-#include "ident/log_preparation.h"
-#include "ident/log_reader.h"
-#include "ident/model_file.h"
+#include "ident/logs/log_preparation.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/model_file.h"
+#include "ident/support/error.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,

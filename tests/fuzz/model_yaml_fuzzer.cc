@@ -1,9 +1,9 @@
 // Model YAML: a file either loads into a model whose dynamics evaluate
 // (under the sanitizers: without undefined behaviour), or is refused with an
 // InputError.
-#include "ident/dynamics.h"
-#include "ident/error.h"
-#include "ident/model_file.h"
+#include "ident/dynamics/dynamics.h"
+#include "ident/model/model_file.h"
+#include "ident/support/error.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,

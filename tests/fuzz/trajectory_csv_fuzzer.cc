@@ -3,10 +3,10 @@
 // torques (the cells are finite, the states of a real trajectory bounded).
 #include <cstdlib>
 
-#include "ident/error.h"
-#include "ident/log_reader.h"
-#include "ident/measurement_simulation.h"
-#include "ident/model_file.h"
+#include "ident/logs/log_reader.h"
+#include "ident/logs/measurement_simulation.h"
+#include "ident/model/model_file.h"
+#include "ident/support/error.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,

@@ -1,9 +1,9 @@
 // URDF: a file either loads into a chain or is refused with an InputError.
 #include <cstdlib>
 
-#include "ident/error.h"
-#include "ident/kinematics.h"
-#include "ident/model_file.h"
+#include "ident/dynamics/kinematics.h"
+#include "ident/model/model_file.h"
+#include "ident/support/error.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,

@@ -1,0 +1,747 @@
+#include "ident/estimation/identification.h"
+
+#include <Eigen/QR>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <utility>
+
+#include "ident/dynamics/regressor.h"
+#include "ident/estimation/internal/joint_factors.h"
+#include "ident/estimation/internal/two_lane_fold.h"
+#include "ident/logs/internal/computed_signal_filter.h"
+#include "ident/support/error.h"
+
+namespace ident {
+namespace {
+
+using internal::ActiveColumns;
+using internal::BlockSource;
+using internal::FoldBlock;
+using internal::JointFactors;
+using internal::PackedRows;
+using internal::RowBlock;
+using internal::SampleRegressor;
+
+// A source of the base-regressor rows W_b and torques, block by block and
+// sample-major (row s*n + j is joint j of sample s): the passes that need
+// the rows themselves (the robust and consistent fits, validation).
+class RowSource {
+ public:
+  virtual ~RowSource() = default;
+  // The next block and the times of its samples; false at the end.
+  virtual bool Next(RowBlock* A, Eigen::VectorXd* b, Eigen::VectorXd* t) = 0;
+};
+
+// A prepared log in memory, segment after segment, block by block. Without
+// a parallel filter a block holds the kept samples' states; with one
+// (decimation, torque cut-off) the same low-pass runs over tau and the
+// segment's full-rate W_b before the kept rows are taken, and a block holds
+// those rows, packed (PackedRows).
+class PreparedBlocks : public BlockSource, public RowSource {
+ public:
+  PreparedBlocks(const RobotModel& model,
+                 const BaseParameters& base,
+                 const PreparedSegments& prepared,
+                 int block_samples)
+      : model_(model),
+        base_(base),
+        prepared_(prepared),
+        block_(std::max(1, block_samples)),
+        layout_(base, ActiveColumns(model, base)),
+        regressor_(model, base),
+        second_regressor_(model, base) {}
+
+  double noise_variance_factor() const override {
+    double weighted = 0.0;
+    Eigen::Index rows = 0;
+    for (const PreparedLog& s : prepared_.segments) {
+      const Eigen::Index kept = static_cast<Eigen::Index>(s.kept.size());
+      weighted += s.noise_variance_factor * static_cast<double>(kept);
+      rows += kept;
+    }
+    return rows > 0 ? weighted / static_cast<double>(rows) : 1.0;
+  }
+
+  bool Next(FoldBlock* block) override {
+    while (segment_ < prepared_.segments.size() &&
+           next_ >= static_cast<Eigen::Index>(
+                        prepared_.segments[segment_].kept.size())) {
+      ++segment_;
+      next_ = 0;
+      is_filtered_ = false;
+    }
+    if (segment_ >= prepared_.segments.size()) return false;
+    const PreparedLog& segment = prepared_.segments[segment_];
+    const JointLog& log = segment.log;
+    const int n = model_.num_joints();
+    const Eigen::Index total = static_cast<Eigen::Index>(segment.kept.size());
+    const Eigen::Index count = std::min<Eigen::Index>(block_, total - next_);
+    const Eigen::Index* kept = segment.kept.data() + next_;
+    JointLog& samples = block->samples;
+    samples.t.resize(count);
+    for (Eigen::Index c = 0; c < count; ++c) samples.t(c) = log.t(kept[c]);
+    block->rows_given = segment.parallel_filter.has_value();
+    if (block->rows_given) {
+      if (!is_filtered_) FilterSegment(segment);
+      block->packed = filtered_.middleRows(next_, count);
+    } else {
+      samples.q.resize(count, n);
+      samples.qd.resize(count, n);
+      samples.qdd.resize(count, n);
+      samples.tau.resize(count, n);
+      for (Eigen::Index c = 0; c < count; ++c) {
+        samples.q.row(c) = log.q.row(kept[c]);
+        samples.qd.row(c) = log.qd.row(kept[c]);
+        samples.qdd.row(c) = log.qdd.row(kept[c]);
+        samples.tau.row(c) = log.tau.row(kept[c]);
+      }
+    }
+    next_ += count;
+    return true;
+  }
+
+  bool Next(RowBlock* A, Eigen::VectorXd* b, Eigen::VectorXd* t) override {
+    if (!Next(&block_rows_)) return false;
+    t->swap(block_rows_.samples.t);
+    const Eigen::Index count = t->size();
+    A->resize(count * model_.num_joints(), base_.rank);
+    b->resize(count * model_.num_joints());
+    for (Eigen::Index c = 0; c < count; ++c) {
+      if (block_rows_.rows_given) {
+        layout_.Unpack(block_rows_.packed.row(c).data(), c, A, b);
+      } else {
+        regressor_.WriteBaseRows(block_rows_.samples, c, c, A, b);
+      }
+    }
+    return true;
+  }
+
+ private:
+  // The kept samples' rows of W_b and tau, packed, low-passed in parallel
+  // at the full rate: the rows are computed as the filter needs them, never
+  // all held (3.5 GB for a Panda at 1M samples), and only their active
+  // values are filtered (the others stay zero).
+  void FilterSegment(const PreparedLog& segment) {
+    const JointLog& log = segment.log;
+    SampleRegressor* regressors[2] = {&regressor_, &second_regressor_};
+    const ComputeSamples packed_rows = [&](Eigen::Index first,
+                                           Eigen::Index count,
+                                           double* out,
+                                           Eigen::Index stride,
+                                           int thread) {
+      for (Eigen::Index s = 0; s < count; ++s) {
+        const Eigen::MatrixXd& Y = regressors[thread]->Compute(log, first + s);
+        layout_.Pack(Y, log, first + s, out + s * stride);
+      }
+    };
+    filtered_ = ZeroPhaseFilterComputed(*segment.parallel_filter,
+                                        log.num_samples(),
+                                        layout_.width(),
+                                        packed_rows,
+                                        segment.kept);
+    is_filtered_ = true;
+  }
+
+  const RobotModel& model_;
+  const BaseParameters& base_;
+  const PreparedSegments& prepared_;
+  Eigen::Index block_;
+  PackedRows layout_;
+  SampleRegressor regressor_, second_regressor_;
+  FoldBlock block_rows_;  // the block Next(A, b, t) turns into rows
+  RowMajorMatrix filtered_;  // the kept samples' packed rows, filtered
+  bool is_filtered_ = false;
+  size_t segment_ = 0;
+  Eigen::Index next_ = 0;
+};
+
+// A log file's samples read block by block: memory stays bounded whatever
+// the log's length (no filtering, rates taken from the log).
+class StreamedBlocks : public BlockSource {
+ public:
+  StreamedBlocks(LogReader* reader, double min_speed, int block_samples)
+      : reader_(reader),
+        min_speed_(min_speed),
+        block_(std::max(1, block_samples)) {}
+
+  bool Next(FoldBlock* block) override {
+    JointLog& samples = block->samples;
+    const Eigen::Index rows = reader_->ReadBlock(block_, &samples);
+    if (rows == 0) return false;
+    block->rows_given = false;
+    if (min_speed_ > 0) KeepMoving(&samples);
+    return true;
+  }
+
+ private:
+  // Drops the samples where some joint moves slower than min_speed_.
+  void KeepMoving(JointLog* samples) const {
+    const Eigen::Index rows = samples->t.size();
+    Eigen::Index used = 0;
+    for (Eigen::Index s = 0; s < rows; ++s) {
+      if (samples->qd.row(s).cwiseAbs().minCoeff() < min_speed_) continue;
+      if (used != s) {
+        samples->t(used) = samples->t(s);
+        samples->q.row(used) = samples->q.row(s);
+        samples->qd.row(used) = samples->qd.row(s);
+        samples->qdd.row(used) = samples->qdd.row(s);
+        samples->tau.row(used) = samples->tau.row(s);
+      }
+      ++used;
+    }
+    const Eigen::Index n = samples->q.cols();
+    samples->t.conservativeResize(used);
+    samples->q.conservativeResize(used, n);
+    samples->qd.conservativeResize(used, n);
+    samples->qdd.conservativeResize(used, n);
+    samples->tau.conservativeResize(used, n);
+  }
+
+  LogReader* reader_;
+  double min_speed_;
+  Eigen::Index block_;
+};
+
+// Keeps about 1000 evenly spaced samples of an unknown-length stream: every
+// `stride`-th, the stride doubling (and every other kept one dropped) when
+// 2000 are held.
+class PlotSamples {
+ public:
+  // The block's samples, the first of them sample `first_sample` of the
+  // stream; the rows of the ones kept are built here when not given, and
+  // unpacked (`layout`) when given.
+  void Offer(const FoldBlock& block,
+             Eigen::Index first_sample,
+             SampleRegressor* regressor,
+             const PackedRows& layout) {
+    for (Eigen::Index s = 0; s < block.num_samples(); ++s) {
+      const Eigen::Index sample = first_sample + s;
+      if (sample % stride_ != 0) continue;
+      index_.push_back(sample);
+      t_.push_back(block.samples.t(s));
+      rows_.resize(layout.num_joints(), regressor->base().rank);
+      torques_.resize(layout.num_joints());
+      if (block.rows_given) {
+        layout.Unpack(block.packed.row(s).data(), 0, &rows_, &torques_);
+      } else {
+        regressor->WriteBaseRows(block.samples, s, 0, &rows_, &torques_);
+      }
+      // Into the storage of a sample dropped before, if any: no allocation
+      // (and no fresh pages) per kept sample once 2000 are held.
+      const size_t kept = index_.size() - 1;
+      if (A_.size() == kept) {
+        A_.emplace_back();
+        b_.emplace_back();
+      }
+      A_[kept] = rows_;
+      b_[kept] = torques_;
+      if (index_.size() >= 2000) Thin();
+    }
+  }
+  void Fill(const Eigen::VectorXd& beta, IdentificationResult* r) const {
+    const Eigen::Index k = static_cast<Eigen::Index>(index_.size());
+    const Eigen::Index n = k ? b_[0].size() : 0;
+    r->plot_t.resize(k);
+    r->plot_measured.resize(k, n);
+    r->plot_predicted.resize(k, n);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      r->plot_t(i) = t_[i];
+      r->plot_measured.row(i) = b_[i].transpose();
+      r->plot_predicted.row(i) = (A_[i] * beta).transpose();
+    }
+  }
+
+ private:
+  void Thin() {
+    stride_ *= 2;
+    size_t out = 0;
+    for (size_t i = 0; i < index_.size(); ++i) {
+      if (index_[i] % stride_ != 0) continue;
+      index_[out] = index_[i];
+      t_[out] = t_[i];
+      A_[out].swap(A_[i]);
+      b_[out].swap(b_[i]);
+      ++out;
+    }
+    index_.resize(out);
+    t_.resize(out);
+  }
+  Eigen::Index stride_ = 1;
+  std::vector<Eigen::Index> index_;
+  std::vector<double> t_;
+  // The kept samples' rows and torques, index_.size() of them; the ones
+  // after are storage to reuse.
+  std::vector<Eigen::MatrixXd> A_;
+  std::vector<Eigen::VectorXd> b_;
+  RowBlock rows_;  // a sample's rows being built
+  Eigen::VectorXd torques_;
+};
+
+// The estimate from the joint factors of every log.
+LeastSquaresSolution SolveFactors(const std::vector<JointFactors>& logs,
+                                  int r,
+                                  const Eigen::VectorXd& weight,
+                                  double tolerance) {
+  StreamingLeastSquares all(r);
+  for (const JointFactors& f : logs) f.AddTo(weight, &all);
+  return all.Solve(tolerance);
+}
+
+// One pass over the rows of every log (a source each), then the estimates
+// from the joint factors, and the figures of each log.
+IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
+                              const RobotModel& model,
+                              const BaseParameters& base,
+                              const IdentificationOptions& options,
+                              PlotSamples* plot,
+                              const ProgressCallback& progress = {}) {
+  const int n = model.num_joints();
+  IdentificationResult result;
+  result.method = options.method;
+  result.base = base;
+  const int r = result.base.rank;
+  const std::vector<std::vector<int>> active = ActiveColumns(model, base);
+  std::vector<JointFactors> logs;
+  Eigen::Index samples = 0;
+  Eigen::VectorXd tau_squared = Eigen::VectorXd::Zero(n);
+  double factor_sum = 0.0;
+  // Builds the rows of the plot's samples, on the reading thread.
+  SampleRegressor plot_regressor(model, base);
+  for (BlockSource* source : sources) {
+    logs.emplace_back(base, active);
+    const PackedRows& layout = logs.back().layout();
+    const auto offer = [&](const FoldBlock& block, Eigen::Index first) {
+      plot->Offer(block, samples + first, &plot_regressor, layout);
+    };
+    std::function<void(Eigen::Index)> folded;
+    if (progress) folded = [&](Eigen::Index s) { progress(samples + s); };
+    internal::FoldInTwoLanes(
+        source, model, base, offer, folded, &logs.back());
+    samples += logs.back().samples();
+    tau_squared += logs.back().tau_squared();
+    factor_sum += source->noise_variance_factor() *
+                  static_cast<double>(logs.back().samples());
+  }
+  result.noise_variance_factor =
+      samples > 0 ? factor_sum / static_cast<double>(samples) : 1.0;
+  result.samples = samples;
+  for (const JointFactors& f : logs) {
+    result.logs.emplace_back();
+    result.logs.back().samples = f.samples();
+  }
+  // Records a solve; false when it did not converge (the result says why).
+  auto usable = [&result](const LeastSquaresSolution& solution) {
+    result.condition_number = solution.condition_number;
+    if (solution.termination_type == TerminationType::kConverged) return true;
+    result.termination_type = solution.termination_type;
+    result.undetermined = solution.undetermined;
+    result.message = solution.message;
+    return false;
+  };
+  auto residual_squares = [&logs, n](const Eigen::VectorXd& beta) {
+    Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+    for (const JointFactors& f : logs) ss += f.ResidualSquares(beta);
+    return ss;
+  };
+  LeastSquaresSolution solution = SolveFactors(
+      logs, r, Eigen::VectorXd::Ones(n), options.rank_tolerance);
+  if (!usable(solution)) return result;
+  // Per-joint noise from the OLS residuals: sigma_j^2 = |rho_j|^2 / (N - r/n).
+  const double dof = std::max(1.0, result.samples - static_cast<double>(r) / n);
+  result.joint_sigma = (residual_squares(solution.x) / dof).cwiseSqrt();
+  if (options.method == EstimationMethod::kWls) {
+    // An exact fit (noise-free data) leaves sigma_j = 0: floor it at the
+    // round-off of the torques so that the weights stay finite.
+    const double tau_rms =
+        std::sqrt(tau_squared.sum() / (result.samples * n));
+    const Eigen::VectorXd floor =
+        Eigen::VectorXd::Constant(n, 1e-14 * tau_rms + 1e-300);
+    solution = SolveFactors(logs,
+                            r,
+                            result.joint_sigma.cwiseMax(floor).cwiseInverse(),
+                            options.rank_tolerance);
+    if (!usable(solution)) return result;
+  }
+  result.beta = solution.x;
+  // Covariance sigma^2 (W^T W)^-1 of the (weighted) problem, scaled for
+  // the correlation that filtering or interpolation put between rows.
+  result.beta_std = (result.noise_variance_factor * solution.residual_variance *
+                     solution.inverse_normal_matrix.diagonal())
+                        .cwiseSqrt();
+  const ResidualFigures figures = FiguresFromResidualSquares(
+      residual_squares(result.beta), tau_squared.sum(), result.samples);
+  result.residual_rms = figures.rms;
+  result.relative_error = figures.relative_error;
+  for (size_t i = 0; i < logs.size(); ++i) {
+    const JointFactors& f = logs[i];
+    const ResidualFigures own = FiguresFromResidualSquares(
+        f.ResidualSquares(result.beta), f.tau_squared().sum(), f.samples());
+    result.logs[i].residual_rms = own.rms;
+    result.logs[i].relative_error = own.relative_error;
+  }
+  result.message = "converged";
+  plot->Fill(result.beta, &result);
+  return result;
+}
+
+// The consistent fit on the same weighting as the linear estimate: W and
+// tau reduced by QR to R beta - z.
+ConsistentSummary FitConsistentlyToRows(const RobotModel& model,
+                                        const BaseParameters& base,
+                                        const Eigen::MatrixXd& W,
+                                        const Eigen::VectorXd& tau,
+                                        const IdentificationResult& linear,
+                                        const IdentificationOptions& options) {
+  const int n = model.num_joints();
+  Eigen::VectorXd weight = Eigen::VectorXd::Ones(n);
+  if (linear.method == EstimationMethod::kWls) {
+    const double floor = 1e-14 * std::max(1.0, tau.cwiseAbs().maxCoeff());
+    weight = linear.joint_sigma.cwiseMax(floor).cwiseInverse();
+  }
+  const Eigen::Index samples = W.rows() / n;
+  // The fit of the (weighted) rows of the given samples, through the QR
+  // reduction R beta - z.
+  auto fit_samples = [&](const std::vector<Eigen::Index>& rows_of,
+                         const std::optional<DynamicParameters>& start) {
+    Eigen::MatrixXd Ww(rows_of.size() * n, W.cols());
+    Eigen::VectorXd tw(rows_of.size() * n);
+    for (size_t s = 0; s < rows_of.size(); ++s) {
+      for (int j = 0; j < n; ++j) {
+        Ww.row(s * n + j) = weight(j) * W.row(rows_of[s] * n + j);
+        tw(s * n + j) = weight(j) * tau(rows_of[s] * n + j);
+      }
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Ww);
+    const Eigen::Index r = W.cols();
+    const Eigen::MatrixXd R =
+        qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+    const Eigen::VectorXd z = (qr.householderQ().transpose() * tw).head(r);
+    return FitConsistently(
+        model, base, R, z, start, model.parameters(), options.consistent);
+  };
+  std::vector<Eigen::Index> all(samples);
+  for (Eigen::Index s = 0; s < samples; ++s) all[s] = s;
+  const ConsistentFit fit = fit_samples(all, model.parameters());
+  ConsistentSummary summary;
+  summary.converged = fit.converged;
+  summary.message = fit.message;
+  summary.parameters = fit.parameters;
+  summary.beta = fit.beta;
+  summary.iterations = fit.iterations;
+  const double tau_norm = tau.norm();
+  summary.relative_error =
+      tau_norm > 0 ? (tau - W * fit.beta).norm() / tau_norm : 0.0;
+  summary.all_links_valid = true;
+  for (int i = 0; i < n; ++i) {
+    summary.all_links_valid &= IsPhysicallyValid(
+        Eigen::Matrix<double, 10, 1>(fit.parameters.links.col(i)), 1e-9);
+  }
+  // Block bootstrap: refits on blocks of samples drawn with replacement
+  // (blocks keep the noise's correlation in time), from the fit itself.
+  const ConsistentFitOptions& c = options.consistent;
+  if (c.bootstrap > 1 && fit.converged) {
+    const Eigen::Index block = std::max(1, c.bootstrap_block);
+    const Eigen::Index blocks = std::max<Eigen::Index>(1, samples / block);
+    std::mt19937 rng(c.bootstrap_seed);
+    std::uniform_int_distribution<Eigen::Index> pick(0, blocks - 1);
+    Eigen::MatrixXd betas(base.rank, c.bootstrap);
+    Eigen::MatrixXd standards(model.num_parameters(), c.bootstrap);
+    for (int b = 0; b < c.bootstrap; ++b) {
+      std::vector<Eigen::Index> rows_of;
+      for (Eigen::Index k = 0; k < blocks; ++k) {
+        const Eigen::Index first = pick(rng) * block;
+        for (Eigen::Index s = first; s < std::min(first + block, samples);
+             ++s) {
+          rows_of.push_back(s);
+        }
+      }
+      const ConsistentFit again = fit_samples(rows_of, fit.parameters);
+      betas.col(b) = again.beta;
+      standards.col(b) = model.ToVector(again.parameters);
+    }
+    auto spread = [](const Eigen::MatrixXd& x) {
+      const Eigen::VectorXd mean = x.rowwise().mean();
+      return ((x.colwise() - mean).rowwise().squaredNorm() /
+              std::max<Eigen::Index>(1, x.cols() - 1))
+          .cwiseSqrt()
+          .eval();
+    };
+    summary.beta_std = spread(betas);
+    summary.standard_std = spread(standards);
+    summary.bootstrap = c.bootstrap;
+  }
+  return summary;
+}
+
+}  // namespace
+
+const char* EstimationMethodName(EstimationMethod method) {
+  switch (method) {
+    case EstimationMethod::kOls: return "ols";
+    case EstimationMethod::kWls: return "wls";
+    case EstimationMethod::kTls: return "tls";
+    case EstimationMethod::kIv: return "iv";
+    case EstimationMethod::kDidim: return "didim";
+  }
+  return "?";
+}
+
+IdentificationResult Identify(const RobotModel& model,
+                              JointLog log,
+                              const IdentificationOptions& options) {
+  std::vector<JointLog> logs;
+  logs.push_back(std::move(log));
+  return Identify(model, std::move(logs), options);
+}
+
+IdentificationResult Identify(const RobotModel& model,
+                              std::vector<JointLog> logs,
+                              const IdentificationOptions& options) {
+  IDENT_THROW_UNLESS(!logs.empty(), "identify: expected a log, got none");
+  std::vector<PreparedSegments> prepared;
+  for (size_t i = 0; i < logs.size(); ++i) {
+    IDENT_THROW_UNLESS(logs[i].has_torque,
+                       "log ",
+                       i + 1,
+                       ": expected torque columns tau1..tau",
+                       model.num_joints(),
+                       ", got none");
+    prepared.push_back(
+        PrepareSegments(std::move(logs[i]), options.preparation));
+  }
+
+  const BaseParameters base = ComputeBaseParameters(model, options.base);
+  // One row source per log, fresh for each pass.
+  auto sources = [&] {
+    std::vector<std::unique_ptr<PreparedBlocks>> rows;
+    for (const PreparedSegments& p : prepared) {
+      rows.push_back(std::make_unique<PreparedBlocks>(
+          model, base, p, options.block_samples));
+    }
+    return rows;
+  };
+  auto pointers = [](const std::vector<std::unique_ptr<PreparedBlocks>>& rows) {
+    std::vector<RowSource*> out;
+    for (const auto& r : rows) out.push_back(r.get());
+    return out;
+  };
+  // What preparation did to each log, beside its figures.
+  auto with_preparation = [&prepared](IdentificationResult result) {
+    for (size_t i = 0; i < result.logs.size(); ++i) {
+      LogFigures& log = result.logs[i];
+      log.prepared = true;
+      log.clock = prepared[i].clock;
+      log.segments = static_cast<int>(prepared[i].segments.size());
+      log.dropped_segments = prepared[i].dropped_segments;
+      log.dropped_samples = prepared[i].dropped_samples;
+      log.reversal_samples = prepared[i].reversal_samples;
+    }
+    return result;
+  };
+  PlotSamples plot;
+  const auto first_pass = sources();
+  std::vector<BlockSource*> first;
+  for (const auto& blocks : first_pass) first.push_back(blocks.get());
+  if (options.loss == RobustLoss::kNone && !options.physically_consistent &&
+      options.friction == FrictionModel::kLinear) {
+    return with_preparation(Estimate(first, model, base, options, &plot));
+  }
+  // Robust: from the OLS estimate (which also checks the rank), over the
+  // whole W_b and tau.
+  IdentificationOptions linear = options;
+  if (options.loss != RobustLoss::kNone) linear.method = EstimationMethod::kOls;
+  IdentificationResult result =
+      with_preparation(Estimate(first, model, base, linear, &plot));
+  if (result.termination_type != TerminationType::kConverged) return result;
+  const int n = model.num_joints(), r = base.rank;
+  Eigen::MatrixXd W(result.samples * n, r);
+  Eigen::VectorXd tau(result.samples * n);
+  {
+    RowBlock A;
+    Eigen::VectorXd b, t;
+    Eigen::Index row = 0;
+    const auto second_pass = sources();
+    for (RowSource* again : pointers(second_pass)) {
+      while (again->Next(&A, &b, &t)) {
+        W.middleRows(row, A.rows()) = A;
+        tau.segment(row, b.size()) = b;
+        row += A.rows();
+      }
+    }
+  }
+  if (options.friction != FrictionModel::kLinear) {
+    IDENT_THROW_UNLESS(options.preparation.decimation == 1,
+                       "friction model: expected no decimation (the curves "
+                       "are fitted on the samples as logged), got ",
+                       options.preparation.decimation);
+    Eigen::MatrixXd qd(result.samples, n);
+    Eigen::Index row = 0;
+    for (const PreparedSegments& p : prepared) {
+      for (const PreparedLog& segment : p.segments) {
+        for (const Eigen::Index k : segment.kept) {
+          qd.row(row++) = segment.log.qd.row(k);
+        }
+      }
+    }
+    const double floor = 1e-12 * std::max(1.0, tau.cwiseAbs().maxCoeff());
+    result.friction = FitNonlinearFriction(model,
+                                           base,
+                                           W,
+                                           tau,
+                                           qd,
+                                           result.beta,
+                                           result.joint_sigma.cwiseMax(floor),
+                                           options.friction);
+    result.friction_model = options.friction;
+  }
+  if (options.physically_consistent && options.consistent.bootstrap > 1) {
+    const Eigen::Index samples = result.samples;
+    const Eigen::Index block = std::max(1, options.consistent.bootstrap_block);
+    // One block holding (nearly) the whole log resamples it unchanged: the
+    // spread would be 0, not an uncertainty.
+    IDENT_THROW_UNLESS(2 * block <= samples,
+                       "bootstrap block: expected at most half of the ",
+                       samples,
+                       " samples used (",
+                       samples / 2,
+                       "), got ",
+                       block);
+  }
+  if (options.physically_consistent) {
+    result.consistent =
+        FitConsistentlyToRows(model, base, W, tau, result, options);
+  }
+  if (options.loss == RobustLoss::kNone) return result;
+  Eigen::VectorXd scale = options.robust_scale;
+  if (scale.size() == 1) scale = Eigen::VectorXd::Constant(n, scale(0));
+  IDENT_THROW_UNLESS(scale.size() == 0 || scale.size() == n,
+                     "robust scale: expected 1 or ",
+                     n,
+                     " values, got ",
+                     scale.size());
+  IDENT_THROW_UNLESS((scale.array() > 0).all(),
+                     "robust scale: expected positive values");
+  const RobustFit fit =
+      FitRobustly(W, tau, n, result.beta, options.loss, scale);
+  if (!fit.converged) {
+    result.termination_type = TerminationType::kNonFinite;
+    result.message = std::string(RobustLossName(options.loss)) +
+                     " fit did not converge: " + fit.message;
+    return result;
+  }
+  result.beta = fit.beta;
+  result.beta_std = fit.beta_std;
+  // The figures of the robust estimate, overall and per log.
+  auto figures_of_rows = [&](Eigen::Index first_row, Eigen::Index rows) {
+    Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+    const auto t = tau.segment(first_row, rows);
+    AddResidualSquares(t - W.middleRows(first_row, rows) * result.beta, &ss);
+    return FiguresFromResidualSquares(ss, t.squaredNorm(), rows / n);
+  };
+  const ResidualFigures figures = figures_of_rows(0, tau.size());
+  result.residual_rms = figures.rms;
+  result.relative_error = figures.relative_error;
+  Eigen::Index first_row = 0;
+  for (LogFigures& log : result.logs) {
+    const ResidualFigures own = figures_of_rows(first_row, log.samples * n);
+    log.residual_rms = own.rms;
+    log.relative_error = own.relative_error;
+    first_row += log.samples * n;
+  }
+  result.robust = RobustSummary{options.loss,
+                                RobustLossTuning(options.loss),
+                                fit.scale,
+                                fit.down_weighted,
+                                fit.rows,
+                                fit.iterations};
+  result.message = "converged";
+  plot.Fill(result.beta, &result);
+  return result;
+}
+
+bool CanStream(const IdentificationOptions& options) {
+  const PreparationOptions& p = options.preparation;
+  return p.cutoff_hz == 0 && !p.derive_rates && p.decimation == 1 &&
+         p.margin == 0 && p.torque_cutoff_hz == 0 &&
+         p.resampling.rate_hz == 0 && options.loss == RobustLoss::kNone &&
+         !options.physically_consistent &&
+         options.friction == FrictionModel::kLinear;
+}
+
+IdentificationResult IdentifyStreaming(const RobotModel& model,
+                                       const std::string& path,
+                                       const LogFormat& format,
+                                       const IdentificationOptions& options,
+                                       const ProgressCallback& progress) {
+  return IdentifyStreaming(
+      model, std::vector<std::string>{path}, format, options, progress);
+}
+
+IdentificationResult IdentifyStreaming(const RobotModel& model,
+                                       const std::vector<std::string>& paths,
+                                       const LogFormat& format,
+                                       const IdentificationOptions& options,
+                                       const ProgressCallback& progress) {
+  IDENT_THROW_UNLESS(CanStream(options),
+                     "streaming identification: expected "
+                     "no filtering, derivation, resampling, decimation or "
+                     "margin");
+  IDENT_THROW_UNLESS(!paths.empty(), "identify: expected a log, got none");
+  std::vector<std::unique_ptr<LogReader>> readers;
+  for (const std::string& path : paths) {
+    readers.push_back(std::make_unique<LogReader>(path, model, format));
+    const LogReader& reader = *readers.back();
+    IDENT_THROW_UNLESS(reader.has_velocity() && reader.has_acceleration(),
+                       path,
+                       ": expected qd and qdd columns to stream (or prepare "
+                       "the log in memory to derive them)");
+    IDENT_THROW_UNLESS(reader.has_torque(), path, ": expected torque columns");
+  }
+  const BaseParameters base = ComputeBaseParameters(model, options.base);
+  std::vector<std::unique_ptr<StreamedBlocks>> streamed;
+  std::vector<BlockSource*> pointers;
+  for (const auto& reader : readers) {
+    streamed.push_back(std::make_unique<StreamedBlocks>(
+        reader.get(), options.preparation.min_speed, options.block_samples));
+    pointers.push_back(streamed.back().get());
+  }
+  PlotSamples plot;
+  IdentificationResult result =
+      Estimate(pointers, model, base, options, &plot, progress);
+  for (size_t i = 0; i < result.logs.size(); ++i) {
+    IDENT_THROW_UNLESS(result.logs[i].samples > 0,
+                       paths[i],
+                       ": expected samples, got none");
+  }
+  return result;
+}
+
+ValidationResult Validate(const RobotModel& model,
+                          const IdentificationResult& estimate,
+                          const JointLog& log,
+                          const PreparationOptions& preparation) {
+  IDENT_THROW_UNLESS(estimate.termination_type == TerminationType::kConverged,
+                     "validation: expected a converged estimate");
+  IDENT_THROW_UNLESS(log.has_torque, "validation log: expected torque columns");
+  const PreparedSegments prepared = PrepareSegments(log, preparation);
+  PreparedBlocks rows(model, estimate.base, prepared, 4096);
+  const int n = model.num_joints();
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+  double tau_squared = 0.0;
+  RowBlock A;
+  Eigen::VectorXd b, t;
+  while (rows.Next(&A, &b, &t)) {
+    AddResidualSquares(b - A * estimate.beta, &ss);
+    tau_squared += b.squaredNorm();
+  }
+  ValidationResult v;
+  v.samples = prepared.num_kept();
+  const ResidualFigures figures =
+      FiguresFromResidualSquares(ss, tau_squared, v.samples);
+  v.residual_rms = figures.rms;
+  v.relative_error = figures.relative_error;
+  return v;
+}
+
+}  // namespace ident

@@ -1,0 +1,116 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "ident/logs/log_reader.h"
+#include "ident/logs/log_resampling.h"
+#include "ident/logs/signal_processing.h"
+
+namespace ident {
+
+enum class DerivativeMethod { kCentralDifference, kSavitzkyGolay };
+
+/// How a log is prepared for identification.
+struct PreparationOptions {
+  /// Zero-phase Butterworth low-pass on q (0: none) [Hz], and its order.
+  double cutoff_hz = 0.0;
+  int order = 4;
+  /// Velocities and accelerations: derived from the (filtered) positions
+  /// when the log has none, or always when `derive_rates` is set.
+  bool derive_rates = false;
+  DerivativeMethod method = DerivativeMethod::kCentralDifference;
+  int savitzky_golay_window = 11;  // samples, odd
+  int savitzky_golay_degree = 3;
+  /// Keep every k-th sample after the same anti-alias low-pass is applied to
+  /// the torques and to the regressor columns ("parallel filtering").
+  int decimation = 1;
+  /// Samples dropped at each end (after filtering, before decimation).
+  int margin = 0;
+  /// Drop samples where some |qd_i| is below this [rad/s or m/s]: sign(qd)
+  /// is ill-defined there (0: keep all).
+  double min_speed = 0.0;
+  /// Zero-phase Butterworth low-pass on the torques [Hz] (0: none), applied
+  /// in parallel to the regressor columns so that tau = W beta still holds;
+  /// with decimation the lower of the two cut-offs is used.
+  double torque_cutoff_hz = 0.0;
+  /// Irregular clocks and gaps (PrepareSegments).
+  ResamplingOptions resampling;
+};
+
+/// A log ready for identification: full-rate states (filtered, with
+/// rates), the rows to keep, and the filter to apply in parallel to the
+/// torques and to the regressor before keeping them.
+struct PreparedLog {
+  JointLog log;                    // q, qd, qdd and tau at the full rate
+  std::vector<Eigen::Index> kept;  // rows that survive margin, decimation
+                                   // and the speed test, increasing
+  /// Low-pass run over tau and W before the kept rows are taken: the
+  /// decimation anti-alias and the torque cut-off (none when neither).
+  std::optional<LowPassFilter> parallel_filter;
+  double sample_period = 0.0;
+  /// Long-run over pointwise variance of white torque noise in the kept
+  /// rows (NoiseVarianceFactor), by which the least-squares variance of
+  /// beta is scaled: rows of low-passed or interpolated torques are
+  /// correlated, and sigma^2 (W^T W)^-1 alone would understate it.
+  double noise_variance_factor = 1.0;
+};
+
+/// For white noise through the zero-phase filter and kept every k-th
+/// sample: sum_m R(m k) / R(0), R the autocorrelation of the filter's
+/// impulse response (unit DC gain). 1 without a filter.
+double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k);
+
+/// Filters, differentiates and selects one uniformly sampled segment. The
+/// time step must be uniform (to 1e-6 relative).
+/// What is kept as logged (t, tau, unfiltered q, logged rates) is moved
+/// from an rvalue log rather than copied.
+/// @throws InputError for a non-uniform or too short log, bad options.
+PreparedLog PrepareLog(JointLog log, const PreparationOptions& options);
+
+/// A whole log prepared: split at its gaps, each segment resampled onto a
+/// uniform grid and prepared on its own (no filter or derivative crosses a
+/// gap).
+struct PreparedSegments {
+  std::vector<PreparedLog> segments;
+  ClockSummary clock;
+  /// Segments too short to prepare (fewer than MinimumSegmentSamples), and
+  /// their samples on the uniform grid.
+  int dropped_segments = 0;
+  Eigen::Index dropped_samples = 0;
+  /// Resampled samples left out because they fall between two logged
+  /// samples across a velocity reversal (see UniformSegments).
+  Eigen::Index reversal_samples = 0;
+  Eigen::Index num_kept() const;
+};
+
+/// Samples a segment needs for the options (filter ends, margins,
+/// Savitzky-Golay window).
+Eigen::Index MinimumSegmentSamples(const PreparationOptions& options);
+
+/// ResampleUniformly, then PrepareLog on every segment long enough (a log
+/// passed as an rvalue is not copied when uniform and without gaps).
+/// @throws InputError when no segment is long enough, or as PrepareLog.
+PreparedSegments PrepareSegments(JointLog log,
+                                 const PreparationOptions& options);
+
+/// Writes the n rows (n x cols) of full-rate sample s of a prepared log's
+/// stacked signal into `rows` (rows s*n .. s*n+n-1 of the stack, as in the
+/// observation matrix W). It is called from two threads at once, `thread`
+/// (0 or 1) saying which, for scratch memory of each.
+using SampleRowsWriter = std::function<void(
+    Eigen::Index s, Eigen::Ref<Eigen::MatrixXd> rows, int thread)>;
+
+/// The rows of the kept samples of a stacked signal written sample by
+/// sample, low-passed first by the decimation filter of `prepared` if it has
+/// one; applied to W and to tau it keeps tau = W beta exact. The full-rate
+/// stack is never held (ZeroPhaseFilterComputed): each sample is written
+/// twice instead.
+Eigen::MatrixXd ParallelFilteredRows(const PreparedLog& prepared,
+                                     int n,
+                                     Eigen::Index cols,
+                                     const SampleRowsWriter& write);
+
+}  // namespace ident

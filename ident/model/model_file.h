@@ -1,0 +1,35 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+
+#include "ident/model/robot_model.h"
+
+namespace ident {
+
+struct ModelLoadOptions {
+  /// For a URDF (directly or named by the YAML): the chain's ends. Empty
+  /// means the YAML's `root:`/`tip:` or the URDF's root and single leaf.
+  std::string root_link;
+  std::string tip_link;
+};
+
+/// Reads a robot model: a YAML model file (DH table or `urdf:` plus what
+/// URDF cannot say) or a URDF file (by its .urdf extension).
+/// @throws InputError with one line "file:line: field: expected ..., got ...".
+RobotModel LoadRobotModel(const std::string& path,
+                          const ModelLoadOptions& options = {});
+
+/// Parses a number as written in a model file: a decimal or an expression
+/// of pi such as "pi/2", "-pi", "3*pi/4". Returns false if it is neither.
+/// A payload file: `payload: {mass, com, inertia}` (centre of mass in the
+/// flange frame, inertia [Ixx, Ixy, Iyy, Ixz, Iyz, Izz] about it), as
+/// `identify --export-payload` writes; optional `frame` and comments.
+/// Returns [m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] in the flange frame.
+/// @throws InputError naming the file, line and field.
+Eigen::Matrix<double, 10, 1> LoadPayloadFile(const std::string& path);
+
+bool ParseModelNumber(const std::string& text, double* value);
+
+}  // namespace ident

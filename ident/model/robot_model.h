@@ -1,0 +1,246 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ident/model/capsule.h"
+#include "ident/support/sincos.h"
+
+namespace ident {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+enum class JointType { kRevolute, kPrismatic };
+enum class DhConvention { kStandard, kModified };
+
+/// One row of a DH table. Standard (distal): (a_i, alpha_i, d_i, theta_i) as
+/// in H_{i-1}^i = Rz(theta) Tz(d) Tx(a) Rx(alpha). Modified (proximal, Craig):
+/// (a_{i-1}, alpha_{i-1}, d_i, theta_i) as in Rx(alpha) Tx(a) Rz(theta) Tz(d).
+/// theta (revolute) or d (prismatic) is the constant offset of the joint
+/// variable.
+struct DhRow {
+  double a = 0.0;
+  double alpha = 0.0;
+  double d = 0.0;
+  double theta = 0.0;
+};
+
+/// Joint limits; a missing limit is +infinity (or the default range).
+struct JointLimits {
+  double q_min = -M_PI;
+  double q_max = M_PI;
+  double qd_max = std::numeric_limits<double>::infinity();
+  double qdd_max = std::numeric_limits<double>::infinity();
+  double tau_max = std::numeric_limits<double>::infinity();
+};
+
+/// A joint and the link it carries. The placement of link frame i in its
+/// parent link frame is
+///   X_{i-1,i}(q) = placement * Motion(axis, q + offset) * link_offset,
+/// which covers both DH conventions (standard DH needs link_offset, since its
+/// link frame i sits at the distal end) and URDF (link_offset = identity).
+struct Joint {
+  std::string name;
+  JointType type = JointType::kRevolute;
+  Eigen::Isometry3d placement = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit, in joint frame
+  double offset = 0.0;
+  Eigen::Isometry3d link_offset = Eigen::Isometry3d::Identity();
+  JointLimits limits;
+  std::optional<DhRow> dh;  // kept for display when read from a DH table
+};
+
+/// Which drive parameters (per joint, joint side) the regressor carries.
+/// tau_drive = Ia*qdd + fv*qd + fc*sign(qd) + fo, written for the motor
+/// velocity when a transmission couples joints.
+struct DriveModel {
+  bool rotor_inertia = false;
+  bool viscous = false;
+  bool coulomb = false;
+  bool offset = false;
+  int num_per_joint() const {
+    return int(rotor_inertia) + int(viscous) + int(coulomb) + int(offset);
+  }
+};
+
+/// Dynamic parameters of a whole robot.
+/// links.col(i) = [m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] of link i+1,
+/// first moment m*c and inertia about the origin of link frame i+1, in that
+/// frame (Pinocchio's toDynamicParameters order). drive.col(i) = [Ia, fv, fc,
+/// fo] of joint i+1.
+struct DynamicParameters {
+  Eigen::Matrix<double, 10, Eigen::Dynamic> links;
+  Eigen::Matrix<double, 4, Eigen::Dynamic> drive;
+};
+
+/// Everything a model file says, before checks. Readers fill this in.
+struct RobotDescription {
+  std::string name;
+  std::optional<DhConvention> dh;
+  std::vector<Joint> joints;
+  /// In the world frame, which is the base frame unless `base` places the
+  /// robot (on a pedestal, a tilted mount).
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};
+  /// World from base frame (frame 0 of the chain).
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  /// Last link frame to the tool (flange) frame.
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  /// Collision geometry for self-collision checks (may be empty).
+  std::vector<Capsule> collision;
+  /// Why the model's collision geometry cannot be used (a URDF mesh of a
+  /// format we do not read); empty when it can. Only a self-collision check
+  /// needs it, so the model still loads.
+  std::string collision_error;
+  DriveModel drive;
+  /// Nq with q_motor = Nq * q_joint (diagonal gear ratios plus couplings);
+  /// empty means identity (direct drive).
+  Eigen::MatrixXd motor_from_joint;
+  /// Motor torque per ampere, motor side [N m/A] (empty: none given), for
+  /// logs that record currents.
+  std::vector<double> torque_constants;
+  std::optional<DynamicParameters> parameters;
+};
+
+/// X_{i-1,i}(q) written as E = E0 + cos(q') Ec + sin(q') Es and
+/// r = r0 + cos(q') rc + sin(q') rs (revolute, q' = q + offset) or
+/// r = r0 + q' rc (prismatic, Ec = Es = 0): Rodrigues' formula pushed through
+/// the fixed placements, so that evaluating a joint costs one sincos and a
+/// few multiply-adds whatever its axis and convention.
+struct JointTransformCoefficients {
+  Eigen::Matrix3d E0, Ec, Es;
+  Eigen::Vector3d r0, rc, rs;
+};
+
+/// Immutable, checked robot: a serial chain of joints, each a fixed
+/// placement and a motion about (or along) one axis.
+class RobotModel {
+ public:
+  /// @throws InputError if the description is inconsistent (sizes, axes,
+  /// transmission, parameters).
+  explicit RobotModel(RobotDescription description);
+
+  const std::string& name() const { return d_.name; }
+  int num_joints() const { return static_cast<int>(d_.joints.size()); }
+  const Joint& joint(int i) const { return d_.joints[i]; }
+  const std::vector<Joint>& joints() const { return d_.joints; }
+  const std::optional<DhConvention>& dh() const { return d_.dh; }
+  /// Gravity in the base frame (the description's, rotated from the world
+  /// frame): what the dynamics use.
+  const Eigen::Vector3d& gravity() const { return gravity_in_base_; }
+  /// World from base frame.
+  const Eigen::Isometry3d& base() const { return d_.base; }
+  const Eigen::Isometry3d& tool() const { return d_.tool; }
+  const std::vector<Capsule>& collision() const { return d_.collision; }
+  const std::string& collision_error() const { return d_.collision_error; }
+  const DriveModel& drive() const { return d_.drive; }
+  const Eigen::MatrixXd& motor_from_joint() const { return Nq_; }
+  const std::vector<double>& torque_constants() const {
+    return d_.torque_constants;
+  }
+  const std::optional<DynamicParameters>& parameters() const {
+    return d_.parameters;
+  }
+  const RobotDescription& description() const { return d_; }
+
+  /// Motion subspace of joint i in link frame i: [angular; linear at origin].
+  const Vector6d& motion_subspace(int i) const { return S_[i]; }
+  /// Row k of Nq divided by Nq(k,k): maps joint velocities to the velocity
+  /// of motor k expressed on the joint side.
+  const Eigen::MatrixXd& drive_directions() const { return U_; }
+  /// The non-zero entries (joint, weight) of row k of drive_directions().
+  const std::vector<std::pair<int, double>>& drive_direction_entries(
+      int k) const {
+    return U_entries_[k];
+  }
+
+  /// 10 n link parameters + the drive columns.
+  int num_parameters() const {
+    return 10 * num_joints() + num_joints() * d_.drive.num_per_joint();
+  }
+  /// Names like "Izz2", "fv1", in regressor column order.
+  std::vector<std::string> ParameterNames() const;
+  /// The parameter vector pi in regressor column order.
+  Eigen::VectorXd ToVector(const DynamicParameters& p) const;
+  /// Inverse of ToVector (drive kinds not in the model are zero).
+  DynamicParameters FromVector(const Eigen::VectorXd& pi) const;
+  /// Zero parameters of the right size.
+  DynamicParameters ZeroParameters() const;
+
+  /// Transform from link frame i to its parent frame at joint value q:
+  /// x_parent = E x_i + r.
+  Eigen::Isometry3d JointTransform(int i, double q) const;
+  void JointTransform(int i,
+                      double q,
+                      Eigen::Matrix3d* E,
+                      Eigen::Vector3d* r) const {
+    const double qo = q + d_.joints[i].offset;
+    double s = 0.0, c = 1.0;  // unused for a prismatic joint
+    if (d_.joints[i].type == JointType::kRevolute) SinCos(qo, &s, &c);
+    JointTransform(i, qo, c, s, E, r);
+  }
+  /// The same from qo = q + joint(i).offset and c, s = SinCos(qo), for a
+  /// caller that evaluates a chain's sines in one vectorised loop (unused
+  /// for a prismatic joint).
+  void JointTransform(int i,
+                      double qo,
+                      double c,
+                      double s,
+                      Eigen::Matrix3d* E,
+                      Eigen::Vector3d* r) const {
+    const JointTransformCoefficients& k = X_[i];
+    if (d_.joints[i].type == JointType::kRevolute) {
+      *E = k.E0 + c * k.Ec + s * k.Es;
+      *r = k.r0 + c * k.rc + s * k.rs;
+    } else {
+      *E = k.E0;
+      *r = k.r0 + qo * k.rc;
+    }
+  }
+  /// The coefficients JointTransform evaluates for joint i.
+  const JointTransformCoefficients& transform_coefficients(int i) const {
+    return X_[i];
+  }
+
+ private:
+  RobotDescription d_;
+  Eigen::Vector3d gravity_in_base_;
+  Eigen::MatrixXd Nq_;
+  Eigen::MatrixXd U_;
+  std::vector<std::vector<std::pair<int, double>>> U_entries_;
+  std::vector<Vector6d> S_;
+  std::vector<JointTransformCoefficients> X_;
+};
+
+/// Names of the 10 inertial parameters of one link, in order.
+const std::vector<std::string>& LinkParameterNames();
+
+/// True when the link parameters are those of a real body: m >= 0 and the
+/// pseudo-inertia positive semidefinite (implies triangle inequalities).
+bool IsPhysicallyValid(const Eigen::Matrix<double, 10, 1>& link,
+                       double tolerance = 1e-12);
+
+/// Standard parameters of a body from its mass, centre of mass c (link
+/// frame) and inertia about the centre of mass (link frame axes).
+Eigen::Matrix<double, 10, 1> LinkParametersFromCom(
+    double mass, const Eigen::Vector3d& c, const Eigen::Matrix3d& I_com);
+
+/// The same body's parameters expressed in frame B, given them in frame A
+/// and the pose X_AB of frame B in frame A.
+Eigen::Matrix<double, 10, 1> LinkParametersInFrame(
+    const Eigen::Matrix<double, 10, 1>& link_in_A,
+    const Eigen::Isometry3d& X_AB);
+
+/// 3x3 inertia about the link origin from the 10-vector.
+Eigen::Matrix3d InertiaAboutOrigin(const Eigen::Matrix<double, 10, 1>& link);
+
+/// The pseudo-inertia J = [Sigma h; h^T m], Sigma = tr(I)/2 1 - I, of the
+/// link (Wensing et al. 2017): linear in the 10-vector, PSD for real bodies.
+Eigen::Matrix4d PseudoInertia(const Eigen::Matrix<double, 10, 1>& link);
+
+}  // namespace ident
