@@ -27,6 +27,7 @@ add_library(ident
   dynamics/simulation.cc
   # logs/
   logs/controller_clock.cc
+  logs/joint_side_conversion.cc
   logs/log_format.cc
   logs/log_preparation.cc
   logs/log_reader.cc
@@ -35,6 +36,8 @@ add_library(ident
   logs/signal_processing.cc
   logs/internal/computed_signal_filter.cc
   logs/internal/line_reader.cc
+  logs/internal/log_cells.cc
+  logs/internal/log_columns.cc
   # estimation/
   estimation/base_parameters.cc
   estimation/closed_loop_estimation.cc
