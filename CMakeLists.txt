@@ -92,6 +92,7 @@ add_subdirectory(ident)
 add_dependencies(ident check_layers)
 add_subdirectory(excitation)
 add_subdirectory(reports)
+add_subdirectory(tasks)
 add_subdirectory(cli)
 if(IDENT_BUILD_PYTHON)
   # Debian's interpreter, the one python3-numpy and python3-pytest are for
@@ -110,12 +111,12 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS robot simulate identify excite
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS ident excitation reports EXPORT identTargets
+install(TARGETS ident excitation reports tasks EXPORT identTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # Only the public headers: internal/ folders hold the plumbing, which a
 # consumer cannot reach (no public header includes it: cmake/check_layers).
-foreach(dir ident excitation reports)
+foreach(dir ident excitation reports tasks)
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir}
           FILES_MATCHING PATTERN "*.h" PATTERN "internal" EXCLUDE)
 endforeach()

@@ -6,7 +6,7 @@ function(ident_executable name)
   set_target_properties(${name} PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/ident)
   target_compile_options(${name} PRIVATE ${IDENT_WARNINGS})
-  target_link_libraries(${name} PRIVATE reports CLI11::CLI11)
+  target_link_libraries(${name} PRIVATE tasks CLI11::CLI11)
   if(name STREQUAL "robot")
     target_precompile_headers(robot PRIVATE ${IDENT_LIBRARY_HEADERS}
                               <CLI/CLI.hpp> <nlohmann/json.hpp> <iostream>)

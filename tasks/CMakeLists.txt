@@ -1,0 +1,11 @@
+# One function per task a user runs, over one options struct and one result
+# struct, shared by the CLIs and the Python module.
+add_library(tasks
+  identify_task.cc
+  identify_closed_loop.cc
+  identify_payload.cc
+  internal/identify_setup.cc
+)
+target_compile_options(tasks PRIVATE ${IDENT_WARNINGS})
+target_precompile_headers(tasks REUSE_FROM reports)
+target_link_libraries(tasks PUBLIC reports)

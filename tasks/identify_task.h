@@ -1,0 +1,79 @@
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "ident/estimation/identification.h"
+#include "ident/logs/log_format.h"
+
+namespace ident {
+
+/// Everything `identify` is asked, one field per option of the CLI (its
+/// name in snake_case, its default). The CLI binds its options to these
+/// fields; another front end fills them the same way.
+struct IdentifyTaskOptions {
+  std::vector<std::string> logs;  // several: one estimate from all
+  std::string model;   // YAML or URDF; "": model.yaml beside the log, or
+                       // the model its simulation sidecar names
+  std::string output;  // report folder; "": <log stem>_identification
+  std::string method = "wls";  // ols wls huber cauchy tukey tls iv didim
+  std::string validate;        // a second log whose torques are predicted
+  /// Preparation (--cutoff, --order, --derive, --decimate, --margin,
+  /// --min-speed, --torque-cutoff, --resample-rate, --max-gap), the
+  /// consistent fit (--physically-consistent, --prior-weight, --bootstrap,
+  /// --bootstrap-block); method, loss and friction are set from the
+  /// strings here.
+  IdentificationOptions estimation;
+  std::string savitzky_golay;  // "WINDOW,DEGREE"
+  std::string friction = "linear";  // linear, stribeck, sigmoid
+  std::vector<double> robust_scale;  // one, or one per joint [N m]
+  /// The log's columns (--sample-period, --time-column, the column
+  /// patterns, --torque-file, --degrees, --motor-side, --position-offsets,
+  /// --torque-constants, --ignore-unknown-columns).
+  LogFormat format;
+  std::string log_format;  // a preset or a log-format YAML
+  std::string export_model, export_urdf;
+  // Closed loop (iv, didim): the controller.
+  std::string reference, nominal;
+  std::vector<double> kp, kd;
+  int substeps = 0;
+  // Payload and drive gains.
+  bool payload = false;
+  std::string unloaded;
+  double known_payload_mass = 0.0;
+  std::vector<double> known_payload_com;
+  std::string export_payload;
+  /// The options given explicitly, by their CLI names ("--order"): an
+  /// option without effect where it was given is a usage error, and a log
+  /// format's values yield to the ones given.
+  std::set<std::string> given;
+
+  bool Given(const std::string& name) const { return given.count(name) > 0; }
+};
+
+/// The reason the options cannot be run as given (an option without
+/// effect, or options that exclude each other), as one line; "" when they
+/// can. These are usage errors: the CLI exits 2 with the line.
+std::string UsageProblem(const IdentifyTaskOptions& options);
+
+/// What a run of identify gives.
+struct IdentifyTaskResult {
+  nlohmann::json report;  // what report.json holds
+  std::string summary;    // the text identify prints, before the paths
+  std::string output;     // the report folder written
+};
+
+/// Runs identify: finds and loads the model, reads the logs, estimates
+/// (robot, payload, drive gains or closed loop, as the options ask),
+/// writes report.json, report.html and the exports as one commit, and
+/// returns the report. `progress` gets a line now and then on long logs.
+/// @pre UsageProblem(options) is "".
+/// @throws InputError naming the file and what was wrong.
+IdentifyTaskResult RunIdentifyTask(
+    IdentifyTaskOptions options,
+    const std::function<void(const std::string&)>& progress = {});
+
+}  // namespace ident

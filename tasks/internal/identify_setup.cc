@@ -1,0 +1,104 @@
+#include "tasks/internal/identify_setup.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "ident/model/model_file.h"
+#include "ident/support/internal/atomic_file.h"
+
+namespace fs = std::filesystem;
+
+namespace ident {
+namespace internal {
+namespace {
+
+// --savitzky-golay WINDOW,DEGREE: derivatives by that filter.
+void ApplySavitzkyGolay(IdentifyTaskOptions* options) {
+  if (options->savitzky_golay.empty()) return;
+  PreparationOptions& preparation = options->estimation.preparation;
+  preparation.method = DerivativeMethod::kSavitzkyGolay;
+  IDENT_THROW_UNLESS(std::sscanf(options->savitzky_golay.c_str(),
+                                 "%d,%d",
+                                 &preparation.savitzky_golay_window,
+                                 &preparation.savitzky_golay_degree) == 2,
+                     "--savitzky-golay: expected WINDOW,DEGREE, got '",
+                     options->savitzky_golay,
+                     "'");
+  preparation.derive_rates = true;
+}
+
+// The preset or format file first, then what the options given say.
+void ResolveFormat(const RobotModel& model, IdentifyTaskOptions* options) {
+  if (options->log_format.empty()) return;
+  const LogFormat given = options->format;
+  LogFormat& format = options->format;
+  format = LoadLogFormat(options->log_format, model.num_joints(), format);
+  if (options->Given("--sample-period")) {
+    format.sample_period = given.sample_period;
+  }
+  if (options->Given("--time-column")) format.time_column = given.time_column;
+  if (options->Given("--position-columns")) {
+    format.position_pattern = given.position_pattern;
+  }
+  if (options->Given("--torque-columns")) {
+    format.torque_pattern = given.torque_pattern;
+  }
+  if (options->Given("--current-columns")) {
+    format.current_pattern = given.current_pattern;
+  }
+  if (options->Given("--torque-constants")) {
+    format.torque_constants = given.torque_constants;
+  }
+}
+
+}  // namespace
+
+std::string FindModel(const std::string& given, const std::string& log_path) {
+  if (!given.empty()) return given;
+  const fs::path dir = fs::path(log_path).parent_path();
+  if (fs::exists(dir / "model.yaml")) return (dir / "model.yaml").string();
+  const fs::path sidecar = fs::path(log_path).replace_extension(".json");
+  if (fs::exists(sidecar)) {
+    std::ifstream in(sidecar);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_object() && j.contains("model") && j["model"].is_string()) {
+      const fs::path model(j["model"].get<std::string>());
+      return (model.is_absolute() ? model : dir / model).string();
+    }
+  }
+  throw InputError(log_path +
+                   ": expected a model (--model, model.yaml beside the log, "
+                   "or a sidecar naming one), found none");
+}
+
+IdentifySetup SetUpIdentify(IdentifyTaskOptions* options) {
+  ApplySavitzkyGolay(options);
+  const std::string model_path =
+      FindModel(options->model, options->logs.front());
+  IdentifySetup setup{model_path, LoadRobotModel(model_path)};
+  ResolveFormat(setup.model, options);
+  if (options->output.empty()) {
+    const fs::path p(options->logs.front());
+    options->output =
+        (p.parent_path() / (p.stem().string() + "_identification")).string();
+  }
+  return setup;
+}
+
+void CheckOutputs(const std::vector<std::string>& outputs,
+                  const std::vector<std::string>& inputs,
+                  const std::string& output_folder) {
+  for (const std::string& out : outputs) {
+    if (!out.empty()) CheckNotAnInput(out, inputs);
+  }
+  IDENT_THROW_UNLESS(
+      !fs::exists(output_folder) || fs::is_directory(output_folder),
+      output_folder,
+      ": expected an output folder or a new path, got a file that is not a "
+      "folder");
+}
+
+}  // namespace internal
+}  // namespace ident

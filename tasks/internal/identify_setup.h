@@ -1,0 +1,52 @@
+#pragma once
+
+// What every path of identify (robot, payload and gains, closed loop) sets
+// up the same way: the model, the log format, the output folder, the
+// checks of the outputs against the inputs.
+#include <string>
+#include <vector>
+
+#include "ident/model/robot_model.h"
+#include "ident/support/error.h"
+#include "tasks/identify_task.h"
+
+namespace ident {
+namespace internal {
+
+/// The model the options name, or model.yaml beside the log, or the model
+/// its simulation sidecar (log.json) names.
+/// @throws InputError when there is none.
+std::string FindModel(const std::string& given, const std::string& log_path);
+
+/// The loaded model with the options completed for it: the log format's
+/// preset or file applied under the options given, the Savitzky-Golay
+/// window parsed, the default output folder.
+struct IdentifySetup {
+  std::string model_path;
+  RobotModel model;
+};
+IdentifySetup SetUpIdentify(IdentifyTaskOptions* options);
+
+/// Refuses outputs that are inputs, and an output folder that is a file.
+void CheckOutputs(const std::vector<std::string>& outputs,
+                  const std::vector<std::string>& inputs,
+                  const std::string& output_folder);
+
+/// The errors of an estimate name the log they come from.
+template <typename Fit>
+auto WithLogPath(const std::string& log_path, const Fit& fit) {
+  try {
+    return fit();
+  } catch (const InputError& e) {
+    ThrowInputError(log_path + ": " + e.what());
+  }
+}
+
+/// The closed-loop and the payload or gains paths of RunIdentifyTask.
+IdentifyTaskResult RunClosedLoopIdentify(const IdentifyTaskOptions& options,
+                                         const IdentifySetup& setup);
+IdentifyTaskResult RunPayloadIdentify(const IdentifyTaskOptions& options,
+                                      const IdentifySetup& setup);
+
+}  // namespace internal
+}  // namespace ident
