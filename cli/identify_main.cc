@@ -1,5 +1,6 @@
 // identify: base parameters, their uncertainty and a report from a log.
 // The options are bound to the task's struct; the task does the rest.
+#include <filesystem>
 #include <iostream>
 #include <utility>
 
@@ -206,6 +207,11 @@ int main(int argc, char** argv) {
   // Every option acts or is refused: one with no effect here is bad usage.
   if (const std::string why = ident::UsageProblem(task); !why.empty()) {
     return ident::UsageError(argv[0], why);
+  }
+  if (task.output.empty()) {
+    const std::filesystem::path log(task.logs.front());
+    task.output = (log.parent_path() / (log.stem().string() + "_identification"))
+                      .string();
   }
   return ident::RunFrontEnd("identify", [&] {
     const ident::IdentifyTaskResult result = ident::RunIdentifyTask(

@@ -55,15 +55,15 @@ IdentifyTaskResult RunClosedLoopIdentify(const IdentifyTaskOptions& options,
   const std::string& log_path = options.logs.front();
   const std::string& out_dir = options.output;
   const PreparationOptions& preparation = options.estimation.preparation;
-  CheckOutputs({out_dir + "/report.json", out_dir + "/report.html"},
+  CheckOutputs(out_dir,
+               {},
                {log_path,
                 setup.model_path,
                 options.reference,
                 options.nominal,
                 options.validate,
                 options.format.torque_path,
-                options.log_format},
-               out_dir);
+                options.log_format});
   ClosedLoopOptions cl;
   cl.method = options.method == "tls"  ? ClosedLoopMethod::kTls
               : options.method == "iv" ? ClosedLoopMethod::kIv
@@ -99,10 +99,7 @@ IdentifyTaskResult RunClosedLoopIdentify(const IdentifyTaskOptions& options,
   out.output = out_dir;
   out.report = IdentificationReport(
       model, options.logs, result, validation, preparation);
-  OutputFolder folder(out_dir);
-  folder.Write("report.json", out.report.dump(2) + "\n");
-  folder.Write("report.html", IdentificationHtml(out.report));
-  CommitTogether({}, &folder);
+  CommitReport(out_dir, out.report, IdentificationHtml(out.report), {});
   out.summary =
       IdentificationSummary(out.report) +
       (estimate.converged ? "" : "  NOT CONVERGED: " + estimate.message + "\n");

@@ -116,14 +116,13 @@ IdentifyTaskResult RunPayloadIdentify(const IdentifyTaskOptions& options,
                      "path, got '",
                      export_payload,
                      "'");
-  CheckOutputs(
-      {out_dir + "/report.json", out_dir + "/report.html", export_payload},
-      {log_path,
-       options.unloaded,
-       setup.model_path,
-       format.torque_path,
-       options.log_format},
-      out_dir);
+  CheckOutputs(out_dir,
+               {export_payload},
+               {log_path,
+                options.unloaded,
+                setup.model_path,
+                format.torque_path,
+                options.log_format});
   if (!export_payload.empty()) CheckOutputPath(export_payload);
   const JointLog loaded = ReadJointLog(log_path, model, format);
   std::optional<JointLog> unloaded;
@@ -136,9 +135,6 @@ IdentifyTaskResult RunPayloadIdentify(const IdentifyTaskOptions& options,
   out.report = options.payload
                    ? PayloadFit(options, setup, loaded, unloaded, &exported)
                    : GainFit(options, setup, loaded, *unloaded);
-  OutputFolder folder(out_dir);
-  folder.Write("report.json", out.report.dump(2) + "\n");
-  folder.Write("report.html", PayloadHtml(out.report));
   std::optional<AtomicFileWriter> payload_file;
   std::vector<AtomicFileWriter*> files;
   if (!export_payload.empty()) {
@@ -146,7 +142,7 @@ IdentifyTaskResult RunPayloadIdentify(const IdentifyTaskOptions& options,
     payload_file->stream() << exported;
     files.push_back(&*payload_file);
   }
-  CommitTogether(files, &folder);
+  CommitReport(out_dir, out.report, PayloadHtml(out.report), files);
   out.summary = PayloadSummary(out.report);
   return out;
 }

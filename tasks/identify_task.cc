@@ -41,8 +41,7 @@ std::string FirstOf(
 // that memory stays bounded.
 IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
                                     const internal::IdentifySetup& setup,
-                                    const std::function<void(
-                                        const std::string&)>& progress) {
+                                    const TaskProgress& progress) {
   const RobotModel& model = setup.model;
   const LogFormat& format = options.format;
   const std::string& log_path = options.logs.front();
@@ -75,12 +74,7 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
     inputs.push_back(in);
   }
   // Refused before the fit, not after it.
-  internal::CheckOutputs({out_dir + "/report.json",
-                          out_dir + "/report.html",
-                          export_model,
-                          export_urdf},
-                         inputs,
-                         out_dir);
+  internal::CheckOutputs(out_dir, {export_model, export_urdf}, inputs);
   for (const std::string& out : {export_model, export_urdf}) {
     if (!out.empty()) CheckOutputPath(out);
   }
@@ -89,7 +83,8 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
                      ": expected different paths for --export-model and ",
                      "--export-urdf, got the same");
   const bool stream =
-      CanStream(estimation) && !options.Given("--max-gap") && [&] {
+      CanStream(estimation) && !options.Given("--max-gap") &&
+      options.array_logs.empty() && [&] {
         for (const std::string& path : options.logs) {
           const LogReader header(path, model, format);
           if (!header.has_velocity() || !header.has_acceleration()) {
@@ -117,11 +112,17 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
     std::vector<JointLog> logs;
     Eigen::Index samples = 0;
     bool large = false;
-    for (const std::string& path : options.logs) {
-      const bool big = fs::file_size(path) > (32u << 20);
-      if (big) say("reading " + path);
-      large |= big;
-      logs.push_back(ReadJointLog(path, model, format));
+    for (int i = 0; i < static_cast<int>(options.logs.size()); ++i) {
+      const std::string& path = options.logs[i];
+      if (const auto given = options.array_logs.find(i);
+          given != options.array_logs.end()) {
+        logs.push_back(given->second);
+      } else {
+        const bool big = fs::file_size(path) > (32u << 20);
+        if (big) say("reading " + path);
+        large |= big;
+        logs.push_back(ReadJointLog(path, model, format));
+      }
       samples += logs.back().num_samples();
     }
     if (large) {
@@ -167,9 +168,6 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
     }
   }
   // The report folder and the exports are committed as one unit.
-  OutputFolder folder(out_dir);
-  folder.Write("report.json", out.report.dump(2) + "\n");
-  folder.Write("report.html", IdentificationHtml(out.report));
   std::optional<AtomicFileWriter> model_file, urdf_file;
   std::vector<AtomicFileWriter*> files;
   if (!export_model.empty()) {
@@ -182,7 +180,8 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
     urdf_file->stream() << exported_urdf;
     files.push_back(&*urdf_file);
   }
-  CommitTogether(files, &folder);
+  internal::CommitReport(
+      out_dir, out.report, IdentificationHtml(out.report), files);
   out.summary = IdentificationSummary(out.report);
   return out;
 }
@@ -281,11 +280,20 @@ std::string UsageProblem(const IdentifyTaskOptions& o) {
   });
 }
 
-IdentifyTaskResult RunIdentifyTask(
-    IdentifyTaskOptions options,
-    const std::function<void(const std::string&)>& progress) {
-  IDENT_THROW_UNLESS(!options.logs.empty(), "identify: expected a log, got none");
-  const internal::IdentifySetup setup = internal::SetUpIdentify(&options);
+namespace {
+
+IdentifyTaskResult Run(IdentifyTaskOptions options,
+                       const RobotModel* model,
+                       const TaskProgress& progress) {
+  IDENT_THROW_UNLESS(!options.logs.empty(), "logs: expected a log, got none");
+  const bool robot = !IsClosedLoop(options.method) && !options.payload &&
+                     !options.Given("--known-payload-mass");
+  IDENT_THROW_UNLESS(robot || options.array_logs.empty(),
+                     "logs: expected log files for --payload, "
+                     "--known-payload-mass and --method tls, iv or didim, "
+                     "got arrays");
+  const internal::IdentifySetup setup =
+      internal::SetUpIdentify(&options, model);
   if (IsClosedLoop(options.method)) {
     return internal::RunClosedLoopIdentify(options, setup);
   }
@@ -293,6 +301,19 @@ IdentifyTaskResult RunIdentifyTask(
     return internal::RunPayloadIdentify(options, setup);
   }
   return RunRobotIdentify(options, setup, progress);
+}
+
+}  // namespace
+
+IdentifyTaskResult RunIdentifyTask(IdentifyTaskOptions options,
+                                   const TaskProgress& progress) {
+  return Run(std::move(options), nullptr, progress);
+}
+
+IdentifyTaskResult RunIdentifyTask(IdentifyTaskOptions options,
+                                   const RobotModel& model,
+                                   const TaskProgress& progress) {
+  return Run(std::move(options), &model, progress);
 }
 
 }  // namespace ident

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -8,6 +9,8 @@
 
 #include "ident/estimation/identification.h"
 #include "ident/logs/log_format.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 
@@ -16,9 +19,13 @@ namespace ident {
 /// fields; another front end fills them the same way.
 struct IdentifyTaskOptions {
   std::vector<std::string> logs;  // several: one estimate from all
+  /// logs[i] given as arrays (the Python module), read from here instead
+  /// of a file; only for the robot's base parameters.
+  std::map<int, JointLog> array_logs;
   std::string model;   // YAML or URDF; "": model.yaml beside the log, or
                        // the model its simulation sidecar names
-  std::string output;  // report folder; "": <log stem>_identification
+  std::string output;  // report folder; "": none written (the CLI's
+                       // default is <log stem>_identification)
   std::string method = "wls";  // ols wls huber cauchy tukey tls iv didim
   std::string validate;        // a second log whose torques are predicted
   /// Preparation (--cutoff, --order, --derive, --decimate, --margin,
@@ -66,14 +73,22 @@ struct IdentifyTaskResult {
   std::string output;     // the report folder written
 };
 
+/// Lines of progress on long logs.
+using TaskProgress = std::function<void(const std::string&)>;
+
 /// Runs identify: finds and loads the model, reads the logs, estimates
 /// (robot, payload, drive gains or closed loop, as the options ask),
 /// writes report.json, report.html and the exports as one commit, and
-/// returns the report. `progress` gets a line now and then on long logs.
+/// returns the report.
 /// @pre UsageProblem(options) is "".
 /// @throws InputError naming the file and what was wrong.
-IdentifyTaskResult RunIdentifyTask(
-    IdentifyTaskOptions options,
-    const std::function<void(const std::string&)>& progress = {});
+IdentifyTaskResult RunIdentifyTask(IdentifyTaskOptions options,
+                                   const TaskProgress& progress = {});
+
+/// The same for a model already loaded (options.model, or the model's
+/// source file, then only names it and serves the exports).
+IdentifyTaskResult RunIdentifyTask(IdentifyTaskOptions options,
+                                   const RobotModel& model,
+                                   const TaskProgress& progress = {});
 
 }  // namespace ident

@@ -495,14 +495,19 @@ RobotModel LoadRobotModel(const std::string& path,
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext == ".urdf") {
     try {
-      return RobotModel(ReadUrdf(path, options.root_link, options.tip_link));
+      RobotDescription description =
+          ReadUrdf(path, options.root_link, options.tip_link);
+      description.source = path;
+      return RobotModel(std::move(description));
     } catch (const InputError& e) {
       const std::string what = e.what();
       if (what.rfind(path, 0) == 0) throw;
       internal::ThrowInputError(path + ": " + what);
     }
   }
-  return LoadYamlModel(path, options);
+  RobotDescription description = LoadYamlModel(path, options).description();
+  description.source = path;
+  return RobotModel(std::move(description));
 }
 
 }  // namespace ident

@@ -82,6 +82,8 @@ struct DynamicParameters {
 /// Everything a model file says, before checks. Readers fill this in.
 struct RobotDescription {
   std::string name;
+  /// The file it was loaded from (LoadRobotModel), "" when built in code.
+  std::string source;
   std::optional<DhConvention> dh;
   std::vector<Joint> joints;
   /// In the world frame, which is the base frame unless `base` places the
@@ -126,6 +128,8 @@ class RobotModel {
   explicit RobotModel(RobotDescription description);
 
   const std::string& name() const { return d_.name; }
+  /// The model file it was loaded from, or "".
+  const std::string& source() const { return d_.source; }
   int num_joints() const { return static_cast<int>(d_.joints.size()); }
   const Joint& joint(int i) const { return d_.joints[i]; }
   const std::vector<Joint>& joints() const { return d_.joints; }

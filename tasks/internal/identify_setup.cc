@@ -73,28 +73,50 @@ std::string FindModel(const std::string& given, const std::string& log_path) {
                    "or a sidecar naming one), found none");
 }
 
-IdentifySetup SetUpIdentify(IdentifyTaskOptions* options) {
+IdentifySetup SetUpIdentify(IdentifyTaskOptions* options,
+                            const RobotModel* loaded) {
   ApplySavitzkyGolay(options);
-  const std::string model_path =
-      FindModel(options->model, options->logs.front());
-  IdentifySetup setup{model_path, LoadRobotModel(model_path)};
+  IdentifySetup setup =
+      loaded ? IdentifySetup{options->model.empty() ? loaded->source()
+                                                    : options->model,
+                             *loaded}
+             : [&] {
+                 const std::string path =
+                     FindModel(options->model, options->logs.front());
+                 return IdentifySetup{path, LoadRobotModel(path)};
+               }();
   ResolveFormat(setup.model, options);
-  if (options->output.empty()) {
-    const fs::path p(options->logs.front());
-    options->output =
-        (p.parent_path() / (p.stem().string() + "_identification")).string();
-  }
   return setup;
 }
 
-void CheckOutputs(const std::vector<std::string>& outputs,
-                  const std::vector<std::string>& inputs,
-                  const std::string& output_folder) {
+void CommitReport(const std::string& output_folder,
+                  const nlohmann::json& report,
+                  const std::string& html,
+                  const std::vector<AtomicFileWriter*>& files) {
+  if (output_folder.empty()) {
+    if (!files.empty()) CommitTogether(files);
+    return;
+  }
+  OutputFolder folder(output_folder);
+  folder.Write("report.json", report.dump(2) + "\n");
+  folder.Write("report.html", html);
+  CommitTogether(files, &folder);
+}
+
+void CheckOutputs(const std::string& output_folder,
+                  const std::vector<std::string>& exports,
+                  const std::vector<std::string>& inputs) {
+  std::vector<std::string> outputs;
+  if (!output_folder.empty()) {
+    outputs = {output_folder + "/report.json", output_folder + "/report.html"};
+  }
+  outputs.insert(outputs.end(), exports.begin(), exports.end());
   for (const std::string& out : outputs) {
     if (!out.empty()) CheckNotAnInput(out, inputs);
   }
   IDENT_THROW_UNLESS(
-      !fs::exists(output_folder) || fs::is_directory(output_folder),
+      output_folder.empty() || !fs::exists(output_folder) ||
+          fs::is_directory(output_folder),
       output_folder,
       ": expected an output folder or a new path, got a file that is not a "
       "folder");

@@ -3,11 +3,13 @@
 // What every path of identify (robot, payload and gains, closed loop) sets
 // up the same way: the model, the log format, the output folder, the
 // checks of the outputs against the inputs.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "ident/model/robot_model.h"
 #include "ident/support/error.h"
+#include "ident/support/internal/atomic_file.h"
 #include "tasks/identify_task.h"
 
 namespace ident {
@@ -25,12 +27,21 @@ struct IdentifySetup {
   std::string model_path;
   RobotModel model;
 };
-IdentifySetup SetUpIdentify(IdentifyTaskOptions* options);
+IdentifySetup SetUpIdentify(IdentifyTaskOptions* options,
+                            const RobotModel* loaded);
 
-/// Refuses outputs that are inputs, and an output folder that is a file.
-void CheckOutputs(const std::vector<std::string>& outputs,
-                  const std::vector<std::string>& inputs,
-                  const std::string& output_folder);
+/// Writes the report folder (unless no output is asked) and the files
+/// together, as one commit.
+void CommitReport(const std::string& output_folder,
+                  const nlohmann::json& report,
+                  const std::string& html,
+                  const std::vector<AtomicFileWriter*>& files);
+
+/// Refuses outputs (the report folder's files, the exports) that are
+/// inputs, and an output folder that is a file.
+void CheckOutputs(const std::string& output_folder,
+                  const std::vector<std::string>& exports,
+                  const std::vector<std::string>& inputs);
 
 /// The errors of an estimate name the log they come from.
 template <typename Fit>
