@@ -5,7 +5,7 @@
 pybind11_add_module(ident_python NO_EXTRAS ident_module.cc)
 set_target_properties(ident_python PROPERTIES OUTPUT_NAME ident)
 target_compile_options(ident_python PRIVATE ${IDENT_WARNINGS})
-target_link_libraries(ident_python PRIVATE reports)
+target_link_libraries(ident_python PRIVATE tasks)
 install(TARGETS ident_python
         LIBRARY DESTINATION
           lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)

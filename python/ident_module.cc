@@ -7,7 +7,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <functional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -21,6 +24,7 @@
 #include "ident/support/error.h"
 #include "reports/excitation_run.h"
 #include "reports/identification_report.h"
+#include "tasks/identify_task.h"
 
 namespace py = pybind11;
 
@@ -213,83 +217,152 @@ JointLog LogFromArrays(const RobotModel& model, const py::dict& arrays) {
   return log;
 }
 
-// The options of `identify` by their CLI names (without the dashes, '_'
-// for '-'); the same values, the same checks where they apply.
-struct PythonIdentifyOptions {
-  std::string method;
-  double cutoff;
-  int order;
-  bool derive;
-  int decimate, margin;
-  double min_speed, torque_cutoff, resample_rate, max_gap;
-  bool physically_consistent;
-  int bootstrap;
-  std::string friction;
-  std::string log_format;  // a preset or a format YAML, for log files
-  double sample_period;    // when a file has no time column (0: none)
-};
+// identify's options as keywords: the CLI's names in snake_case, stored
+// into the task's struct (whose defaults are the CLI's), with the CLI's
+// check of each value. tests/test_ident.py checks the names against
+// `identify --help`.
+using KeywordSetter = std::function<void(const std::string& name,
+                                         const py::handle& value,
+                                         IdentifyTaskOptions* options)>;
 
-IdentificationOptions ToOptions(const PythonIdentifyOptions& o) {
-  IdentificationOptions options;
-  IDENT_THROW_UNLESS(o.method == "ols" || o.method == "wls" ||
-                         o.method == "huber" || o.method == "cauchy" ||
-                         o.method == "tukey",
-                     "method: expected ols, wls, huber, cauchy or tukey, got ",
-                     o.method);
-  IDENT_THROW_UNLESS(o.friction == "linear" || o.friction == "stribeck" ||
-                         o.friction == "sigmoid",
-                     "friction: expected linear, stribeck or sigmoid, got ",
-                     o.friction);
-  IDENT_THROW_UNLESS(o.bootstrap != 1,
-                     "bootstrap: expected 0 or at least 2 refits, got 1");
-  IDENT_THROW_UNLESS(o.bootstrap == 0 || o.physically_consistent,
-                     "bootstrap: has no effect without "
-                     "physically_consistent=True");
-  options.method = o.method == "wls" ? EstimationMethod::kWls
-                                     : EstimationMethod::kOls;
-  options.loss = o.method == "huber"    ? RobustLoss::kHuber
-                 : o.method == "cauchy" ? RobustLoss::kCauchy
-                 : o.method == "tukey"  ? RobustLoss::kTukey
-                                        : RobustLoss::kNone;
-  options.preparation.cutoff_hz = o.cutoff;
-  options.preparation.order = o.order;
-  options.preparation.derive_rates = o.derive;
-  options.preparation.decimation = o.decimate;
-  options.preparation.margin = o.margin;
-  options.preparation.min_speed = o.min_speed;
-  options.preparation.torque_cutoff_hz = o.torque_cutoff;
-  options.preparation.resampling.rate_hz = o.resample_rate;
-  options.preparation.resampling.max_gap_steps = o.max_gap;
-  options.physically_consistent = o.physically_consistent;
-  options.consistent.bootstrap = o.bootstrap;
-  options.friction = o.friction == "stribeck"  ? FrictionModel::kStribeck
-                     : o.friction == "sigmoid" ? FrictionModel::kSigmoid
-                                               : FrictionModel::kLinear;
-  return options;
+enum class Bound { kNone, kAtLeastZero, kAboveZero };
+
+template <typename T>
+void CheckBound(const std::string& name, const T& value, Bound bound) {
+  if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+    IDENT_THROW_UNLESS(bound != Bound::kAtLeastZero || value >= 0,
+                       name, ": expected a number >= 0, got ", value);
+    IDENT_THROW_UNLESS(bound != Bound::kAboveZero || value > 0,
+                       name, ": expected a number > 0, got ", value);
+  }
 }
 
-py::object IdentifyLogs(const RobotModel& model,
-                        const py::object& logs,
-                        const PythonIdentifyOptions& python_options) {
-  const IdentificationOptions options = ToOptions(python_options);
-  LogFormat format;
-  if (python_options.sample_period > 0) {
-    format.sample_period = python_options.sample_period;
+template <typename T>
+KeywordSetter Keyword(T& (*field)(IdentifyTaskOptions&),
+                      Bound bound = Bound::kNone) {
+  return [field, bound](const std::string& name, const py::handle& value,
+                        IdentifyTaskOptions* options) {
+    T v;
+    try {
+      v = value.cast<T>();
+    } catch (const py::cast_error&) {
+      internal::ThrowInputError(internal::StrCat(
+          name, ": expected ", py::type_id<T>(), ", got ",
+          py::str(value).cast<std::string>()));
+    }
+    CheckBound(name, v, bound);
+    field(*options) = v;
+  };
+}
+
+// One of a list of words, as the CLI's IsMember.
+KeywordSetter Word(std::string& (*field)(IdentifyTaskOptions&),
+                   std::vector<std::string> words) {
+  return [field, words](const std::string& name, const py::handle& value,
+                        IdentifyTaskOptions* options) {
+    const std::string v = py::str(value).cast<std::string>();
+    if (std::find(words.begin(), words.end(), v) == words.end()) {
+      std::string list;
+      for (const std::string& w : words) list += (list.empty() ? "" : ", ") + w;
+      internal::ThrowInputError(
+          internal::StrCat(name, ": expected ", list, ", got ", v));
+    }
+    field(*options) = v;
+  };
+}
+
+#define IDENT_FIELD(expr) \
+  +[](IdentifyTaskOptions& o) -> auto& { return o.expr; }
+
+const std::vector<std::pair<std::string, KeywordSetter>>& IdentifyKeywords() {
+  static const std::vector<std::pair<std::string, KeywordSetter>> keywords = {
+      {"output", Keyword(IDENT_FIELD(output))},
+      {"method", Word(IDENT_FIELD(method), {"ols", "wls", "huber", "cauchy",
+                                            "tukey", "tls", "iv", "didim"})},
+      {"reference", Keyword(IDENT_FIELD(reference))},
+      {"nominal", Keyword(IDENT_FIELD(nominal))},
+      {"kp", Keyword(IDENT_FIELD(kp))},
+      {"kd", Keyword(IDENT_FIELD(kd))},
+      {"substeps", Keyword(IDENT_FIELD(substeps), Bound::kAboveZero)},
+      {"validate", Keyword(IDENT_FIELD(validate))},
+      {"cutoff", Keyword(IDENT_FIELD(estimation.preparation.cutoff_hz),
+                         Bound::kAtLeastZero)},
+      {"order", Keyword(IDENT_FIELD(estimation.preparation.order))},
+      {"derive", Keyword(IDENT_FIELD(estimation.preparation.derive_rates))},
+      {"savitzky_golay", Keyword(IDENT_FIELD(savitzky_golay))},
+      {"decimate", Keyword(IDENT_FIELD(estimation.preparation.decimation),
+                           Bound::kAboveZero)},
+      {"margin", Keyword(IDENT_FIELD(estimation.preparation.margin),
+                         Bound::kAtLeastZero)},
+      {"min_speed", Keyword(IDENT_FIELD(estimation.preparation.min_speed),
+                            Bound::kAtLeastZero)},
+      {"sample_period",
+       Keyword(IDENT_FIELD(format.sample_period), Bound::kAboveZero)},
+      {"torque_cutoff",
+       Keyword(IDENT_FIELD(estimation.preparation.torque_cutoff_hz),
+               Bound::kAtLeastZero)},
+      {"resample_rate",
+       Keyword(IDENT_FIELD(estimation.preparation.resampling.rate_hz),
+               Bound::kAboveZero)},
+      {"max_gap",
+       Keyword(IDENT_FIELD(estimation.preparation.resampling.max_gap_steps))},
+      {"log_format", Keyword(IDENT_FIELD(log_format))},
+      {"torque_constants", Keyword(IDENT_FIELD(format.torque_constants))},
+      {"time_column", Keyword(IDENT_FIELD(format.time_column))},
+      {"position_columns", Keyword(IDENT_FIELD(format.position_pattern))},
+      {"torque_columns", Keyword(IDENT_FIELD(format.torque_pattern))},
+      {"torque_file", Keyword(IDENT_FIELD(format.torque_path))},
+      {"degrees", Keyword(IDENT_FIELD(format.degrees))},
+      {"motor_side", Keyword(IDENT_FIELD(format.motor_side))},
+      {"position_offsets", Keyword(IDENT_FIELD(format.position_offsets))},
+      {"physically_consistent",
+       Keyword(IDENT_FIELD(estimation.physically_consistent))},
+      {"prior_weight", Keyword(IDENT_FIELD(estimation.consistent.prior_weight),
+                               Bound::kAtLeastZero)},
+      {"bootstrap", Keyword(IDENT_FIELD(estimation.consistent.bootstrap),
+                            Bound::kAtLeastZero)},
+      {"bootstrap_block",
+       Keyword(IDENT_FIELD(estimation.consistent.bootstrap_block),
+               Bound::kAboveZero)},
+      {"export_model", Keyword(IDENT_FIELD(export_model))},
+      {"friction",
+       Word(IDENT_FIELD(friction), {"linear", "stribeck", "sigmoid"})},
+      {"export_urdf", Keyword(IDENT_FIELD(export_urdf))},
+      {"robust_scale", Keyword(IDENT_FIELD(robust_scale))},
+      {"ignore_unknown_columns",
+       Keyword(IDENT_FIELD(format.ignore_unknown_columns))},
+      {"payload", Keyword(IDENT_FIELD(payload))},
+      {"unloaded", Keyword(IDENT_FIELD(unloaded))},
+      {"known_payload_mass", Keyword(IDENT_FIELD(known_payload_mass))},
+      {"known_payload_com", Keyword(IDENT_FIELD(known_payload_com))},
+      {"export_payload", Keyword(IDENT_FIELD(export_payload))},
+      {"current_columns", Keyword(IDENT_FIELD(format.current_pattern))},
+  };
+  return keywords;
+}
+
+#undef IDENT_FIELD
+
+// identify on a model (a Model, or a model file's path) and logs (files,
+// dicts of arrays, or a list of either), with identify's keywords.
+py::object IdentifyPy(const py::object& model, const py::object& logs,
+                      const py::kwargs& keywords) {
+  IdentifyTaskOptions options;
+  std::optional<RobotModel> loaded;
+  if (py::isinstance<RobotModel>(model)) {
+    loaded = model.cast<RobotModel>();
+  } else {
+    options.model = py::str(model).cast<std::string>();
   }
-  if (!python_options.log_format.empty()) {
-    format = LoadLogFormat(python_options.log_format, model.num_joints(),
-                           format);
-  }
-  std::vector<JointLog> joint_logs;
-  std::vector<std::string> names;
   auto add = [&](const py::handle& item) {
     if (py::isinstance<py::dict>(item)) {
-      joint_logs.push_back(LogFromArrays(model, item.cast<py::dict>()));
-      names.push_back("<arrays>");
+      IDENT_THROW_UNLESS(loaded.has_value(),
+                         "logs: arrays need a loaded model (ident.load_model)");
+      options.array_logs[static_cast<int>(options.logs.size())] =
+          LogFromArrays(*loaded, item.cast<py::dict>());
+      options.logs.push_back("<arrays>");
     } else {
-      const std::string path = py::str(item).cast<std::string>();
-      joint_logs.push_back(ReadJointLog(path, model, format));
-      names.push_back(path);
+      options.logs.push_back(py::str(item).cast<std::string>());
     }
   };
   if (py::isinstance<py::list>(logs) || py::isinstance<py::tuple>(logs)) {
@@ -297,20 +370,30 @@ py::object IdentifyLogs(const RobotModel& model,
   } else {
     add(logs);
   }
-  IdentificationResult result;
+  for (const auto& [key, value] : keywords) {
+    const std::string name = py::str(key).cast<std::string>();
+    const auto& table = IdentifyKeywords();
+    const auto it = std::find_if(table.begin(), table.end(),
+                                 [&](const auto& k) { return k.first == name; });
+    IDENT_THROW_UNLESS(it != table.end(), name,
+                       ": expected a keyword of identify (ident.identify_"
+                       "keywords()), got an unknown one");
+    it->second(name, value, &options);
+    // A flag set to False is a flag not given, as on the command line.
+    if (py::isinstance<py::bool_>(value) && !value.cast<bool>()) continue;
+    std::string cli = "--" + name;
+    std::replace(cli.begin(), cli.end(), '_', '-');
+    options.given.insert(cli);
+  }
+  const std::string problem = UsageProblem(options);
+  IDENT_THROW_UNLESS(problem.empty(), problem);
+  IdentifyTaskResult result;
   {
     py::gil_scoped_release release;
-    // Moved: the logs are prepared in place, not copied.
-    result = Identify(model, std::move(joint_logs), options);
+    result = loaded ? RunIdentifyTask(std::move(options), *loaded)
+                    : RunIdentifyTask(std::move(options));
   }
-  if (result.termination_type == TerminationType::kRankDeficient) {
-    throw InputError(names.front() + ": " + UndeterminedMessage(result));
-  }
-  IDENT_THROW_UNLESS(result.termination_type == TerminationType::kConverged,
-                     names.front(), ": the estimate is not usable: ",
-                     result.message);
-  return ToPython(IdentificationReport(model, names, result, std::nullopt,
-                                       options.preparation));
+  return ToPython(result.report);
 }
 
 // `excite`'s design, checks and JSON, with the samples as arrays.
@@ -431,35 +514,26 @@ PYBIND11_MODULE(ident, m) {
         "Condition number, log det and limit margins of states (rows), as "
         "excite --evaluate; raises InputError if they leave base parameters "
         "undetermined");
-  // The library's defaults, as identify's.
-  const ident::PreparationOptions prep;
+  std::string keyword_list;
+  for (const auto& [name, setter] : ident::IdentifyKeywords()) {
+    keyword_list += (keyword_list.empty() ? "" : ", ") + name;
+  }
+  m.def("identify", &ident::IdentifyPy, py::arg("model"), py::arg("logs"),
+        ("Runs identify on a model (a Model or a model file) and logs (a log "
+         "file, a dict of arrays t, q, [qd, qdd,] tau, or a list of either): "
+         "the same task, options and defaults as the CLI (keywords: the "
+         "CLI's names, '_' for '-'; output=DIR also writes the report "
+         "folder). Returns the report of identify --json. Keywords: " +
+         keyword_list)
+            .c_str());
   m.def(
-      "identify",
-      [](const RobotModel& model, const py::object& logs,
-         const std::string& method, double cutoff, int order, bool derive,
-         int decimate, int margin, double min_speed, double torque_cutoff,
-         double resample_rate, double max_gap, bool physically_consistent,
-         int bootstrap, const std::string& friction,
-         const std::string& log_format, double sample_period) {
-        return ident::IdentifyLogs(
-            model, logs,
-            {method, cutoff, order, derive, decimate, margin, min_speed,
-             torque_cutoff, resample_rate, max_gap, physically_consistent,
-             bootstrap, friction, log_format, sample_period});
+      "identify_keywords",
+      [] {
+        std::vector<std::string> names;
+        for (const auto& [name, setter] : ident::IdentifyKeywords()) {
+          names.push_back(name);
+        }
+        return names;
       },
-      py::arg("model"), py::arg("logs"), py::kw_only(),
-      py::arg("method") = "wls", py::arg("cutoff") = prep.cutoff_hz,
-      py::arg("order") = prep.order, py::arg("derive") = prep.derive_rates,
-      py::arg("decimate") = prep.decimation, py::arg("margin") = prep.margin,
-      py::arg("min_speed") = prep.min_speed,
-      py::arg("torque_cutoff") = prep.torque_cutoff_hz,
-      py::arg("resample_rate") = prep.resampling.rate_hz,
-      py::arg("max_gap") = prep.resampling.max_gap_steps,
-      py::arg("physically_consistent") = false, py::arg("bootstrap") = 0,
-      py::arg("friction") = "linear", py::arg("log_format") = "",
-      py::arg("sample_period") = 0.0,
-      "Identifies the base parameters from a log file, a dict of arrays "
-      "(t, q, [qd, qdd,] tau) or a list of either, with the options of "
-      "identify (same names, '_' for '-'); returns the report of "
-      "identify --json");
+      "The keywords of identify: the CLI's options in snake_case");
 }

@@ -3,7 +3,8 @@
 # written, file by file in order (a block may use what an earlier one
 # wrote), in a scratch copy of the layout: datasets/ (copied), build/ (the
 # real one) and ../shared/ beside it. The executables of build/ident are on
-# PATH and the Python module on PYTHONPATH. Blocks that call ./scripts/
+# PATH and the Python module on PYTHONPATH; every identify command also
+# runs through the module, whose report must be the CLI's. Blocks that call ./scripts/
 # (the two set-up commands) are left out: CI runs them itself.
 # Usage: scripts/check_docs.sh [BUILD]
 set -euo pipefail
@@ -12,6 +13,19 @@ build="$(cd "${1:-${IDENT_BUILD_DIR:-$root/build}}" && pwd)"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 python="$(command -v /usr/bin/python3 || command -v python3)"
+
+# identify is shimmed: after the executable, the same command line runs
+# through the Python module, whose report must equal the CLI's to 1e-12
+# (python/tests/identify_through_module.py).
+mkdir -p "$work/shim"
+cat > "$work/shim/identify" <<EOF
+#!/usr/bin/env bash
+"$build/ident/identify" "\$@" || exit \$?
+for word in "\$@"; do case "\$word" in -h|--help) exit 0 ;; esac; done
+exec "$python" "$root/python/tests/identify_through_module.py" \\
+  "$build/ident/identify" "\$@"
+EOF
+chmod +x "$work/shim/identify"
 
 failures=0
 for doc in "$root/README.md" "$root"/docs/*.md; do
@@ -43,7 +57,7 @@ for doc in "$root/README.md" "$root"/docs/*.md; do
       run=("$python" "$block")
     fi
     if ! (cd "$scratch" &&
-          PATH="$build/ident:$PATH" PYTHONPATH="$build/python" \
+          PATH="$work/shim:$build/ident:$PATH" PYTHONPATH="$build/python" \
           "${run[@]}" >"$work/out.txt" 2>&1); then
       echo "check_docs: $name:$line: the block failed; its last output:" >&2
       tail -n 15 "$work/out.txt" >&2

@@ -190,3 +190,33 @@ def test_identify_reads_a_log_format(puma):
     plain = ident.identify(puma, log)
     for a, b in zip(ours["base_parameters"], plain["base_parameters"]):
         assert a["value"] == pytest.approx(b["value"], rel=1e-12, abs=1e-12)
+
+
+def test_identify_keywords_are_the_cli_options():
+    # The module's keywords are identify's options, none missing, none
+    # added: what the CLI takes, the module takes under the same name.
+    from identify_through_module import cli_options
+    options = cli_options(os.path.join(BUILD, "ident", "identify"))
+    cli = {name.replace("-", "_") for name in options} - {"help", "json", "model"}
+    assert set(ident.identify_keywords()) == cli
+
+
+def test_identify_refuses_what_the_cli_refuses(puma):
+    log = dataset("puma560", "log.csv")
+    with pytest.raises(ident.InputError, match="--order: has no effect"):
+        ident.identify(puma, log, order=2)
+    with pytest.raises(ident.InputError, match="cutoff: expected a number >= 0"):
+        ident.identify(puma, log, cutoff=-1)
+    with pytest.raises(ident.InputError, match="expected --reference"):
+        ident.identify(puma, log, method="iv")
+    with pytest.raises(ident.InputError, match="unknown one"):
+        ident.identify(puma, log, cut_off=5)
+
+
+def test_identify_writes_the_report_folder_when_asked(puma):
+    log = dataset("puma560", "log.csv")
+    with tempfile.TemporaryDirectory() as out:
+        report = ident.identify(puma, log, output=os.path.join(out, "r"))
+        with open(os.path.join(out, "r", "report.json")) as f:
+            assert json.load(f) == report
+        assert os.path.exists(os.path.join(out, "r", "report.html"))
