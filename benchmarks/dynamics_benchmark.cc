@@ -243,6 +243,55 @@ BENCHMARK(BM_ObservationMatrix10k)
     ->DenseRange(0, kNumModels - 1)
     ->Unit(benchmark::kMillisecond);
 
+// Inverse and forward dynamics of 10 000 states with one workspace, as the
+// Python module's vectorised calls run them (reported per state).
+void BM_InverseDynamics10k(benchmark::State& state) {
+  const ident::RobotModel model = Load(state.range(0));
+  const ident::DynamicParameters params = *model.parameters();
+  const StatePool pool(model);
+  ident::InverseDynamicsWorkspace ws(model);
+  Eigen::VectorXd tau(model.num_joints());
+  for (auto _ : state) {
+    for (int s = 0; s < 10000; ++s) {
+      const int k = s & (StatePool::kCount - 1);
+      ident::InverseDynamics(
+          model, params, pool.q(k), pool.qd(k), pool.qdd(k), &ws, tau);
+      benchmark::DoNotOptimize(tau.data());
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * 10000);
+  Label(state, model);
+}
+BENCHMARK(BM_InverseDynamics10k)
+    ->DenseRange(0, kNumModels - 1)
+    ->Unit(benchmark::kMillisecond);
+
+void BM_ForwardDynamics10k(benchmark::State& state) {
+  const ident::RobotModel model = Load(state.range(0));
+  const ident::DynamicParameters params = *model.parameters();
+  const StatePool pool(model);
+  std::vector<Eigen::VectorXd> tau;
+  for (int k = 0; k < StatePool::kCount; ++k) {
+    tau.push_back(ident::InverseDynamics(
+        model, params, pool.q(k), pool.qd(k), pool.qdd(k)));
+  }
+  ident::ForwardDynamicsWorkspace ws(model);
+  Eigen::VectorXd qdd(model.num_joints());
+  for (auto _ : state) {
+    for (int s = 0; s < 10000; ++s) {
+      const int k = s & (StatePool::kCount - 1);
+      ident::ForwardDynamics(
+          model, params, pool.q(k), pool.qd(k), tau[k], &ws, qdd);
+      benchmark::DoNotOptimize(qdd.data());
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * 10000);
+  Label(state, model);
+}
+BENCHMARK(BM_ForwardDynamics10k)
+    ->DenseRange(0, kNumModels - 1)
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

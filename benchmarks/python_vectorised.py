@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""The Python module's vectorised calls against the C++ benchmark: the
-observation matrix of 10 000 states (Model.regressor on N x n arrays)
-against BM_ObservationMatrix10k, per state, medians of 7 runs. Into a
-preallocated array (out=) as the C++ benchmark does, and into a new one
-(which adds the first touch of tens of MB).
+"""The Python module's vectorised calls against the C++ benchmarks, per
+state, medians of 7 runs: the observation matrix of 10 000 states
+(Model.regressor on N x n arrays) against BM_ObservationMatrix10k, into a
+preallocated array (out=) as the C++ benchmark does and into a new one
+(which adds the first touch of tens of MB); inverse and forward dynamics
+of 10 000 states against BM_InverseDynamics10k and BM_ForwardDynamics10k
+(one workspace for all states on both sides).
 Usage: PYTHONPATH=build/python benchmarks/python_vectorised.py [BUILD]"""
 import json
 import os
@@ -17,18 +19,20 @@ import ident
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 build = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build")
-names = ["planar2", "uarm2", "puma560", "panda"]
+# The models of dynamics_benchmark, in its order (its range argument).
+names = ["planar2", "uarm2", "puma560", "stanford", "panda", "tx40"]
 
 cpp = json.loads(subprocess.run(
     [os.path.join(build, "benchmarks", "dynamics_benchmark"),
-     "--benchmark_filter=BM_ObservationMatrix10k", "--benchmark_repetitions=7",
+     "--benchmark_filter=BM_(ObservationMatrix|InverseDynamics|"
+     "ForwardDynamics)10k", "--benchmark_repetitions=7",
      "--benchmark_format=json"], check=True, capture_output=True,
     text=True).stdout)
-cpp_median = {}
+cpp_median = {}  # (benchmark, model) -> s per state
 for b in cpp["benchmarks"]:
     if b.get("aggregate_name") == "median":
-        index = int(b["run_name"].split("/")[1])
-        cpp_median[names[index]] = b["real_time"] * 1e-3 / 10000  # ms -> s
+        bench, index = b["run_name"].split("/")[:2]
+        cpp_median[bench, names[int(index)]] = b["real_time"] * 1e-3 / 10000
 
 rng = np.random.default_rng(7)
 for name in names:
@@ -47,7 +51,16 @@ for name in names:
 
     into = median(lambda: model.regressor(q, qd, qdd, out=out))
     fresh = median(lambda: model.regressor(q, qd, qdd))
-    base = cpp_median[name]
-    print(f"{name:8s} n={n}: C++ {base * 1e6:6.3f} us/state; python into out= "
-          f"{into * 1e6:6.3f} ({into / base:.2f}x), into a new array "
-          f"{fresh * 1e6:6.3f} ({fresh / base:.2f}x)")
+    base = cpp_median["BM_ObservationMatrix10k", name]
+    print(f"{name:8s} n={n}: regressor: C++ {base * 1e6:6.3f} us/state; "
+          f"python into out= {into * 1e6:6.3f} ({into / base:.2f}x), into a "
+          f"new array {fresh * 1e6:6.3f} ({fresh / base:.2f}x)")
+    tau = model.inverse_dynamics(q, qd, qdd)
+    for label, bench, call in [
+            ("inverse dynamics", "BM_InverseDynamics10k",
+             lambda: model.inverse_dynamics(q, qd, qdd)),
+            ("forward dynamics", "BM_ForwardDynamics10k",
+             lambda: model.forward_dynamics(q, qd, tau))]:
+        ours, base = median(call), cpp_median[bench, name]
+        print(f"{name:8s} n={n}: {label}: C++ {base * 1e6:6.3f} us/state; "
+              f"python {ours * 1e6:6.3f} ({ours / base:.2f}x)")

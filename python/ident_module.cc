@@ -22,8 +22,9 @@
 #include "ident/logs/log_reader.h"
 #include "ident/model/model_file.h"
 #include "ident/support/error.h"
-#include "reports/excitation_run.h"
+#include "tasks/excitation_run.h"
 #include "reports/identification_report.h"
+#include "tasks/excite_task.h"
 #include "tasks/identify_task.h"
 
 namespace py = pybind11;
@@ -88,23 +89,6 @@ States3 ReadStates(const RobotModel& model,
   return s;
 }
 
-// f(a_k, b_k, c_k) of every state k, as the rows of an N x n array (a
-// vector for one state), computed without the GIL.
-template <typename F>
-py::object EachState(const States3& s, int n, const F& f) {
-  RowMatrix result(s.a.rows(), n);
-  {
-    py::gil_scoped_release release;
-    for (Eigen::Index k = 0; k < s.a.rows(); ++k) {
-      result.row(k) = f(s.a.row(k).transpose(), s.b.row(k).transpose(),
-                        s.c.row(k).transpose())
-                          .transpose();
-    }
-  }
-  if (s.one_state) return py::cast(Eigen::VectorXd(result.row(0).transpose()));
-  return py::cast(std::move(result));
-}
-
 py::object RegressorOf(const RobotModel& model,
                        const py::array_t<double>& q,
                        const py::array_t<double>& qd,
@@ -144,30 +128,66 @@ py::object RegressorOf(const RobotModel& model,
   return out;
 }
 
+// The rows of an N x n result as Python gives them back: a vector for one
+// state.
+py::object StatesResult(RowMatrix result, bool one_state) {
+  if (one_state) return py::cast(Eigen::VectorXd(result.row(0).transpose()));
+  return py::cast(std::move(result));
+}
+
+// tau of every state, with one workspace for all of them.
 py::object InverseDynamicsOf(const RobotModel& model,
                              const py::array_t<double>& q,
                              const py::array_t<double>& qd,
                              const py::array_t<double>& qdd,
                              const std::optional<Eigen::VectorXd>& theta) {
   const DynamicParameters p = ParametersOrNominal(model, theta);
-  return EachState(ReadStates(model, q, qd, qdd, "qdd"), model.num_joints(),
-                   [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b,
-                       const Eigen::VectorXd& c) {
-                     return InverseDynamics(model, p, a, b, c);
-                   });
+  const States3 s = ReadStates(model, q, qd, qdd, "qdd");
+  const int n = model.num_joints();
+  RowMatrix tau(s.a.rows(), n);
+  {
+    py::gil_scoped_release release;
+    InverseDynamicsWorkspace workspace(model);
+    Eigen::VectorXd qk(n), qdk(n), qddk(n), tauk(n);
+    for (Eigen::Index k = 0; k < s.a.rows(); ++k) {
+      qk = s.a.row(k).transpose();
+      qdk = s.b.row(k).transpose();
+      qddk = s.c.row(k).transpose();
+      CheckState(model, qk, qdk, qddk);
+      InverseDynamics(model, p, qk, qdk, qddk, &workspace, tauk);
+      tau.row(k) = tauk.transpose();
+    }
+  }
+  return StatesResult(std::move(tau), s.one_state);
 }
 
+// qdd of every state, with one workspace for all of them.
 py::object ForwardDynamicsOf(const RobotModel& model,
                              const py::array_t<double>& q,
                              const py::array_t<double>& qd,
                              const py::array_t<double>& tau,
                              const std::optional<Eigen::VectorXd>& theta) {
   const DynamicParameters p = ParametersOrNominal(model, theta);
-  return EachState(ReadStates(model, q, qd, tau, "tau"), model.num_joints(),
-                   [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b,
-                       const Eigen::VectorXd& c) {
-                     return ForwardDynamics(model, p, a, b, c);
-                   });
+  const States3 s = ReadStates(model, q, qd, tau, "tau");
+  const int n = model.num_joints();
+  RowMatrix qdd(s.a.rows(), n);
+  {
+    py::gil_scoped_release release;
+    ForwardDynamicsWorkspace workspace(model);
+    Eigen::VectorXd qk(n), qdk(n), tauk(n), qddk(n);
+    for (Eigen::Index k = 0; k < s.a.rows(); ++k) {
+      qk = s.a.row(k).transpose();
+      qdk = s.b.row(k).transpose();
+      tauk = s.c.row(k).transpose();
+      CheckState(model, qk, qdk, workspace.zero);
+      IDENT_THROW_UNLESS(
+          ForwardDynamics(model, p, qk, qdk, tauk, &workspace, qddk),
+          "forward dynamics: expected a positive definite M(q), got an "
+          "indefinite one (physically invalid parameters)");
+      qdd.row(k) = qddk.transpose();
+    }
+  }
+  return StatesResult(std::move(qdd), s.one_state);
 }
 
 py::dict BaseParametersOf(const RobotModel& model) {
@@ -217,13 +237,16 @@ JointLog LogFromArrays(const RobotModel& model, const py::dict& arrays) {
   return log;
 }
 
-// identify's options as keywords: the CLI's names in snake_case, stored
-// into the task's struct (whose defaults are the CLI's), with the CLI's
-// check of each value. tests/test_ident.py checks the names against
-// `identify --help`.
+// A task's options as keywords: the CLI's names in snake_case, stored into
+// the task's struct (whose defaults are the CLI's), with the CLI's check of
+// each value. tests/test_ident.py checks the names against the CLI's
+// --help.
+template <typename Options>
 using KeywordSetter = std::function<void(const std::string& name,
                                          const py::handle& value,
-                                         IdentifyTaskOptions* options)>;
+                                         Options* options)>;
+template <typename Options>
+using KeywordTable = std::vector<std::pair<std::string, KeywordSetter<Options>>>;
 
 enum class Bound { kNone, kAtLeastZero, kAboveZero };
 
@@ -237,14 +260,14 @@ void CheckBound(const std::string& name, const T& value, Bound bound) {
   }
 }
 
-template <typename T>
-KeywordSetter Keyword(T& (*field)(IdentifyTaskOptions&),
-                      Bound bound = Bound::kNone) {
+template <typename Options, typename T>
+KeywordSetter<Options> Keyword(T& (*field)(Options&),
+                               Bound bound = Bound::kNone) {
   return [field, bound](const std::string& name, const py::handle& value,
-                        IdentifyTaskOptions* options) {
+                        Options* options) {
     T v;
     try {
-      v = value.cast<T>();
+      v = value.template cast<T>();
     } catch (const py::cast_error&) {
       internal::ThrowInputError(internal::StrCat(
           name, ": expected ", py::type_id<T>(), ", got ",
@@ -256,10 +279,11 @@ KeywordSetter Keyword(T& (*field)(IdentifyTaskOptions&),
 }
 
 // One of a list of words, as the CLI's IsMember.
-KeywordSetter Word(std::string& (*field)(IdentifyTaskOptions&),
-                   std::vector<std::string> words) {
+template <typename Options>
+KeywordSetter<Options> Word(std::string& (*field)(Options&),
+                            std::vector<std::string> words) {
   return [field, words](const std::string& name, const py::handle& value,
-                        IdentifyTaskOptions* options) {
+                        Options* options) {
     const std::string v = py::str(value).cast<std::string>();
     if (std::find(words.begin(), words.end(), v) == words.end()) {
       std::string list;
@@ -271,76 +295,146 @@ KeywordSetter Word(std::string& (*field)(IdentifyTaskOptions&),
   };
 }
 
-#define IDENT_FIELD(expr) \
-  +[](IdentifyTaskOptions& o) -> auto& { return o.expr; }
+// Stores the keywords into the options; each one given is recorded by its
+// CLI name (a flag set to False counts as not given, as on the command
+// line).
+template <typename Options>
+void ApplyKeywords(const KeywordTable<Options>& table,
+                   const py::kwargs& keywords,
+                   const char* task,
+                   Options* options) {
+  for (const auto& [key, value] : keywords) {
+    const std::string name = py::str(key).cast<std::string>();
+    const auto it = std::find_if(table.begin(), table.end(),
+                                 [&](const auto& k) { return k.first == name; });
+    IDENT_THROW_UNLESS(it != table.end(), name, ": expected a keyword of ",
+                       task, " (ident.", task, "_keywords()), got an unknown "
+                       "one");
+    it->second(name, value, options);
+    if (py::isinstance<py::bool_>(value) && !value.template cast<bool>()) {
+      continue;
+    }
+    std::string cli = "--" + name;
+    std::replace(cli.begin(), cli.end(), '_', '-');
+    options->given.insert(cli);
+  }
+}
 
-const std::vector<std::pair<std::string, KeywordSetter>>& IdentifyKeywords() {
-  static const std::vector<std::pair<std::string, KeywordSetter>> keywords = {
-      {"output", Keyword(IDENT_FIELD(output))},
-      {"method", Word(IDENT_FIELD(method), {"ols", "wls", "huber", "cauchy",
-                                            "tukey", "tls", "iv", "didim"})},
-      {"reference", Keyword(IDENT_FIELD(reference))},
-      {"nominal", Keyword(IDENT_FIELD(nominal))},
-      {"kp", Keyword(IDENT_FIELD(kp))},
-      {"kd", Keyword(IDENT_FIELD(kd))},
-      {"substeps", Keyword(IDENT_FIELD(substeps), Bound::kAboveZero)},
-      {"validate", Keyword(IDENT_FIELD(validate))},
-      {"cutoff", Keyword(IDENT_FIELD(estimation.preparation.cutoff_hz),
+template <typename Options>
+std::vector<std::string> KeywordNames(const KeywordTable<Options>& table) {
+  std::vector<std::string> names;
+  for (const auto& entry : table) names.push_back(entry.first);
+  return names;
+}
+
+template <typename Options>
+std::string KeywordList(const KeywordTable<Options>& table) {
+  std::string list;
+  for (const auto& entry : table) list += (list.empty() ? "" : ", ") + entry.first;
+  return list;
+}
+
+#define IDENT_FIELD(Options, expr) \
+  +[](Options& o) -> auto& { return o.expr; }
+#define IDENT_ID(expr) IDENT_FIELD(IdentifyTaskOptions, expr)
+#define IDENT_EX(expr) IDENT_FIELD(ExciteTaskOptions, expr)
+
+const KeywordTable<IdentifyTaskOptions>& IdentifyKeywords() {
+  static const KeywordTable<IdentifyTaskOptions> keywords = {
+      {"output", Keyword(IDENT_ID(output))},
+      {"method", Word(IDENT_ID(method), {"ols", "wls", "huber", "cauchy",
+                                         "tukey", "tls", "iv", "didim"})},
+      {"reference", Keyword(IDENT_ID(reference))},
+      {"nominal", Keyword(IDENT_ID(nominal))},
+      {"kp", Keyword(IDENT_ID(kp))},
+      {"kd", Keyword(IDENT_ID(kd))},
+      {"substeps", Keyword(IDENT_ID(substeps), Bound::kAboveZero)},
+      {"validate", Keyword(IDENT_ID(validate))},
+      {"cutoff", Keyword(IDENT_ID(estimation.preparation.cutoff_hz),
                          Bound::kAtLeastZero)},
-      {"order", Keyword(IDENT_FIELD(estimation.preparation.order))},
-      {"derive", Keyword(IDENT_FIELD(estimation.preparation.derive_rates))},
-      {"savitzky_golay", Keyword(IDENT_FIELD(savitzky_golay))},
-      {"decimate", Keyword(IDENT_FIELD(estimation.preparation.decimation),
+      {"order", Keyword(IDENT_ID(estimation.preparation.order))},
+      {"derive", Keyword(IDENT_ID(estimation.preparation.derive_rates))},
+      {"savitzky_golay", Keyword(IDENT_ID(savitzky_golay))},
+      {"decimate", Keyword(IDENT_ID(estimation.preparation.decimation),
                            Bound::kAboveZero)},
-      {"margin", Keyword(IDENT_FIELD(estimation.preparation.margin),
+      {"margin", Keyword(IDENT_ID(estimation.preparation.margin),
                          Bound::kAtLeastZero)},
-      {"min_speed", Keyword(IDENT_FIELD(estimation.preparation.min_speed),
+      {"min_speed", Keyword(IDENT_ID(estimation.preparation.min_speed),
                             Bound::kAtLeastZero)},
       {"sample_period",
-       Keyword(IDENT_FIELD(format.sample_period), Bound::kAboveZero)},
+       Keyword(IDENT_ID(format.sample_period), Bound::kAboveZero)},
       {"torque_cutoff",
-       Keyword(IDENT_FIELD(estimation.preparation.torque_cutoff_hz),
+       Keyword(IDENT_ID(estimation.preparation.torque_cutoff_hz),
                Bound::kAtLeastZero)},
       {"resample_rate",
-       Keyword(IDENT_FIELD(estimation.preparation.resampling.rate_hz),
+       Keyword(IDENT_ID(estimation.preparation.resampling.rate_hz),
                Bound::kAboveZero)},
       {"max_gap",
-       Keyword(IDENT_FIELD(estimation.preparation.resampling.max_gap_steps))},
-      {"log_format", Keyword(IDENT_FIELD(log_format))},
-      {"torque_constants", Keyword(IDENT_FIELD(format.torque_constants))},
-      {"time_column", Keyword(IDENT_FIELD(format.time_column))},
-      {"position_columns", Keyword(IDENT_FIELD(format.position_pattern))},
-      {"torque_columns", Keyword(IDENT_FIELD(format.torque_pattern))},
-      {"torque_file", Keyword(IDENT_FIELD(format.torque_path))},
-      {"degrees", Keyword(IDENT_FIELD(format.degrees))},
-      {"motor_side", Keyword(IDENT_FIELD(format.motor_side))},
-      {"position_offsets", Keyword(IDENT_FIELD(format.position_offsets))},
+       Keyword(IDENT_ID(estimation.preparation.resampling.max_gap_steps))},
+      {"log_format", Keyword(IDENT_ID(log_format))},
+      {"torque_constants", Keyword(IDENT_ID(format.torque_constants))},
+      {"time_column", Keyword(IDENT_ID(format.time_column))},
+      {"position_columns", Keyword(IDENT_ID(format.position_pattern))},
+      {"torque_columns", Keyword(IDENT_ID(format.torque_pattern))},
+      {"torque_file", Keyword(IDENT_ID(format.torque_path))},
+      {"degrees", Keyword(IDENT_ID(format.degrees))},
+      {"motor_side", Keyword(IDENT_ID(format.motor_side))},
+      {"position_offsets", Keyword(IDENT_ID(format.position_offsets))},
       {"physically_consistent",
-       Keyword(IDENT_FIELD(estimation.physically_consistent))},
-      {"prior_weight", Keyword(IDENT_FIELD(estimation.consistent.prior_weight),
+       Keyword(IDENT_ID(estimation.physically_consistent))},
+      {"prior_weight", Keyword(IDENT_ID(estimation.consistent.prior_weight),
                                Bound::kAtLeastZero)},
-      {"bootstrap", Keyword(IDENT_FIELD(estimation.consistent.bootstrap),
+      {"bootstrap", Keyword(IDENT_ID(estimation.consistent.bootstrap),
                             Bound::kAtLeastZero)},
       {"bootstrap_block",
-       Keyword(IDENT_FIELD(estimation.consistent.bootstrap_block),
+       Keyword(IDENT_ID(estimation.consistent.bootstrap_block),
                Bound::kAboveZero)},
-      {"export_model", Keyword(IDENT_FIELD(export_model))},
-      {"friction",
-       Word(IDENT_FIELD(friction), {"linear", "stribeck", "sigmoid"})},
-      {"export_urdf", Keyword(IDENT_FIELD(export_urdf))},
-      {"robust_scale", Keyword(IDENT_FIELD(robust_scale))},
+      {"export_model", Keyword(IDENT_ID(export_model))},
+      {"friction", Word(IDENT_ID(friction), {"linear", "stribeck", "sigmoid"})},
+      {"export_urdf", Keyword(IDENT_ID(export_urdf))},
+      {"robust_scale", Keyword(IDENT_ID(robust_scale))},
       {"ignore_unknown_columns",
-       Keyword(IDENT_FIELD(format.ignore_unknown_columns))},
-      {"payload", Keyword(IDENT_FIELD(payload))},
-      {"unloaded", Keyword(IDENT_FIELD(unloaded))},
-      {"known_payload_mass", Keyword(IDENT_FIELD(known_payload_mass))},
-      {"known_payload_com", Keyword(IDENT_FIELD(known_payload_com))},
-      {"export_payload", Keyword(IDENT_FIELD(export_payload))},
-      {"current_columns", Keyword(IDENT_FIELD(format.current_pattern))},
+       Keyword(IDENT_ID(format.ignore_unknown_columns))},
+      {"payload", Keyword(IDENT_ID(payload))},
+      {"unloaded", Keyword(IDENT_ID(unloaded))},
+      {"known_payload_mass", Keyword(IDENT_ID(known_payload_mass))},
+      {"known_payload_com", Keyword(IDENT_ID(known_payload_com))},
+      {"export_payload", Keyword(IDENT_ID(export_payload))},
+      {"current_columns", Keyword(IDENT_ID(format.current_pattern))},
   };
   return keywords;
 }
 
+const KeywordTable<ExciteTaskOptions>& ExciteKeywords() {
+  static const KeywordTable<ExciteTaskOptions> keywords = {
+      {"output", Keyword(IDENT_EX(output))},
+      {"evaluate", Keyword(IDENT_EX(evaluate))},
+      {"harmonics", Keyword(IDENT_EX(harmonics))},
+      {"period", Keyword(IDENT_EX(period))},
+      {"rate", Keyword(IDENT_EX(rate))},
+      {"start", Keyword(IDENT_EX(start))},
+      {"home", Keyword(IDENT_EX(home))},
+      {"seed", Keyword(IDENT_EX(seed))},
+      {"random", Keyword(IDENT_EX(random))},
+      {"criterion", Word(IDENT_EX(criterion), {"cond", "logdet"})},
+      {"grid", Keyword(IDENT_EX(design.grid))},
+      {"restarts", Keyword(IDENT_EX(design.restarts))},
+      {"iterations", Keyword(IDENT_EX(design.max_iterations))},
+      {"floor", Keyword(IDENT_EX(floor))},
+      {"box", Keyword(IDENT_EX(box))},
+      {"workspace_from_link", Keyword(IDENT_EX(design.workspace.first_link))},
+      {"clearance", Keyword(IDENT_EX(design.workspace_clearance))},
+      {"self_collision", Keyword(IDENT_EX(self_collision))},
+      {"link_distance", Keyword(IDENT_EX(link_distance))},
+      {"torque_margin", Keyword(IDENT_EX(design.torque_margin))},
+      {"html", Keyword(IDENT_EX(html))},
+      {"ignore_torque_limits", Keyword(IDENT_EX(ignore_torque_limits))},
+  };
+  return keywords;
+}
+
+#undef IDENT_EX
+#undef IDENT_ID
 #undef IDENT_FIELD
 
 // identify on a model (a Model, or a model file's path) and logs (files,
@@ -370,21 +464,7 @@ py::object IdentifyPy(const py::object& model, const py::object& logs,
   } else {
     add(logs);
   }
-  for (const auto& [key, value] : keywords) {
-    const std::string name = py::str(key).cast<std::string>();
-    const auto& table = IdentifyKeywords();
-    const auto it = std::find_if(table.begin(), table.end(),
-                                 [&](const auto& k) { return k.first == name; });
-    IDENT_THROW_UNLESS(it != table.end(), name,
-                       ": expected a keyword of identify (ident.identify_"
-                       "keywords()), got an unknown one");
-    it->second(name, value, &options);
-    // A flag set to False is a flag not given, as on the command line.
-    if (py::isinstance<py::bool_>(value) && !value.cast<bool>()) continue;
-    std::string cli = "--" + name;
-    std::replace(cli.begin(), cli.end(), '_', '-');
-    options.given.insert(cli);
-  }
+  ApplyKeywords(IdentifyKeywords(), keywords, "identify", &options);
   const std::string problem = UsageProblem(options);
   IDENT_THROW_UNLESS(problem.empty(), problem);
   IdentifyTaskResult result;
@@ -396,21 +476,32 @@ py::object IdentifyPy(const py::object& model, const py::object& logs,
   return ToPython(result.report);
 }
 
-// `excite`'s design, checks and JSON, with the samples as arrays.
-py::object DesignExcitationPy(const RobotModel& model,
-                              const ExcitationRequest& request) {
-  const BaseParameters base = ComputeBaseParameters(model);
-  ExcitationRun run;
+// excite on a model (a Model, or a model file's path), with excite's
+// keywords: its JSON (coefficients, margins, quality; for evaluate= the
+// quality) and, for a design, the samples t, q, qd, qdd.
+py::object ExcitePy(const py::object& model, const py::kwargs& keywords) {
+  ExciteTaskOptions options;
+  std::optional<RobotModel> loaded;
+  if (py::isinstance<RobotModel>(model)) {
+    loaded = model.cast<RobotModel>();
+  } else {
+    options.model = py::str(model).cast<std::string>();
+  }
+  ApplyKeywords(ExciteKeywords(), keywords, "excite", &options);
+  ExciteTaskResult result;
   {
     py::gil_scoped_release release;
-    run = RunExcitation(model, base, request, model.name(), "trajectory");
+    result = loaded ? RunExciteTask(options, *loaded)
+                    : RunExciteTask(options);
   }
-  py::dict result = ToPython(run.json);
-  result["t"] = run.samples.t;
-  result["q"] = run.samples.q;
-  result["qd"] = run.samples.qd;
-  result["qdd"] = run.samples.qdd;
-  return result;
+  py::dict out = ToPython(result.json);
+  if (options.evaluate.empty()) {
+    out["t"] = result.samples.t;
+    out["q"] = result.samples.q;
+    out["qd"] = result.samples.qd;
+    out["qdd"] = result.samples.qdd;
+  }
+  return out;
 }
 
 // `excite --evaluate` on arrays of states (rows).
@@ -476,64 +567,32 @@ PYBIND11_MODULE(ident, m) {
       },
       py::arg("path"), py::arg("root") = "", py::arg("tip") = "",
       "Loads a model YAML or a URDF (root and tip links: its chain's ends)");
-  const ident::ExcitationOptions design;
-  m.def(
-      "design_excitation",
-      [](const RobotModel& model, double period, int harmonics, double rate,
-         std::uint32_t seed, int restarts, int iterations, int grid,
-         const std::string& criterion,
-         const std::optional<Eigen::VectorXd>& start, bool random) {
-        IDENT_THROW_UNLESS(criterion == "cond" || criterion == "logdet",
-                           "criterion: expected cond or logdet, got ",
-                           criterion);
-        ident::ExcitationRequest request;
-        request.design.period = period;
-        request.design.harmonics = harmonics;
-        request.design.seed = seed;
-        request.design.restarts = restarts;
-        request.design.max_iterations = iterations;
-        request.design.grid = grid;
-        request.design.criterion =
-            criterion == "logdet" ? ident::ExcitationCriterion::kLogDet
-                                  : ident::ExcitationCriterion::kConditionNumber;
-        if (start) request.design.start = *start;
-        request.rate = rate;
-        request.random = random;
-        return ident::DesignExcitationPy(model, request);
-      },
-      py::arg("model"), py::kw_only(), py::arg("period") = design.period,
-      py::arg("harmonics") = design.harmonics, py::arg("rate") = 100.0,
-      py::arg("seed") = design.seed, py::arg("restarts") = design.restarts,
-      py::arg("iterations") = design.max_iterations,
-      py::arg("grid") = design.grid, py::arg("criterion") = "cond",
-      py::arg("start") = py::none(), py::arg("random") = false,
-      "Designs an excitation trajectory as excite does (same options, same "
-      "checks); returns excite's JSON with the samples t, q, qd, qdd");
+  m.def("excite", &ident::ExcitePy, py::arg("model"),
+        ("Runs excite on a model (a Model or a model file): the same task, "
+         "options and defaults as the CLI (keywords: its names, '_' for "
+         "'-'; output=TRAJ.csv also writes the files). Returns excite's "
+         "JSON with the samples t, q, qd, qdd, or for evaluate=TRAJ the "
+         "quality. Keywords: " +
+         ident::KeywordList(ident::ExciteKeywords()))
+            .c_str());
+  m.def("design_excitation", &ident::ExcitePy, py::arg("model"),
+        "excite's design (the same as excite(model, ...))");
+  m.def("excite_keywords", [] { return ident::KeywordNames(ident::ExciteKeywords()); },
+        "The keywords of excite: the CLI's options in snake_case");
   m.def("evaluate_trajectory", &ident::EvaluateTrajectoryPy, py::arg("model"),
         py::arg("q"), py::arg("qd"), py::arg("qdd"),
         "Condition number, log det and limit margins of states (rows), as "
         "excite --evaluate; raises InputError if they leave base parameters "
         "undetermined");
-  std::string keyword_list;
-  for (const auto& [name, setter] : ident::IdentifyKeywords()) {
-    keyword_list += (keyword_list.empty() ? "" : ", ") + name;
-  }
   m.def("identify", &ident::IdentifyPy, py::arg("model"), py::arg("logs"),
         ("Runs identify on a model (a Model or a model file) and logs (a log "
          "file, a dict of arrays t, q, [qd, qdd,] tau, or a list of either): "
          "the same task, options and defaults as the CLI (keywords: the "
          "CLI's names, '_' for '-'; output=DIR also writes the report "
          "folder). Returns the report of identify --json. Keywords: " +
-         keyword_list)
+         ident::KeywordList(ident::IdentifyKeywords()))
             .c_str());
-  m.def(
-      "identify_keywords",
-      [] {
-        std::vector<std::string> names;
-        for (const auto& [name, setter] : ident::IdentifyKeywords()) {
-          names.push_back(name);
-        }
-        return names;
-      },
-      "The keywords of identify: the CLI's options in snake_case");
+  m.def("identify_keywords",
+        [] { return ident::KeywordNames(ident::IdentifyKeywords()); },
+        "The keywords of identify: the CLI's options in snake_case");
 }

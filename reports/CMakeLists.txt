@@ -1,6 +1,5 @@
 add_library(reports
   excitation_preview.cc
-  excitation_run.cc
   html_text.cc
   identification_report.cc
   model_export.cc

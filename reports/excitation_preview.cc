@@ -25,8 +25,8 @@ nlohmann::json FiniteOrNull(double v) {
 // flange path, floor and box.
 nlohmann::json PreviewData(const RobotModel& model,
                            const ExcitationOptions& design,
-                           const ExcitationRun& run) {
-  const JointLog& log = run.samples;
+                           const JointLog& log,
+                           const nlohmann::json& excitation) {
   const int n = model.num_joints();
   const Eigen::Index N = log.num_samples();
   const Eigen::Index stride = std::max<Eigen::Index>(
@@ -116,7 +116,7 @@ nlohmann::json PreviewData(const RobotModel& model,
     data["link_pairs"] = closest;
     data["min_link_distance"] = sc->min_distance;
   }
-  data["margins"] = run.json.at("margins_dense_grid");
+  data["margins"] = excitation.at("margins_dense_grid");
   return data;
 }
 
@@ -221,8 +221,9 @@ constexpr const char* kScript = R"JS(
 
 std::string ExcitationPreviewHtml(const RobotModel& model,
                                   const ExcitationOptions& design,
-                                  const ExcitationRun& run) {
-  const nlohmann::json data = PreviewData(model, design, run);
+                                  const JointLog& samples,
+                                  const nlohmann::json& excitation) {
+  const nlohmann::json data = PreviewData(model, design, samples, excitation);
   // "</" must not end the script element early.
   std::string embedded = data.dump();
   for (std::size_t at = 0; (at = embedded.find("</", at)) != std::string::npos;
@@ -230,16 +231,16 @@ std::string ExcitationPreviewHtml(const RobotModel& model,
     embedded.replace(at, 2, "<\\/");
   }
   std::ostringstream out;
-  const nlohmann::json& m = run.json.at("margins_dense_grid");
+  const nlohmann::json& m = excitation.at("margins_dense_grid");
   out << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>"
       << HtmlEscape(model.name()) << " excitation preview</title>"
       << "<style>body{font-family:sans-serif;margin:20px}"
       << ".row{display:flex;flex-wrap:wrap;gap:4px}"
       << "td,th{padding:2px 8px;text-align:right}</style></head><body>"
       << "<h1>" << HtmlEscape(model.name()) << ": excitation trajectory</h1>"
-      << "<p>Period " << FormatNumber("%.6g", run.trajectory.period())
-      << " s, " << run.samples.num_samples() << " rows at "
-      << FormatNumber("%.6g", run.json.at("rate").get<double>())
+      << "<p>Period " << FormatNumber("%.6g", excitation.at("period").get<double>())
+      << " s, " << samples.num_samples() << " rows at "
+      << FormatNumber("%.6g", excitation.at("rate").get<double>())
       << " Hz. Limits dashed. Smallest margins on a grid 10&times; denser "
          "than the rows:</p><table><tr>";
   for (const auto& [key, value] : m.items()) {

@@ -1,8 +1,11 @@
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 
-#include "reports/excitation_run.h"
+#include "excitation/excitation_design.h"
+#include "ident/logs/log_reader.h"
+#include "ident/model/robot_model.h"
 
 namespace ident {
 
@@ -13,9 +16,12 @@ namespace ident {
 /// embedded as JSON (every row up to 2000 rows, else evenly strided rows)
 /// and drawn into SVG by a short script, so the page needs no network.
 /// Each plot's <svg> carries its series name and axis ranges as data-*
-/// attributes, so that what it draws can be read back.
+/// attributes, so that what it draws can be read back. `samples` are the
+/// CSV's rows, `excitation` the JSON excite writes beside them (its period,
+/// rate and dense-grid margins are shown).
 std::string ExcitationPreviewHtml(const RobotModel& model,
                                   const ExcitationOptions& design,
-                                  const ExcitationRun& run);
+                                  const JointLog& samples,
+                                  const nlohmann::json& excitation);
 
 }  // namespace ident

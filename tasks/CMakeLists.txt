@@ -1,6 +1,8 @@
 # One function per task a user runs, over one options struct and one result
 # struct, shared by the CLIs and the Python module.
 add_library(tasks
+  excitation_run.cc
+  excite_task.cc
   identify_task.cc
   identify_closed_loop.cc
   identify_payload.cc

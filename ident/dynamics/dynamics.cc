@@ -159,19 +159,42 @@ Eigen::VectorXd FrictionTorque(const RobotModel& model,
   return tau;
 }
 
+ForwardDynamicsWorkspace::ForwardDynamicsWorkspace(const RobotModel& model)
+    : inverse(model),
+      E(model.num_joints()),
+      r(model.num_joints()),
+      Ic(10, model.num_joints()),
+      M(model.num_joints(), model.num_joints()),
+      llt(model.num_joints()),
+      zero(Eigen::VectorXd::Zero(model.num_joints())),
+      bias(model.num_joints()) {}
+
 Eigen::MatrixXd MassMatrix(const RobotModel& model,
                            const DynamicParameters& params,
                            const Eigen::Ref<const Eigen::VectorXd>& q) {
   const int n = model.num_joints();
   IDENT_THROW_UNLESS(
       q.size() == n, "q: expected ", n, " values, got ", q.size());
+  ForwardDynamicsWorkspace ws(model);
+  Eigen::MatrixXd M(n, n);
+  MassMatrix(model, params, q, &ws, M);
+  return M;
+}
+
+void MassMatrix(const RobotModel& model,
+                const DynamicParameters& params,
+                const Eigen::Ref<const Eigen::VectorXd>& q,
+                ForwardDynamicsWorkspace* ws,
+                Eigen::Ref<Eigen::MatrixXd> M) {
+  const int n = model.num_joints();
   // Composite-rigid-body algorithm on the 10 parameters of each composite
   // body (a parallel-axis shift and a rotation per joint, cheaper than the
   // 6x6 congruence X^T I X).
-  std::vector<Eigen::Matrix3d> E(n);
-  std::vector<Eigen::Vector3d> r(n);
+  std::vector<Eigen::Matrix3d>& E = ws->E;
+  std::vector<Eigen::Vector3d>& r = ws->r;
   for (int i = 0; i < n; ++i) model.JointTransform(i, q(i), &E[i], &r[i]);
-  Eigen::Matrix<double, 10, Eigen::Dynamic> Ic = params.links;
+  Eigen::Matrix<double, 10, Eigen::Dynamic>& Ic = ws->Ic;
+  Ic = params.links;
   for (int i = n - 1; i > 0; --i) {
     // Frame i-1 seen from frame i: the inverse of (E_i, r_i).
     Eigen::Isometry3d X_parent = Eigen::Isometry3d::Identity();
@@ -179,7 +202,6 @@ Eigen::MatrixXd MassMatrix(const RobotModel& model,
     X_parent.translation() = -E[i].transpose() * r[i];
     Ic.col(i - 1) += LinkParametersInFrame(Ic.col(i), X_parent);
   }
-  Eigen::MatrixXd M(n, n);
   for (int i = 0; i < n; ++i) {
     // F = Ic S_i = [I_O w + h x v; m v - h x w] for S_i = [w; v].
     const Vector6d& S = model.motion_subspace(i);
@@ -209,7 +231,6 @@ Eigen::MatrixXd MassMatrix(const RobotModel& model,
       }
     }
   }
-  return M;
 }
 
 std::vector<Eigen::MatrixXd> MassMatrixDerivatives(
@@ -295,6 +316,22 @@ Eigen::VectorXd ForwardDynamics(const RobotModel& model,
                      "forward dynamics: expected a positive definite M(q), "
                      "got an indefinite one (physically invalid parameters)");
   return llt.solve(tau - bias);
+}
+
+bool ForwardDynamics(const RobotModel& model,
+                     const DynamicParameters& params,
+                     const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                     const Eigen::Ref<const Eigen::VectorXd>& tau,
+                     ForwardDynamicsWorkspace* ws,
+                     Eigen::Ref<Eigen::VectorXd> qdd) {
+  InverseDynamics(model, params, q, qd, ws->zero, &ws->inverse, ws->bias);
+  MassMatrix(model, params, q, ws, ws->M);
+  ws->llt.compute(ws->M);
+  if (ws->llt.info() != Eigen::Success) return false;
+  qdd = tau - ws->bias;
+  ws->llt.solveInPlace(qdd);
+  return true;
 }
 
 double KineticEnergy(const RobotModel& model,

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Cholesky>
 #include <vector>
 
 #include "ident/dynamics/chain_motion.h"
@@ -70,6 +71,27 @@ Eigen::MatrixXd MassMatrix(const RobotModel& model,
                            const DynamicParameters& params,
                            const Eigen::Ref<const Eigen::VectorXd>& q);
 
+/// Scratch memory for M(q) and forward dynamics, so that a loop over many
+/// states allocates nothing.
+class ForwardDynamicsWorkspace {
+ public:
+  explicit ForwardDynamicsWorkspace(const RobotModel& model);
+  InverseDynamicsWorkspace inverse;
+  std::vector<Eigen::Matrix3d> E;  // joint transforms, parent from child
+  std::vector<Eigen::Vector3d> r;
+  Eigen::Matrix<double, 10, Eigen::Dynamic> Ic;  // composite bodies
+  Eigen::MatrixXd M;
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  Eigen::VectorXd zero, bias;
+};
+
+/// M(q) into preallocated storage (n x n), with no allocation and no checks.
+void MassMatrix(const RobotModel& model,
+                const DynamicParameters& params,
+                const Eigen::Ref<const Eigen::VectorXd>& q,
+                ForwardDynamicsWorkspace* workspace,
+                Eigen::Ref<Eigen::MatrixXd> M);
+
 /// The partial derivatives dM/dq_k (k = 0..n-1), exact, from the motion of
 /// the world-frame joint axes and link inertias.
 std::vector<Eigen::MatrixXd> MassMatrixDerivatives(
@@ -98,6 +120,16 @@ Eigen::VectorXd ForwardDynamics(const RobotModel& model,
                                 const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd,
                                 const Eigen::Ref<const Eigen::VectorXd>& tau);
+
+/// Same, into preallocated storage, with no allocation and no checks.
+/// Returns false (qdd untouched) if M is not positive definite.
+bool ForwardDynamics(const RobotModel& model,
+                     const DynamicParameters& params,
+                     const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                     const Eigen::Ref<const Eigen::VectorXd>& tau,
+                     ForwardDynamicsWorkspace* workspace,
+                     Eigen::Ref<Eigen::VectorXd> qdd);
 
 /// Kinetic energy 1/2 qd^T M(q) qd and potential energy -sum m_i g.p_ci.
 double KineticEnergy(const RobotModel& model,

@@ -220,3 +220,33 @@ def test_identify_writes_the_report_folder_when_asked(puma):
         with open(os.path.join(out, "r", "report.json")) as f:
             assert json.load(f) == report
         assert os.path.exists(os.path.join(out, "r", "report.html"))
+
+
+def test_excite_keywords_are_the_cli_options():
+    from identify_through_module import cli_options
+    options = cli_options(os.path.join(BUILD, "ident", "excite"))
+    cli = {name.replace("-", "_") for name in options} - {"help"}
+    assert set(ident.excite_keywords()) == cli
+
+
+def test_excite_with_constraints_writes_what_the_cli_writes():
+    # A floor, a box and the torque limits: the module writes the CLI's
+    # files, byte for byte, from the same keywords.
+    model = dataset("uarm2", "model.yaml")
+    args = ["--random", "--seed", "4", "--period", "4", "--floor", "-0.1",
+            "--box", "-1,-1,-0.2,1,1,1", "--home", "0.1,0.2,0.3"]
+    with tempfile.TemporaryDirectory() as out:
+        cli_csv, py_csv = os.path.join(out, "cli.csv"), os.path.join(out, "py.csv")
+        subprocess.run([os.path.join(BUILD, "ident", "excite"), model, "-o",
+                        cli_csv] + args, check=True, capture_output=True)
+        result = ident.excite(model, output=py_csv, random=True, seed=4,
+                              period=4, floor=-0.1,
+                              box=[-1, -1, -0.2, 1, 1, 1], home=[0.1, 0.2, 0.3])
+        for ext in (".csv", ".json"):
+            with open(cli_csv[:-4] + ext) as a, open(py_csv[:-4] + ext) as b:
+                assert a.read() == b.read()
+        evaluated = ident.excite(model, evaluate=cli_csv)
+    assert "floor" in result["margins_dense_grid"]
+    assert evaluated["samples"] == result["q"].shape[0]
+    with pytest.raises(ident.InputError, match="box: expected"):
+        ident.excite(model, random=True, box=[1, 2])

@@ -1,4 +1,4 @@
-#include "reports/excitation_run.h"
+#include "tasks/excitation_run.h"
 
 #include <algorithm>
 #include <cmath>

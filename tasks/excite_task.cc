@@ -1,0 +1,176 @@
+#include "tasks/excite_task.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+
+#include "excitation/coefficients_file.h"
+#include "excitation/self_collision.h"
+#include "ident/estimation/base_parameters.h"
+#include "ident/logs/measurement_simulation.h"
+#include "ident/model/model_file.h"
+#include "ident/support/error.h"
+#include "ident/support/internal/atomic_file.h"
+#include "reports/excitation_preview.h"
+#include "tasks/excitation_run.h"
+
+namespace fs = std::filesystem;
+
+namespace ident {
+namespace {
+
+// --evaluate: the quality of an existing trajectory.
+ExciteTaskResult Evaluate(const ExciteTaskOptions& options,
+                          const RobotModel& model) {
+  const std::string& path = options.evaluate;
+  const bool coefficients =
+      path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  IDENT_THROW_UNLESS(options.rate > 0 && std::isfinite(options.rate),
+                     "--rate: expected a positive rate, got ",
+                     options.rate);
+  const JointLog samples =
+      coefficients
+          ? ReadFourierCoefficients(path, model.num_joints()).Sample(options.rate)
+          : ReadJointLog(path, model);
+  const BaseParameters base = ComputeBaseParameters(model);
+  const TrajectoryQuality quality = EvaluateTrajectory(model, base, samples);
+  RefuseUndetermined(path, base, quality);
+  ExciteTaskResult result;
+  result.json = QualityJson(quality);
+  return result;
+}
+
+// The request of the options: the design with its constraints.
+ExcitationRequest Request(const ExciteTaskOptions& options,
+                          const RobotModel& model,
+                          const TaskProgress& progress) {
+  ExcitationRequest request;
+  ExcitationOptions& design = request.design;
+  design = options.design;
+  design.start = Eigen::Map<const Eigen::VectorXd>(options.start.data(),
+                                                   options.start.size());
+  design.harmonics = options.harmonics;
+  design.criterion = options.criterion == "logdet"
+                         ? ExcitationCriterion::kLogDet
+                         : ExcitationCriterion::kConditionNumber;
+  design.period = options.period;
+  design.torque_limits = !options.ignore_torque_limits;
+  if (!std::isnan(options.floor)) design.workspace.floor = options.floor;
+  const std::vector<double>& box = options.box;
+  if (!box.empty()) {
+    IDENT_THROW_UNLESS(box.size() == 6,
+                       "--box: expected xmin,ymin,zmin,xmax,ymax,zmax (6 "
+                       "numbers), got ",
+                       box.size());
+    design.workspace.box =
+        Eigen::AlignedBox3d(Eigen::Vector3d(box[0], box[1], box[2]),
+                            Eigen::Vector3d(box[3], box[4], box[5]));
+  }
+  if (options.self_collision) {
+    IDENT_THROW_UNLESS(
+        !model.collision().empty() || !model.collision_error().empty(),
+        options.model,
+        ": --self-collision: expected collision capsules (joints[i]."
+        "collision and base.collision in YAML, or the URDF's collision "
+        "geometry), got none");
+    design.workspace.self_collision =
+        SelfCollisionFromModel(model, options.link_distance);
+    for (const auto& [a, b] : design.workspace.self_collision->always_touching) {
+      if (progress) {
+        progress(internal::StrCat(
+            "bodies ", a, " and ", b,
+            " touch in every sampled state (their capsules are too large "
+            "to separate): not checked"));
+      }
+    }
+  } else {
+    IDENT_THROW_UNLESS(!options.Given("--link-distance"),
+                       "--link-distance: expected together with "
+                       "--self-collision, got it alone");
+  }
+  design.seed = options.seed;
+  request.rate = options.rate;
+  request.random = options.random;
+  request.home = Eigen::Map<const Eigen::VectorXd>(options.home.data(),
+                                                   options.home.size());
+  return request;
+}
+
+ExciteTaskResult Run(const ExciteTaskOptions& options,
+                     const RobotModel& model,
+                     const TaskProgress& progress) {
+  if (!options.evaluate.empty()) return Evaluate(options, model);
+  const BaseParameters base = ComputeBaseParameters(model);
+  const ExcitationRequest request = Request(options, model, progress);
+  const std::string& output = options.output;
+  const ExcitationRun run = RunExcitation(
+      model, base, request, options.model,
+      (output.empty() ? std::string("trajectory") : output + " (not written)"),
+      [&](int restart, int iteration, double cost) {
+        if (progress && iteration % 10 == 0) {
+          char line[128];
+          std::snprintf(line, sizeof line,
+                        "restart %d/%d, iteration %d, cost %.4f",
+                        restart + 1, request.design.restarts, iteration,
+                        cost);
+          progress(line);
+        }
+      });
+  if (progress && !run.period_note.empty()) progress(run.period_note);
+  ExciteTaskResult result;
+  result.json = run.json;
+  result.samples = run.samples;
+  result.margins = MarginsText(run, request.design);
+  if (output.empty()) return result;
+  const std::string json_path =
+      (fs::path(output).has_extension()
+           ? fs::path(output).replace_extension(".json")
+           : fs::path(output + ".json"))
+          .string();
+  IDENT_THROW_UNLESS(json_path != output,
+                     output,
+                     ": expected a CSV path (its coefficients go beside it ",
+                     "as .json), got a .json path");
+  const std::string html_path =
+      options.html ? fs::path(json_path).replace_extension(".html").string()
+                   : "";
+  IDENT_THROW_UNLESS(html_path != output,
+                     output,
+                     ": expected a CSV path (the preview goes beside it as "
+                     ".html), got a .html path");
+  for (const std::string& out : {output, json_path, html_path}) {
+    if (!out.empty()) CheckNotAnInput(out, {options.model});
+  }
+  AtomicFileWriter json_file(json_path);
+  json_file.stream() << run.json.dump(2) << "\n";
+  AtomicFileWriter csv_file(output);
+  WriteLogCsv(csv_file.stream(), run.samples);
+  std::vector<AtomicFileWriter*> files = {&csv_file, &json_file};
+  std::optional<AtomicFileWriter> html_file;
+  if (options.html) {
+    html_file.emplace(html_path);
+    html_file->stream() << ExcitationPreviewHtml(
+        model, request.design, run.samples, run.json);
+    files.push_back(&*html_file);
+  }
+  CommitTogether(files);
+  result.written = {output, json_path};
+  if (options.html) result.written.push_back(html_path);
+  return result;
+}
+
+}  // namespace
+
+ExciteTaskResult RunExciteTask(const ExciteTaskOptions& options,
+                               const TaskProgress& progress) {
+  return Run(options, LoadRobotModel(options.model), progress);
+}
+
+ExciteTaskResult RunExciteTask(const ExciteTaskOptions& options,
+                               const RobotModel& model,
+                               const TaskProgress& progress) {
+  return Run(options, model, progress);
+}
+
+}  // namespace ident
