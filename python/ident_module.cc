@@ -25,6 +25,8 @@
 #include "tasks/excitation_run.h"
 #include "reports/identification_report.h"
 #include "tasks/excite_task.h"
+#include "tasks/inspect_task.h"
+#include "tasks/simulate_task.h"
 #include "tasks/identify_task.h"
 
 namespace py = pybind11;
@@ -338,6 +340,8 @@ std::string KeywordList(const KeywordTable<Options>& table) {
   +[](Options& o) -> auto& { return o.expr; }
 #define IDENT_ID(expr) IDENT_FIELD(IdentifyTaskOptions, expr)
 #define IDENT_EX(expr) IDENT_FIELD(ExciteTaskOptions, expr)
+#define IDENT_SIM(expr) IDENT_FIELD(SimulateTaskOptions, expr)
+#define IDENT_INS(expr) IDENT_FIELD(InspectTaskOptions, expr)
 
 const KeywordTable<IdentifyTaskOptions>& IdentifyKeywords() {
   static const KeywordTable<IdentifyTaskOptions> keywords = {
@@ -433,6 +437,46 @@ const KeywordTable<ExciteTaskOptions>& ExciteKeywords() {
   return keywords;
 }
 
+const KeywordTable<SimulateTaskOptions>& SimulateKeywords() {
+  static const KeywordTable<SimulateTaskOptions> keywords = {
+      {"output", Keyword(IDENT_SIM(output))},
+      {"closed_loop", Keyword(IDENT_SIM(simulation.closed_loop))},
+      {"kp", Keyword(IDENT_SIM(kp))},
+      {"kd", Keyword(IDENT_SIM(kd))},
+      {"substeps", Keyword(IDENT_SIM(simulation.substeps))},
+      {"nominal", Keyword(IDENT_SIM(nominal))},
+      {"log_every", Keyword(IDENT_SIM(simulation.log_every))},
+      {"q_noise", Keyword(IDENT_SIM(q_noise))},
+      {"tau_noise", Keyword(IDENT_SIM(tau_noise))},
+      {"encoder_counts", Keyword(IDENT_SIM(encoder_counts))},
+      {"outliers", Keyword(IDENT_SIM(noise.outlier_fraction))},
+      {"outlier_size", Keyword(IDENT_SIM(noise.outlier_size))},
+      {"positions_only", Keyword(IDENT_SIM(simulation.positions_only))},
+      {"time_jitter",
+       Keyword(IDENT_SIM(simulation.clock.jitter), Bound::kAtLeastZero)},
+      {"time_gaps", Keyword(IDENT_SIM(time_gaps))},
+      {"seed", Keyword(IDENT_SIM(simulation.seed))},
+      {"payload", Keyword(IDENT_SIM(payload))},
+      {"torque_constants", Keyword(IDENT_SIM(torque_constants))},
+  };
+  return keywords;
+}
+
+const KeywordTable<InspectTaskOptions>& InspectKeywords() {
+  static const KeywordTable<InspectTaskOptions> keywords = {
+      {"q", Keyword(IDENT_INS(q))},
+      {"qd", Keyword(IDENT_INS(qd))},
+      {"qdd", Keyword(IDENT_INS(qdd))},
+      {"base", Keyword(IDENT_INS(base))},
+      {"seed", Keyword(IDENT_INS(seed))},
+      {"root", Keyword(IDENT_INS(root))},
+      {"tip", Keyword(IDENT_INS(tip))},
+  };
+  return keywords;
+}
+
+#undef IDENT_INS
+#undef IDENT_SIM
 #undef IDENT_EX
 #undef IDENT_ID
 #undef IDENT_FIELD
@@ -501,6 +545,32 @@ py::object ExcitePy(const py::object& model, const py::kwargs& keywords) {
     out["qd"] = result.samples.qd;
     out["qdd"] = result.samples.qdd;
   }
+  return out;
+}
+
+// simulate on a model file and a trajectory file, with simulate's
+// keywords: the log as arrays (tau, or i for currents) and the sidecar.
+py::object SimulatePy(const std::string& model, const std::string& trajectory,
+                      const py::kwargs& keywords) {
+  SimulateTaskOptions options;
+  options.model = model;
+  options.trajectory = trajectory;
+  ApplyKeywords(SimulateKeywords(), keywords, "simulate", &options);
+  const std::string problem = UsageProblem(options);
+  IDENT_THROW_UNLESS(problem.empty(), problem);
+  const bool currents = !options.torque_constants.empty();
+  SimulateTaskResult result;
+  {
+    py::gil_scoped_release release;
+    result = RunSimulateTask(std::move(options));
+  }
+  py::dict out;
+  out["t"] = result.log.t;
+  out["q"] = result.log.q;
+  if (result.log.has_velocity) out["qd"] = result.log.qd;
+  if (result.log.has_acceleration) out["qdd"] = result.log.qdd;
+  out[currents ? "i" : "tau"] = result.log.tau;
+  out["sidecar"] = ToPython(result.sidecar);
   return out;
 }
 
@@ -579,6 +649,36 @@ PYBIND11_MODULE(ident, m) {
         "excite's design (the same as excite(model, ...))");
   m.def("excite_keywords", [] { return ident::KeywordNames(ident::ExciteKeywords()); },
         "The keywords of excite: the CLI's options in snake_case");
+  m.def("simulate", &ident::SimulatePy, py::arg("model"),
+        py::arg("trajectory"),
+        ("Runs simulate on a model file with its true parameters and a "
+         "trajectory CSV: the same task, options and defaults as the CLI "
+         "(keywords: its names, '_' for '-'; output=LOG.csv also writes the "
+         "log and its sidecar). Returns the log as arrays t, q, [qd, qdd,] "
+         "tau (or i with torque_constants) and the sidecar. Keywords: " +
+         ident::KeywordList(ident::SimulateKeywords()))
+            .c_str());
+  m.def("simulate_keywords",
+        [] { return ident::KeywordNames(ident::SimulateKeywords()); },
+        "The keywords of simulate: the CLI's options in snake_case");
+  m.def(
+      "inspect",
+      [](const std::string& model, const py::kwargs& keywords) {
+        ident::InspectTaskOptions options;
+        options.model = model;
+        ident::ApplyKeywords(ident::InspectKeywords(), keywords, "inspect",
+                             &options);
+        return ident::ToPython(ident::RunInspectTask(options).json);
+      },
+      py::arg("model"),
+      ("Runs robot on a model file: the JSON of robot --json (kinematics "
+       "and dynamics at q, qd, qdd, or with base=True the base "
+       "parameters). Keywords: " +
+       ident::KeywordList(ident::InspectKeywords()))
+          .c_str());
+  m.def("inspect_keywords",
+        [] { return ident::KeywordNames(ident::InspectKeywords()); },
+        "The keywords of inspect: robot's options in snake_case");
   m.def("evaluate_trajectory", &ident::EvaluateTrajectoryPy, py::arg("model"),
         py::arg("q"), py::arg("qd"), py::arg("qdd"),
         "Condition number, log det and limit margins of states (rows), as "

@@ -4,6 +4,8 @@ add_library(tasks
   excitation_run.cc
   excite_task.cc
   identify_task.cc
+  inspect_task.cc
+  simulate_task.cc
   identify_closed_loop.cc
   identify_payload.cc
   internal/identify_setup.cc

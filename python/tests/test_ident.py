@@ -250,3 +250,49 @@ def test_excite_with_constraints_writes_what_the_cli_writes():
     assert evaluated["samples"] == result["q"].shape[0]
     with pytest.raises(ident.InputError, match="box: expected"):
         ident.excite(model, random=True, box=[1, 2])
+
+
+def test_simulate_keywords_are_the_cli_options():
+    from identify_through_module import cli_options
+    options = cli_options(os.path.join(BUILD, "ident", "simulate"))
+    cli = {name.replace("-", "_") for name in options} - {"help"}
+    assert set(ident.simulate_keywords()) == cli
+
+
+def test_simulate_writes_what_the_cli_writes():
+    model = dataset("puma560", "model.yaml")
+    trajectory = dataset("puma560", "trajectory.csv")
+    with tempfile.TemporaryDirectory() as out:
+        cli_log, py_log = os.path.join(out, "cli.csv"), os.path.join(out, "py.csv")
+        subprocess.run([os.path.join(BUILD, "ident", "simulate"), model,
+                        trajectory, "-o", cli_log, "--tau-noise", "0.05",
+                        "--time-jitter", "0.0001", "--time-gaps", "0.01,1,4",
+                        "--seed", "3"], check=True, capture_output=True)
+        log = ident.simulate(model, trajectory, output=py_log, tau_noise=[0.05],
+                             time_jitter=1e-4, time_gaps=[0.01, 1, 4], seed=3)
+        with open(cli_log) as a, open(py_log) as b:
+            assert a.read() == b.read()
+        data = np.loadtxt(cli_log, delimiter=",", skiprows=1)
+    np.testing.assert_allclose(log["tau"], data[:, -6:], rtol=1e-9, atol=1e-9)
+    assert log["sidecar"]["seed"] == 3
+    with pytest.raises(ident.InputError, match="time-gaps: expected FRACTION"):
+        ident.simulate(model, trajectory, time_gaps=[0.1, 2])
+
+
+def test_inspect_keywords_are_the_cli_options():
+    from identify_through_module import cli_options
+    options = cli_options(os.path.join(BUILD, "ident", "robot"))
+    cli = {name.replace("-", "_") for name in options} - {"help", "json"}
+    assert set(ident.inspect_keywords()) == cli
+
+
+def test_inspect_prints_what_robot_prints():
+    model = dataset("uarm2", "model.yaml")
+    for args, keywords in [
+            (["--q", "0.3,0.5,-0.4", "--qd", "0.2,-0.1,0.3"],
+             {"q": [0.3, 0.5, -0.4], "qd": [0.2, -0.1, 0.3]}),
+            (["--base", "--seed", "5"], {"base": True, "seed": 5})]:
+        cli = json.loads(subprocess.run(
+            [os.path.join(BUILD, "ident", "robot"), model, "--json"] + args,
+            check=True, capture_output=True, text=True).stdout)
+        assert ident.inspect(model, **keywords) == cli
