@@ -3,8 +3,9 @@
 # written, file by file in order (a block may use what an earlier one
 # wrote), in a scratch copy of the layout: datasets/ (copied), build/ (the
 # real one) and ../shared/ beside it. The executables of build/ident are on
-# PATH and the Python module on PYTHONPATH; every identify command also
-# runs through the module, whose report must be the CLI's. Blocks that call ./scripts/
+# PATH and the Python module on PYTHONPATH; every command of identify,
+# excite, simulate and robot also runs through the module, which must give
+# what the CLI gave. Blocks that call ./scripts/
 # (the two set-up commands) are left out: CI runs them itself.
 # Usage: scripts/check_docs.sh [BUILD]
 set -euo pipefail
@@ -14,18 +15,23 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 python="$(command -v /usr/bin/python3 || command -v python3)"
 
-# identify is shimmed: after the executable, the same command line runs
-# through the Python module, whose report must equal the CLI's to 1e-12
-# (python/tests/identify_through_module.py).
+# Each executable is shimmed: after it, the same command line runs through
+# the Python module, whose report, JSON and files must be the CLI's
+# (python/tests/cli_through_module.py).
 mkdir -p "$work/shim"
-cat > "$work/shim/identify" <<EOF
+for program in identify excite simulate robot; do
+  cat > "$work/shim/$program" <<EOF
 #!/usr/bin/env bash
-"$build/ident/identify" "\$@" || exit \$?
+printed="\$(mktemp)"
+trap 'rm -f "\$printed"' EXIT
+"$build/ident/$program" "\$@" > "\$printed" || { code=\$?; cat "\$printed"; exit \$code; }
+cat "\$printed"
 for word in "\$@"; do case "\$word" in -h|--help) exit 0 ;; esac; done
-exec "$python" "$root/python/tests/identify_through_module.py" \\
-  "$build/ident/identify" "\$@"
+"$python" "$root/python/tests/cli_through_module.py" $program \\
+  "$build/ident/$program" "\$printed" "\$@"
 EOF
-chmod +x "$work/shim/identify"
+  chmod +x "$work/shim/$program"
+done
 
 failures=0
 for doc in "$root/README.md" "$root"/docs/*.md; do

@@ -195,7 +195,7 @@ def test_identify_reads_a_log_format(puma):
 def test_identify_keywords_are_the_cli_options():
     # The module's keywords are identify's options, none missing, none
     # added: what the CLI takes, the module takes under the same name.
-    from identify_through_module import cli_options
+    from cli_through_module import cli_options
     options = cli_options(os.path.join(BUILD, "ident", "identify"))
     cli = {name.replace("-", "_") for name in options} - {"help", "json", "model"}
     assert set(ident.identify_keywords()) == cli
@@ -223,7 +223,7 @@ def test_identify_writes_the_report_folder_when_asked(puma):
 
 
 def test_excite_keywords_are_the_cli_options():
-    from identify_through_module import cli_options
+    from cli_through_module import cli_options
     options = cli_options(os.path.join(BUILD, "ident", "excite"))
     cli = {name.replace("-", "_") for name in options} - {"help"}
     assert set(ident.excite_keywords()) == cli
@@ -253,7 +253,7 @@ def test_excite_with_constraints_writes_what_the_cli_writes():
 
 
 def test_simulate_keywords_are_the_cli_options():
-    from identify_through_module import cli_options
+    from cli_through_module import cli_options
     options = cli_options(os.path.join(BUILD, "ident", "simulate"))
     cli = {name.replace("-", "_") for name in options} - {"help"}
     assert set(ident.simulate_keywords()) == cli
@@ -280,7 +280,7 @@ def test_simulate_writes_what_the_cli_writes():
 
 
 def test_inspect_keywords_are_the_cli_options():
-    from identify_through_module import cli_options
+    from cli_through_module import cli_options
     options = cli_options(os.path.join(BUILD, "ident", "robot"))
     cli = {name.replace("-", "_") for name in options} - {"help", "json"}
     assert set(ident.inspect_keywords()) == cli
