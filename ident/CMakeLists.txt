@@ -15,7 +15,9 @@ add_library(ident
   model/robot_model.cc
   model/rotations.cc
   model/urdf_reader.cc
+  model/urdf_writer.cc
   model/internal/mesh_bounds.cc
+  model/internal/urdf_document.cc
   model/internal/yaml_field_reader.cc
   # dynamics/
   dynamics/chain_motion.cc

@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "ident/model/urdf_reader.h"
+#include "ident/model/urdf_writer.h"
 #include "ident/support/error.h"
 
 namespace ident {

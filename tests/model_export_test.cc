@@ -11,6 +11,7 @@
 #include "ident/logs/measurement_simulation.h"
 #include "ident/model/model_file.h"
 #include "ident/model/urdf_reader.h"
+#include "ident/model/urdf_writer.h"
 #include "tests/test_support.h"
 
 namespace ident {

@@ -1,0 +1,147 @@
+#include "ident/model/urdf_writer.h"
+
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include "ident/model/internal/urdf_document.h"
+#include "ident/model/robot_model.h"
+#include "ident/support/error.h"
+
+namespace ident {
+namespace {
+
+using internal::ChainJoints;
+using internal::ParseUrdfFile;
+
+// The links whose inertial changes: a new one (mass, centre of mass and
+// inertia about it, in the link frame) or none.
+struct NewInertial {
+  double mass = 0.0;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+};
+using InertialEdits = std::map<std::string, std::optional<NewInertial>>;
+
+// Marks the inertials of `link`'s fixed descendants, except along `skip`,
+// for removal.
+void ClearFixedSubtree(const urdf::Link& link,
+                       const std::string& skip,
+                       InertialEdits* edits) {
+  for (const auto& child : link.child_links) {
+    if (child->parent_joint->type != urdf::Joint::FIXED ||
+        child->name == skip) {
+      continue;
+    }
+    (*edits)[child->name] = std::nullopt;
+    ClearFixedSubtree(*child, "", edits);
+  }
+}
+
+std::string Digits17(double x) {
+  std::ostringstream out;
+  out.precision(17);
+  out << x;
+  return out.str();
+}
+
+}  // namespace
+
+std::string UrdfWithInertials(
+    const std::string& path,
+    const std::string& root_link,
+    const std::string& tip_link,
+    const Eigen::Matrix<double, 10, Eigen::Dynamic>& links) {
+  const urdf::ModelInterfaceSharedPtr urdf = ParseUrdfFile(path);
+  const std::vector<urdf::JointConstSharedPtr> chain =
+      ChainJoints(*urdf, root_link, tip_link, path);
+  InertialEdits edits;
+  int moving = 0;
+  for (size_t c = 0; c < chain.size(); ++c) {
+    const urdf::Joint& joint = *chain[c];
+    const std::string next =
+        c + 1 < chain.size() ? chain[c + 1]->child_link_name : "";
+    const auto child = urdf->getLink(joint.child_link_name);
+    if (joint.type == urdf::Joint::FIXED) {
+      // Merged into the moving link before it (or part of the base).
+      if (moving > 0) {
+        edits[child->name] = std::nullopt;
+        ClearFixedSubtree(*child, next, &edits);
+      }
+      continue;
+    }
+    IDENT_THROW_UNLESS(moving < links.cols(),
+                       path,
+                       ": expected inertials for every moving joint, got ",
+                       links.cols());
+    const Eigen::Matrix<double, 10, 1> p = links.col(moving++);
+    IDENT_THROW_UNLESS(IsPhysicallyValid(p, 1e-9) && p(0) > 0,
+                       path,
+                       ": link '",
+                       child->name,
+                       "': expected a physically valid link with a positive "
+                       "mass to export");
+    NewInertial in;
+    in.mass = p(0);
+    in.com = p.segment<3>(1) / p(0);
+    Eigen::Matrix3d I_o;
+    I_o << p(4), p(5), p(7), p(5), p(6), p(8), p(7), p(8), p(9);
+    // Back to the centre of mass (parallel axis theorem).
+    in.inertia =
+        I_o - in.mass * (in.com.squaredNorm() * Eigen::Matrix3d::Identity() -
+                         in.com * in.com.transpose());
+    edits[child->name] = in;
+    ClearFixedSubtree(*child, next, &edits);
+  }
+  IDENT_THROW_UNLESS(moving == links.cols(),
+                     path,
+                     ": expected inertials for ",
+                     moving,
+                     " moving joints, got ",
+                     links.cols());
+  // Edit the original document, so that everything else stays as written.
+  TiXmlDocument doc(path);
+  IDENT_THROW_UNLESS(doc.LoadFile(), path, ": cannot read it as XML");
+  TiXmlElement* robot = doc.RootElement();
+  for (TiXmlElement* link = robot->FirstChildElement("link"); link != nullptr;
+       link = link->NextSiblingElement("link")) {
+    const char* name = link->Attribute("name");
+    if (name == nullptr) continue;
+    const auto edit = edits.find(name);
+    if (edit == edits.end()) continue;
+    while (TiXmlElement* old = link->FirstChildElement("inertial")) {
+      link->RemoveChild(old);
+    }
+    if (!edit->second) continue;
+    const NewInertial& in = *edit->second;
+    TiXmlElement inertial("inertial");
+    TiXmlElement origin("origin");
+    origin.SetAttribute("xyz",
+                        Digits17(in.com.x()) + " " + Digits17(in.com.y()) +
+                            " " + Digits17(in.com.z()));
+    origin.SetAttribute("rpy", "0 0 0");
+    TiXmlElement mass("mass");
+    mass.SetAttribute("value", Digits17(in.mass));
+    TiXmlElement inertia("inertia");
+    const Eigen::Matrix3d& I = in.inertia;
+    inertia.SetAttribute("ixx", Digits17(I(0, 0)));
+    inertia.SetAttribute("ixy", Digits17(I(0, 1)));
+    inertia.SetAttribute("ixz", Digits17(I(0, 2)));
+    inertia.SetAttribute("iyy", Digits17(I(1, 1)));
+    inertia.SetAttribute("iyz", Digits17(I(1, 2)));
+    inertia.SetAttribute("izz", Digits17(I(2, 2)));
+    inertial.InsertEndChild(origin);
+    inertial.InsertEndChild(mass);
+    inertial.InsertEndChild(inertia);
+    link->InsertEndChild(inertial);
+  }
+  TiXmlPrinter printer;
+  printer.SetIndent("  ");
+  doc.Accept(&printer);
+  return printer.CStr();
+}
+
+}  // namespace ident

@@ -1,0 +1,22 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+namespace ident {
+
+/// The URDF at `path` with the inertials of its chain from `root_link` to
+/// `tip_link` (empty: as ReadUrdf) replaced: the child link of each moving
+/// joint gets the inertial of `links` (column i, in that link's frame, as
+/// ReadUrdf returns them), and the links merged into it (fixed children and
+/// fixed chain links up to the next moving joint) lose theirs, so that the
+/// file read back gives `links`. Everything else is as urdfdom writes it.
+/// @throws InputError as ReadUrdf, or for a column count that differs from
+/// the moving joints or a link that is not physically valid.
+std::string UrdfWithInertials(
+    const std::string& path,
+    const std::string& root_link,
+    const std::string& tip_link,
+    const Eigen::Matrix<double, 10, Eigen::Dynamic>& links);
+
+}  // namespace ident
