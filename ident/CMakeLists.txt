@@ -48,6 +48,7 @@ add_library(ident
   estimation/joint_weighted_fit.cc
   estimation/least_squares.cc
   estimation/nonlinear_friction.cc
+  estimation/drive_gains.cc
   estimation/payload.cc
   estimation/robust_fit.cc
   estimation/internal/joint_factors.cc
