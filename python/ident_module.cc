@@ -1,8 +1,8 @@
 // The Python module `ident`: models, regressor, dynamics and base
-// parameters on numpy arrays (one state, or many as rows), and
-// identification with the report dictionary of `identify --json`.
-// InputError becomes ident.InputError (a ValueError) with the same
-// one-line message.
+// parameters on numpy arrays (one state, or many as rows), and the tasks
+// of the four executables (identify, excite, simulate, robot) with their
+// options as keywords (python/task_keywords.h). InputError becomes
+// ident.InputError (a ValueError) with the same one-line message.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -22,17 +22,24 @@
 #include "ident/logs/log_reader.h"
 #include "ident/model/model_file.h"
 #include "ident/support/error.h"
-#include "tasks/excitation_run.h"
+#include "python/task_keywords.h"
 #include "reports/identification_report.h"
+#include "tasks/excitation_run.h"
 #include "tasks/excite_task.h"
+#include "tasks/identify_task.h"
 #include "tasks/inspect_task.h"
 #include "tasks/simulate_task.h"
-#include "tasks/identify_task.h"
 
 namespace py = pybind11;
 
 namespace ident {
 namespace {
+
+using python::ApplyKeywords;
+using python::ExciteKeywords;
+using python::IdentifyKeywords;
+using python::InspectKeywords;
+using python::SimulateKeywords;
 
 using RowMatrix =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -239,247 +246,6 @@ JointLog LogFromArrays(const RobotModel& model, const py::dict& arrays) {
   return log;
 }
 
-// A task's options as keywords: the CLI's names in snake_case, stored into
-// the task's struct (whose defaults are the CLI's), with the CLI's check of
-// each value. tests/test_ident.py checks the names against the CLI's
-// --help.
-template <typename Options>
-using KeywordSetter = std::function<void(const std::string& name,
-                                         const py::handle& value,
-                                         Options* options)>;
-template <typename Options>
-using KeywordTable = std::vector<std::pair<std::string, KeywordSetter<Options>>>;
-
-enum class Bound { kNone, kAtLeastZero, kAboveZero };
-
-template <typename T>
-void CheckBound(const std::string& name, const T& value, Bound bound) {
-  if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
-    IDENT_THROW_UNLESS(bound != Bound::kAtLeastZero || value >= 0,
-                       name, ": expected a number >= 0, got ", value);
-    IDENT_THROW_UNLESS(bound != Bound::kAboveZero || value > 0,
-                       name, ": expected a number > 0, got ", value);
-  }
-}
-
-template <typename Options, typename T>
-KeywordSetter<Options> Keyword(T& (*field)(Options&),
-                               Bound bound = Bound::kNone) {
-  return [field, bound](const std::string& name, const py::handle& value,
-                        Options* options) {
-    T v;
-    try {
-      v = value.template cast<T>();
-    } catch (const py::cast_error&) {
-      internal::ThrowInputError(internal::StrCat(
-          name, ": expected ", py::type_id<T>(), ", got ",
-          py::str(value).cast<std::string>()));
-    }
-    CheckBound(name, v, bound);
-    field(*options) = v;
-  };
-}
-
-// One of a list of words, as the CLI's IsMember.
-template <typename Options>
-KeywordSetter<Options> Word(std::string& (*field)(Options&),
-                            std::vector<std::string> words) {
-  return [field, words](const std::string& name, const py::handle& value,
-                        Options* options) {
-    const std::string v = py::str(value).cast<std::string>();
-    if (std::find(words.begin(), words.end(), v) == words.end()) {
-      std::string list;
-      for (const std::string& w : words) list += (list.empty() ? "" : ", ") + w;
-      internal::ThrowInputError(
-          internal::StrCat(name, ": expected ", list, ", got ", v));
-    }
-    field(*options) = v;
-  };
-}
-
-// Stores the keywords into the options; each one given is recorded by its
-// CLI name (a flag set to False counts as not given, as on the command
-// line).
-template <typename Options>
-void ApplyKeywords(const KeywordTable<Options>& table,
-                   const py::kwargs& keywords,
-                   const char* task,
-                   Options* options) {
-  for (const auto& [key, value] : keywords) {
-    const std::string name = py::str(key).cast<std::string>();
-    const auto it = std::find_if(table.begin(), table.end(),
-                                 [&](const auto& k) { return k.first == name; });
-    IDENT_THROW_UNLESS(it != table.end(), name, ": expected a keyword of ",
-                       task, " (ident.", task, "_keywords()), got an unknown "
-                       "one");
-    it->second(name, value, options);
-    if (py::isinstance<py::bool_>(value) && !value.template cast<bool>()) {
-      continue;
-    }
-    std::string cli = "--" + name;
-    std::replace(cli.begin(), cli.end(), '_', '-');
-    options->given.insert(cli);
-  }
-}
-
-template <typename Options>
-std::vector<std::string> KeywordNames(const KeywordTable<Options>& table) {
-  std::vector<std::string> names;
-  for (const auto& entry : table) names.push_back(entry.first);
-  return names;
-}
-
-template <typename Options>
-std::string KeywordList(const KeywordTable<Options>& table) {
-  std::string list;
-  for (const auto& entry : table) list += (list.empty() ? "" : ", ") + entry.first;
-  return list;
-}
-
-#define IDENT_FIELD(Options, expr) \
-  +[](Options& o) -> auto& { return o.expr; }
-#define IDENT_ID(expr) IDENT_FIELD(IdentifyTaskOptions, expr)
-#define IDENT_EX(expr) IDENT_FIELD(ExciteTaskOptions, expr)
-#define IDENT_SIM(expr) IDENT_FIELD(SimulateTaskOptions, expr)
-#define IDENT_INS(expr) IDENT_FIELD(InspectTaskOptions, expr)
-
-const KeywordTable<IdentifyTaskOptions>& IdentifyKeywords() {
-  static const KeywordTable<IdentifyTaskOptions> keywords = {
-      {"output", Keyword(IDENT_ID(output))},
-      {"method", Word(IDENT_ID(method), {"ols", "wls", "huber", "cauchy",
-                                         "tukey", "tls", "iv", "didim"})},
-      {"reference", Keyword(IDENT_ID(reference))},
-      {"nominal", Keyword(IDENT_ID(nominal))},
-      {"kp", Keyword(IDENT_ID(kp))},
-      {"kd", Keyword(IDENT_ID(kd))},
-      {"substeps", Keyword(IDENT_ID(substeps), Bound::kAboveZero)},
-      {"validate", Keyword(IDENT_ID(validate))},
-      {"cutoff", Keyword(IDENT_ID(estimation.preparation.cutoff_hz),
-                         Bound::kAtLeastZero)},
-      {"order", Keyword(IDENT_ID(estimation.preparation.order))},
-      {"derive", Keyword(IDENT_ID(estimation.preparation.derive_rates))},
-      {"savitzky_golay", Keyword(IDENT_ID(savitzky_golay))},
-      {"decimate", Keyword(IDENT_ID(estimation.preparation.decimation),
-                           Bound::kAboveZero)},
-      {"margin", Keyword(IDENT_ID(estimation.preparation.margin),
-                         Bound::kAtLeastZero)},
-      {"min_speed", Keyword(IDENT_ID(estimation.preparation.min_speed),
-                            Bound::kAtLeastZero)},
-      {"sample_period",
-       Keyword(IDENT_ID(format.sample_period), Bound::kAboveZero)},
-      {"torque_cutoff",
-       Keyword(IDENT_ID(estimation.preparation.torque_cutoff_hz),
-               Bound::kAtLeastZero)},
-      {"resample_rate",
-       Keyword(IDENT_ID(estimation.preparation.resampling.rate_hz),
-               Bound::kAboveZero)},
-      {"max_gap",
-       Keyword(IDENT_ID(estimation.preparation.resampling.max_gap_steps))},
-      {"log_format", Keyword(IDENT_ID(log_format))},
-      {"torque_constants", Keyword(IDENT_ID(format.torque_constants))},
-      {"time_column", Keyword(IDENT_ID(format.time_column))},
-      {"position_columns", Keyword(IDENT_ID(format.position_pattern))},
-      {"torque_columns", Keyword(IDENT_ID(format.torque_pattern))},
-      {"torque_file", Keyword(IDENT_ID(format.torque_path))},
-      {"degrees", Keyword(IDENT_ID(format.degrees))},
-      {"motor_side", Keyword(IDENT_ID(format.motor_side))},
-      {"position_offsets", Keyword(IDENT_ID(format.position_offsets))},
-      {"physically_consistent",
-       Keyword(IDENT_ID(estimation.physically_consistent))},
-      {"prior_weight", Keyword(IDENT_ID(estimation.consistent.prior_weight),
-                               Bound::kAtLeastZero)},
-      {"bootstrap", Keyword(IDENT_ID(estimation.consistent.bootstrap),
-                            Bound::kAtLeastZero)},
-      {"bootstrap_block",
-       Keyword(IDENT_ID(estimation.consistent.bootstrap_block),
-               Bound::kAboveZero)},
-      {"export_model", Keyword(IDENT_ID(export_model))},
-      {"friction", Word(IDENT_ID(friction), {"linear", "stribeck", "sigmoid"})},
-      {"export_urdf", Keyword(IDENT_ID(export_urdf))},
-      {"robust_scale", Keyword(IDENT_ID(robust_scale))},
-      {"ignore_unknown_columns",
-       Keyword(IDENT_ID(format.ignore_unknown_columns))},
-      {"payload", Keyword(IDENT_ID(payload))},
-      {"unloaded", Keyword(IDENT_ID(unloaded))},
-      {"known_payload_mass", Keyword(IDENT_ID(known_payload_mass))},
-      {"known_payload_com", Keyword(IDENT_ID(known_payload_com))},
-      {"export_payload", Keyword(IDENT_ID(export_payload))},
-      {"current_columns", Keyword(IDENT_ID(format.current_pattern))},
-  };
-  return keywords;
-}
-
-const KeywordTable<ExciteTaskOptions>& ExciteKeywords() {
-  static const KeywordTable<ExciteTaskOptions> keywords = {
-      {"output", Keyword(IDENT_EX(output))},
-      {"evaluate", Keyword(IDENT_EX(evaluate))},
-      {"harmonics", Keyword(IDENT_EX(harmonics))},
-      {"period", Keyword(IDENT_EX(period))},
-      {"rate", Keyword(IDENT_EX(rate))},
-      {"start", Keyword(IDENT_EX(start))},
-      {"home", Keyword(IDENT_EX(home))},
-      {"seed", Keyword(IDENT_EX(seed))},
-      {"random", Keyword(IDENT_EX(random))},
-      {"criterion", Word(IDENT_EX(criterion), {"cond", "logdet"})},
-      {"grid", Keyword(IDENT_EX(design.grid))},
-      {"restarts", Keyword(IDENT_EX(design.restarts))},
-      {"iterations", Keyword(IDENT_EX(design.max_iterations))},
-      {"floor", Keyword(IDENT_EX(floor))},
-      {"box", Keyword(IDENT_EX(box))},
-      {"workspace_from_link", Keyword(IDENT_EX(design.workspace.first_link))},
-      {"clearance", Keyword(IDENT_EX(design.workspace_clearance))},
-      {"self_collision", Keyword(IDENT_EX(self_collision))},
-      {"link_distance", Keyword(IDENT_EX(link_distance))},
-      {"torque_margin", Keyword(IDENT_EX(design.torque_margin))},
-      {"html", Keyword(IDENT_EX(html))},
-      {"ignore_torque_limits", Keyword(IDENT_EX(ignore_torque_limits))},
-  };
-  return keywords;
-}
-
-const KeywordTable<SimulateTaskOptions>& SimulateKeywords() {
-  static const KeywordTable<SimulateTaskOptions> keywords = {
-      {"output", Keyword(IDENT_SIM(output))},
-      {"closed_loop", Keyword(IDENT_SIM(simulation.closed_loop))},
-      {"kp", Keyword(IDENT_SIM(kp))},
-      {"kd", Keyword(IDENT_SIM(kd))},
-      {"substeps", Keyword(IDENT_SIM(simulation.substeps))},
-      {"nominal", Keyword(IDENT_SIM(nominal))},
-      {"log_every", Keyword(IDENT_SIM(simulation.log_every))},
-      {"q_noise", Keyword(IDENT_SIM(q_noise))},
-      {"tau_noise", Keyword(IDENT_SIM(tau_noise))},
-      {"encoder_counts", Keyword(IDENT_SIM(encoder_counts))},
-      {"outliers", Keyword(IDENT_SIM(noise.outlier_fraction))},
-      {"outlier_size", Keyword(IDENT_SIM(noise.outlier_size))},
-      {"positions_only", Keyword(IDENT_SIM(simulation.positions_only))},
-      {"time_jitter",
-       Keyword(IDENT_SIM(simulation.clock.jitter), Bound::kAtLeastZero)},
-      {"time_gaps", Keyword(IDENT_SIM(time_gaps))},
-      {"seed", Keyword(IDENT_SIM(simulation.seed))},
-      {"payload", Keyword(IDENT_SIM(payload))},
-      {"torque_constants", Keyword(IDENT_SIM(torque_constants))},
-  };
-  return keywords;
-}
-
-const KeywordTable<InspectTaskOptions>& InspectKeywords() {
-  static const KeywordTable<InspectTaskOptions> keywords = {
-      {"q", Keyword(IDENT_INS(q))},
-      {"qd", Keyword(IDENT_INS(qd))},
-      {"qdd", Keyword(IDENT_INS(qdd))},
-      {"base", Keyword(IDENT_INS(base))},
-      {"seed", Keyword(IDENT_INS(seed))},
-      {"root", Keyword(IDENT_INS(root))},
-      {"tip", Keyword(IDENT_INS(tip))},
-  };
-  return keywords;
-}
-
-#undef IDENT_INS
-#undef IDENT_SIM
-#undef IDENT_EX
-#undef IDENT_ID
-#undef IDENT_FIELD
 
 // identify on a model (a Model, or a model file's path) and logs (files,
 // dicts of arrays, or a list of either), with identify's keywords.
@@ -643,11 +409,11 @@ PYBIND11_MODULE(ident, m) {
          "'-'; output=TRAJ.csv also writes the files). Returns excite's "
          "JSON with the samples t, q, qd, qdd, or for evaluate=TRAJ the "
          "quality. Keywords: " +
-         ident::KeywordList(ident::ExciteKeywords()))
+         ident::python::KeywordList(ident::python::ExciteKeywords()))
             .c_str());
   m.def("design_excitation", &ident::ExcitePy, py::arg("model"),
         "excite's design (the same as excite(model, ...))");
-  m.def("excite_keywords", [] { return ident::KeywordNames(ident::ExciteKeywords()); },
+  m.def("excite_keywords", [] { return ident::python::KeywordNames(ident::python::ExciteKeywords()); },
         "The keywords of excite: the CLI's options in snake_case");
   m.def("simulate", &ident::SimulatePy, py::arg("model"),
         py::arg("trajectory"),
@@ -656,17 +422,17 @@ PYBIND11_MODULE(ident, m) {
          "(keywords: its names, '_' for '-'; output=LOG.csv also writes the "
          "log and its sidecar). Returns the log as arrays t, q, [qd, qdd,] "
          "tau (or i with torque_constants) and the sidecar. Keywords: " +
-         ident::KeywordList(ident::SimulateKeywords()))
+         ident::python::KeywordList(ident::python::SimulateKeywords()))
             .c_str());
   m.def("simulate_keywords",
-        [] { return ident::KeywordNames(ident::SimulateKeywords()); },
+        [] { return ident::python::KeywordNames(ident::python::SimulateKeywords()); },
         "The keywords of simulate: the CLI's options in snake_case");
   m.def(
       "inspect",
       [](const std::string& model, const py::kwargs& keywords) {
         ident::InspectTaskOptions options;
         options.model = model;
-        ident::ApplyKeywords(ident::InspectKeywords(), keywords, "inspect",
+        ident::python::ApplyKeywords(ident::python::InspectKeywords(), keywords, "inspect",
                              &options);
         return ident::ToPython(ident::RunInspectTask(options).json);
       },
@@ -674,10 +440,10 @@ PYBIND11_MODULE(ident, m) {
       ("Runs robot on a model file: the JSON of robot --json (kinematics "
        "and dynamics at q, qd, qdd, or with base=True the base "
        "parameters). Keywords: " +
-       ident::KeywordList(ident::InspectKeywords()))
+       ident::python::KeywordList(ident::python::InspectKeywords()))
           .c_str());
   m.def("inspect_keywords",
-        [] { return ident::KeywordNames(ident::InspectKeywords()); },
+        [] { return ident::python::KeywordNames(ident::python::InspectKeywords()); },
         "The keywords of inspect: robot's options in snake_case");
   m.def("evaluate_trajectory", &ident::EvaluateTrajectoryPy, py::arg("model"),
         py::arg("q"), py::arg("qd"), py::arg("qdd"),
@@ -690,9 +456,9 @@ PYBIND11_MODULE(ident, m) {
          "the same task, options and defaults as the CLI (keywords: the "
          "CLI's names, '_' for '-'; output=DIR also writes the report "
          "folder). Returns the report of identify --json. Keywords: " +
-         ident::KeywordList(ident::IdentifyKeywords()))
+         ident::python::KeywordList(ident::python::IdentifyKeywords()))
             .c_str());
   m.def("identify_keywords",
-        [] { return ident::KeywordNames(ident::IdentifyKeywords()); },
+        [] { return ident::python::KeywordNames(ident::python::IdentifyKeywords()); },
         "The keywords of identify: the CLI's options in snake_case");
 }
