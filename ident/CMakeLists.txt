@@ -52,6 +52,7 @@ add_library(ident
   estimation/payload.cc
   estimation/robust_fit.cc
   estimation/internal/joint_factors.cc
+  estimation/internal/newey_west.cc
   estimation/internal/two_lane_fold.cc
 )
 target_include_directories(ident PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>

@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "ident/dynamics/regressor.h"
+#include "ident/estimation/internal/newey_west.h"
 #include "ident/estimation/joint_weighted_fit.h"
 #include "ident/logs/measurement_simulation.h"
 #include "ident/support/error.h"
@@ -14,6 +15,8 @@
 
 namespace ident {
 namespace {
+
+using internal::CorrelatedResidualStd;
 
 // The state of full-rate sample s of a prepared segment.
 using StateAt = std::function<void(const PreparedLog& segment,
@@ -122,61 +125,6 @@ void InterpolateState(const JointLog& sim,
   *qd = (1 - w) * sim.qd.row(i).transpose() + w * sim.qd.row(i + 1).transpose();
   *qdd =
       (1 - w) * sim.qdd.row(i).transpose() + w * sim.qdd.row(i + 1).transpose();
-}
-
-// Standard deviations of an estimate whose error is A^-1 sum_i z_i e_i
-// (rows z_i of the weighted instruments or regressor, weighted residuals
-// e_i) when the residuals are correlated in time (Newey-West): per
-// parameter k the scores g_k(t) = (A^-1 sum_j z_(t,j) e_(t,j))_k summed
-// over the joints of sample t, and Var = sum over lags |m| <= L of
-// (1 - |m|/(L+1)) sum_t g_k(t) g_k(t-m). Noise in derived rates enters
-// W_b through a low-pass, so the residuals of closed-loop logs are
-// correlated over many samples and sigma^2 (Z^T W)^-1 ... alone would not
-// be the spread. Also returns, per parameter, that variance over the one
-// for uncorrelated residuals (their median is reported).
-Eigen::VectorXd CorrelatedResidualStd(const Eigen::MatrixXd& Zw,
-                                      const Eigen::MatrixXd& A,
-                                      const Eigen::VectorXd& e,
-                                      int n,
-                                      double* median_ratio) {
-  const Eigen::Index rows = Zw.rows(), r = Zw.cols(), N = rows / n;
-  const Eigen::Index L = std::clamp<Eigen::Index>(N / 50, 20, 500);
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(A);
-  // G = A^-1 (Z_w^T diag(e)) summed per sample: r x N.
-  Eigen::MatrixXd scores = Eigen::MatrixXd::Zero(r, N);
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    scores.col(i / n) += Zw.row(i).transpose() * e(i);
-  }
-  scores = lu.solve(scores);
-  // The same without correlation between samples, for the ratio.
-  Eigen::MatrixXd white = Eigen::MatrixXd::Zero(r, rows);
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    white.col(i) = Zw.row(i).transpose() * e(i);
-  }
-  white = lu.solve(white);
-  Eigen::VectorXd std(r);
-  std::vector<double> ratios;
-  for (Eigen::Index k = 0; k < r; ++k) {
-    const Eigen::RowVectorXd g = scores.row(k);
-    double var = g.squaredNorm();
-    for (Eigen::Index m = 1; m <= L && m < N; ++m) {
-      const double w = 1.0 - static_cast<double>(m) / (L + 1);
-      var += 2.0 * w * g.segment(m, N - m).dot(g.segment(0, N - m));
-    }
-    var = std::max(var, 0.0);
-    std(k) = std::sqrt(var);
-    const double uncorrelated = white.row(k).squaredNorm();
-    if (uncorrelated > 0) ratios.push_back(var / uncorrelated);
-  }
-  if (median_ratio) {
-    *median_ratio = 1.0;
-    if (!ratios.empty()) {
-      std::nth_element(
-          ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
-      *median_ratio = ratios[ratios.size() / 2];
-    }
-  }
-  return std;
 }
 
 // Per-row weights from per-joint ones.
