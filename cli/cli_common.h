@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <exception>
+#include <set>
 #include <string>
 #include <utility>
 
@@ -60,6 +61,19 @@ inline int ParseCommandLine(CLI::App& app, int argc, char** argv) {
     return 2;
   }
   return -1;
+}
+
+/// The long names ("--order") of the options given on the command line:
+/// what a task's options struct records in `given`.
+inline std::set<std::string> GivenOptions(const CLI::App& app) {
+  std::set<std::string> given;
+  for (const CLI::Option* option : app.get_options()) {
+    if (option->count() == 0) continue;
+    for (const std::string& name : option->get_lnames()) {
+      given.insert("--" + name);
+    }
+  }
+  return given;
 }
 
 /// A usage error found after parsing (an option that has no effect in its

@@ -93,12 +93,7 @@ int main(int argc, char** argv) {
     return ident::UsageError(
         argv[0], "expected -o TRAJ.csv or --evaluate TRAJ.csv, got neither");
   }
-  for (const CLI::Option* option : app.get_options()) {
-    if (option->count() == 0) continue;
-    for (const std::string& name : option->get_lnames()) {
-      task.given.insert("--" + name);
-    }
-  }
+  task.given = ident::GivenOptions(app);
   return ident::RunFrontEnd("excite", [&] {
     const ident::ExciteTaskResult result =
         ident::RunExciteTask(task, [](const std::string& line) {

@@ -198,12 +198,7 @@ int main(int argc, char** argv) {
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }
-  for (const CLI::Option* option : app.get_options()) {
-    if (option->count() == 0) continue;
-    for (const std::string& name : option->get_lnames()) {
-      task.given.insert("--" + name);
-    }
-  }
+  task.given = ident::GivenOptions(app);
   // Every option acts or is refused: one with no effect here is bad usage.
   if (const std::string why = ident::UsageProblem(task); !why.empty()) {
     return ident::UsageError(argv[0], why);

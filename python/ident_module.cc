@@ -247,17 +247,21 @@ JointLog LogFromArrays(const RobotModel& model, const py::dict& arrays) {
 }
 
 
+// A task's model argument: a Model (returned) or a model file's path
+// (stored in `path`).
+std::optional<RobotModel> ModelArgument(const py::object& model,
+                                        std::string* path) {
+  if (py::isinstance<RobotModel>(model)) return model.cast<RobotModel>();
+  *path = py::str(model).cast<std::string>();
+  return std::nullopt;
+}
+
 // identify on a model (a Model, or a model file's path) and logs (files,
 // dicts of arrays, or a list of either), with identify's keywords.
 py::object IdentifyPy(const py::object& model, const py::object& logs,
                       const py::kwargs& keywords) {
   IdentifyTaskOptions options;
-  std::optional<RobotModel> loaded;
-  if (py::isinstance<RobotModel>(model)) {
-    loaded = model.cast<RobotModel>();
-  } else {
-    options.model = py::str(model).cast<std::string>();
-  }
+  const std::optional<RobotModel> loaded = ModelArgument(model, &options.model);
   auto add = [&](const py::handle& item) {
     if (py::isinstance<py::dict>(item)) {
       IDENT_THROW_UNLESS(loaded.has_value(),
@@ -291,12 +295,7 @@ py::object IdentifyPy(const py::object& model, const py::object& logs,
 // quality) and, for a design, the samples t, q, qd, qdd.
 py::object ExcitePy(const py::object& model, const py::kwargs& keywords) {
   ExciteTaskOptions options;
-  std::optional<RobotModel> loaded;
-  if (py::isinstance<RobotModel>(model)) {
-    loaded = model.cast<RobotModel>();
-  } else {
-    options.model = py::str(model).cast<std::string>();
-  }
+  const std::optional<RobotModel> loaded = ModelArgument(model, &options.model);
   ApplyKeywords(ExciteKeywords(), keywords, "excite", &options);
   ExciteTaskResult result;
   {
