@@ -1,6 +1,7 @@
 """The Python module against the C++ toolkit: the same numbers, the same
 report as `identify --json`, the same one-line errors."""
 import json
+import re
 import os
 import subprocess
 import tempfile
@@ -296,3 +297,24 @@ def test_inspect_prints_what_robot_prints():
             [os.path.join(BUILD, "ident", "robot"), model, "--json"] + args,
             check=True, capture_output=True, text=True).stdout)
         assert ident.inspect(model, **keywords) == cli
+
+
+@pytest.mark.parametrize("program,call", [
+    ("identify", lambda **kw: ident.identify(dataset("puma560", "model.yaml"),
+                                             dataset("puma560", "log.csv"), **kw)),
+    ("simulate", lambda **kw: ident.simulate(dataset("puma560", "model.yaml"),
+                                             dataset("puma560", "trajectory.csv"),
+                                             **kw)),
+])
+def test_keywords_check_values_as_the_cli_does(program, call):
+    # Every option whose --help says NUMBER>=0 or NUMBER>0 is refused by
+    # the module below that bound, naming the keyword, as the CLI refuses it.
+    text = subprocess.run([os.path.join(BUILD, "ident", program), "--help"],
+                          check=True, capture_output=True, text=True).stdout
+    bounded = re.findall(r"--([\w-]+) (?:FLOAT|INT):NUMBER(>=?)0", text)
+    assert bounded
+    for name, bound in bounded:
+        keyword = name.replace("-", "_")
+        value = -1 if bound == ">=" else 0
+        with pytest.raises(ident.InputError, match=f"^{keyword}: expected a number"):
+            call(**{keyword: value})
