@@ -228,5 +228,52 @@ TEST(Identification, ValidationOnAnotherLog) {
   EXPECT_GT(v.residual_rms.minCoeff(), 0.15);
 }
 
+// One log, one estimate: on a log with a controller's irregular clock
+// (jitter and missed cycles) and nothing to filter or derive, the streamed
+// fit, the in-memory one and the one beside the physically consistent fit
+// use the same samples as logged, so the base parameters and their
+// standard deviations agree to rounding; a robust loss changes the
+// estimate but not the samples.
+TEST(Identification, FitOptionsDoNotChangeTheSamplesOfAJitteredLog) {
+  const RobotModel model = testing::LoadDataset("panda");
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 10.0, 100.0, 5, 11);
+  SimulationOptions simulation;
+  simulation.clock.jitter = 1.5e-3;
+  simulation.clock.gap_fraction = 0.01;
+  simulation.clock.gap_min = 1;
+  simulation.clock.gap_max = 8;
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(1, 0.05);
+  const SimulatedLog sim = SimulateMeasurements(
+      model, *model.parameters(), trajectory, simulation, noise);
+  const std::string path = testing::UniqueTempPath("jittered") + ".csv";
+  WriteLogCsv(path, sim.log);
+  IdentificationOptions options;
+  ASSERT_TRUE(CanStream(options));
+  const IdentificationResult streamed =
+      IdentifyStreaming(model, path, LogFormat{}, options);
+  const IdentificationResult in_memory = Identify(model, sim.log, options);
+  options.physically_consistent = true;
+  const IdentificationResult consistent = Identify(model, sim.log, options);
+  options.physically_consistent = false;
+  options.loss = RobustLoss::kHuber;
+  const IdentificationResult robust = Identify(model, sim.log, options);
+  std::remove(path.c_str());
+  ASSERT_EQ(streamed.termination_type, TerminationType::kConverged);
+  EXPECT_EQ(streamed.samples, sim.log.num_samples());
+  // Summation order differs between the paths (blocks of the fold).
+  constexpr double kTolerance = 1e-12;
+  for (const IdentificationResult* r : {&in_memory, &consistent, &robust}) {
+    ASSERT_EQ(r->termination_type, TerminationType::kConverged);
+    EXPECT_EQ(r->samples, streamed.samples);
+  }
+  for (const IdentificationResult* r : {&in_memory, &consistent}) {
+    EXPECT_TRUE(testing::MatricesNear(r->beta, streamed.beta, kTolerance));
+    EXPECT_TRUE(testing::MatricesNear(r->beta_std, streamed.beta_std,
+                                            kTolerance));
+  }
+}
+
 }  // namespace
 }  // namespace ident

@@ -101,13 +101,19 @@ TEST(LogPreparation, DropsSlowSamplesAndTheMargins) {
   EXPECT_LT(p.kept.size(), static_cast<size_t>(sim.log.num_samples() - 400));
 }
 
-TEST(LogPreparation, NonUniformTimeIsAnError) {
+TEST(LogPreparation, NonUniformTimeIsAnErrorWhereAFilterNeedsAGrid) {
   const RobotModel model = testing::LoadDataset("planar2");
   SimulatedLog sim = OpenLoopLog(model, false);
   sim.log.t(100) += 4e-4;
-  EXPECT_THAT([&] { PrepareLog(sim.log, {}); },
+  // A filter needs a uniform step.
+  PreparationOptions filtered;
+  filtered.cutoff_hz = 5.0;
+  EXPECT_THAT([&] { PrepareLog(sim.log, filtered); },
               ::testing::ThrowsMessage<InputError>(
                   ::testing::HasSubstr("expected a uniform time step")));
+  // Without one the samples are kept as logged.
+  EXPECT_EQ(PrepareLog(sim.log, {}).kept.size(),
+            static_cast<size_t>(sim.log.num_samples()));
 }
 
 }  // namespace

@@ -140,17 +140,26 @@ TEST(Resampling, NoSegmentLongEnoughIsAnError) {
   // Steps of 10 ms with a 1 s hole every 10 samples: every segment too short.
   Eigen::VectorXd t(100);
   for (Eigen::Index k = 0; k < 100; ++k) t(k) = 0.01 * k + (k / 10) * 1.0;
-  EXPECT_THAT([&] { PrepareSegments(CubicLog(t, 1), {}); },
+  // A filter needs segments of its length.
+  PreparationOptions filtered;
+  filtered.cutoff_hz = 5.0;
+  EXPECT_THAT([&] { PrepareSegments(CubicLog(t, 1), filtered); },
               ::testing::ThrowsMessage<InputError>(
                   HasSubstr("expected a segment of at least 16 samples")));
+  // Nothing to filter or derive: every sample is fitted as logged, the
+  // holes counted but not cut.
+  const PreparedSegments as_logged = PrepareSegments(CubicLog(t, 1), {});
+  EXPECT_EQ(as_logged.num_kept(), 100);
+  EXPECT_FALSE(as_logged.clock.resampled);
+  EXPECT_EQ(as_logged.clock.gaps, 9);
 }
 
 TEST(TorqueCutoff, ParallelFilteringKeepsTauEqualToWTimesPi) {
   const RobotModel model = testing::LoadDataset("puma560");
   const JointLog trajectory =
       testing::FourierTrajectory(model, 10.0, 200.0, 5, 21);
-  const SimulatedLog sim = SimulateMeasurements(
-      model, *model.parameters(), trajectory, {}, {});
+  const SimulatedLog sim =
+      SimulateMeasurements(model, *model.parameters(), trajectory, {}, {});
   IdentificationOptions options;
   options.preparation.torque_cutoff_hz = 2.0;
   options.method = EstimationMethod::kOls;
@@ -162,8 +171,8 @@ TEST(TorqueCutoff, ParallelFilteringKeepsTauEqualToWTimesPi) {
   // unfiltered one.
   MeasurementNoise noise;
   noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.5);
-  const SimulatedLog noisy = SimulateMeasurements(
-      model, *model.parameters(), trajectory, {}, noise);
+  const SimulatedLog noisy =
+      SimulateMeasurements(model, *model.parameters(), trajectory, {}, noise);
   const IdentificationResult raw = Identify(model, noisy.log, {});
   IdentificationOptions filtered;
   filtered.preparation.torque_cutoff_hz = 2.0;
@@ -191,7 +200,8 @@ TEST(TorqueCutoff, ReportedStdMatchesTheErrors) {
     const IdentificationResult r = Identify(model, sim.log, options);
     ASSERT_EQ(r.termination_type, TerminationType::kConverged);
     factor = r.noise_variance_factor;
-    const Eigen::VectorXd truth = r.base.K * model.ToVector(*model.parameters());
+    const Eigen::VectorXd truth =
+        r.base.K * model.ToVector(*model.parameters());
     for (int k = 0; k < r.base.rank; ++k) {
       z.push_back((r.beta(k) - truth(k)) / r.beta_std(k));
     }
@@ -202,9 +212,8 @@ TEST(TorqueCutoff, ReportedStdMatchesTheErrors) {
   EXPECT_GT(factor, 20.0);
   EXPECT_GT(mean_z2, 0.5);
   EXPECT_LT(mean_z2, 1.6);
-  std::printf("torque cutoff: variance factor %.1f, mean z^2 %.3f\n",
-              factor,
-              mean_z2);
+  std::printf(
+      "torque cutoff: variance factor %.1f, mean z^2 %.3f\n", factor, mean_z2);
 }
 
 JointLog Concatenated(const JointLog& a, const JointLog& b) {
@@ -236,12 +245,12 @@ TEST(SeveralLogs, EqualTheirConcatenationAndReportEachOne) {
       sim_options,
       noise);
   sim_options.seed = 2;
-  const SimulatedLog b = SimulateMeasurements(
-      model,
-      *model.parameters(),
-      testing::FourierTrajectory(model, 8.0, 100.0, 5, 12),
-      sim_options,
-      noise);
+  const SimulatedLog b =
+      SimulateMeasurements(model,
+                           *model.parameters(),
+                           testing::FourierTrajectory(model, 8.0, 100.0, 5, 12),
+                           sim_options,
+                           noise);
   for (const EstimationMethod method :
        {EstimationMethod::kOls, EstimationMethod::kWls}) {
     IdentificationOptions options;
@@ -259,17 +268,18 @@ TEST(SeveralLogs, EqualTheirConcatenationAndReportEachOne) {
     EXPECT_TRUE(testing::MatricesNear(two.beta_std, one.beta_std, 1e-9));
     EXPECT_NEAR(two.relative_error, one.relative_error, 1e-12);
     // Each log's own figures: the overall error lies between them.
-    const double lo = std::min(two.logs[0].relative_error,
-                               two.logs[1].relative_error);
-    const double hi = std::max(two.logs[0].relative_error,
-                               two.logs[1].relative_error);
+    const double lo =
+        std::min(two.logs[0].relative_error, two.logs[1].relative_error);
+    const double hi =
+        std::max(two.logs[0].relative_error, two.logs[1].relative_error);
     EXPECT_GE(two.relative_error, lo - 1e-15);
     EXPECT_LE(two.relative_error, hi + 1e-15);
   }
 }
 
 // Noisy logs recorded on a jittery clock with missed cycles, like a real
-// controller PC: resampled, their estimates stay within the reported
+// controller PC: fitted as logged (nothing filters them) and resampled
+// onto a uniform grid, their estimates stay within the reported
 // uncertainty.
 class JitteredClock : public ::testing::TestWithParam<std::string> {};
 
@@ -283,38 +293,43 @@ TEST_P(JitteredClock, TrueParametersWithinThreeSigma) {
   SimulationOptions sim_options;
   sim_options.clock.jitter = 0.0015;  // 15 % of the 10 ms period
   sim_options.clock.gap_fraction = 0.01;
-  std::vector<double> z;
-  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
-    sim_options.seed = seed;
-    const SimulatedLog sim = SimulateMeasurements(
-        model, *model.parameters(), trajectory, sim_options, noise);
-    IdentificationOptions options;
-    const IdentificationResult r = Identify(model, sim.log, options);
-    ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
-    ASSERT_TRUE(r.logs[0].clock.resampled);
-    const Eigen::VectorXd truth = r.base.K * model.ToVector(*model.parameters());
-    for (int k = 0; k < r.base.rank; ++k) {
-      z.push_back((r.beta(k) - truth(k)) / r.beta_std(k));
+  for (const bool resample : {false, true}) {
+    std::vector<double> z;
+    for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+      sim_options.seed = seed;
+      const SimulatedLog sim = SimulateMeasurements(
+          model, *model.parameters(), trajectory, sim_options, noise);
+      IdentificationOptions options;
+      if (resample) options.preparation.resampling.rate_hz = 100.0;
+      const IdentificationResult r = Identify(model, sim.log, options);
+      ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
+      ASSERT_EQ(r.logs[0].clock.resampled, resample);
+      const Eigen::VectorXd truth =
+          r.base.K * model.ToVector(*model.parameters());
+      for (int k = 0; k < r.base.rank; ++k) {
+        z.push_back((r.beta(k) - truth(k)) / r.beta_std(k));
+      }
     }
+    int inside = 0;
+    double mean_z2 = 0.0, worst = 0.0;
+    for (double v : z) {
+      inside += std::abs(v) < 3.0;
+      mean_z2 += v * v / z.size();
+      worst = std::max(worst, std::abs(v));
+    }
+    // A standard normal has 99.7 % within 3 sigma; allow some slack for the
+    // neighbour correlation interpolation adds.
+    EXPECT_GE(inside, 0.98 * z.size());
+    EXPECT_GT(mean_z2, 0.6);
+    EXPECT_LT(mean_z2, 1.4);
+    std::printf("%s, %s: %d of %zu |z| < 3, mean z^2 %.3f, worst %.2f\n",
+                GetParam().c_str(),
+                resample ? "resampled" : "as logged",
+                inside,
+                z.size(),
+                mean_z2,
+                worst);
   }
-  int inside = 0;
-  double mean_z2 = 0.0, worst = 0.0;
-  for (double v : z) {
-    inside += std::abs(v) < 3.0;
-    mean_z2 += v * v / z.size();
-    worst = std::max(worst, std::abs(v));
-  }
-  // A standard normal has 99.7 % within 3 sigma; allow some slack for the
-  // neighbour correlation interpolation adds.
-  EXPECT_GE(inside, 0.98 * z.size());
-  EXPECT_GT(mean_z2, 0.6);
-  EXPECT_LT(mean_z2, 1.4);
-  std::printf("%s: %d of %zu |z| < 3, mean z^2 %.3f, worst %.2f\n",
-              GetParam().c_str(),
-              inside,
-              z.size(),
-              mean_z2,
-              worst);
 }
 
 INSTANTIATE_TEST_SUITE_P(Models,

@@ -10,10 +10,22 @@
 
 namespace ident {
 
+bool NeedsUniformGrid(const PreparationOptions& options, const JointLog& log) {
+  return options.cutoff_hz != 0 || options.torque_cutoff_hz != 0 ||
+         options.decimation != 1 || options.derive_rates ||
+         options.method == DerivativeMethod::kSavitzkyGolay ||
+         options.resampling.rate_hz != 0 || !log.has_velocity ||
+         !log.has_acceleration;
+}
+
 PreparedLog PrepareLog(JointLog log, const PreparationOptions& options) {
   const Eigen::Index N = log.num_samples();
   IDENT_THROW_UNLESS(N >= 3, "log: expected at least 3 samples, got ", N);
-  const double dt = UniformStep(log.t, "log: sample");
+  // Nothing filters or derives: the clock may be irregular, and the period
+  // reported is its median step.
+  const double dt = NeedsUniformGrid(options, log)
+                        ? UniformStep(log.t, "log: sample")
+                        : MedianStep(log.t);
   IDENT_THROW_UNLESS(options.cutoff_hz >= 0 && std::isfinite(options.cutoff_hz),
                      "cutoff: expected a frequency > 0 [Hz] (0: no filter), "
                      "got ",
@@ -186,8 +198,9 @@ Eigen::Index MinimumSegmentSamples(const PreparationOptions& options) {
 
 PreparedSegments PrepareSegments(JointLog log,
                                  const PreparationOptions& options) {
-  UniformSegments uniform =
-      ResampleUniformly(std::move(log), options.resampling);
+  ResamplingOptions resampling = options.resampling;
+  resampling.keep_clock = !NeedsUniformGrid(options, log);
+  UniformSegments uniform = ResampleUniformly(std::move(log), resampling);
   PreparedSegments out;
   out.clock = uniform.clock;
   const Eigen::Index minimum = MinimumSegmentSamples(options);

@@ -63,8 +63,16 @@ struct PreparedLog {
 /// impulse response (unit DC gain). 1 without a filter.
 double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k);
 
-/// Filters, differentiates and selects one uniformly sampled segment. The
-/// time step must be uniform (to 1e-6 relative).
+/// Whether preparing `log` needs its samples on a uniform grid: a filter
+/// (position or torque cut-off, decimation's parallel filter), a
+/// derivative (derive_rates, Savitzky-Golay, or rates the log lacks) or a
+/// resampling rate asked for. Without one the samples are fitted as
+/// logged, whatever the clock, so that every path (streamed or in memory,
+/// with or without the robust or consistent fit) fits the same samples.
+bool NeedsUniformGrid(const PreparationOptions& options, const JointLog& log);
+
+/// Filters, differentiates and selects one segment. The time step must be
+/// uniform (to 1e-6 relative) where NeedsUniformGrid.
 /// What is kept as logged (t, tau, unfiltered q, logged rates) is moved
 /// from an rvalue log rather than copied.
 /// @throws InputError for a non-uniform or too short log, bad options.

@@ -199,6 +199,12 @@ UniformSegments ResampleUniformly(JointLog log,
                kUniformTolerance * clock.median_step;
   }
   starts.push_back(N);
+  if (options.keep_clock && (!uniform || starts.size() > 2)) {
+    clock.sample_period = clock.median_step;
+    out.segments.push_back(std::move(log));
+    out.noise_variance_factor.push_back(1.0);
+    return out;
+  }
   const double h =
       options.rate_hz > 0 ? 1.0 / options.rate_hz : clock.median_step;
   clock.resampled = !uniform || std::abs(h - clock.median_step) >

@@ -15,6 +15,10 @@ struct ResamplingOptions {
   /// A step longer than this many median steps is a gap: the log is split
   /// there into segments, never interpolated across.
   double max_gap_steps = 10.0;
+  /// The samples are wanted as logged (nothing filters or derives them):
+  /// the log stays one segment, its clock summarised but neither split
+  /// nor resampled.
+  bool keep_clock = false;
 };
 
 /// What was done to the clock of one log.
