@@ -1,14 +1,10 @@
 #include "tasks/identify_task.h"
 
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <utility>
 
-#include "ident/estimation/closed_loop_estimation.h"
 #include "ident/logs/log_reader.h"
-#include "ident/model/model_file.h"
 #include "ident/support/internal/atomic_file.h"
 #include "reports/identification_report.h"
 #include "reports/model_export.h"

@@ -20,9 +20,9 @@ namespace internal {
 /// @throws InputError when there is none.
 std::string FindModel(const std::string& given, const std::string& log_path);
 
-/// The loaded model with the options completed for it: the log format's
-/// preset or file applied under the options given, the Savitzky-Golay
-/// window parsed, the default output folder.
+/// The model (`loaded`, or the one FindModel names, loaded) with the
+/// options completed for it: the log format's preset or file applied under
+/// the options given, the Savitzky-Golay window parsed.
 struct IdentifySetup {
   std::string model_path;
   RobotModel model;
