@@ -7,23 +7,17 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <algorithm>
-#include <functional>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "ident/dynamics/dynamics.h"
 #include "ident/dynamics/regressor.h"
 #include "ident/estimation/base_parameters.h"
-#include "ident/estimation/identification.h"
-#include "ident/logs/log_format.h"
 #include "ident/logs/log_reader.h"
 #include "ident/model/model_file.h"
 #include "ident/support/error.h"
 #include "python/task_keywords.h"
-#include "reports/identification_report.h"
 #include "tasks/excitation_run.h"
 #include "tasks/excite_task.h"
 #include "tasks/identify_task.h"
