@@ -75,7 +75,10 @@ int main(int argc, char** argv) {
                  "keep every k-th sample after parallel filtering")
       ->check(ident::AboveZero());
   app.add_option(
-         "--margin", options.preparation.margin, "samples dropped at each end")
+         "--margin",
+         options.preparation.margin,
+         "samples dropped at each end of each segment (default: as many "
+         "as the filters' transients reach)")
       ->check(ident::AtLeastZero());
   app.add_option("--min-speed",
                  options.preparation.min_speed,

@@ -117,7 +117,13 @@ nlohmann::json PreparationJson(const LogFigures& log) {
           {"segments", log.segments},
           {"dropped_segments", log.dropped_segments},
           {"dropped_samples", log.dropped_samples},
-          {"reversal_samples", log.reversal_samples}};
+          {"reversal_samples", log.reversal_samples},
+          {"margin", log.margin},
+          {"margin_from", log.margin_from_filters ? "filters" : "option"},
+          {"filter_transients",
+           {{"position_filter", log.transients.position_filter},
+            {"derivative", log.transients.derivative},
+            {"parallel_filter", log.transients.parallel_filter}}}};
 }
 
 }  // namespace
@@ -135,6 +141,8 @@ nlohmann::json IdentificationReport(
   bool resampled = false;
   int segments = 0, gaps = 0;
   double largest_step = 0.0;
+  Eigen::Index margin = 0;
+  bool margin_from_filters = false;
   for (size_t i = 0; i < r.logs.size(); ++i) {
     const LogFigures& log = r.logs[i];
     j["logs"].push_back(
@@ -147,6 +155,10 @@ nlohmann::json IdentificationReport(
     segments += log.segments;
     gaps += log.clock.gaps;
     largest_step = std::max(largest_step, log.clock.largest_step);
+    if (log.margin >= margin) {
+      margin = log.margin;
+      margin_from_filters = log.margin_from_filters;
+    }
   }
   j["preparation"] = {
       {"cutoff_hz", preparation.cutoff_hz},
@@ -158,7 +170,9 @@ nlohmann::json IdentificationReport(
       {"resampled", resampled},
       {"segments", segments},
       {"gaps", gaps},
-      {"largest_step", largest_step}};
+      {"largest_step", largest_step},
+      {"margin", margin},
+      {"margin_from", margin_from_filters ? "filters" : "option"}};
   j["samples"] = r.samples;
   j["method"] = r.robust ? RobustLossName(r.robust->loss)
                          : EstimationMethodName(r.method);
@@ -334,6 +348,13 @@ std::string IdentificationSummary(const nlohmann::json& j) {
     out << "clock: " << (p["resampled"].get<bool>() ? "resampled, " : "")
         << p["segments"].get<int>() << " segments, largest step "
         << FormatNumber("%.4g", p["largest_step"].get<double>()) << " s\n";
+  }
+  if (p["margin"].get<long>() > 0) {
+    out << "margin: " << p["margin"].get<long>()
+        << " samples dropped at each end of each segment"
+        << (p["margin_from"] == "filters" ? " (the filters' transients)"
+                                          : "")
+        << "\n";
   }
   if (j["logs"].size() > 1) {
     for (const auto& log : j["logs"]) {

@@ -68,7 +68,11 @@ TEST(NoiseFreeFiltered, LinearAndRobustFitsRecoverTheBaseParameters) {
     options.preparation.decimation = 3;
     const IdentificationResult r = Identify(model, sim.log, options);
     ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
-    EXPECT_EQ(r.samples, (sim.log.num_samples() + 2) / 3);
+    // Every third sample between the filter's transients at the ends.
+    const Eigen::Index margin = r.logs[0].margin;
+    EXPECT_TRUE(r.logs[0].margin_from_filters);
+    EXPECT_GT(margin, 0);
+    EXPECT_EQ(r.samples, (sim.log.num_samples() - 2 * margin + 2) / 3);
     const Eigen::VectorXd truth = TrueBase(model, r.base);
     for (int k = 0; k < r.base.rank; ++k) {
       ASSERT_NEAR(r.beta(k), truth(k), 1e-7 * std::max(1.0, std::abs(truth(k))))
@@ -273,6 +277,68 @@ TEST(Identification, FitOptionsDoNotChangeTheSamplesOfAJitteredLog) {
     EXPECT_TRUE(testing::MatricesNear(r->beta_std, streamed.beta_std,
                                             kTolerance));
   }
+}
+
+// The filter options of docs/ on noisy logs of positions only (rates
+// derived): with the transients at the ends left out by default, the
+// errors against the truth are as large as the reported sigma say. Without
+// (margin 0) the position filter's ends bias the estimate.
+TEST(FilterEdges, DocumentedFilterOptionsGiveErrorsWithinTheirSigma) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 8.0, 100.0, 5, 21);
+  MeasurementNoise noise;
+  noise.position_sigma = Eigen::VectorXd::Constant(6, 1e-4);
+  noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.5);
+  std::vector<JointLog> logs;
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    SimulationOptions sim_options;
+    sim_options.seed = seed;
+    sim_options.positions_only = true;
+    logs.push_back(SimulateMeasurements(
+                       model, *model.parameters(), trajectory, sim_options,
+                       noise)
+                       .log);
+  }
+  auto mean_z2 = [&](const PreparationOptions& preparation) {
+    double sum = 0.0;
+    int count = 0;
+    for (const JointLog& log : logs) {
+      IdentificationOptions options;
+      options.preparation = preparation;
+      const IdentificationResult r = Identify(model, log, options);
+      EXPECT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
+      const Eigen::VectorXd z =
+          (r.beta - TrueBase(model, r.base)).cwiseQuotient(r.beta_std);
+      sum += z.squaredNorm();
+      count += static_cast<int>(z.size());
+    }
+    return sum / count;
+  };
+  PreparationOptions position;  // --derive --cutoff 5
+  position.derive_rates = true;
+  position.cutoff_hz = 5.0;
+  PreparationOptions both = position;  // and --torque-cutoff 5
+  both.torque_cutoff_hz = 5.0;
+  PreparationOptions savitzky_golay = position;  // --savitzky-golay 11,3
+  savitzky_golay.cutoff_hz = 10.0;
+  savitzky_golay.method = DerivativeMethod::kSavitzkyGolay;
+  PreparationOptions decimated = position;  // --decimate 4
+  decimated.decimation = 4;
+  for (const auto& [name, preparation] :
+       {std::pair{"cutoff", position},
+        std::pair{"cutoff and torque cutoff", both},
+        std::pair{"savitzky-golay", savitzky_golay},
+        std::pair{"decimate", decimated}}) {
+    const double z2 = mean_z2(preparation);
+    std::printf("%s: mean z^2 %.3f\n", name, z2);
+    EXPECT_GT(z2, 0.7) << name;
+    EXPECT_LT(z2, 1.4) << name;
+  }
+  position.margin = 0;
+  const double without = mean_z2(position);
+  std::printf("cutoff, margin 0: mean z^2 %.3f\n", without);
+  EXPECT_GT(without, 1.5);
 }
 
 }  // namespace

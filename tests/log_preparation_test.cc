@@ -116,5 +116,97 @@ TEST(LogPreparation, NonUniformTimeIsAnErrorWhereAFilterNeedsAGrid) {
             static_cast<size_t>(sim.log.num_samples()));
 }
 
+// By default each end loses what the filters reach: the position filter's
+// transient, the derivative's, the torque filter's, added up; a margin
+// given overrides it, and the transients are still reported.
+TEST(LogPreparation, DropsTheFiltersTransientsAtEachEnd) {
+  const RobotModel model = testing::LoadDataset("planar2");
+  const SimulatedLog sim = OpenLoopLog(model, true);
+  const Eigen::Index N = sim.log.num_samples();
+  PreparationOptions options;
+  options.cutoff_hz = 5.0;
+  options.torque_cutoff_hz = 10.0;
+  const PreparedLog p = PrepareLog(sim.log, options);
+  const Eigen::Index position =
+      ZeroPhaseTransient(ButterworthLowPass(4, 5.0, 1000.0), N);
+  const Eigen::Index torque =
+      ZeroPhaseTransient(ButterworthLowPass(4, 10.0, 1000.0), N);
+  EXPECT_EQ(p.transients.position_filter, position);
+  EXPECT_EQ(p.transients.derivative, 2);  // positions only: derived
+  EXPECT_EQ(p.transients.parallel_filter, torque);
+  EXPECT_TRUE(p.margin_from_filters);
+  EXPECT_EQ(p.margin, position + 2 + torque);
+  EXPECT_EQ(p.kept.front(), p.margin);
+  EXPECT_EQ(p.kept.back(), N - 1 - p.margin);
+
+  options.margin = 10;
+  const PreparedLog given = PrepareLog(sim.log, options);
+  EXPECT_FALSE(given.margin_from_filters);
+  EXPECT_EQ(given.kept.front(), 10);
+  EXPECT_EQ(given.transients.total(), p.margin);
+  // Savitzky-Golay's shifted windows reach half a window.
+  PreparationOptions savitzky_golay;
+  savitzky_golay.method = DerivativeMethod::kSavitzkyGolay;
+  savitzky_golay.savitzky_golay_window = 31;
+  EXPECT_EQ(PrepareLog(sim.log, savitzky_golay).margin, 15);
+  // Nothing filtered or derived: nothing dropped.
+  EXPECT_EQ(PrepareLog(OpenLoopLog(model, false).log, {}).margin, 0);
+}
+
+// A cut-off whose transient takes more than a quarter of the log at each
+// end is refused, naming the lowest cut-off that fits; that one is
+// accepted. Nothing as long as the filter's own response is built.
+TEST(LogPreparation, RefusesAFilterLongerThanTheLog) {
+  const RobotModel model = testing::LoadDataset("planar2");
+  const SimulatedLog sim = OpenLoopLog(model, false);
+  for (const double cutoff : {0.1, 1e-9}) {
+    PreparationOptions options;
+    options.torque_cutoff_hz = cutoff;
+    std::string message;
+    try {
+      PrepareLog(sim.log, options);
+    } catch (const InputError& e) {
+      message = e.what();
+    }
+    const std::string named = "the lowest torque cutoff the log allows is ";
+    ASSERT_NE(message.find(named), std::string::npos) << message;
+    const double lowest = std::stod(message.substr(message.find(named) +
+                                                   named.size()));
+    options.torque_cutoff_hz = lowest;
+    EXPECT_NO_THROW(PrepareLog(sim.log, options)) << lowest;
+    options.torque_cutoff_hz = 0.98 * lowest;
+    EXPECT_THROW(PrepareLog(sim.log, options), InputError) << lowest;
+  }
+  // A margin does not make such a filter valid.
+  PreparationOptions options;
+  options.cutoff_hz = 0.1;
+  options.margin = 0;
+  EXPECT_THROW(PrepareLog(sim.log, options), InputError);
+}
+
+// Segments a filter's transients do not fit in are dropped like too short
+// ones; the log is refused only when none fits.
+TEST(LogPreparation, DropsSegmentsTheTransientsDoNotFit) {
+  const RobotModel model = testing::LoadDataset("planar2");
+  JointLog log = OpenLoopLog(model, false).log;
+  // A gap after 600 samples: segments of 600 and 2401.
+  log.t.tail(log.num_samples() - 600).array() += 0.5;
+  PreparationOptions options;
+  options.torque_cutoff_hz = 5.0;  // about 480 samples at 1 kHz
+  const Eigen::Index transient =
+      ZeroPhaseTransient(ButterworthLowPass(4, 5.0, 1000.0), 10000);
+  ASSERT_GT(4 * transient, 600);
+  ASSERT_LE(4 * transient, 2401);
+  const PreparedSegments p = PrepareSegments(log, options);
+  EXPECT_EQ(p.segments.size(), 1u);
+  EXPECT_EQ(p.dropped_segments, 1);
+  EXPECT_EQ(p.dropped_samples, 600);
+  EXPECT_EQ(p.margin, transient);
+  options.torque_cutoff_hz = 2.0;
+  EXPECT_THAT([&] { PrepareSegments(log, options); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(
+                  "a quarter of the longest segment, 2401 samples")));
+}
+
 }  // namespace
 }  // namespace ident

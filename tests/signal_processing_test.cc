@@ -98,6 +98,46 @@ TEST(Differentiation, SavitzkyGolayIsExactOnPolynomialsOfItsDegree) {
   EXPECT_THROW(SavitzkyGolay(x, dt, 10, 3, 1), InputError);
 }
 
+// The odd reflection at the ends is exact to first order only: a
+// parabola's filtered curvature is wrong near the ends, and within 1e-3 of
+// the truth from ZeroPhaseTransient on (what identification drops).
+TEST(EdgeTransient, EndsTheCurvatureErrorOfTheReflection) {
+  const Eigen::Index n = 20000;
+  Eigen::VectorXd x(n);
+  for (Eigen::Index k = 0; k < n; ++k) x(k) = std::pow(k / kRate, 2);
+  for (const double cutoff : {1.0, 5.0, 20.0}) {
+    for (const int order : {2, 4, 8}) {
+      const LowPassFilter f = ButterworthLowPass(order, cutoff, kRate);
+      const Eigen::Index transient = ZeroPhaseTransient(f, n);
+      ASSERT_GT(transient, 2);
+      ASSERT_LT(transient, n / 4);
+      const Eigen::VectorXd y = ZeroPhaseFilter(f, x);
+      auto curvature_error = [&](Eigen::Index k) {
+        return std::abs((y(k + 1) - 2 * y(k) + y(k - 1)) * kRate * kRate -
+                        2.0) / 2.0;
+      };
+      EXPECT_GT(curvature_error(1), 0.5) << cutoff << " Hz, order " << order;
+      for (Eigen::Index k = transient; k < n / 2; ++k) {
+        ASSERT_LT(curvature_error(k), 1e-3)
+            << cutoff << " Hz, order " << order << ", sample " << k;
+      }
+    }
+  }
+}
+
+TEST(EdgeTransient, ScalesWithTheCutoffPeriodAndStopsAtTheLimit) {
+  const Eigen::Index at5 =
+      ZeroPhaseTransient(ButterworthLowPass(4, 5.0, kRate), 100000);
+  const Eigen::Index at20 =
+      ZeroPhaseTransient(ButterworthLowPass(4, 20.0, kRate), 100000);
+  EXPECT_NEAR(static_cast<double>(at5) / at20, 4.0, 0.1);
+  // A filter far longer than the limit: limit + 1, without its impulse
+  // response (a 1e-9 Hz cut-off would need 1e12 samples).
+  EXPECT_EQ(ZeroPhaseTransient(ButterworthLowPass(4, 1e-9, kRate), 1000),
+            1001);
+  EXPECT_EQ(ZeroPhaseTransient(ButterworthLowPass(4, 5.0, kRate), 100), 101);
+}
+
 TEST(Decimation, KeepsEveryNthRow) {
   const Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(10, 0, 9);
   const Eigen::MatrixXd y = KeepEvery(x, 3);

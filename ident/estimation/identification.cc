@@ -287,6 +287,9 @@ IdentificationResult Identify(const RobotModel& model,
       log.dropped_segments = prepared[i].dropped_segments;
       log.dropped_samples = prepared[i].dropped_samples;
       log.reversal_samples = prepared[i].reversal_samples;
+      log.margin = prepared[i].margin;
+      log.margin_from_filters = prepared[i].margin_from_filters;
+      log.transients = prepared[i].transients;
     }
     return result;
   };
@@ -414,7 +417,7 @@ IdentificationResult Identify(const RobotModel& model,
 bool CanStream(const IdentificationOptions& options) {
   const PreparationOptions& p = options.preparation;
   return p.cutoff_hz == 0 && !p.derive_rates && p.decimation == 1 &&
-         p.margin == 0 && p.torque_cutoff_hz == 0 &&
+         p.margin <= 0 && p.torque_cutoff_hz == 0 &&
          p.resampling.rate_hz == 0 && options.loss == RobustLoss::kNone &&
          !options.physically_consistent &&
          options.friction == FrictionModel::kLinear;

@@ -98,6 +98,11 @@ struct LogFigures {
   int segments = 1, dropped_segments = 0;
   Eigen::Index dropped_samples = 0;
   Eigen::Index reversal_samples = 0;  // left out at velocity reversals
+  /// Samples dropped at each end of each segment, whether from the
+  /// filters' transients (or --margin), and those transients.
+  Eigen::Index margin = 0;
+  bool margin_from_filters = false;
+  EdgeTransients transients;
 };
 
 /// The outcome of identifying a log.

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <string>
 #include <utility>
 
 #include "ident/logs/internal/computed_signal_filter.h"
@@ -18,7 +21,167 @@ bool NeedsUniformGrid(const PreparationOptions& options, const JointLog& log) {
          !log.has_acceleration;
 }
 
+namespace {
+
+bool DerivesRates(const PreparationOptions& options, const JointLog& log) {
+  return options.derive_rates || !log.has_velocity || !log.has_acceleration;
+}
+
+// One low-pass for tau and W: the decimation's anti-alias (80 % of the
+// decimated Nyquist frequency) or the torque cut-off, the lower one (0:
+// none).
+double ParallelCutoff(const PreparationOptions& options, double rate) {
+  double cutoff = options.torque_cutoff_hz;
+  if (options.decimation > 1) {
+    const double anti_alias = 0.8 * 0.5 * rate / options.decimation;
+    if (cutoff == 0 || anti_alias < cutoff) cutoff = anti_alias;
+  }
+  return cutoff;
+}
+
+// The margin of a segment: given, or the filters' transients.
+struct Margin {
+  Eigen::Index samples = 0;
+  bool from_filters = false;
+  EdgeTransients transients;
+};
+
+Margin MarginOf(const PreparationOptions& options,
+                const EdgeTransients& transients) {
+  Margin m;
+  m.transients = transients;
+  m.from_filters = options.margin == PreparationOptions::kMarginFromFilters;
+  m.samples = m.from_filters ? transients.total() : options.margin;
+  return m;
+}
+
+// The lowest value of the cut-off `field` (the others as given) whose
+// filters' transients leave half of `samples`; 0 when none up to a fifth
+// of the rate does.
+double LowestFittingCutoff(PreparationOptions options,
+                           double PreparationOptions::*field,
+                           double rate,
+                           bool derive,
+                           Eigen::Index samples) {
+  const Eigen::Index limit = samples / 4;
+  auto fits = [&](double cutoff) {
+    options.*field = cutoff;
+    return EdgeTransientsOf(options, rate, derive, limit).total() <= limit;
+  };
+  // Up to a fifth of the rate the transient only shortens as the cut-off
+  // rises (nearer Nyquist the poles approach the unit circle again).
+  double low = options.*field, high = 0.2 * rate;
+  if (low >= high) return 0.0;
+  if (!fits(high)) return 0.0;
+  for (int i = 0; i < 60 && high > low * (1 + 1e-3); ++i) {
+    const double middle = std::sqrt(low * high);
+    (fits(middle) ? high : low) = middle;
+  }
+  return high;
+}
+
+// Refuses filters whose transients leave less than half of the longest
+// segment, naming what each takes and the lowest cut-offs that fit.
+[[noreturn]] void RefuseTransients(const PreparationOptions& options,
+                                   double rate,
+                                   bool derive,
+                                   Eigen::Index longest) {
+  const EdgeTransients t = EdgeTransientsOf(options, rate, derive, longest);
+  std::ostringstream message;
+  message << std::setprecision(3)
+          << "log: expected filter transients of at most " << longest / 4
+          << " samples at each end (a quarter of the longest segment, "
+          << longest << " samples at " << rate << " Hz), got " << t.total()
+          << " (position filter " << t.position_filter << ", derivative "
+          << t.derivative << ", torque or anti-alias filter "
+          << t.parallel_filter << ")";
+  const char* with_others =
+      options.cutoff_hz > 0 && options.torque_cutoff_hz > 0
+          ? " with the other as given"
+          : "";
+  auto lowest = [&](double PreparationOptions::*field, const char* name) {
+    if (options.*field == 0) return;
+    const double f = LowestFittingCutoff(options, field, rate, derive, longest);
+    if (f > 0) {
+      // Rounded up to the digits printed, so that the value named fits.
+      const double unit =
+          std::pow(10.0, std::floor(std::log10(f)) - 2);
+      message << "; the lowest " << name << " the log allows"
+              << with_others << " is " << std::ceil(f / unit) * unit
+              << " Hz";
+    } else {
+      message << "; no " << name << " is enough" << with_others;
+    }
+  };
+  lowest(&PreparationOptions::cutoff_hz, "cutoff");
+  lowest(&PreparationOptions::torque_cutoff_hz, "torque cutoff");
+  if (options.decimation > 1) {
+    // The anti-alias filter's cut-off falls as the factor grows.
+    PreparationOptions fewer = options;
+    while (fewer.decimation > 1 &&
+           4 * EdgeTransientsOf(fewer, rate, derive, longest / 4).total() >
+               longest) {
+      --fewer.decimation;
+    }
+    message << "; the largest decimation the log allows"
+            << (fewer.decimation > 1 ? "" : " (with the filters as given)")
+            << " is " << fewer.decimation;
+  }
+  throw InputError(message.str());
+}
+
+PreparedLog PrepareWithMargin(JointLog log,
+                              const PreparationOptions& options,
+                              const Margin& margin);
+
+}  // namespace
+
+EdgeTransients EdgeTransientsOf(const PreparationOptions& options,
+                                double rate_hz,
+                                bool derive,
+                                Eigen::Index limit) {
+  EdgeTransients t;
+  if (options.cutoff_hz > 0) {
+    t.position_filter = ZeroPhaseTransient(
+        ButterworthLowPass(options.order, options.cutoff_hz, rate_hz), limit);
+  }
+  if (derive) {
+    // Central differences of central differences: one-sided at the end
+    // sample and once more beside it.
+    t.derivative = options.method == DerivativeMethod::kCentralDifference
+                       ? 2
+                       : (options.savitzky_golay_window - 1) / 2;
+  }
+  const double parallel = ParallelCutoff(options, rate_hz);
+  if (parallel > 0 && parallel < 0.5 * rate_hz) {
+    t.parallel_filter = ZeroPhaseTransient(
+        ButterworthLowPass(options.order, parallel, rate_hz), limit);
+  }
+  return t;
+}
+
 PreparedLog PrepareLog(JointLog log, const PreparationOptions& options) {
+  const Eigen::Index N = log.num_samples();
+  IDENT_THROW_UNLESS(N >= 3, "log: expected at least 3 samples, got ", N);
+  Margin margin;
+  if (NeedsUniformGrid(options, log)) {
+    const double rate = 1.0 / UniformStep(log.t, "log: sample");
+    const bool derive = DerivesRates(options, log);
+    margin = MarginOf(options, EdgeTransientsOf(options, rate, derive, N / 4));
+    if (4 * margin.transients.total() > N) {
+      RefuseTransients(options, rate, derive, N);
+    }
+  } else {
+    margin = MarginOf(options, EdgeTransients{});
+  }
+  return PrepareWithMargin(std::move(log), options, margin);
+}
+
+namespace {
+
+PreparedLog PrepareWithMargin(JointLog log,
+                              const PreparationOptions& options,
+                              const Margin& margin) {
   const Eigen::Index N = log.num_samples();
   IDENT_THROW_UNLESS(N >= 3, "log: expected at least 3 samples, got ", N);
   // Nothing filters or derives: the clock may be irregular, and the period
@@ -34,11 +197,14 @@ PreparedLog PrepareLog(JointLog log, const PreparationOptions& options) {
                      "decimation: expected a factor ",
                      ">= 1, got ",
                      options.decimation);
-  IDENT_THROW_UNLESS(options.margin >= 0 && 2 * options.margin < N,
+  IDENT_THROW_UNLESS(options.margin >= PreparationOptions::kMarginFromFilters,
+                     "margin: expected a number of samples >= 0, got ",
+                     options.margin);
+  IDENT_THROW_UNLESS(2 * margin.samples < N,
                      "margin: expected 0 to ",
                      (N - 1) / 2,
                      " samples, got ",
-                     options.margin);
+                     margin.samples);
   IDENT_THROW_UNLESS(options.torque_cutoff_hz >= 0 &&
                          std::isfinite(options.torque_cutoff_hz),
                      "torque cutoff: expected a frequency > 0 [Hz] (0: no ",
@@ -51,9 +217,11 @@ PreparedLog PrepareLog(JointLog log, const PreparationOptions& options) {
 
   PreparedLog out;
   out.sample_period = dt;
+  out.margin = margin.samples;
+  out.margin_from_filters = margin.from_filters;
+  out.transients = margin.transients;
   const double rate = 1.0 / dt;
-  const bool derive =
-      options.derive_rates || !log.has_velocity || !log.has_acceleration;
+  const bool derive = DerivesRates(options, log);
   // Taken field by field: what is kept as logged is moved, what is filtered
   // or derived is written once (at 1M samples each 7-joint column block is
   // 56 MB of fresh memory).
@@ -85,15 +253,7 @@ PreparedLog PrepareLog(JointLog log, const PreparationOptions& options) {
     }
     out.log.has_velocity = out.log.has_acceleration = true;
   }
-  // One low-pass for tau and W: the decimation's anti-alias (80 % of the
-  // decimated Nyquist frequency) or the torque cut-off, the lower one.
-  double parallel_cutoff = options.torque_cutoff_hz;
-  if (options.decimation > 1) {
-    const double anti_alias = 0.8 * 0.5 * rate / options.decimation;
-    if (parallel_cutoff == 0 || anti_alias < parallel_cutoff) {
-      parallel_cutoff = anti_alias;
-    }
-  }
+  const double parallel_cutoff = ParallelCutoff(options, rate);
   if (parallel_cutoff > 0) {
     IDENT_THROW_UNLESS(parallel_cutoff < 0.5 * rate,
                        "torque cutoff: expected below the Nyquist frequency ",
@@ -105,7 +265,7 @@ PreparedLog PrepareLog(JointLog log, const PreparationOptions& options) {
     out.noise_variance_factor =
         NoiseVarianceFactor(out.parallel_filter, options.decimation);
   }
-  for (Eigen::Index k = options.margin; k < N - options.margin;
+  for (Eigen::Index k = margin.samples; k < N - margin.samples;
        k += options.decimation) {
     if (options.min_speed > 0 &&
         out.log.qd.row(k).cwiseAbs().minCoeff() < options.min_speed) {
@@ -119,6 +279,8 @@ PreparedLog PrepareLog(JointLog log, const PreparationOptions& options) {
                      "got none");
   return out;
 }
+
+}  // namespace
 
 Eigen::MatrixXd ParallelFilteredRows(const PreparedLog& prepared,
                                      int n,
@@ -187,9 +349,12 @@ Eigen::Index PreparedSegments::num_kept() const {
   return kept;
 }
 
-Eigen::Index MinimumSegmentSamples(const PreparationOptions& options) {
+Eigen::Index MinimumSegmentSamples(const PreparationOptions& options,
+                                   Eigen::Index margin,
+                                   const EdgeTransients& transients) {
   // Below 16 samples a filter or a derivative is all ends.
-  Eigen::Index minimum = std::max(16, 2 * options.margin + 1);
+  Eigen::Index minimum = std::max<Eigen::Index>(16, 2 * margin + 1);
+  minimum = std::max(minimum, 4 * transients.total());
   if (options.method == DerivativeMethod::kSavitzkyGolay) {
     minimum = std::max<Eigen::Index>(minimum, options.savitzky_golay_window);
   }
@@ -198,22 +363,37 @@ Eigen::Index MinimumSegmentSamples(const PreparationOptions& options) {
 
 PreparedSegments PrepareSegments(JointLog log,
                                  const PreparationOptions& options) {
+  const bool uniform_grid = NeedsUniformGrid(options, log);
+  const bool derive = DerivesRates(options, log);
   ResamplingOptions resampling = options.resampling;
-  resampling.keep_clock = !NeedsUniformGrid(options, log);
+  resampling.keep_clock = !uniform_grid;
   UniformSegments uniform = ResampleUniformly(std::move(log), resampling);
   PreparedSegments out;
   out.clock = uniform.clock;
-  const Eigen::Index minimum = MinimumSegmentSamples(options);
   Eigen::Index longest = 0;
+  for (const JointLog& segment : uniform.segments) {
+    longest = std::max(longest, segment.num_samples());
+  }
+  // One grid for every segment, so one set of transients.
+  const double rate = 1.0 / uniform.clock.sample_period;
+  const Margin margin = MarginOf(
+      options,
+      uniform_grid ? EdgeTransientsOf(options, rate, derive, longest / 4)
+                   : EdgeTransients{});
+  out.margin = margin.samples;
+  out.margin_from_filters = margin.from_filters;
+  out.transients = margin.transients;
+  const Eigen::Index minimum =
+      MinimumSegmentSamples(options, margin.samples, margin.transients);
   for (size_t i = 0; i < uniform.segments.size(); ++i) {
     JointLog& segment = uniform.segments[i];
-    longest = std::max(longest, segment.num_samples());
     if (segment.num_samples() < minimum) {
       ++out.dropped_segments;
       out.dropped_samples += segment.num_samples();
       continue;
     }
-    PreparedLog prepared = PrepareLog(std::move(segment), options);
+    PreparedLog prepared =
+        PrepareWithMargin(std::move(segment), options, margin);
     // A filter's correlation dominates that of the interpolation, which
     // only matters without one (their product would count it twice).
     if (!prepared.parallel_filter) {
@@ -230,6 +410,11 @@ PreparedSegments PrepareSegments(JointLog log,
       if (prepared.kept.empty()) continue;
     }
     out.segments.push_back(std::move(prepared));
+  }
+  const Eigen::Index without_transients =
+      MinimumSegmentSamples(options, margin.samples, EdgeTransients{});
+  if (out.segments.empty() && longest >= without_transients) {
+    RefuseTransients(options, rate, derive, longest);
   }
   IDENT_THROW_UNLESS(!out.segments.empty(),
                      "log: expected a segment of at least ",

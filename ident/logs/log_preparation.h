@@ -27,8 +27,11 @@ struct PreparationOptions {
   /// Keep every k-th sample after the same anti-alias low-pass is applied to
   /// the torques and to the regressor columns ("parallel filtering").
   int decimation = 1;
-  /// Samples dropped at each end (after filtering, before decimation).
-  int margin = 0;
+  /// Samples dropped at each end of each segment (after filtering, before
+  /// decimation); kMarginFromFilters: the filters' transients
+  /// (EdgeTransientsOf), so that no sample the end padding reaches is fitted.
+  static constexpr int kMarginFromFilters = -1;
+  int margin = kMarginFromFilters;
   /// Drop samples where some |qd_i| is below this [rad/s or m/s]: sign(qd)
   /// is ill-defined there (0: keep all).
   double min_speed = 0.0;
@@ -39,6 +42,28 @@ struct PreparationOptions {
   /// Irregular clocks and gaps (PrepareSegments).
   ResamplingOptions resampling;
 };
+
+/// Samples at each end of a segment that each filter in use reaches from
+/// the segment's ends; they add up, for each filter works on the output of
+/// the one before (the parallel one on rows built from the filtered and
+/// derived states).
+struct EdgeTransients {
+  Eigen::Index position_filter = 0;  // --cutoff
+  Eigen::Index derivative = 0;       // central differences or Savitzky-Golay
+  Eigen::Index parallel_filter = 0;  // --torque-cutoff, decimation
+  Eigen::Index total() const {
+    return position_filter + derivative + parallel_filter;
+  }
+};
+
+/// The transients of the filters `options` use at `rate_hz` on a log with
+/// or without logged rates, each computed from its impulse response
+/// (ZeroPhaseTransient); a filter reaching past `limit` samples counts as
+/// limit + 1.
+EdgeTransients EdgeTransientsOf(const PreparationOptions& options,
+                                double rate_hz,
+                                bool derive,
+                                Eigen::Index limit);
 
 /// A log ready for identification: full-rate states (filtered, with
 /// rates), the rows to keep, and the filter to apply in parallel to the
@@ -51,6 +76,11 @@ struct PreparedLog {
   /// decimation anti-alias and the torque cut-off (none when neither).
   std::optional<LowPassFilter> parallel_filter;
   double sample_period = 0.0;
+  /// Samples dropped at each end, and whether they came from the filters'
+  /// transients (or from PreparationOptions::margin).
+  Eigen::Index margin = 0;
+  bool margin_from_filters = false;
+  EdgeTransients transients;
   /// Long-run over pointwise variance of white torque noise in the kept
   /// rows (NoiseVarianceFactor), by which the least-squares variance of
   /// beta is scaled: rows of low-passed or interpolated torques are
@@ -72,10 +102,13 @@ double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k);
 bool NeedsUniformGrid(const PreparationOptions& options, const JointLog& log);
 
 /// Filters, differentiates and selects one segment. The time step must be
-/// uniform (to 1e-6 relative) where NeedsUniformGrid.
+/// uniform (to 1e-6 relative) where NeedsUniformGrid. The filters'
+/// transients must leave at least half the segment, whatever the margin.
 /// What is kept as logged (t, tau, unfiltered q, logged rates) is moved
 /// from an rvalue log rather than copied.
-/// @throws InputError for a non-uniform or too short log, bad options.
+/// @throws InputError for a non-uniform or too short log, bad options, or
+/// filters whose transients do not fit (naming the lowest cut-off that
+/// does).
 PreparedLog PrepareLog(JointLog log, const PreparationOptions& options);
 
 /// A whole log prepared: split at its gaps, each segment resampled onto a
@@ -84,6 +117,10 @@ PreparedLog PrepareLog(JointLog log, const PreparationOptions& options);
 struct PreparedSegments {
   std::vector<PreparedLog> segments;
   ClockSummary clock;
+  /// Samples dropped at each end of each segment, as in PreparedLog.
+  Eigen::Index margin = 0;
+  bool margin_from_filters = false;
+  EdgeTransients transients;
   /// Segments too short to prepare (fewer than MinimumSegmentSamples), and
   /// their samples on the uniform grid.
   int dropped_segments = 0;
@@ -94,9 +131,13 @@ struct PreparedSegments {
   Eigen::Index num_kept() const;
 };
 
-/// Samples a segment needs for the options (filter ends, margins,
-/// Savitzky-Golay window).
-Eigen::Index MinimumSegmentSamples(const PreparationOptions& options);
+/// Samples a segment needs for the options with `margin` samples dropped
+/// at each end: 16, the Savitzky-Golay window, and four times the filters'
+/// transients (they may reach a quarter of a segment from each end,
+/// whatever the margin).
+Eigen::Index MinimumSegmentSamples(const PreparationOptions& options,
+                                   Eigen::Index margin,
+                                   const EdgeTransients& transients);
 
 /// ResampleUniformly, then PrepareLog on every segment long enough (a log
 /// passed as an rvalue is not copied when uniform and without gaps).

@@ -83,22 +83,50 @@ void CausalPass(const LowPassFilter& filter, Eigen::VectorXd* x) {
 
 }  // namespace
 
-Eigen::Index ZeroPhasePadding(const LowPassFilter& filter,
-                              Eigen::Index length) {
-  IDENT_DEMAND(length >= 1);
-  // Odd reflection about the end points keeps value and slope continuous;
-  // it is made long enough for the slowest pole (radius r) to forget the
-  // start by 1e-9, so a ramp passes unchanged up to the ends.
+Eigen::Index ZeroPhaseSettling(const LowPassFilter& filter) {
+  // The slowest pole (radius r) forgets its start by 1e-9 after
+  // log(1e-9) / log(r) samples; 64 when no pole is inside the unit circle.
   double slowest = 0.0;
   for (const BiquadSection& s : filter.sections) {
     const double r = s.a2 != 0.0 ? std::sqrt(std::abs(s.a2)) : std::abs(s.a1);
     slowest = std::max(slowest, r);
   }
-  const Eigen::Index settle = slowest > 0.0 && slowest < 1.0
-                                  ? static_cast<Eigen::Index>(std::ceil(
-                                        std::log(1e-9) / std::log(slowest)))
-                                  : 64;
-  return std::min<Eigen::Index>(length - 1, std::max<Eigen::Index>(settle, 16));
+  if (!(slowest > 0.0 && slowest < 1.0)) return 64;
+  const double settle = std::ceil(std::log(1e-9) / std::log(slowest));
+  return settle < 1e15 ? static_cast<Eigen::Index>(settle)
+                       : static_cast<Eigen::Index>(1e15);
+}
+
+Eigen::Index ZeroPhasePadding(const LowPassFilter& filter,
+                              Eigen::Index length) {
+  IDENT_DEMAND(length >= 1);
+  // Odd reflection about the end points keeps value and slope continuous;
+  // it is made long enough for the slowest pole to forget the start, so a
+  // ramp passes unchanged up to the ends.
+  return std::min<Eigen::Index>(
+      length - 1, std::max<Eigen::Index>(ZeroPhaseSettling(filter), 16));
+}
+
+Eigen::Index ZeroPhaseTransient(const LowPassFilter& filter,
+                                Eigen::Index limit) {
+  IDENT_DEMAND(limit >= 0);
+  // The 1e-3 tail is reached near a third of the 1e-9 settling: a filter
+  // settling after more than 12 limits has a transient beyond the limit,
+  // and is not worth an impulse response.
+  const Eigen::Index settle = ZeroPhaseSettling(filter);
+  if (settle > 12 * std::max<Eigen::Index>(limit, 1)) return limit + 1;
+  const Eigen::Index half = std::max<Eigen::Index>(settle, 16);
+  Eigen::VectorXd impulse = Eigen::VectorXd::Zero(2 * half + 1);
+  impulse(half) = 1.0;
+  const Eigen::VectorXd h = ZeroPhaseFilter(filter, impulse).cwiseAbs();
+  // Tail mass beyond lag k, on both sides, against the whole.
+  const double total = h.sum();
+  double tail = 0.0;
+  for (Eigen::Index k = half; k >= 1; --k) {
+    tail += h(half - k) + h(half + k);
+    if (tail > 1e-3 * total) return std::min(k, limit + 1);
+  }
+  return 0;
 }
 
 ZeroPhaseSignalFilter::ZeroPhaseSignalFilter(const LowPassFilter& filter,

@@ -34,10 +34,23 @@ Eigen::MatrixXd ZeroPhaseFilter(const LowPassFilter& filter,
                                 const Eigen::Ref<const Eigen::MatrixXd>& x);
 
 /// The samples ZeroPhaseFilter pads each end of a signal of `length`
-/// samples with (odd reflections): enough for the slowest pole to forget
-/// the start by 1e-9, at most length - 1.
+/// samples with (odd reflections): ZeroPhaseSettling, at least 16, at most
+/// length - 1.
 Eigen::Index ZeroPhasePadding(const LowPassFilter& filter,
                               Eigen::Index length);
+
+/// Samples after which the slowest pole of `filter` has forgotten its
+/// start by 1e-9 (from the poles alone, no signal is filtered).
+Eigen::Index ZeroPhaseSettling(const LowPassFilter& filter);
+
+/// Samples at each end of a signal that ZeroPhaseFilter's end padding
+/// reaches: the lag beyond which the zero-phase impulse response holds less
+/// than 1e-3 of its absolute sum (the odd reflection is exact to first
+/// order only, so the filtered curvature near the ends carries the padding's
+/// error over this many samples). limit + 1 when longer than `limit`,
+/// found without filtering anything longer than 24 limits.
+Eigen::Index ZeroPhaseTransient(const LowPassFilter& filter,
+                                Eigen::Index limit);
 
 /// ZeroPhaseFilter one signal at a time, for signals too many or too long
 /// to hold twice (the columns of a full-rate regressor): the padded work
