@@ -31,6 +31,7 @@ add_library(ident
   logs/controller_clock.cc
   logs/joint_side_conversion.cc
   logs/log_format.cc
+  logs/log_checks.cc
   logs/log_preparation.cc
   logs/log_reader.cc
   logs/log_resampling.cc

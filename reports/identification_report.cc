@@ -106,6 +106,10 @@ std::string UndeterminedMessage(const IdentificationResult& result) {
 
 namespace {
 
+// Residual RMS over the noise the log's torques show, above which the
+// summary says the model does not explain the log.
+constexpr double kUnexplainedResidual = 3.0;
+
 // What preparation did to one log's clock and segments.
 nlohmann::json PreparationJson(const LogFigures& log) {
   if (!log.prepared) return {{"streamed", true}};
@@ -225,6 +229,19 @@ nlohmann::json IdentificationReport(
                        : nlohmann::json(nullptr)}});
   }
   j["base_parameters"] = list;
+  if (r.log_torque_noise.size() == r.residual_rms.size() &&
+      r.log_torque_noise.size() > 0) {
+    // Residuals far above the noise the torques show against their
+    // neighbours are model error: the model does not explain the log.
+    nlohmann::json ratios = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < r.residual_rms.size(); ++i) {
+      const double noise = r.log_torque_noise(i);
+      ratios.push_back(noise > 0 ? nlohmann::json(r.residual_rms(i) / noise)
+                                 : nlohmann::json(nullptr));
+    }
+    j["log_torque_noise"] = ToJson(r.log_torque_noise);
+    j["residual_over_log_noise"] = ratios;
+  }
   if (r.friction) {
     // The friction curves and the base parameters fitted with them.
     const FrictionFit& f = *r.friction;
@@ -324,6 +341,22 @@ std::string IdentificationSummary(const nlohmann::json& j) {
   for (const auto& v : j["residual_rms"])
     out << " " << FormatNumber("%.4g", v.get<double>());
   out << "\n";
+  if (j.contains("residual_over_log_noise")) {
+    double worst = 0.0;
+    size_t joint = 0;
+    for (size_t i = 0; i < j["residual_over_log_noise"].size(); ++i) {
+      const nlohmann::json& v = j["residual_over_log_noise"][i];
+      if (v.is_number() && v.get<double>() > worst) {
+        worst = v.get<double>();
+        joint = i + 1;
+      }
+    }
+    if (worst > kUnexplainedResidual) {
+      out << "model error: residual RMS " << FormatNumber("%.3g", worst)
+          << " times the noise of the log's own torques (joint " << joint
+          << "): the model does not explain the log\n";
+    }
+  }
   // The nonlinear fits are summarised too: a fit that did not converge must
   // be visible without opening the JSON.
   if (j.contains("robust")) {

@@ -129,6 +129,7 @@ nlohmann::json DriveGainReport(const RobotModel& model,
   j["known_payload_mass"] = known_mass;
   j["condition_number"] = r.condition_number;
   j["residual_rms"] = Vector(r.residual_rms);
+  j["relative_error"] = r.relative_error;
   j["drive_gains"] = nlohmann::json::array();
   for (Eigen::Index i = 0; i < r.gains.size(); ++i) {
     const double k = nominal[static_cast<size_t>(i)];
@@ -230,7 +231,8 @@ std::string PayloadSummary(const nlohmann::json& j) {
   };
   out << "identify: " << j["model"].get<std::string>() << ", "
       << j["samples"].get<long>() << " samples, " << j["task"].get<std::string>()
-      << "\n";
+      << ", relative error "
+      << FormatNumber("%.4g", j["relative_error"].get<double>()) << "\n";
   if (j["task"] == "payload") {
     const nlohmann::json& p = j["payload"];
     out << "  mass " << number(p["mass"], "%.6g") << " kg (std "

@@ -50,6 +50,7 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
                     : method == "cauchy" ? RobustLoss::kCauchy
                     : method == "tukey"  ? RobustLoss::kTukey
                                          : RobustLoss::kNone;
+  estimation.log_names = options.logs;
   estimation.robust_scale = Eigen::Map<const Eigen::VectorXd>(
       options.robust_scale.data(), options.robust_scale.size());
   const std::string& export_model = options.export_model;

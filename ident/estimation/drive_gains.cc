@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ident/estimation/internal/payload_rows.h"
+#include "ident/logs/log_checks.h"
 #include "ident/estimation/payload.h"
 #include "ident/support/error.h"
 
@@ -28,6 +29,8 @@ DriveGainResult IdentifyDriveGains(const RobotModel& model,
                      options.known_mass);
   RequireTorques(loaded, "drive-gain log", n);
   RequireTorques(unloaded, "--unloaded log", n);
+  CheckLogs(model, {&loaded, &unloaded}, {"drive-gain log", "--unloaded log"},
+            !options.preparation.derive_rates);
   DriveGainResult result;
   result.base = ComputeBaseParameters(model, options.base);
   const BaseParameters& base = result.base;
@@ -138,6 +141,7 @@ DriveGainResult IdentifyDriveGains(const RobotModel& model,
   // and e_j = (-h_j x, -h_j, 1), whose norm is |F_j (E_j delta - e_j)|.
   const int m = r + kp;
   std::vector<StreamingLeastSquares> factors(n, StreamingLeastSquares(m + 1));
+  Eigen::VectorXd u_squares = Eigen::VectorXd::Zero(n);
   {
     const Eigen::Index block = 4096;
     for (const KeptSamples* samples : {&L, &U}) {
@@ -151,6 +155,7 @@ DriveGainResult IdentifyDriveGains(const RobotModel& model,
             D.row(k).head(m) = full.head(m);
             D(k, m) = -full(P);
             D(k, m + 1) = -full(m + j);
+            u_squares(j) += D(k, m + 1) * D(k, m + 1);
           }
           factors[j].AddRows(D.topRows(count).leftCols(m + 1),
                              D.topRows(count).col(m + 1));
@@ -214,6 +219,11 @@ DriveGainResult IdentifyDriveGains(const RobotModel& model,
   // Residuals of the logged torque, in N m through the gains.
   result.residual_rms =
       (residual_squares / samples_total).cwiseSqrt().cwiseProduct(result.gains);
+  const Eigen::ArrayXd g2 = result.gains.array().square();
+  const double u_norm = (g2 * u_squares.array()).sum();
+  result.relative_error =
+      u_norm > 0 ? std::sqrt((g2 * residual_squares.array()).sum() / u_norm)
+                 : 0.0;
   return result;
 }
 

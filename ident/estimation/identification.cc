@@ -225,6 +225,30 @@ ConsistentSummary FitConsistentlyToRows(const RobotModel& model,
   return summary;
 }
 
+// The name of log i in messages.
+std::string LogName(const IdentificationOptions& options, size_t i) {
+  return i < options.log_names.size() ? options.log_names[i]
+                                      : "log " + std::to_string(i + 1);
+}
+
+// The torque noise of every log's checks, pooled by samples, each log's
+// variance scaled by `gains` (what its filters leave of white noise; none:
+// 1).
+Eigen::VectorXd PooledTorqueNoise(const std::vector<const LogChecks*>& checks,
+                                  int n,
+                                  const std::vector<double>& gains = {}) {
+  Eigen::VectorXd variance = Eigen::VectorXd::Zero(n);
+  double samples = 0.0;
+  for (size_t i = 0; i < checks.size(); ++i) {
+    const LogChecks* c = checks[i];
+    const double weight = static_cast<double>(c->samples());
+    const double gain = i < gains.size() ? gains[i] : 1.0;
+    variance += weight * gain * c->TorqueNoise().array().square().matrix();
+    samples += weight;
+  }
+  return samples > 0 ? (variance / samples).cwiseSqrt().eval() : variance;
+}
+
 }  // namespace
 
 const char* EstimationMethodName(EstimationMethod method) {
@@ -250,17 +274,44 @@ IdentificationResult Identify(const RobotModel& model,
                               std::vector<JointLog> logs,
                               const IdentificationOptions& options) {
   IDENT_THROW_UNLESS(!logs.empty(), "identify: expected a log, got none");
-  std::vector<PreparedSegments> prepared;
+  // Units and repeats checked on the logs as given, before anything is
+  // derived from them.
+  std::vector<LogChecks> checks;
+  checks.reserve(logs.size());
+  std::vector<const LogChecks*> checked;
   for (size_t i = 0; i < logs.size(); ++i) {
     IDENT_THROW_UNLESS(logs[i].has_torque,
-                       "log ",
-                       i + 1,
+                       LogName(options, i),
                        ": expected torque columns tau1..tau",
                        model.num_joints(),
                        ", got none");
-    prepared.push_back(
-        PrepareSegments(std::move(logs[i]), options.preparation));
+    checks.emplace_back(model, LogName(options, i));
+    checks.back().Add(logs[i]);
+    checks.back().Finish(!options.preparation.derive_rates);
+    checked.push_back(&checks.back());
   }
+  RefuseRepeatedLogs(checked);
+  std::vector<PreparedSegments> prepared;
+  std::vector<double> gains;
+  for (size_t i = 0; i < logs.size(); ++i) {
+    try {
+      prepared.push_back(
+          PrepareSegments(std::move(logs[i]), options.preparation));
+    } catch (const InputError& e) {
+      // Named by the log it is about.
+      const std::string message = e.what();
+      throw InputError(LogName(options, i) + ": " +
+                       (message.rfind("log: ", 0) == 0 ? message.substr(5)
+                                                       : message));
+    }
+    double gain = 0.0;
+    for (const PreparedLog& segment : prepared.back().segments) {
+      gain += segment.white_noise_gain * segment.kept.size();
+    }
+    gains.push_back(gain / std::max<Eigen::Index>(1, prepared.back().num_kept()));
+  }
+  const Eigen::VectorXd log_torque_noise =
+      PooledTorqueNoise(checked, model.num_joints(), gains);
 
   const BaseParameters base = ComputeBaseParameters(model, options.base);
   // One row source per log, fresh for each pass.
@@ -278,7 +329,8 @@ IdentificationResult Identify(const RobotModel& model,
     return out;
   };
   // What preparation did to each log, beside its figures.
-  auto with_preparation = [&prepared](IdentificationResult result) {
+  auto with_preparation = [&](IdentificationResult result) {
+    result.log_torque_noise = log_torque_noise;
     for (size_t i = 0; i < result.logs.size(); ++i) {
       LogFigures& log = result.logs[i];
       log.prepared = true;
@@ -455,14 +507,24 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
   const BaseParameters base = ComputeBaseParameters(model, options.base);
   std::vector<std::unique_ptr<StreamedBlocks>> streamed;
   std::vector<BlockSource*> pointers;
-  for (const auto& reader : readers) {
-    streamed.push_back(std::make_unique<StreamedBlocks>(
-        reader.get(), options.preparation.min_speed, options.block_samples));
+  std::vector<std::unique_ptr<LogChecks>> checks;
+  std::vector<const LogChecks*> checked;
+  for (size_t i = 0; i < readers.size(); ++i) {
+    checks.push_back(std::make_unique<LogChecks>(model, paths[i]));
+    checked.push_back(checks.back().get());
+    streamed.push_back(
+        std::make_unique<StreamedBlocks>(readers[i].get(),
+                                         checks.back().get(),
+                                         options.preparation.min_speed,
+                                         options.block_samples));
     pointers.push_back(streamed.back().get());
   }
   PlotSamples plot;
   IdentificationResult result =
       Estimate(pointers, model, base, options, &plot, progress);
+  for (const auto& c : checks) c->Finish();
+  RefuseRepeatedLogs(checked);
+  result.log_torque_noise = PooledTorqueNoise(checked, model.num_joints());
   for (size_t i = 0; i < result.logs.size(); ++i) {
     IDENT_THROW_UNLESS(result.logs[i].samples > 0,
                        paths[i],

@@ -61,6 +61,9 @@ struct IdentificationOptions {
   /// the other base parameters (Ceres, from the linear estimate), reported
   /// beside it. Needs the log in memory, without decimation.
   FrictionModel friction = FrictionModel::kLinear;
+  /// The logs as messages name them (their paths); "log 1", "log 2", ...
+  /// when empty.
+  std::vector<std::string> log_names;
 };
 
 /// The physically consistent estimate beside the unconstrained one.
@@ -120,6 +123,10 @@ struct IdentificationResult {
   /// for WLS).
   double condition_number = 0.0;
   Eigen::VectorXd joint_sigma;   // noise per joint from the OLS residuals
+  /// Per joint, the white noise the logs' own torques show against their
+  /// neighbours (LogChecks::TorqueNoise, pooled over the logs): residuals
+  /// far above it are model error, not noise.
+  Eigen::VectorXd log_torque_noise;
   /// Scale applied to sigma^2 (W^T W)^-1 for rows correlated by filtering
   /// or resampling (1 for rows as logged).
   double noise_variance_factor = 1.0;

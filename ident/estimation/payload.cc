@@ -7,6 +7,7 @@
 #include "ident/dynamics/regressor.h"
 #include "ident/estimation/consistent_fit.h"
 #include "ident/estimation/internal/payload_rows.h"
+#include "ident/logs/log_checks.h"
 #include "ident/support/error.h"
 
 namespace ident {
@@ -93,6 +94,13 @@ PayloadResult IdentifyPayload(const RobotModel& model,
                      "parameters (e.g. one written by --export-model), or "
                      "--unloaded LOG; got a model without parameters");
   if (unloaded) RequireTorques(*unloaded, "--unloaded log", n);
+  if (unloaded) {
+    CheckLogs(model, {&loaded, unloaded}, {"payload log", "--unloaded log"},
+              !options.preparation.derive_rates);
+  } else {
+    CheckLogs(model, {&loaded}, {"payload log"},
+              !options.preparation.derive_rates);
+  }
   const Matrix10d T = PayloadToLastLink(model);
   const Eigen::VectorXd pi =
       model.parameters() ? model.ToVector(*model.parameters())

@@ -118,6 +118,7 @@ struct DriveGainResult {
   double condition_number = 0.0;
   Eigen::Index loaded_samples = 0, unloaded_samples = 0;
   Eigen::VectorXd residual_rms;  // per joint [N m], of g u - W_b beta - ...
+  double relative_error = 0.0;   // |residual| / |g u| over both logs
 };
 
 /// Joint drive gains with the robot's base parameters and the payload's

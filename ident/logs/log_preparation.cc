@@ -264,6 +264,7 @@ PreparedLog PrepareWithMargin(JointLog log,
         ButterworthLowPass(options.order, parallel_cutoff, rate);
     out.noise_variance_factor =
         NoiseVarianceFactor(out.parallel_filter, options.decimation);
+    out.white_noise_gain = WhiteNoiseGain(out.parallel_filter);
   }
   for (Eigen::Index k = margin.samples; k < N - margin.samples;
        k += options.decimation) {
@@ -320,18 +321,28 @@ Eigen::MatrixXd ParallelFilteredRows(const PreparedLog& prepared,
   return out;
 }
 
-double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k) {
-  if (!filter) return 1.0;
-  // The impulse response, long enough for the slowest pole to die out.
+namespace {
+
+// The zero-phase impulse response, long enough for the slowest pole to die
+// out (unit DC gain).
+Eigen::VectorXd ZeroPhaseImpulseResponse(const LowPassFilter& filter) {
   Eigen::Index length = 1024;
   Eigen::VectorXd h;
   for (;; length *= 2) {
     Eigen::VectorXd impulse = Eigen::VectorXd::Zero(length);
     impulse(length / 2) = 1.0;
-    h = ZeroPhaseFilter(*filter, impulse);
+    h = ZeroPhaseFilter(filter, impulse);
     const double tail = h.head(length / 8).cwiseAbs().maxCoeff();
     if (tail < 1e-9 * h.cwiseAbs().maxCoeff() || length > (1 << 24)) break;
   }
+  return h;
+}
+
+}  // namespace
+
+double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k) {
+  if (!filter) return 1.0;
+  const Eigen::VectorXd h = ZeroPhaseImpulseResponse(*filter);
   auto R = [&h](Eigen::Index lag) {
     const Eigen::Index n = h.size() - lag;
     return n > 0 ? h.head(n).dot(h.tail(n)) : 0.0;
@@ -339,6 +350,10 @@ double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k) {
   double sum = R(0);
   for (Eigen::Index m = 1; m * k < h.size(); ++m) sum += 2.0 * R(m * k);
   return sum / R(0);
+}
+
+double WhiteNoiseGain(const std::optional<LowPassFilter>& filter) {
+  return filter ? ZeroPhaseImpulseResponse(*filter).squaredNorm() : 1.0;
 }
 
 Eigen::Index PreparedSegments::num_kept() const {

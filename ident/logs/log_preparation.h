@@ -86,7 +86,14 @@ struct PreparedLog {
   /// beta is scaled: rows of low-passed or interpolated torques are
   /// correlated, and sigma^2 (W^T W)^-1 alone would understate it.
   double noise_variance_factor = 1.0;
+  /// Pointwise variance of white torque noise in the kept rows over that
+  /// of the log (WhiteNoiseGain of the parallel filter).
+  double white_noise_gain = 1.0;
 };
+
+/// The variance of white noise through the zero-phase filter over its
+/// variance before (the impulse response's sum of squares); 1 without.
+double WhiteNoiseGain(const std::optional<LowPassFilter>& filter);
 
 /// For white noise through the zero-phase filter and kept every k-th
 /// sample: sum_m R(m k) / R(0), R the autocorrelation of the filter's

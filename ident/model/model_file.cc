@@ -44,6 +44,7 @@ JointLimits ReadLimits(const YamlFieldReader& r,
     }
     limits.q_min = q[0];
     limits.q_max = q[1];
+    limits.q_given = true;
   }
   auto positive = [&](const char* key, double* out) {
     if (!node[key]) return;

@@ -35,6 +35,9 @@ struct DhRow {
 struct JointLimits {
   double q_min = -M_PI;
   double q_max = M_PI;
+  /// Whether the model gave q_min and q_max (not the default range): only
+  /// given ones say what a logged position can be.
+  bool q_given = false;
   double qd_max = std::numeric_limits<double>::infinity();
   double qdd_max = std::numeric_limits<double>::infinity();
   double tau_max = std::numeric_limits<double>::infinity();

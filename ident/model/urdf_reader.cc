@@ -234,6 +234,7 @@ RobotDescription ReadUrdf(const std::string& path,
     if (uj.limits && uj.type != urdf::Joint::CONTINUOUS) {
       j.limits.q_min = uj.limits->lower;
       j.limits.q_max = uj.limits->upper;
+      j.limits.q_given = true;
     }
     if (uj.limits) {
       if (uj.limits->velocity > 0) j.limits.qd_max = uj.limits->velocity;

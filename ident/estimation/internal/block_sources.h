@@ -13,6 +13,7 @@
 #include "ident/estimation/internal/joint_factors.h"
 #include "ident/estimation/internal/two_lane_fold.h"
 #include "ident/logs/internal/computed_signal_filter.h"
+#include "ident/logs/log_checks.h"
 #include "ident/logs/log_preparation.h"
 #include "ident/logs/log_reader.h"
 #include "ident/model/robot_model.h"
@@ -158,8 +159,13 @@ class PreparedBlocks : public BlockSource, public RowSource {
 // the log's length (no filtering, rates taken from the log).
 class StreamedBlocks : public BlockSource {
  public:
-  StreamedBlocks(LogReader* reader, double min_speed, int block_samples)
+  // Every sample read passes `checks` first (units, fingerprint, noise).
+  StreamedBlocks(LogReader* reader,
+                 LogChecks* checks,
+                 double min_speed,
+                 int block_samples)
       : reader_(reader),
+        checks_(checks),
         min_speed_(min_speed),
         block_(std::max(1, block_samples)) {}
 
@@ -167,6 +173,7 @@ class StreamedBlocks : public BlockSource {
     JointLog& samples = block->samples;
     const Eigen::Index rows = reader_->ReadBlock(block_, &samples);
     if (rows == 0) return false;
+    checks_->Add(samples);
     block->rows_given = false;
     if (min_speed_ > 0) KeepMoving(&samples);
     return true;
@@ -197,6 +204,7 @@ class StreamedBlocks : public BlockSource {
   }
 
   LogReader* reader_;
+  LogChecks* checks_;
   double min_speed_;
   Eigen::Index block_;
 };
