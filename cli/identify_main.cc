@@ -36,6 +36,13 @@ int main(int argc, char** argv) {
                  "iv, didim (iv and didim need --reference)")
       ->check(CLI::IsMember(
           {"ols", "wls", "huber", "cauchy", "tukey", "tls", "iv", "didim"}));
+  app.add_option("--std",
+                 task.std_source,
+                 "standard deviations of ols and wls: white (residuals taken "
+                 "as uncorrelated: one pass), correlated (batch means of the "
+                 "residuals' scores: a second pass), auto (correlated where "
+                 "the residuals are)")
+      ->check(CLI::IsMember({"auto", "white", "correlated"}));
   app.add_option("--reference",
                  task.reference,
                  "iv, didim: the trajectory CSV the controller tracked")

@@ -53,6 +53,7 @@ add_library(ident
   estimation/payload.cc
   estimation/robust_fit.cc
   estimation/internal/joint_factors.cc
+  estimation/internal/correlated_std.cc
   estimation/internal/newey_west.cc
   estimation/internal/two_lane_fold.cc
 )

@@ -17,6 +17,7 @@ const KeywordTable<IdentifyTaskOptions>& IdentifyKeywords() {
       {"output", Keyword(IDENT_ID(output))},
       {"method", Word(IDENT_ID(method), {"ols", "wls", "huber", "cauchy",
                                          "tukey", "tls", "iv", "didim"})},
+      {"std", Word(IDENT_ID(std_source), {"auto", "white", "correlated"})},
       {"reference", Keyword(IDENT_ID(reference))},
       {"nominal", Keyword(IDENT_ID(nominal))},
       {"kp", Keyword(IDENT_ID(kp))},

@@ -108,7 +108,7 @@ namespace {
 
 // Residual RMS over the noise the log's torques show, above which the
 // summary says the model does not explain the log.
-constexpr double kUnexplainedResidual = 3.0;
+constexpr double kUnexplainedResidual = 1.5;
 
 // What preparation did to one log's clock and segments.
 nlohmann::json PreparationJson(const LogFigures& log) {
@@ -218,17 +218,39 @@ nlohmann::json IdentificationReport(
         combination[r.base.standard_names[p]] = r.base.K(k, p);
     }
     const double value = r.beta(k), std = r.beta_std(k);
-    list.push_back(
-        {{"name", r.base.standard_names[r.base.independent[k]] + "R"},
-         {"expression", r.base.combinations[k]},
-         {"combination", combination},
-         {"value", value},
-         {"std", std},
-         {"std_percent",
-          value != 0.0 ? nlohmann::json(100.0 * std / std::abs(value))
-                       : nlohmann::json(nullptr)}});
+    nlohmann::json parameter = {
+        {"name", r.base.standard_names[r.base.independent[k]] + "R"},
+        {"expression", r.base.combinations[k]},
+        {"combination", combination},
+        {"value", value},
+        {"std", std},
+        {"std_percent",
+         value != 0.0 ? nlohmann::json(100.0 * std / std::abs(value))
+                      : nlohmann::json(nullptr)}};
+    if (r.correlation) {
+      parameter["std_white"] = r.correlation->white_std(k);
+      parameter["std_correlated"] = r.correlation->beta_std(k);
+    }
+    list.push_back(parameter);
   }
   j["base_parameters"] = list;
+  if (r.correlation) {
+    // Which std the estimate reports, and why: the residuals' own
+    // correlation in time.
+    const ResidualCorrelation& c = *r.correlation;
+    j["residual_correlation"] = {
+        {"lag1", ToJson(c.lag1)},
+        {"effective_samples", ToJson(c.effective_samples)},
+        {"batch_samples", c.batch},
+        {"variance_ratio", c.variance_ratio},
+        {"std_used", c.used ? "correlated" : "white"},
+        {"std_source",
+         c.used ? "batch means of the scores W_b^T e over blocks of "
+                  "batch_samples samples (long-run covariance of the "
+                  "residuals)"
+                : "sigma^2 (W_b^T W_b)^-1, residuals taken as "
+                  "uncorrelated (scaled by noise_variance_factor)"}};
+  }
   if (r.log_torque_noise.size() == r.residual_rms.size() &&
       r.log_torque_noise.size() > 0) {
     // Residuals far above the noise the torques show against their
@@ -341,6 +363,23 @@ std::string IdentificationSummary(const nlohmann::json& j) {
   for (const auto& v : j["residual_rms"])
     out << " " << FormatNumber("%.4g", v.get<double>());
   out << "\n";
+  if (j.contains("residual_correlation")) {
+    const nlohmann::json& c = j["residual_correlation"];
+    double lag1 = 0.0, effective = 1e300;
+    for (const auto& v : c["lag1"]) lag1 = std::max(lag1, v.get<double>());
+    for (const auto& v : c["effective_samples"]) {
+      effective = std::min(effective, v.get<double>());
+    }
+    const double samples = j["samples"].get<double>();
+    out << "std: " << c["std_used"].get<std::string>()
+        << " (residuals' lag-1 autocorrelation up to "
+        << FormatNumber("%.2f", lag1) << ", effective samples "
+        << FormatNumber("%.3g", 100.0 * std::min(effective, samples) / samples)
+        << " % of " << j["samples"].get<long>()
+        << "; batch means over " << c["batch_samples"].get<long>()
+        << " samples give " << FormatNumber("%.3g", c["variance_ratio"].get<double>())
+        << " times the white-noise variance)\n";
+  }
   if (j.contains("residual_over_log_noise")) {
     double worst = 0.0;
     size_t joint = 0;

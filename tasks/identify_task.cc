@@ -51,6 +51,10 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
                     : method == "tukey"  ? RobustLoss::kTukey
                                          : RobustLoss::kNone;
   estimation.log_names = options.logs;
+  estimation.std_source = options.std_source == "white" ? StdSource::kWhite
+                          : options.std_source == "correlated"
+                              ? StdSource::kCorrelated
+                              : StdSource::kAuto;
   estimation.robust_scale = Eigen::Map<const Eigen::VectorXd>(
       options.robust_scale.data(), options.robust_scale.size());
   const std::string& export_model = options.export_model;
@@ -204,6 +208,11 @@ std::string UsageProblem(const IdentifyTaskOptions& o) {
        "--bootstrap-block: has no effect without --bootstrap"},
       {o.Given("--prior-weight") && !consistent,
        "--prior-weight: has no effect without --physically-consistent"},
+      {o.Given("--std") &&
+           (robust || IsClosedLoop(method) || o.payload ||
+            o.Given("--known-payload-mass")),
+       "--std: has no effect but with --method ols or wls of the robot's "
+       "parameters"},
       {o.Given("--robust-scale") && !robust,
        "--robust-scale: has no effect without --method huber, cauchy or "
        "tukey"},

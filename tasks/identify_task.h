@@ -27,6 +27,7 @@ struct IdentifyTaskOptions {
   std::string output;  // report folder; "": none written (the CLI's
                        // default is <log stem>_identification)
   std::string method = "wls";  // ols wls huber cauchy tukey tls iv didim
+  std::string std_source = "auto";  // auto white correlated (--std)
   std::string validate;        // a second log whose torques are predicted
   /// Preparation (--cutoff, --order, --derive, --decimate, --margin,
   /// --min-speed, --torque-cutoff, --resample-rate, --max-gap), the

@@ -341,5 +341,161 @@ TEST(FilterEdges, DocumentedFilterOptionsGiveErrorsWithinTheirSigma) {
   EXPECT_GT(without, 1.5);
 }
 
+// Mean z^2 of the estimate against the truth over logs, with the std the
+// result reports and with the white-noise one.
+struct ZSquares {
+  double reported = 0.0, white = 0.0;
+  int correlated_used = 0;
+};
+
+ZSquares OverLogs(const RobotModel& model,
+                  const std::vector<JointLog>& logs,
+                  const IdentificationOptions& options) {
+  ZSquares out;
+  int count = 0;
+  for (const JointLog& log : logs) {
+    const IdentificationResult r = Identify(model, log, options);
+    EXPECT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
+    EXPECT_TRUE(r.correlation.has_value());
+    const Eigen::VectorXd error = r.beta - TrueBase(model, r.base);
+    out.reported += error.cwiseQuotient(r.beta_std).squaredNorm();
+    out.white += error.cwiseQuotient(r.correlation->white_std).squaredNorm();
+    out.correlated_used += r.correlation->used;
+    count += static_cast<int>(error.size());
+  }
+  out.reported /= count;
+  out.white /= count;
+  return out;
+}
+
+// Torque noise correlated in time (AR(1), rho = 0.9, as a drive's current
+// loop or a filter leaves it): the white-noise std are about four times
+// too small; the reported ones, from the residuals' correlation, hold. On
+// white noise both agree and the white ones are reported.
+TEST(CorrelatedResiduals, StdHoldForAutoregressiveTorqueNoise) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  const int n = model.num_joints();
+  std::vector<JointLog> colored, white;
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    const JointLog trajectory =
+        testing::FourierTrajectory(model, 40.0, 100.0, 5, 100 + seed);
+    SimulationOptions sim_options;
+    sim_options.seed = seed;
+    const SimulatedLog sim = SimulateMeasurements(
+        model, *model.parameters(), trajectory, sim_options, {});
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> normal;
+    const double rho = 0.9, sigma = 0.5;
+    JointLog log = sim.truth;
+    JointLog plain = sim.truth;
+    Eigen::VectorXd state(n);
+    for (int j = 0; j < n; ++j) state(j) = sigma * normal(rng);
+    for (Eigen::Index k = 0; k < log.num_samples(); ++k) {
+      for (int j = 0; j < n; ++j) {
+        state(j) = rho * state(j) +
+                   std::sqrt(1 - rho * rho) * sigma * normal(rng);
+        log.tau(k, j) += state(j);
+        plain.tau(k, j) += sigma * normal(rng);
+      }
+    }
+    colored.push_back(log);
+    white.push_back(plain);
+  }
+  const ZSquares ar1 = OverLogs(model, colored, {});
+  std::printf("AR(1) 0.9: mean z^2 %.3f reported, %.3f white (%d of 10 "
+              "correlated)\n", ar1.reported, ar1.white, ar1.correlated_used);
+  EXPECT_EQ(ar1.correlated_used, 10);
+  EXPECT_GT(ar1.reported, 0.7);
+  EXPECT_LT(ar1.reported, 1.4);
+  EXPECT_GT(ar1.white, 5.0);
+  const ZSquares plain = OverLogs(model, white, {});
+  std::printf("white: mean z^2 %.3f reported, %.3f white (%d of 10 "
+              "correlated)\n", plain.reported, plain.white,
+              plain.correlated_used);
+  EXPECT_EQ(plain.correlated_used, 0);
+  EXPECT_NEAR(plain.reported, plain.white, 1e-12);
+  EXPECT_GT(plain.reported, 0.7);
+  EXPECT_LT(plain.reported, 1.4);
+  IdentificationOptions correlated;
+  correlated.std_source = StdSource::kCorrelated;
+  const ZSquares forced = OverLogs(model, white, correlated);
+  std::printf("white, correlated std: mean z^2 %.3f\n", forced.reported);
+  // The two std agree on white noise: within 5 % (10 % in variance).
+  EXPECT_NEAR(forced.reported / plain.white, 1.0, 0.1);
+}
+
+// A motion that never repeats: per joint a sum of sines of incommensurate
+// frequencies (0.05 to 0.5 Hz), scaled into a quarter of its range.
+JointLog AperiodicTrajectory(const RobotModel& model,
+                             double seconds,
+                             double rate_hz,
+                             std::uint32_t seed) {
+  JointLog t = testing::FourierTrajectory(model, seconds, rate_hz, 1, seed);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> frequency(0.05, 0.5), phase(0, 6.3);
+  for (int i = 0; i < model.num_joints(); ++i) {
+    const JointLimits& lim = model.joint(i).limits;
+    const double amplitude = 0.25 * (lim.q_max - lim.q_min) / 4;
+    const double mid = 0.5 * (lim.q_max + lim.q_min);
+    t.q.col(i).setConstant(mid);
+    t.qd.col(i).setZero();
+    t.qdd.col(i).setZero();
+    for (int l = 0; l < 4; ++l) {
+      const double w = 2 * M_PI * frequency(rng), p = phase(rng);
+      for (Eigen::Index k = 0; k < t.num_samples(); ++k) {
+        const double x = w * t.t(k) + p;
+        t.q(k, i) += amplitude * std::sin(x);
+        t.qd(k, i) += amplitude * w * std::cos(x);
+        t.qdd(k, i) -= amplitude * w * w * std::sin(x);
+      }
+    }
+  }
+  return t;
+}
+
+// A log the model does not explain by 5 %: a torque ripple of each drive
+// (cogging: 5 % of the joint's torque RMS, 24 periods a turn, its phase
+// set by where the drive was assembled: one per log) that the model leaves
+// in the residuals, correlated along the motion. Over logs of motions that
+// do not repeat, the white-noise std understate the errors; the reported
+// ones hold. (A periodic excitation repeats the same model error every
+// period: no std from one log can see it; the summary's model-error line
+// does.)
+TEST(CorrelatedResiduals, StdHoldForUnmodelledTorqueRipple) {
+  const RobotModel model = testing::LoadDataset("puma560");
+  const int n = model.num_joints();
+  std::vector<JointLog> logs;
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(n, 0.5);
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    const JointLog trajectory =
+        AperiodicTrajectory(model, 200.0, 100.0, 200 + seed);
+    SimulationOptions sim_options;
+    sim_options.seed = seed;
+    JointLog log = SimulateMeasurements(
+                       model, *model.parameters(), trajectory, sim_options,
+                       noise)
+                       .log;
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> phase(0.0, 2 * M_PI);
+    for (int j = 0; j < n; ++j) {
+      const double rms =
+          std::sqrt(log.tau.col(j).squaredNorm() / log.num_samples());
+      const double assembled = phase(rng);
+      for (Eigen::Index k = 0; k < log.num_samples(); ++k) {
+        log.tau(k, j) += 0.05 * rms * std::sin(24 * log.q(k, j) + assembled);
+      }
+    }
+    logs.push_back(log);
+  }
+  const ZSquares z = OverLogs(model, logs, {});
+  EXPECT_EQ(z.correlated_used, 10);
+  EXPECT_GT(z.white, 2.0);
+  std::printf("ripple: mean z^2 %.3f reported, %.3f white (%d of 10 "
+              "correlated)\n", z.reported, z.white, z.correlated_used);
+  EXPECT_GT(z.reported, 0.7);
+  EXPECT_LT(z.reported, 1.4);
+}
+
 }  // namespace
 }  // namespace ident

@@ -8,6 +8,7 @@
 
 #include "ident/dynamics/regressor.h"
 #include "ident/estimation/internal/block_sources.h"
+#include "ident/estimation/internal/correlated_std.h"
 #include "ident/estimation/internal/joint_factors.h"
 #include "ident/estimation/internal/two_lane_fold.h"
 #include "ident/logs/internal/computed_signal_filter.h"
@@ -27,6 +28,49 @@ using internal::PreparedBlocks;
 using internal::RowSource;
 using internal::SampleRegressor;
 using internal::StreamedBlocks;
+using internal::StreamedRows;
+
+// Sources of the same rows in the same order, for a second pass (the
+// callable owns them).
+using RowSources = std::function<std::vector<RowSource*>()>;
+
+// Samples a block of the streamed second pass (a thread reads each).
+constexpr int kSecondPassBlock = 1024;
+
+// Above this median ratio of variances the residuals count as correlated.
+constexpr double kCorrelatedVarianceRatio = 1.5;
+
+// The residuals' correlation from a second pass, and the std it gives.
+ResidualCorrelation CorrelationOfResiduals(const RowSources& rows_again,
+                                           const LeastSquaresSolution& fit,
+                                           const Eigen::VectorXd& weight,
+                                           const Eigen::VectorXd& white_std,
+                                           StdSource source,
+                                           int n) {
+  const internal::CorrelatedStd c = internal::EstimateCorrelatedStd(
+      rows_again(), fit.x, weight, fit.inverse_normal_matrix, n);
+  ResidualCorrelation out;
+  out.lag1 = c.lag1;
+  out.effective_samples = c.effective_samples;
+  out.beta_std = c.beta_std;
+  out.white_std = white_std;
+  out.batch = c.batch;
+  std::vector<double> ratios;
+  for (Eigen::Index k = 0; k < white_std.size(); ++k) {
+    if (white_std(k) > 0) {
+      ratios.push_back(std::pow(c.beta_std(k) / white_std(k), 2));
+    }
+  }
+  if (!ratios.empty()) {
+    std::nth_element(
+        ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+    out.variance_ratio = ratios[ratios.size() / 2];
+  }
+  out.used = source == StdSource::kCorrelated ||
+             (source == StdSource::kAuto &&
+              out.variance_ratio > kCorrelatedVarianceRatio);
+  return out;
+}
 
 
 // The estimate from the joint factors of every log.
@@ -46,7 +90,8 @@ IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
                               const BaseParameters& base,
                               const IdentificationOptions& options,
                               PlotSamples* plot,
-                              const ProgressCallback& progress = {}) {
+                              const ProgressCallback& progress = {},
+                              const RowSources& rows_again = {}) {
   const int n = model.num_joints();
   IdentificationResult result;
   result.method = options.method;
@@ -101,6 +146,7 @@ IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
   // Per-joint noise from the OLS residuals: sigma_j^2 = |rho_j|^2 / (N - r/n).
   const double dof = std::max(1.0, result.samples - static_cast<double>(r) / n);
   result.joint_sigma = (residual_squares(solution.x) / dof).cwiseSqrt();
+  Eigen::VectorXd weight = Eigen::VectorXd::Ones(n);
   if (options.method == EstimationMethod::kWls) {
     // An exact fit (noise-free data) leaves sigma_j = 0: floor it at the
     // round-off of the torques so that the weights stay finite.
@@ -108,10 +154,8 @@ IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
         std::sqrt(tau_squared.sum() / (result.samples * n));
     const Eigen::VectorXd floor =
         Eigen::VectorXd::Constant(n, 1e-14 * tau_rms + 1e-300);
-    solution = SolveFactors(logs,
-                            r,
-                            result.joint_sigma.cwiseMax(floor).cwiseInverse(),
-                            options.rank_tolerance);
+    weight = result.joint_sigma.cwiseMax(floor).cwiseInverse();
+    solution = SolveFactors(logs, r, weight, options.rank_tolerance);
     if (!usable(solution)) return result;
   }
   result.beta = solution.x;
@@ -120,6 +164,17 @@ IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
   result.beta_std = (result.noise_variance_factor * solution.residual_variance *
                      solution.inverse_normal_matrix.diagonal())
                         .cwiseSqrt();
+  if (options.std_source != StdSource::kWhite && rows_again) {
+    result.correlation = CorrelationOfResiduals(rows_again,
+                                                solution,
+                                                weight,
+                                                result.beta_std,
+                                                options.std_source,
+                                                n);
+    if (result.correlation->used) {
+      result.beta_std = result.correlation->beta_std;
+    }
+  }
   const ResidualFigures figures = FiguresFromResidualSquares(
       residual_squares(result.beta), tau_squared.sum(), result.samples);
   result.residual_rms = figures.rms;
@@ -251,6 +306,15 @@ Eigen::VectorXd PooledTorqueNoise(const std::vector<const LogChecks*>& checks,
 
 }  // namespace
 
+const char* StdSourceName(StdSource source) {
+  switch (source) {
+    case StdSource::kAuto: return "auto";
+    case StdSource::kWhite: return "white";
+    case StdSource::kCorrelated: return "correlated";
+  }
+  return "?";
+}
+
 const char* EstimationMethodName(EstimationMethod method) {
   switch (method) {
     case EstimationMethod::kOls: return "ols";
@@ -351,7 +415,18 @@ IdentificationResult Identify(const RobotModel& model,
   for (const auto& blocks : first_pass) first.push_back(blocks.get());
   if (options.loss == RobustLoss::kNone && !options.physically_consistent &&
       options.friction == FrictionModel::kLinear) {
-    return with_preparation(Estimate(first, model, base, options, &plot));
+    // The first pass's sources again: a single segment's filtered rows are
+    // not filtered (nor held) twice.
+    const RowSources rows_again = [&] {
+      std::vector<RowSource*> rows;
+      for (const auto& blocks : first_pass) {
+        blocks->Rewind();
+        rows.push_back(blocks.get());
+      }
+      return rows;
+    };
+    return with_preparation(
+        Estimate(first, model, base, options, &plot, {}, rows_again));
   }
   // Robust: from the OLS estimate (which also checks the rank), over the
   // whole W_b and tau.
@@ -519,9 +594,23 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
                                          options.block_samples));
     pointers.push_back(streamed.back().get());
   }
+  std::vector<std::unique_ptr<StreamedRows>> read_again;
+  const RowSources rows_again = [&] {
+    std::vector<RowSource*> rows;
+    for (const std::string& path : paths) {
+      read_again.push_back(std::make_unique<StreamedRows>(model,
+                                                    base,
+                                                    path,
+                                                    format,
+                                                    options.preparation.min_speed,
+                                                    kSecondPassBlock));
+      rows.push_back(read_again.back().get());
+    }
+    return rows;
+  };
   PlotSamples plot;
-  IdentificationResult result =
-      Estimate(pointers, model, base, options, &plot, progress);
+  IdentificationResult result = Estimate(
+      pointers, model, base, options, &plot, progress, rows_again);
   for (const auto& c : checks) c->Finish();
   RefuseRepeatedLogs(checked);
   result.log_torque_noise = PooledTorqueNoise(checked, model.num_joints());

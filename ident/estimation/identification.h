@@ -38,6 +38,14 @@ struct EstimatorSummary {
   double residual_correlation_factor = 1.0;
 };
 
+/// Which standard deviations of the linear estimate are reported: those
+/// of white residuals (sigma^2 (W^T W)^-1, scaled for what filtering and
+/// resampling correlate), those that account for the residuals'
+/// correlation in time (batch means of the scores, a second pass over the
+/// rows), or (kAuto) the second where the residuals are correlated.
+enum class StdSource { kAuto, kWhite, kCorrelated };
+const char* StdSourceName(StdSource source);
+
 struct IdentificationOptions {
   EstimationMethod method = EstimationMethod::kWls;
   PreparationOptions preparation;
@@ -61,6 +69,7 @@ struct IdentificationOptions {
   /// the other base parameters (Ceres, from the linear estimate), reported
   /// beside it. Needs the log in memory, without decimation.
   FrictionModel friction = FrictionModel::kLinear;
+  StdSource std_source = StdSource::kAuto;
   /// The logs as messages name them (their paths); "log 1", "log 2", ...
   /// when empty.
   std::vector<std::string> log_names;
@@ -108,6 +117,22 @@ struct LogFigures {
   EdgeTransients transients;
 };
 
+/// What the residuals of the linear estimate say of their correlation in
+/// time (a second pass over the rows with the estimate).
+struct ResidualCorrelation {
+  /// Per joint: lag-1 autocorrelation, and the samples worth as much as
+  /// independent ones (N gamma_0 / long-run variance).
+  Eigen::VectorXd lag1, effective_samples;
+  /// Per base parameter: the std from the long-run covariance of the
+  /// scores (batch means over `batch` samples), and the white-noise one.
+  Eigen::VectorXd beta_std, white_std;
+  Eigen::Index batch = 0;
+  /// Median over the parameters of (beta_std / white_std)^2.
+  double variance_ratio = 1.0;
+  /// Whether IdentificationResult::beta_std is beta_std (else white_std).
+  bool used = false;
+};
+
 /// The outcome of identifying a log.
 struct IdentificationResult {
   TerminationType termination_type = TerminationType::kConverged;
@@ -127,6 +152,8 @@ struct IdentificationResult {
   /// neighbours (LogChecks::TorqueNoise, pooled over the logs): residuals
   /// far above it are model error, not noise.
   Eigen::VectorXd log_torque_noise;
+  /// Set unless StdSource::kWhite (and for the linear estimate only).
+  std::optional<ResidualCorrelation> correlation;
   /// Scale applied to sigma^2 (W^T W)^-1 for rows correlated by filtering
   /// or resampling (1 for rows as logged).
   double noise_variance_factor = 1.0;

@@ -5,11 +5,13 @@
 // block by block, and the evenly spaced samples kept for the plots. Only
 // identification.cc includes this.
 #include <Eigen/Core>
+#include <future>
 #include <memory>
 #include <vector>
 
 #include "ident/dynamics/regressor.h"
 #include "ident/estimation/base_parameters.h"
+#include "ident/estimation/identification.h"
 #include "ident/estimation/internal/joint_factors.h"
 #include "ident/estimation/internal/two_lane_fold.h"
 #include "ident/logs/internal/computed_signal_filter.h"
@@ -62,13 +64,19 @@ class PreparedBlocks : public BlockSource, public RowSource {
     return rows > 0 ? weighted / static_cast<double>(rows) : 1.0;
   }
 
+  // Back to the first sample, for another pass; a segment's filtered rows
+  // are kept when it is the only one (they are not filtered twice).
+  void Rewind() {
+    segment_ = 0;
+    next_ = 0;
+  }
+
   bool Next(FoldBlock* block) override {
     while (segment_ < prepared_.segments.size() &&
            next_ >= static_cast<Eigen::Index>(
                         prepared_.segments[segment_].kept.size())) {
       ++segment_;
       next_ = 0;
-      is_filtered_ = false;
     }
     if (segment_ >= prepared_.segments.size()) return false;
     const PreparedLog& segment = prepared_.segments[segment_];
@@ -82,7 +90,7 @@ class PreparedBlocks : public BlockSource, public RowSource {
     for (Eigen::Index c = 0; c < count; ++c) samples.t(c) = log.t(kept[c]);
     block->rows_given = segment.parallel_filter.has_value();
     if (block->rows_given) {
-      if (!is_filtered_) FilterSegment(segment);
+      if (filtered_segment_ != segment_) FilterSegment(segment);
       block->packed = filtered_.middleRows(next_, count);
     } else {
       samples.q.resize(count, n);
@@ -139,7 +147,7 @@ class PreparedBlocks : public BlockSource, public RowSource {
                                         layout_.width(),
                                         packed_rows,
                                         segment.kept);
-    is_filtered_ = true;
+    filtered_segment_ = segment_;
   }
 
   const RobotModel& model_;
@@ -150,7 +158,8 @@ class PreparedBlocks : public BlockSource, public RowSource {
   SampleRegressor regressor_, second_regressor_;
   FoldBlock block_rows_;  // the block Next(A, b, t) turns into rows
   RowMajorMatrix filtered_;  // the kept samples' packed rows, filtered
-  bool is_filtered_ = false;
+  // The segment whose rows filtered_ holds (none: past the last).
+  size_t filtered_segment_ = static_cast<size_t>(-1);
   size_t segment_ = 0;
   Eigen::Index next_ = 0;
 };
@@ -159,7 +168,8 @@ class PreparedBlocks : public BlockSource, public RowSource {
 // the log's length (no filtering, rates taken from the log).
 class StreamedBlocks : public BlockSource {
  public:
-  // Every sample read passes `checks` first (units, fingerprint, noise).
+  // Every sample read passes `checks` first (units, fingerprint, noise;
+  // none: nullptr).
   StreamedBlocks(LogReader* reader,
                  LogChecks* checks,
                  double min_speed,
@@ -173,7 +183,7 @@ class StreamedBlocks : public BlockSource {
     JointLog& samples = block->samples;
     const Eigen::Index rows = reader_->ReadBlock(block_, &samples);
     if (rows == 0) return false;
-    checks_->Add(samples);
+    if (checks_) checks_->Add(samples);
     block->rows_given = false;
     if (min_speed_ > 0) KeepMoving(&samples);
     return true;
@@ -207,6 +217,59 @@ class StreamedBlocks : public BlockSource {
   LogChecks* checks_;
   double min_speed_;
   Eigen::Index block_;
+};
+
+// A log file read again for the rows of its samples (a second pass, with
+// the estimate: the residuals' correlation). The next block is parsed on
+// another thread while this one's rows are built.
+class StreamedRows : public RowSource {
+ public:
+  StreamedRows(const RobotModel& model,
+               const BaseParameters& base,
+               const std::string& path,
+               const LogFormat& format,
+               double min_speed,
+               int block_samples)
+      : reader_(path, model, format),
+        blocks_(&reader_, nullptr, min_speed, block_samples),
+        regressor_(model, base),
+        n_(model.num_joints()),
+        rank_(base.rank) {
+    ReadAhead();
+  }
+
+  ~StreamedRows() override {
+    if (ahead_.valid()) ahead_.wait();
+  }
+
+  bool Next(RowBlock* A, Eigen::VectorXd* b, Eigen::VectorXd* t) override {
+    if (!ahead_.valid() || !ahead_.get()) return false;
+    std::swap(block_, spare_);
+    ReadAhead();
+    const JointLog& samples = block_.samples;
+    const Eigen::Index count = samples.t.size();
+    A->resize(count * n_, rank_);
+    b->resize(count * n_);
+    for (Eigen::Index c = 0; c < count; ++c) {
+      regressor_.WriteBaseRows(samples, c, c, A, b);
+    }
+    *t = samples.t;
+    return true;
+  }
+
+ private:
+  void ReadAhead() {
+    ahead_ = std::async(std::launch::async,
+                        [this] { return blocks_.Next(&spare_); });
+  }
+
+  LogReader reader_;
+  StreamedBlocks blocks_;
+  SampleRegressor regressor_;
+  FoldBlock block_, spare_;  // rows built from block_, spare_ being read
+  std::future<bool> ahead_;
+  int n_;
+  int rank_;
 };
 
 // Keeps about 1000 evenly spaced samples of an unknown-length stream: every

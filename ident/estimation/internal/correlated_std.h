@@ -1,0 +1,41 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "ident/estimation/internal/block_sources.h"
+
+namespace ident {
+namespace internal {
+
+// What the residuals of a linear estimate say of their correlation in
+// time, and the standard deviations that account for it.
+struct CorrelatedStd {
+  // Per joint: the lag-1 autocorrelation of the residuals, and the samples
+  // that carry as much information as independent ones would
+  // (N gamma_0 / long-run variance).
+  Eigen::VectorXd lag1, effective_samples;
+  // Per base parameter: sqrt of diag(P Omega P), Omega the long-run
+  // covariance of the scores W_b^T e by batch means (two offset grids of
+  // batches of `batch` samples).
+  Eigen::VectorXd beta_std;
+  Eigen::Index batch = 0;
+  Eigen::Index samples = 0;
+};
+
+// One pass over `sources` (the rows the estimate was fitted to, in time
+// order) with the estimate `beta` of rows weighted per joint by `weight`,
+// whose weighted normal matrix has the inverse `P`. The batch length, on
+// a ladder of 8 x 4^i with at least 20 batches: Andrews' AR(1) rule from
+// the largest lag-1 autocorrelation of the joints, 2 x 1.1447 (alpha
+// N)^(1/3), then longer while the median variance still grows by 20 % a
+// level (a slow component, model error, under white noise).
+CorrelatedStd EstimateCorrelatedStd(const std::vector<RowSource*>& sources,
+                                    const Eigen::VectorXd& beta,
+                                    const Eigen::VectorXd& weight,
+                                    const Eigen::MatrixXd& P,
+                                    int n);
+
+}  // namespace internal
+}  // namespace ident
