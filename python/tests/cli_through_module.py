@@ -1,7 +1,10 @@
 """Runs a command line of identify, excite, simulate or robot through the
 Python module and compares what the module gives with what the CLI just
 wrote or printed: reports and JSON number by number to 1e-12 (relative,
-with an absolute floor of 1e-12), CSV files byte for byte.
+with an absolute floor of 1e-12), CSV files byte for byte. For identify,
+also that the options which only add outputs (a report folder, an
+exported model, the consistent fit beside the linear one) leave the
+linear estimate's values and std as they are, to 1e-12.
 
 scripts/check_docs.sh puts shims named like the executables first on PATH:
 each runs the real executable, keeps what it printed, and then calls this,
@@ -16,6 +19,7 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 
 import ident
 
@@ -106,6 +110,27 @@ def beside(path, suffix):
     return f"{stem}.module{suffix}{ext}"
 
 
+def same_estimate(ours, theirs, where):
+    """The linear estimate's base parameters: values and std to 1e-12."""
+    compare([(p["value"], p["std"]) for p in ours["base_parameters"]],
+            [(p["value"], p["std"]) for p in theirs["base_parameters"]],
+            where)
+
+
+# Options that only add outputs (or a fit beside the linear one): the linear
+# estimate must not move with them.
+def output_variants(keywords, folder):
+    if (keywords.get("method", "wls") not in ("ols", "wls") or
+            any(k in keywords for k in ("payload", "known_payload_mass",
+                                        "friction", "export_model",
+                                        "export_urdf",
+                                        "physically_consistent"))):
+        return []
+    return [{"output": os.path.join(folder, "report")},
+            {"export_model": os.path.join(folder, "exported.yaml")},
+            {"physically_consistent": True}]
+
+
 def identify(executable, printed, args):
     logs, keywords = to_keywords(executable, args)
     keywords.pop("json", None)
@@ -115,7 +140,12 @@ def identify(executable, printed, args):
         output = os.path.splitext(logs[0])[0] + "_identification"
     with open(os.path.join(output, "report.json")) as f:
         cli = json.load(f)
-    compare(ident.identify(model, logs, **keywords), cli, "report")
+    report = ident.identify(model, logs, **keywords)
+    compare(report, cli, "report")
+    with tempfile.TemporaryDirectory() as folder:
+        for variant in output_variants(keywords, folder):
+            same_estimate(ident.identify(model, logs, **keywords, **variant),
+                          report, f"with {sorted(variant)}")
 
 
 def excite(executable, printed, args):
