@@ -86,6 +86,8 @@ int main(int argc, char** argv) {
   app.add_flag("--ignore-torque-limits",
                task.ignore_torque_limits,
                "do not keep the torque limits during the design");
+  app.add_option("--root", task.root, "URDF root link (default: its root)");
+  app.add_option("--tip", task.tip, "URDF tip link (default: its single leaf)");
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }

@@ -82,6 +82,8 @@ int main(int argc, char** argv) {
                  "log motor currents i1..in = tau_motor / k instead of "
                  "torques [N m/A per joint]")
       ->delimiter(',');
+  app.add_option("--root", task.root, "URDF root link (default: its root)");
+  app.add_option("--tip", task.tip, "URDF tip link (default: its single leaf)");
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }

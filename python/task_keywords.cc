@@ -19,6 +19,8 @@ const KeywordTable<IdentifyTaskOptions>& IdentifyKeywords() {
                                          "tukey", "tls", "iv", "didim"})},
       {"std", Word(IDENT_ID(std_source), {"auto", "white", "correlated"})},
       {"reference", Keyword(IDENT_ID(reference))},
+      {"root", Keyword(IDENT_ID(root))},
+      {"tip", Keyword(IDENT_ID(tip))},
       {"nominal", Keyword(IDENT_ID(nominal))},
       {"kp", Keyword(IDENT_ID(kp))},
       {"kd", Keyword(IDENT_ID(kd))},
@@ -99,6 +101,8 @@ const KeywordTable<ExciteTaskOptions>& ExciteKeywords() {
       {"workspace_from_link", Keyword(IDENT_EX(design.workspace.first_link))},
       {"clearance", Keyword(IDENT_EX(design.workspace_clearance))},
       {"self_collision", Keyword(IDENT_EX(self_collision))},
+      {"root", Keyword(IDENT_EX(root))},
+      {"tip", Keyword(IDENT_EX(tip))},
       {"link_distance", Keyword(IDENT_EX(link_distance))},
       {"torque_margin", Keyword(IDENT_EX(design.torque_margin))},
       {"html", Keyword(IDENT_EX(html))},
@@ -110,6 +114,8 @@ const KeywordTable<ExciteTaskOptions>& ExciteKeywords() {
 const KeywordTable<SimulateTaskOptions>& SimulateKeywords() {
   static const KeywordTable<SimulateTaskOptions> keywords = {
       {"output", Keyword(IDENT_SIM(output))},
+      {"root", Keyword(IDENT_SIM(root))},
+      {"tip", Keyword(IDENT_SIM(tip))},
       {"closed_loop", Keyword(IDENT_SIM(simulation.closed_loop))},
       {"kp", Keyword(IDENT_SIM(kp))},
       {"kd", Keyword(IDENT_SIM(kd))},

@@ -77,12 +77,38 @@ nlohmann::json ToJson(const Eigen::VectorXd& v) {
   return out;
 }
 
+namespace {
+
+// The URDF chain a model was read as: from which link to which, through
+// which joints.
+nlohmann::json ChainJson(const RobotModel& model) {
+  nlohmann::json joints = nlohmann::json::array();
+  for (const Joint& j : model.joints()) joints.push_back(j.name);
+  return {{"root", model.root_link()},
+          {"tip", model.tip_link()},
+          {"joints", joints}};
+}
+
+std::string ChainLine(const nlohmann::json& r) {
+  if (!r.contains("chain")) return "";
+  std::string joints;
+  for (const auto& j : r["chain"]["joints"]) {
+    joints += (joints.empty() ? "" : ", ") + j.get<std::string>();
+  }
+  return "chain " + r["chain"]["root"].get<std::string>() + " -> " +
+         r["chain"]["tip"].get<std::string>() + " (--root, --tip): " +
+         joints + "\n";
+}
+
+}  // namespace
+
 nlohmann::json InspectRobot(const RobotModel& model, const RobotState& s) {
   CheckState(model, s.q, s.qd, s.qdd);
   const int n = model.num_joints();
   nlohmann::json r;
   r["model"] = model.name();
   r["num_joints"] = n;
+  if (!model.root_link().empty()) r["chain"] = ChainJson(model);
   r["state"] = {
       {"q", ToJson(s.q)}, {"qd", ToJson(s.qd)}, {"qdd", ToJson(s.qdd)}};
 
@@ -184,7 +210,8 @@ std::string FormatRobotInspection(const nlohmann::json& r) {
   std::ostringstream out;
   out << "model " << r["model"].get<std::string>() << ": "
       << r["num_joints"].get<int>() << " joints, DH "
-      << r["dh_convention"].get<std::string>() << "\n";
+      << r["dh_convention"].get<std::string>() << "\n"
+      << ChainLine(r);
   out << "state q = " << FormatVector(r["state"]["q"])
       << "  qd = " << FormatVector(r["state"]["qd"])
       << "  qdd = " << FormatVector(r["state"]["qdd"]) << "\n\n";
@@ -281,6 +308,7 @@ nlohmann::json DescribeBaseParameters(const RobotModel& model,
                                       const BaseParameters& base) {
   nlohmann::json r;
   r["model"] = model.name();
+  if (!model.root_link().empty()) r["chain"] = ChainJson(model);
   r["rank"] = base.rank;
   r["num_standard_parameters"] = base.num_standard_parameters;
   nlohmann::json list = nlohmann::json::array();
@@ -339,7 +367,8 @@ std::string FormatBaseParameters(const nlohmann::json& r) {
   std::ostringstream out;
   out << "model " << r["model"].get<std::string>() << ": "
       << r["rank"].get<int>() << " base parameters of "
-      << r["num_standard_parameters"].get<int>() << " standard ones\n";
+      << r["num_standard_parameters"].get<int>() << " standard ones\n"
+      << ChainLine(r);
   int k = 1;
   for (const auto& b : r["base_parameters"]) {
     char buf[16];

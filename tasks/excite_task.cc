@@ -164,7 +164,10 @@ ExciteTaskResult Run(const ExciteTaskOptions& options,
 
 ExciteTaskResult RunExciteTask(const ExciteTaskOptions& options,
                                const TaskProgress& progress) {
-  return Run(options, LoadRobotModel(options.model), progress);
+  ModelLoadOptions load;
+  load.root_link = options.root;
+  load.tip_link = options.tip;
+  return Run(options, LoadRobotModel(options.model, load), progress);
 }
 
 ExciteTaskResult RunExciteTask(const ExciteTaskOptions& options,

@@ -17,6 +17,7 @@ namespace ident {
 /// in snake_case, its default).
 struct ExciteTaskOptions {
   std::string model;     // YAML or URDF
+  std::string root, tip;  // a URDF's chain ends (--root, --tip)
   std::string output;    // trajectory CSV (JSON beside it); "": none written
   std::string evaluate;  // score this trajectory (CSV or coefficients JSON)
   int harmonics = 5;

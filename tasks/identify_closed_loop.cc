@@ -28,9 +28,12 @@ ClosedLoopController ReadController(const IdentifyTaskOptions& options,
                      " and qdd1..qdd",
                      model.num_joints(),
                      " columns, got positions only");
+  ModelLoadOptions load;
+  load.root_link = options.root;
+  load.tip_link = options.tip;
   const RobotModel nominal = options.nominal.empty()
                                  ? model
-                                 : LoadRobotModel(options.nominal);
+                                 : LoadRobotModel(options.nominal, load);
   IDENT_THROW_UNLESS(
       nominal.parameters() && nominal.num_joints() == model.num_joints(),
       options.nominal.empty() ? setup.model_path : options.nominal,

@@ -57,13 +57,16 @@ SimulateTaskResult RunSimulateTask(SimulateTaskOptions o) {
       options.clock.gap_max = static_cast<int>(o.time_gaps[2]);
     }
   }
-  const RobotModel model = LoadRobotModel(o.model);
+  ModelLoadOptions load;
+  load.root_link = o.root;
+  load.tip_link = o.tip;
+  const RobotModel model = LoadRobotModel(o.model, load);
   IDENT_THROW_UNLESS(model.parameters().has_value(),
                      o.model,
                      ": parameters: expected the true parameters to "
                      "simulate with, got none");
   if (!o.nominal.empty()) {
-    const RobotModel nominal = LoadRobotModel(o.nominal);
+    const RobotModel nominal = LoadRobotModel(o.nominal, load);
     IDENT_THROW_UNLESS(nominal.parameters().has_value() &&
                            nominal.num_joints() == model.num_joints(),
                        o.nominal,

@@ -15,6 +15,7 @@ namespace ident {
 /// name in snake_case, its default).
 struct SimulateTaskOptions {
   std::string model;       // YAML or URDF with the true parameters
+  std::string root, tip;   // a URDF's chain ends (--root, --tip)
   std::string trajectory;  // CSV t, q, qd, qdd
   std::string output;      // log CSV (sidecar JSON beside it); "": none
   /// --closed-loop, --substeps, --log-every, --positions-only,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -185,6 +186,48 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BadModelKind>& info) {
       return std::string(info.param.name);
     });
+
+// A URDF written by others with branches (the UR5 of example-robot-data):
+// the error lists the leaves, a misspelt tip gets the nearest names, robot
+// prints the chain it took, and --tip works on excite, simulate and
+// identify alike.
+TEST(RobotCli, AChainOfABranchingUrdfIsChosenEverywhere) {
+  const std::string urdf =
+      std::string(IDENT_SHARED_DATA_DIR) +
+      "/../robots/example-robot-data/robots/ur_description/urdf/"
+      "ur5_robot.urdf";
+  if (!std::filesystem::exists(urdf)) {
+    GTEST_SKIP() << "../shared/robots is not beside this checkout";
+  }
+  const RunResult branched = RunRobot(urdf);
+  EXPECT_EQ(branched.exit_code, 1);
+  EXPECT_THAT(branched.err,
+              HasSubstr("one of the leaves 'base', 'ee_link', 'tool0'"));
+  EXPECT_THAT(RunRobot(urdf + " --tip tool").err,
+              HasSubstr("nearest: 'tool0'"));
+  const RunResult chosen = RunRobot(urdf + " --tip tool0");
+  ASSERT_EQ(chosen.exit_code, 0) << chosen.err;
+  EXPECT_THAT(chosen.out,
+              HasSubstr("chain world -> tool0 (--root, --tip): "
+                        "shoulder_pan_joint, shoulder_lift_joint, elbow_joint, "
+                        "wrist_1_joint, wrist_2_joint, wrist_3_joint"));
+  const std::string dir = testing::UniqueTempPath("ur5_tip");
+  std::filesystem::create_directories(dir);
+  const testing::ProgramRun excite = testing::RunProgram(
+      "excite", urdf + " --tip tool0 --random --period 5 --rate 100 -o " +
+                    dir + "/traj.csv");
+  ASSERT_EQ(excite.exit_code, 0) << excite.err;
+  const testing::ProgramRun simulate = testing::RunProgram(
+      "simulate", urdf + " " + dir + "/traj.csv --tip tool0 --tau-noise 0.1 "
+                  "-o " + dir + "/log.csv");
+  ASSERT_EQ(simulate.exit_code, 0) << simulate.err;
+  const testing::ProgramRun identify = testing::RunProgram(
+      "identify", dir + "/log.csv --model " + urdf + " --tip tool0 -o " + dir +
+                      "/report");
+  ASSERT_EQ(identify.exit_code, 0) << identify.err;
+  EXPECT_THAT(identify.out, HasSubstr("identify: ur5, 501 samples"));
+  std::filesystem::remove_all(dir);
+}
 
 }  // namespace
 }  // namespace ident

@@ -87,6 +87,8 @@ struct RobotDescription {
   std::string name;
   /// The file it was loaded from (LoadRobotModel), "" when built in code.
   std::string source;
+  /// For a URDF: the links the chain runs from and to (empty otherwise).
+  std::string root_link, tip_link;
   std::optional<DhConvention> dh;
   std::vector<Joint> joints;
   /// In the world frame, which is the base frame unless `base` places the
@@ -133,6 +135,8 @@ class RobotModel {
   const std::string& name() const { return d_.name; }
   /// The model file it was loaded from, or "".
   const std::string& source() const { return d_.source; }
+  const std::string& root_link() const { return d_.root_link; }
+  const std::string& tip_link() const { return d_.tip_link; }
   int num_joints() const { return static_cast<int>(d_.joints.size()); }
   const Joint& joint(int i) const { return d_.joints[i]; }
   const std::vector<Joint>& joints() const { return d_.joints; }

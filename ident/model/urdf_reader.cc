@@ -254,6 +254,8 @@ RobotDescription ReadUrdf(const std::string& path,
                      tip,
                      "': expected at least one moving joint, got none");
   d.tool = X_acc;
+  d.root_link = root;
+  d.tip_link = tip;
 
   DynamicParameters p;
   p.links.resize(10, static_cast<Eigen::Index>(links.size()));

@@ -83,7 +83,10 @@ IdentifySetup SetUpIdentify(IdentifyTaskOptions* options,
              : [&] {
                  const std::string path =
                      FindModel(options->model, options->logs.front());
-                 return IdentifySetup{path, LoadRobotModel(path)};
+                 ModelLoadOptions load;
+                 load.root_link = options->root;
+                 load.tip_link = options->tip;
+                 return IdentifySetup{path, LoadRobotModel(path, load)};
                }();
   ResolveFormat(setup.model, options);
   return setup;

@@ -12,6 +12,7 @@
 
 #include "ident/support/error.h"
 #include "ident/support/internal/input_file.h"
+#include "ident/support/internal/nearest_names.h"
 
 namespace ident {
 namespace internal {
@@ -194,6 +195,33 @@ urdf::ModelInterfaceSharedPtr ParseUrdfFile(const std::string& path) {
   return urdf;
 }
 
+namespace {
+
+// The leaf links under `link` (the tips a chain from it can end at),
+// quoted, at most eight and then how many more.
+std::string LeafNames(const urdf::Link& link) {
+  std::vector<std::string> leaves;
+  std::vector<const urdf::Link*> open = {&link};
+  while (!open.empty()) {
+    const urdf::Link* l = open.back();
+    open.pop_back();
+    if (l->child_links.empty()) leaves.push_back(l->name);
+    for (auto c = l->child_links.rbegin(); c != l->child_links.rend(); ++c) {
+      open.push_back(c->get());
+    }
+  }
+  std::string out;
+  for (size_t k = 0; k < std::min<size_t>(8, leaves.size()); ++k) {
+    out += (k ? ", '" : "'") + leaves[k] + "'";
+  }
+  if (leaves.size() > 8) {
+    out += " and " + std::to_string(leaves.size() - 8) + " more";
+  }
+  return out;
+}
+
+}  // namespace
+
 // The joints from `root_link` (empty: the URDF's root) to `tip_link` (empty:
 // the single leaf), in order.
 std::vector<urdf::JointConstSharedPtr> ChainJoints(
@@ -204,12 +232,15 @@ std::vector<urdf::JointConstSharedPtr> ChainJoints(
   const urdf::ModelInterface* urdf = &urdf_model;
   const std::string root =
       root_link.empty() ? urdf->getRoot()->name : root_link;
+  std::vector<std::string> links;
+  for (const auto& [name, link] : urdf->links_) links.push_back(name);
   IDENT_THROW_UNLESS(urdf->getLink(root) != nullptr,
                      path,
                      ": root link '",
                      root,
                      "': expected a link of the URDF, got none by that "
-                     "name");
+                     "name",
+                     NearestNames(root, links));
   std::string tip = tip_link;
   if (tip.empty()) {
     auto link = urdf->getLink(root);
@@ -219,7 +250,9 @@ std::vector<urdf::JointConstSharedPtr> ChainJoints(
                          ": link '",
                          link->name,
                          "' branches: expected a tip link to be named "
-                         "(option --tip or 'tip:' in the model YAML)");
+                         "(option --tip or 'tip:' in the model YAML), one "
+                         "of the leaves ",
+                         LeafNames(*link));
       link = link->child_links.front();
     }
     tip = link->name;
@@ -228,7 +261,8 @@ std::vector<urdf::JointConstSharedPtr> ChainJoints(
                      path,
                      ": tip link '",
                      tip,
-                     "': expected a link of the URDF, got none by that name");
+                     "': expected a link of the URDF, got none by that name",
+                     NearestNames(tip, links));
 
   // Walk up from the tip to the root.
   std::vector<urdf::JointConstSharedPtr> chain;
