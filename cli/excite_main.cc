@@ -86,6 +86,16 @@ int main(int argc, char** argv) {
   app.add_flag("--ignore-torque-limits",
                task.ignore_torque_limits,
                "do not keep the torque limits during the design");
+  app.add_option("--velocity-scale",
+                 task.velocity_scale,
+                 "scale every joint's velocity limit by this factor (0, 1], "
+                 "as MoveIt's velocity scaling")
+      ->check(CLI::Range(1e-6, 1.0));
+  app.add_option("--acceleration-scale",
+                 task.acceleration_scale,
+                 "scale every joint's acceleration limit by this factor "
+                 "(0, 1], as MoveIt's acceleration scaling")
+      ->check(CLI::Range(1e-6, 1.0));
   app.add_option("--root", task.root, "URDF root link (default: its root)");
   app.add_option("--tip", task.tip, "URDF tip link (default: its single leaf)");
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {

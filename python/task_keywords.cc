@@ -102,6 +102,8 @@ const KeywordTable<ExciteTaskOptions>& ExciteKeywords() {
       {"clearance", Keyword(IDENT_EX(design.workspace_clearance))},
       {"self_collision", Keyword(IDENT_EX(self_collision))},
       {"root", Keyword(IDENT_EX(root))},
+      {"velocity_scale", Keyword(IDENT_EX(velocity_scale))},
+      {"acceleration_scale", Keyword(IDENT_EX(acceleration_scale))},
       {"tip", Keyword(IDENT_EX(tip))},
       {"link_distance", Keyword(IDENT_EX(link_distance))},
       {"torque_margin", Keyword(IDENT_EX(design.torque_margin))},

@@ -174,9 +174,14 @@ void AddMovesFromHome(const RobotModel& model,
 
 std::string MarginsText(const ExcitationRun& run,
                         const ExcitationOptions& design) {
-  std::string text = internal::StrCat("q ", run.margins.q, ", qd ",
-                                      run.margins.qd, ", qdd ",
-                                      run.margins.qdd);
+  // A limit the model does not give has no margin: said so, not "inf".
+  auto margin = [](double value) {
+    return std::isfinite(value) ? internal::StrCat(value)
+                                : std::string("(no limit)");
+  };
+  std::string text = internal::StrCat("q ", margin(run.margins.q), ", qd ",
+                                      margin(run.margins.qd), ", qdd ",
+                                      margin(run.margins.qdd));
   if (design.workspace.floor) {
     text += internal::StrCat(", floor ", run.workspace_margins.floor, " m");
   }

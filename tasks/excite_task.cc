@@ -97,10 +97,45 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
   return request;
 }
 
+// The model with its velocity and acceleration limits scaled.
+RobotModel ScaledLimits(const RobotModel& model,
+                        double velocity_scale,
+                        double acceleration_scale) {
+  if (velocity_scale == 1.0 && acceleration_scale == 1.0) return model;
+  RobotDescription d = model.description();
+  for (Joint& j : d.joints) {
+    j.limits.qd_max *= velocity_scale;
+    j.limits.qdd_max *= acceleration_scale;
+  }
+  return RobotModel(std::move(d));
+}
+
+// A design needs every joint's acceleration bounded (a URDF gives none):
+// refuses, naming the joints and the way to give them.
+void RequireAccelerationLimits(const RobotModel& model,
+                               const std::string& path) {
+  std::vector<std::string> missing;
+  for (const Joint& j : model.joints()) {
+    if (!std::isfinite(j.limits.qdd_max)) missing.push_back(j.name);
+  }
+  if (missing.empty()) return;
+  std::string names, example;
+  for (const std::string& name : missing) {
+    names += (names.empty() ? "'" : ", '") + name + "'";
+  }
+  throw InputError(
+      path + ": expected an acceleration limit for every joint (a URDF has "
+      "none), got none for " + names + "; give them in a model YAML that "
+      "names the URDF: limits: {" + missing.front() + ": {qdd: 10}, ...}");
+}
+
 ExciteTaskResult Run(const ExciteTaskOptions& options,
-                     const RobotModel& model,
+                     const RobotModel& unscaled,
                      const TaskProgress& progress) {
+  const RobotModel model = ScaledLimits(
+      unscaled, options.velocity_scale, options.acceleration_scale);
   if (!options.evaluate.empty()) return Evaluate(options, model);
+  RequireAccelerationLimits(model, options.model);
   const BaseParameters base = ComputeBaseParameters(model);
   const ExcitationRequest request = Request(options, model, progress);
   const std::string& output = options.output;

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <random>
 
@@ -74,6 +75,35 @@ TEST(ModelFile, ReadsEveryField) {
 
 // base: places the robot in the world (gravity, given in the world frame,
 // is turned into the base frame); tool: the flange after the last link.
+// `limits:` by joint name replaces what it gives and keeps the rest, for a
+// DH table as for a URDF (which carries no acceleration limits).
+TEST(ModelFile, LimitsByJointNameOverrideTheGivenOnes) {
+  const std::string path = WriteFile(
+      "limits.yaml",
+      std::string(kGoodModel) +
+          "limits:\n  a: {qd: 1.5}\n  b: {q: [-0.5, 0.5], qdd: 3, tau: 40}\n");
+  const RobotModel model = LoadRobotModel(path);
+  const JointLimits& a = model.joint(0).limits;
+  EXPECT_EQ(a.qd_max, 1.5);
+  EXPECT_EQ(a.qdd_max, 10);  // kept
+  EXPECT_EQ(a.q_min, -1);
+  const JointLimits& b = model.joint(1).limits;
+  EXPECT_EQ(b.q_min, -0.5);
+  EXPECT_TRUE(b.q_given);
+  EXPECT_EQ(b.qdd_max, 3);
+  EXPECT_EQ(b.tau_max, 40);
+  EXPECT_TRUE(std::isinf(b.qd_max));  // never given
+  try {
+    LoadRobotModel(WriteFile("unknown.yaml", std::string(kGoodModel) +
+                                                 "limits:\n  c: {qd: 1}\n"));
+    FAIL() << "a limit for a joint that does not exist was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("limits.c: expected a joint of the model, "
+                                    "got none by that name; nearest: 'a', "
+                                    "'b'"));
+  }
+}
+
 TEST(ModelFile, ReadsTheBaseAndToolPlacements) {
   const RobotModel m = LoadRobotModel(WriteFile(
       "placed.yaml", std::string(kGoodModel) +

@@ -213,10 +213,25 @@ TEST(RobotCli, AChainOfABranchingUrdfIsChosenEverywhere) {
                         "wrist_1_joint, wrist_2_joint, wrist_3_joint"));
   const std::string dir = testing::UniqueTempPath("ur5_tip");
   std::filesystem::create_directories(dir);
+  // A URDF has no acceleration limits: excite names the joints and the way
+  // to give them; a model YAML that names the URDF gives them by joint.
+  const testing::ProgramRun bare = testing::RunProgram(
+      "excite", urdf + " --tip tool0 --random -o " + dir + "/traj.csv");
+  EXPECT_EQ(bare.exit_code, 1);
+  EXPECT_THAT(bare.err, HasSubstr("expected an acceleration limit for every "
+                                  "joint (a URDF has none), got none for "
+                                  "'shoulder_pan_joint'"));
+  std::ofstream(dir + "/ur5.yaml")
+      << "name: ur5\nurdf: " << urdf << "\ngravity: [0, 0, -9.81]\n"
+      << "limits:\n"
+      << "  shoulder_pan_joint: {qdd: 4}\n  shoulder_lift_joint: {qdd: 4}\n"
+      << "  elbow_joint: {qdd: 4}\n  wrist_1_joint: {qdd: 6, qd: 1.5}\n"
+      << "  wrist_2_joint: {qdd: 6}\n  wrist_3_joint: {qdd: 6}\n";
   const testing::ProgramRun excite = testing::RunProgram(
-      "excite", urdf + " --tip tool0 --random --period 5 --rate 100 -o " +
-                    dir + "/traj.csv");
+      "excite", dir + "/ur5.yaml --tip tool0 --random --period 5 --rate 100 "
+                "--acceleration-scale 0.5 -o " + dir + "/traj.csv");
   ASSERT_EQ(excite.exit_code, 0) << excite.err;
+  EXPECT_THAT(excite.err, ::testing::Not(HasSubstr("inf")));
   const testing::ProgramRun simulate = testing::RunProgram(
       "simulate", urdf + " " + dir + "/traj.csv --tip tool0 --tau-noise 0.1 "
                   "-o " + dir + "/log.csv");

@@ -15,19 +15,16 @@
 #include "ident/model/rotations.h"
 #include "ident/model/urdf_reader.h"
 #include "ident/support/error.h"
+#include "ident/support/internal/nearest_names.h"
 
 namespace ident {
 namespace {
 
-JointLimits ReadLimits(const YamlFieldReader& r,
-                       const YAML::Node& node,
-                       const std::string& field,
-                       JointType type) {
-  JointLimits limits;
-  if (type == JointType::kPrismatic) {
-    limits.q_min = -1.0;
-    limits.q_max = 1.0;
-  }
+// `node`'s limits over `limits`: the fields it gives replace theirs.
+JointLimits OverrideLimits(const YamlFieldReader& r,
+                           const YAML::Node& node,
+                           const std::string& field,
+                           JointLimits limits) {
   if (!node.IsDefined()) return limits;
   if (!node.IsMap()) r.Fail(node, field, "expected a map of limits");
   r.OnlyKnownKeys(node, field, {"q", "qd", "qdd", "tau"});
@@ -60,6 +57,45 @@ JointLimits ReadLimits(const YamlFieldReader& r,
   positive("qdd", &limits.qdd_max);
   positive("tau", &limits.tau_max);
   return limits;
+}
+
+JointLimits ReadLimits(const YamlFieldReader& r,
+                       const YAML::Node& node,
+                       const std::string& field,
+                       JointType type) {
+  JointLimits limits;
+  if (type == JointType::kPrismatic) {
+    limits.q_min = -1.0;
+    limits.q_max = 1.0;
+  }
+  return OverrideLimits(r, node, field, limits);
+}
+
+// `limits: {joint name: {q, qd, qdd, tau}}`: per joint, by name, over what
+// the URDF or the DH table gave (a URDF has no acceleration limits, and
+// its velocity limits may be a placeholder).
+void ApplyLimitOverrides(const YamlFieldReader& r,
+                         const YAML::Node& node,
+                         std::vector<Joint>* joints) {
+  if (!node.IsMap()) {
+    r.Fail(node, "limits",
+           "expected a map from joint names to limits {q, qd, qdd, tau}");
+  }
+  std::vector<std::string> names;
+  for (const Joint& j : *joints) names.push_back(j.name);
+  for (const auto& entry : node) {
+    const std::string name = r.String(entry.first, "limits");
+    const std::string field = "limits." + name;
+    const auto joint = std::find_if(
+        joints->begin(), joints->end(),
+        [&](const Joint& j) { return j.name == name; });
+    if (joint == joints->end()) {
+      r.Fail(entry.first, field,
+             "expected a joint of the model, got none by that name" +
+                 internal::NearestNames(name, names));
+    }
+    joint->limits = OverrideLimits(r, entry.second, field, joint->limits);
+  }
 }
 
 DriveModel ReadDrive(const YamlFieldReader& r, const YAML::Node& node) {
@@ -368,6 +404,7 @@ RobotModel LoadYamlModel(const std::string& path,
                    "drive",
                    "transmission",
                    "torque_constants",
+                   "limits",
                    "parameters"});
 
   RobotDescription d;
@@ -403,6 +440,7 @@ RobotModel LoadYamlModel(const std::string& path,
     d.dh = convention;
     d.joints = ReadDhJoints(r, root, convention, &d.collision);
   }
+  if (root["limits"]) ApplyLimitOverrides(r, root["limits"], &d.joints);
   d.name = r.String(r.Required(root, "name", "name"), "name");
   const std::vector<double> g =
       r.Numbers(r.Required(root, "gravity", "gravity"), "gravity", 3);

@@ -1,0 +1,1 @@
+<robot name="a"><link name="b"/><link name="c"/><joint name="j1" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>
