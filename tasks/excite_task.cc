@@ -56,6 +56,14 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
                          : ExcitationCriterion::kConditionNumber;
   design.period = options.period;
   design.torque_limits = !options.ignore_torque_limits;
+  // NaN is the struct's "no floor": given, it is nonsense, not "none".
+  IDENT_THROW_UNLESS(!options.Given("--floor") || std::isfinite(options.floor),
+                     "--floor: expected a finite height [m], got ",
+                     options.floor);
+  IDENT_THROW_UNLESS(std::isfinite(design.workspace_clearance) &&
+                         design.workspace_clearance >= 0,
+                     "--clearance: expected a finite distance >= 0 [m], got ",
+                     design.workspace_clearance);
   if (!std::isnan(options.floor)) design.workspace.floor = options.floor;
   const std::vector<double>& box = options.box;
   if (!box.empty()) {
@@ -63,6 +71,11 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
                        "--box: expected xmin,ymin,zmin,xmax,ymax,zmax (6 "
                        "numbers), got ",
                        box.size());
+    for (const double v : box) {
+      IDENT_THROW_UNLESS(std::isfinite(v),
+                         "--box: expected finite bounds [m], got ",
+                         v);
+    }
     design.workspace.box =
         Eigen::AlignedBox3d(Eigen::Vector3d(box[0], box[1], box[2]),
                             Eigen::Vector3d(box[3], box[4], box[5]));

@@ -9,6 +9,8 @@
 #include "ident/estimation/base_parameters.h"
 #include "ident/logs/measurement_simulation.h"
 #include "ident/model/model_file.h"
+#include "ident/support/error.h"
+#include "ident/support/internal/atomic_file.h"
 #include "reports/identification_report.h"
 #include "tests/test_support.h"
 
@@ -73,6 +75,32 @@ TEST_P(ShippedLog, IdentifiesWithinTheReportedUncertainty) {
 INSTANTIATE_TEST_SUITE_P(Datasets,
                          ShippedLog,
                          ::testing::Values("uarm2", "puma560", "panda"));
+
+// A report folder that holds a folder named like one of identify's
+// outputs (a user's notes in report.html/): refused, nothing of it lost;
+// and the commit itself refuses to replace it (not only identify's check).
+TEST(IdentifyCli, AFolderNamedLikeAnOutputIsNotReplaced) {
+  namespace fs = std::filesystem;
+  const fs::path out = testing::UniqueTempPath("user_folder");
+  fs::create_directories(out / "report.html");
+  std::ofstream(out / "report.html" / "notes.txt") << "mine\n";
+  const testing::ProgramRun r = testing::RunProgram(
+      "identify", testing::DatasetPath("puma560/log.csv") + " -o " +
+                      out.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("report.html: expected a regular file or a "
+                               "new path to write, got a directory"));
+  EXPECT_EQ(testing::FileContents((out / "report.html" / "notes.txt").string()),
+            "mine\n");
+  {
+    OutputFolder folder(out.string());
+    folder.Write("report.html", "<html/>");
+    EXPECT_THROW(CommitTogether({}, &folder), InputError);
+  }
+  EXPECT_EQ(testing::FileContents((out / "report.html" / "notes.txt").string()),
+            "mine\n");
+  fs::remove_all(out);
+}
 
 TEST(IdentifyCli, JsonOnStdoutAndValidation) {
   const std::string out = testing::UniqueTempPath("id_json");

@@ -10,11 +10,7 @@
 
 namespace ident {
 
-JointLog SampleOnClock(const JointLog& trajectory,
-                       const ClockImperfections& clock,
-                       std::uint32_t seed) {
-  const Eigen::Index N = trajectory.num_samples();
-  const int n = static_cast<int>(trajectory.q.cols());
+void CheckClockImperfections(const ClockImperfections& clock) {
   IDENT_THROW_UNLESS(std::isfinite(clock.jitter) && clock.jitter >= 0,
                      "time jitter: expected a finite number >= 0 [s], got ",
                      clock.jitter);
@@ -27,6 +23,14 @@ JointLog SampleOnClock(const JointLog& trajectory,
                      clock.gap_min,
                      " and ",
                      clock.gap_max);
+}
+
+JointLog SampleOnClock(const JointLog& trajectory,
+                       const ClockImperfections& clock,
+                       std::uint32_t seed) {
+  const Eigen::Index N = trajectory.num_samples();
+  const int n = static_cast<int>(trajectory.q.cols());
+  CheckClockImperfections(clock);
   IDENT_THROW_UNLESS(N >= 2 && trajectory.has_velocity &&
                          trajectory.has_acceleration,
                      "trajectory: expected at least 2 rows with qd and qdd");

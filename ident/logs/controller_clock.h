@@ -19,6 +19,11 @@ struct ClockImperfections {
   bool any() const { return jitter > 0 || gap_fraction > 0; }
 };
 
+/// @throws InputError for a jitter that is not a finite number >= 0, a gap
+/// fraction outside [0, 1), or gap lengths not 1 <= min <= max (also where
+/// they would have no effect, so that nonsense is never taken silently).
+void CheckClockImperfections(const ClockImperfections& clock);
+
 /// The trajectory (rows t, q, qd, qdd on a uniform grid) at the instants
 /// such a clock samples it, by quintic Hermite interpolation between rows
 /// (q, qd and qdd continuous, exact for quintic motions).

@@ -37,6 +37,9 @@ double BinValue(double bin) {
   return std::ldexp(mantissa, static_cast<int>(octave) + kLowestOctave);
 }
 
+// A mean time step above this is a clock in other units than seconds.
+constexpr double kLongestMeanStep = 10.0;
+
 // Velocities this many times the positions' rate are in other units.
 struct UnitFactor {
   double factor;
@@ -110,6 +113,7 @@ void LogChecks::Add(const JointLog& block) {
   has_velocity_ = has_velocity_ && block.has_velocity;
   // Sample by sample, without allocating (a streamed log passes here at
   // the reader's rate); the fingerprint does not depend on the blocks.
+  if (samples_ == 0) first_t_ = block.t(0);
   for (Eigen::Index k = 0; k < rows; ++k) {
     const double dt = block.t(k) - last_t_;
     for (int j = 0; j < n; ++j) {
@@ -148,6 +152,20 @@ void LogChecks::Add(const JointLog& block) {
 }
 
 void LogChecks::Finish(bool velocities_used) const {
+  // Time in other units: a robot's log samples far faster than every 10 s.
+  if (samples_ >= 3) {
+    const double step =
+        (last_t_ - first_t_) / static_cast<double>(samples_ - 1);
+    if (step > kLongestMeanStep) {
+      std::ostringstream message;
+      message << std::setprecision(4) << name_
+              << ": t: expected time stamps in seconds, got a mean step of "
+              << step << " s over " << samples_
+              << " samples (nanoseconds, microseconds or milliseconds? "
+                 "give the time in seconds)";
+      throw InputError(message.str());
+    }
+  }
   if (!has_velocity_ || !velocities_used) return;
   for (int j = 0; j < model_.num_joints(); ++j) {
     // The same signal in other units: strongly correlated, with the RMS

@@ -17,6 +17,7 @@ namespace ident {
 ///   (joints whose model gives no position limits are not checked);
 /// - logged velocities equal to the positions' rate of change, not that
 ///   rate times 180/pi, pi/180, 1000 or 1/1000 (other units);
+/// - time in seconds: a mean step of at most 10 s;
 /// and what it shows of itself: the noise of its own torques, and a
 /// fingerprint of its samples (the same log given twice).
 class LogChecks {
@@ -31,7 +32,8 @@ class LogChecks {
 
   /// After the last block; `velocities_used` false (rates derived from the
   /// positions) skips the velocity check.
-  /// @throws InputError for velocities in other units than the positions.
+  /// @throws InputError for velocities in other units than the positions,
+  /// or a mean time step above 10 s.
   void Finish(bool velocities_used = true) const;
 
   /// Of the positions and torques of every sample (not of the clock).
@@ -55,7 +57,7 @@ class LogChecks {
   std::uint64_t hash_ = 1469598103934665603ull;  // FNV-1a offset basis
   // The last samples before this block: t, q and qd of one, tau of four.
   Eigen::Index carried_ = 0;
-  double last_t_ = 0.0;
+  double first_t_ = 0.0, last_t_ = 0.0;
   Eigen::VectorXd last_q_, last_qd_, tau_[4];
   // Per joint: velocity against position rate, sums of v^2, s^2 and v s.
   Eigen::VectorXd vv_, ss_, vs_;

@@ -51,6 +51,7 @@ SimulatedLog SimulateMeasurements(const RobotModel& model,
                                   const JointLog& rows,
                                   const SimulationOptions& options,
                                   const MeasurementNoise& noise) {
+  CheckClockImperfections(options.clock);
   // A clock with jitter or missed cycles samples the trajectory at its own
   // instants (its own seed, so the noise draws stay those of a clean clock).
   const JointLog trajectory =

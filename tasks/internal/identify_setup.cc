@@ -115,7 +115,11 @@ void CheckOutputs(const std::string& output_folder,
   }
   outputs.insert(outputs.end(), exports.begin(), exports.end());
   for (const std::string& out : outputs) {
-    if (!out.empty()) CheckNotAnInput(out, inputs);
+    if (out.empty()) continue;
+    CheckNotAnInput(out, inputs);
+    // A folder (or device, FIFO) by an output's name is the user's: the
+    // commit would replace it with everything in it.
+    CheckOutputPath(out);
   }
   IDENT_THROW_UNLESS(
       output_folder.empty() || !fs::exists(output_folder) ||

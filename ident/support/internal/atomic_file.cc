@@ -282,6 +282,12 @@ void OutputFolder::CarryOver() {
   for (const auto& entry : fs::directory_iterator(path_, ec)) {
     const std::string name = entry.path().filename().string();
     if (std::find(names_.begin(), names_.end(), name) != names_.end()) {
+      // Replaced: only a regular file may be (a folder by that name is the
+      // user's, with what is in it).
+      IDENT_THROW_UNLESS(entry.is_regular_file(ec) || entry.is_symlink(ec),
+                         entry.path().string(),
+                         ": expected a regular file or a new path to write, "
+                         "got something else (a folder?); nothing written");
       continue;
     }
     const std::string to = staging_ + "/" + name;
