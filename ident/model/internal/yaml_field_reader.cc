@@ -7,9 +7,22 @@
 namespace ident {
 namespace {
 
-void RefuseDuplicateKeys(const std::string& path, const YAML::Node& node) {
+// Nodes a file may expand to through its aliases: a YAML alias shares its
+// anchor's node, so nested aliases of a 1 kB file reach 9^10 nodes, and
+// every reader after this one would walk them all.
+constexpr long kMostNodes = 1 << 20;
+
+void RefuseDuplicateKeys(const std::string& path,
+                         const YAML::Node& node,
+                         long* budget) {
+  IDENT_THROW_UNLESS(--*budget >= 0,
+                     path,
+                     ": expected at most ",
+                     kMostNodes,
+                     " YAML nodes with its aliases expanded, got more "
+                     "(aliases of aliases?)");
   if (node.IsSequence()) {
-    for (const YAML::Node& item : node) RefuseDuplicateKeys(path, item);
+    for (const YAML::Node& item : node) RefuseDuplicateKeys(path, item, budget);
   }
   if (!node.IsMap()) return;
   std::set<std::string> keys;
@@ -22,7 +35,7 @@ void RefuseDuplicateKeys(const std::string& path, const YAML::Node& node) {
                        ": ",
                        key,
                        ": expected each key once in a map, got it twice");
-    RefuseDuplicateKeys(path, kv.second);
+    RefuseDuplicateKeys(path, kv.second, budget);
   }
 }
 
@@ -48,7 +61,8 @@ YAML::Node LoadYamlFile(const std::string& path) {
                      documents.size(),
                      " (separated by ---)");
   const YAML::Node root = documents.empty() ? YAML::Node() : documents[0];
-  RefuseDuplicateKeys(path, root);
+  long budget = kMostNodes;
+  RefuseDuplicateKeys(path, root, &budget);
   return root;
 }
 
