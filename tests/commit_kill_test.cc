@@ -218,5 +218,51 @@ TEST(CommitKill, ATrajectoryAndItsJsonAreOneUnit) {
   fs::remove_all(root);
 }
 
+// A reader of a set whose commit a kill cut short (simulate's log.csv and
+// log.json) puts it back whole before it reads it, as SQLite's readers
+// roll back a hot journal: identify, reading the log after each kill,
+// never fits a log whose sidecar is from another run, and leaves the set
+// whole.
+TEST(CommitKill, AReaderPutsACutShortSetBackBeforeReadingIt) {
+  const fs::path root = testing::UniqueTempPath("commit_kill_reader");
+  fs::remove_all(root);
+  fs::create_directories(root / "s");
+  const fs::path csv = root / "s" / "log.csv", json = root / "s" / "log.json";
+  const std::string model = testing::DatasetPath("puma560/model.yaml");
+  auto args = [&](const std::string& seed) {
+    return model + " " + testing::DatasetPath("puma560/trajectory.csv") +
+           " --tau-noise 0.5 --seed " + seed + " -o " + csv.string();
+  };
+  const std::vector<fs::path> files = {csv, json};
+  ASSERT_EQ(testing::RunProgram("simulate", args("1")).exit_code, 0);
+  const std::vector<std::string> earlier = Contents(files);
+  fs::copy(csv, root / "old.csv");
+  fs::copy(json, root / "old.json");
+  ASSERT_EQ(testing::RunProgram("simulate", args("2")).exit_code, 0);
+  const std::vector<std::string> later = Contents(files);
+  ASSERT_NE(earlier, later);
+  int step = 1;
+  for (;; ++step) {
+    ASSERT_LT(step, 30) << "the run never completed";
+    fs::copy(root / "old.csv", csv, fs::copy_options::overwrite_existing);
+    fs::copy(root / "old.json", json, fs::copy_options::overwrite_existing);
+    setenv("IDENT_TEST_KILL_AT_COMMIT_STEP", std::to_string(step).c_str(), 1);
+    const testing::ProgramRun run = testing::RunProgram("simulate", args("2"));
+    unsetenv("IDENT_TEST_KILL_AT_COMMIT_STEP");
+    if (run.exit_code == 0) break;
+    const testing::ProgramRun read = testing::RunProgram(
+        "identify", csv.string() + " --json -o " + (root / "r").string());
+    EXPECT_EQ(read.exit_code, 0) << step << ": " << read.err;
+    const std::vector<std::string> now = Contents(files);
+    EXPECT_TRUE(now == earlier || now == later)
+        << "simulate killed at step " << step
+        << ": identify read a mixed set";
+    // (The dead writer's temporary files and backups, hidden, go with the
+    // next run that writes the set.)
+  }
+  EXPECT_GE(step, 6);
+  fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace ident

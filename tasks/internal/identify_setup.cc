@@ -7,6 +7,7 @@
 
 #include "ident/model/model_file.h"
 #include "ident/support/internal/atomic_file.h"
+#include "ident/support/internal/input_file.h"
 
 namespace fs = std::filesystem;
 
@@ -61,8 +62,10 @@ std::string FindModel(const std::string& given, const std::string& log_path) {
   if (fs::exists(dir / "model.yaml")) return (dir / "model.yaml").string();
   const fs::path sidecar = fs::path(log_path).replace_extension(".json");
   if (fs::exists(sidecar)) {
-    std::ifstream in(sidecar);
-    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    // Read as every input is (a cut-short commit of the log and its
+    // sidecar is put back whole first).
+    const nlohmann::json j =
+        nlohmann::json::parse(ReadSmallFile(sidecar.string()), nullptr, false);
     if (j.is_object() && j.contains("model") && j["model"].is_string()) {
       const fs::path model(j["model"].get<std::string>());
       return (model.is_absolute() ? model : dir / model).string();

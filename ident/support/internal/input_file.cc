@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "ident/support/error.h"
+#include "ident/support/internal/commit_journal.h"
 
 namespace ident {
 
@@ -21,6 +22,10 @@ const char* NonRegularFileKind(unsigned int st_mode) {
 }
 
 void CheckInputFile(const std::string& path, std::uintmax_t max_bytes) {
+  // A set of outputs whose commit a kill cut short is put back whole
+  // before anything reads one of them (as SQLite's readers roll back a hot
+  // journal): a reader never sees a mixed set.
+  internal::RecoverInterruptedCommits(path);
   struct stat st;
   IDENT_THROW_UNLESS(::stat(path.c_str(), &st) == 0,
                      path,

@@ -12,7 +12,9 @@ namespace ident {
 constexpr std::uintmax_t kMaxSmallFileBytes = 64u << 20;
 
 /// Checks that `path` names a regular file (following links), not a
-/// device, FIFO or directory, whose size is at most max_bytes.
+/// device, FIFO or directory, whose size is at most max_bytes; first undoes
+/// an interrupted commit that `path` was part of (RecoverInterruptedCommits),
+/// so that what is read is a whole earlier or later set.
 /// @throws InputError "path: expected a regular file, got a directory".
 void CheckInputFile(const std::string& path,
                     std::uintmax_t max_bytes = UINTMAX_MAX);
