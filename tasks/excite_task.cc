@@ -64,6 +64,13 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
                          design.workspace_clearance >= 0,
                      "--clearance: expected a finite distance >= 0 [m], got ",
                      design.workspace_clearance);
+  // Options of the floor and the box have no effect without one.
+  const bool workspace = options.Given("--floor") || options.Given("--box");
+  for (const char* name : {"--workspace-from-link", "--clearance"}) {
+    IDENT_THROW_UNLESS(workspace || !options.Given(name),
+                       name,
+                       ": has no effect without --floor or --box");
+  }
   if (!std::isnan(options.floor)) design.workspace.floor = options.floor;
   const std::vector<double>& box = options.box;
   if (!box.empty()) {

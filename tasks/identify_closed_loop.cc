@@ -1,5 +1,6 @@
 // identify --method tls|iv|didim: a closed-loop log, with the controller
 // that produced it for iv and didim.
+#include <filesystem>
 #include <optional>
 
 #include "ident/estimation/closed_loop_estimation.h"
@@ -12,6 +13,8 @@
 namespace ident {
 namespace internal {
 namespace {
+
+namespace fs = std::filesystem;
 
 // The controller the log was recorded under, from --reference, --nominal,
 // --kp, --kd and --substeps.
@@ -76,6 +79,15 @@ IdentifyTaskResult RunClosedLoopIdentify(const IdentifyTaskOptions& options,
   const JointLog log = ReadJointLog(log_path, model, options.format);
   if (cl.controller) {
     const JointLog& ref = cl.controller->reference;
+    // The reference is what the controller was asked to track: the log's
+    // own positions are what it did (the same file, or the same samples).
+    std::error_code ec;
+    IDENT_THROW_UNLESS(
+        !fs::equivalent(options.reference, log_path, ec) &&
+            !(ref.num_samples() == log.num_samples() && ref.q == log.q),
+        options.reference,
+        ": expected the trajectory the controller tracked (as given to "
+        "simulate or the robot), got the measured log's own positions");
     const double span = ref.t(ref.num_samples() - 1) - ref.t(0);
     const double needed = log.t(log.num_samples() - 1) - log.t(0);
     IDENT_THROW_UNLESS(
