@@ -3,8 +3,12 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <mutex>
+#include <thread>
 
 #include "ident/dynamics/regressor.h"
 #include "ident/estimation/base_parameters.h"
@@ -548,52 +552,90 @@ ExcitationResult DesignExcitation(const RobotModel& model,
       options.criterion == ExcitationCriterion::kConditionNumber
           ? std::vector<double>{4.0, 16.0, 64.0}
           : std::vector<double>{std::numeric_limits<double>::infinity()};
-  ExcitationResult best;
-  best.criterion = std::numeric_limits<double>::infinity();
   ExcitationOptions exact = options;
   exact.penalty = 0.0;
-  const Criterion unpenalised(
-      model, exact, base, std::numeric_limits<double>::infinity());
-  for (int restart = 0; restart < options.restarts; ++restart) {
-    // Feasible random start (this also checks the limits and harmonics).
-    const FourierTrajectory start =
-        RandomFeasibleTrajectory(model,
-                                 options.harmonics,
-                                 omega,
-                                 options.seed + 7919u * restart,
-                                 options.start);
-    Eigen::VectorXd x = unpenalised.Pack(start);
+  // Restarts on every core: each its own criteria (their scratch memory),
+  // progress reported one line at a time; the outcomes kept by restart.
+  struct Outcome {
+    bool inside = false;
+    FourierTrajectory trajectory;
+    double value = std::numeric_limits<double>::infinity();
     int iterations = 0;
     std::string message;
-    for (const double p : sharpness) {
-      ceres::GradientProblem problem(new Criterion(model, options, base, p));
-      ceres::GradientProblemSolver::Options solver;
-      solver.line_search_direction_type = ceres::LBFGS;
-      solver.max_num_iterations = std::max(
-          1, options.max_iterations / static_cast<int>(sharpness.size()));
-      solver.logging_type = ceres::SILENT;
-      solver.function_tolerance = 1e-12;
-      solver.parameter_tolerance = 1e-12;
-      Progress callback(progress, restart, iterations);
-      solver.callbacks.push_back(&callback);
-      ceres::GradientProblemSolver::Summary summary;
-      ceres::Solve(solver, problem, x.data(), &summary);
-      iterations += static_cast<int>(summary.iterations.size());
-      message = summary.BriefReport();
+    std::exception_ptr error;
+  };
+  std::vector<Outcome> outcomes(options.restarts);
+  std::mutex progress_mutex;
+  const ExcitationProgress reported =
+      progress ? ExcitationProgress([&](int restart, int iteration,
+                                        double cost) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(restart, iteration, cost);
+      })
+               : ExcitationProgress();
+  std::atomic<int> next{0};
+  auto run_restarts = [&] {
+    const Criterion unpenalised(
+        model, exact, base, std::numeric_limits<double>::infinity());
+    for (int restart; (restart = next++) < options.restarts;) {
+      Outcome& out = outcomes[restart];
+      try {
+        // Feasible random start (this also checks the limits, harmonics).
+        const FourierTrajectory start =
+            RandomFeasibleTrajectory(model,
+                                     options.harmonics,
+                                     omega,
+                                     options.seed + 7919u * restart,
+                                     options.start);
+        Eigen::VectorXd x = unpenalised.Pack(start);
+        for (const double p : sharpness) {
+          ceres::GradientProblem problem(new Criterion(model, options, base, p));
+          ceres::GradientProblemSolver::Options solver;
+          solver.line_search_direction_type = ceres::LBFGS;
+          solver.max_num_iterations = std::max(
+              1, options.max_iterations / static_cast<int>(sharpness.size()));
+          solver.logging_type = ceres::SILENT;
+          solver.function_tolerance = 1e-12;
+          solver.parameter_tolerance = 1e-12;
+          Progress callback(reported, restart, out.iterations);
+          solver.callbacks.push_back(&callback);
+          ceres::GradientProblemSolver::Summary summary;
+          ceres::Solve(solver, problem, x.data(), &summary);
+          out.iterations += static_cast<int>(summary.iterations.size());
+          out.message = summary.BriefReport();
+        }
+        out.trajectory = unpenalised.Unpack(x);
+        if (!ShrinkIntoLimits(model, options, 20 * options.grid,
+                              &out.trajectory)) {
+          continue;
+        }
+        // The exact criterion (no penalty) of what is exported.
+        const Eigen::VectorXd y = unpenalised.Pack(out.trajectory);
+        out.inside = unpenalised.Evaluate(y.data(), &out.value, nullptr);
+      } catch (...) {
+        out.error = std::current_exception();
+      }
     }
-    FourierTrajectory trajectory = unpenalised.Unpack(x);
-    if (!ShrinkIntoLimits(model, options, 20 * options.grid, &trajectory)) {
-      continue;
-    }
-    // The exact criterion (no penalty) of what is exported.
-    const Eigen::VectorXd y = unpenalised.Pack(trajectory);
-    double value = 0.0;
-    if (!unpenalised.Evaluate(y.data(), &value, nullptr)) continue;
-    if (value < best.criterion) {
-      best.trajectory = trajectory;
-      best.criterion = value;
-      best.iterations = iterations;
-      best.message = message;
+  };
+  const int cores =
+      std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = std::min(options.restarts,
+                               options.threads > 0 ? options.threads : cores);
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(run_restarts);
+  run_restarts();
+  for (std::thread& t : pool) t.join();
+  // In restart order, as one thread would have: the first error, the best
+  // value (the earliest of equal ones).
+  ExcitationResult best;
+  best.criterion = std::numeric_limits<double>::infinity();
+  for (const Outcome& out : outcomes) {
+    if (out.error) std::rethrow_exception(out.error);
+    if (out.inside && out.value < best.criterion) {
+      best.trajectory = out.trajectory;
+      best.criterion = out.value;
+      best.iterations = out.iterations;
+      best.message = out.message;
     }
   }
   IDENT_THROW_UNLESS(std::isfinite(best.criterion),

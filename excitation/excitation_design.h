@@ -25,6 +25,10 @@ struct ExcitationOptions {
   /// States per period on which the criterion is evaluated.
   int grid = 200;
   int restarts = 3;
+  /// Threads the restarts run on (0: every core). Each restart is computed
+  /// the same on any thread, and the best is chosen in restart order, so
+  /// the result does not depend on it.
+  int threads = 0;
   /// L-BFGS iterations per restart, shared by the surrogate stages.
   int max_iterations = 150;
   std::uint32_t seed = 1;

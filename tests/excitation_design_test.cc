@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <algorithm>
 #include <limits>
 #include <string>
@@ -211,6 +213,32 @@ TEST(ExcitationDesign, TheSameSeedGivesTheSameTrajectoryAnotherSeedAnother) {
   const ExcitationResult other = DesignExcitation(model, options);
   EXPECT_NE(other.trajectory.a, first.trajectory.a);
   EXPECT_TRUE(CheckLimits(model, other.trajectory, 10000).Holds());
+}
+
+// Restarts on two threads give the serial design to the bit (each restart
+// is computed the same wherever it runs; the best is chosen in restart
+// order), with progress from every restart.
+TEST(ExcitationDesign, ParallelRestartsGiveTheSerialDesign) {
+  const RobotModel model = testing::LoadDataset("uarm2");
+  ExcitationOptions options;
+  options.restarts = 5;
+  options.max_iterations = 30;
+  options.threads = 1;
+  std::set<int> serial_restarts, parallel_restarts;
+  const ExcitationResult serial = DesignExcitation(
+      model, options,
+      [&](int restart, int, double) { serial_restarts.insert(restart); });
+  options.threads = 2;
+  const ExcitationResult parallel = DesignExcitation(
+      model, options,
+      [&](int restart, int, double) { parallel_restarts.insert(restart); });
+  EXPECT_EQ(parallel.trajectory.a, serial.trajectory.a);
+  EXPECT_EQ(parallel.trajectory.b, serial.trajectory.b);
+  EXPECT_EQ(parallel.trajectory.q0, serial.trajectory.q0);
+  EXPECT_EQ(parallel.criterion, serial.criterion);
+  EXPECT_EQ(parallel.iterations, serial.iterations);
+  EXPECT_EQ(serial_restarts, (std::set<int>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(parallel_restarts, serial_restarts);
 }
 
 TEST(ExcitationDesign, AFixedStartIsWhereTheTrajectoryRestsAtBothEnds) {
