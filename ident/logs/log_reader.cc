@@ -54,6 +54,13 @@ LogReader::LogReader(const std::string& path,
                      ":1: expected a time column '",
                      format.time_column,
                      "' or a sample period, got neither");
+  // Constants given for a log of torques would be taken silently.
+  IDENT_THROW_UNLESS(!format.current_pattern.empty() ||
+                         format.torque_constants.empty(),
+                     path,
+                     ": torque constants: have no effect on a log of torques "
+                     "(they convert current columns, which the format does "
+                     "not name: --current-columns or a preset of currents)");
   if (!format.current_pattern.empty()) {
     IDENT_THROW_UNLESS(HasAll(*main_, Role::kCurrent),
                        path,
