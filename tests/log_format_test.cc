@@ -214,5 +214,23 @@ TEST(LogFormat, BadFormatsAreNamed) {
               ThrowsMessage<InputError>(HasSubstr("got unknown field 'tme'")));
 }
 
+// A format file's own torque columns win over its preset's currents, and
+// naming both is refused (one was taken silently before).
+TEST(LogFormat, TheFilesTorqueColumnsWinOverThePresetsCurrents) {
+  const LogFormat torques = LoadLogFormat(
+      Write("torques.yaml", "preset: ur-rtde\ntorque: target_moment_{i0}\n"),
+      6);
+  EXPECT_TRUE(torques.current_pattern.empty());
+  EXPECT_EQ(torques.torque_pattern, "target_moment_{i0}");
+  EXPECT_FALSE(LoadLogFormat("ur-rtde", 6).current_pattern.empty());
+  EXPECT_THAT(
+      [&] {
+        LoadLogFormat(Write("both.yaml", "torque: tau{i}\ncurrent: i{i}\n"),
+                      6);
+      },
+      ThrowsMessage<InputError>(
+          HasSubstr("current: expected torque or current columns, got both")));
+}
+
 }  // namespace
 }  // namespace ident

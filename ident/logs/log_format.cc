@@ -154,6 +154,13 @@ LogFormat ReadFormatFile(const std::string& path, int n, LogFormat f) {
   pattern("acceleration", &f.acceleration_pattern);
   pattern("torque", &f.torque_pattern);
   pattern("current", &f.current_pattern);
+  // The file's own choice of torques or currents wins over its preset's
+  // (a preset of currents would otherwise take the torque columns' place).
+  if (root["torque"] && root["current"]) {
+    r.Fail(root["current"], "current",
+           "expected torque or current columns, got both");
+  }
+  if (root["torque"]) f.current_pattern.clear();
   pattern("joint_names", &f.joint_name_pattern);
   auto positive = [&](const YAML::Node& node, const std::string& field) {
     const double v = r.Number(node, field);
