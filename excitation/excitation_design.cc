@@ -500,6 +500,53 @@ bool DesignLimitsHold(const RobotModel& model,
          TorqueMargin(model, options, trajectory, samples) >= 0;
 }
 
+namespace {
+
+// What a trajectory still breaks of the design's limits: how many kinds,
+// and "self-collision of bodies 1 and 3 by 0.078 m, floor by 0.02 m".
+struct Broken {
+  int kinds = 0;
+  std::string text;
+};
+
+Broken BrokenLimits(const RobotModel& model,
+                    const ExcitationOptions& options,
+                    const FourierTrajectory& trajectory,
+                    int samples) {
+  Broken out;
+  auto add = [&](const std::string& what, double margin, const char* unit) {
+    if (margin >= 0) return;
+    out.text += internal::StrCat(out.kinds ? ", " : "", what, " by ",
+                                 -margin, unit);
+    ++out.kinds;
+  };
+  const LimitMargins joints = CheckLimits(model, trajectory, samples);
+  add("the position limits", joints.q, " rad");
+  add("the velocity limits", joints.qd, " rad/s");
+  add("the acceleration limits", joints.qdd, " rad/s^2");
+  const WorkspaceMargins w =
+      CheckWorkspace(model, options.workspace, trajectory, samples);
+  add("the floor", w.floor, " m");
+  add("the box", w.box, " m");
+  const auto body = [&](int b) {
+    return b == 0 ? std::string("the base")
+                  : internal::StrCat("the link of joint '",
+                                     model.joint(b - 1).name, "'");
+  };
+  if (w.self_collision < 0 && w.closest_bodies.first >= 0) {
+    add(internal::StrCat("self-collision of ", body(w.closest_bodies.first),
+                         " and ", body(w.closest_bodies.second)),
+        w.self_collision, " m");
+  } else {
+    add("self-collision", w.self_collision, " m");
+  }
+  add("the torque limits", TorqueMargin(model, options, trajectory, samples),
+      " N m");
+  return out;
+}
+
+}  // namespace
+
 bool ShrinkIntoLimits(const RobotModel& model,
                       const ExcitationOptions& options,
                       int samples,
@@ -563,6 +610,7 @@ ExcitationResult DesignExcitation(const RobotModel& model,
     int iterations = 0;
     std::string message;
     std::exception_ptr error;
+    Broken broken;  // what the trajectory still breaks when not inside
   };
   std::vector<Outcome> outcomes(options.restarts);
   std::mutex progress_mutex;
@@ -607,6 +655,8 @@ ExcitationResult DesignExcitation(const RobotModel& model,
         out.trajectory = unpenalised.Unpack(x);
         if (!ShrinkIntoLimits(model, options, 20 * options.grid,
                               &out.trajectory)) {
+          out.broken =
+              BrokenLimits(model, options, out.trajectory, 20 * options.grid);
           continue;
         }
         // The exact criterion (no penalty) of what is exported.
@@ -638,8 +688,26 @@ ExcitationResult DesignExcitation(const RobotModel& model,
       best.message = out.message;
     }
   }
-  IDENT_THROW_UNLESS(std::isfinite(best.criterion),
-                     "excitation design: no restart ended inside the limits");
+  if (!std::isfinite(best.criterion)) {
+    // The binding limits of the restart that broke the fewest kinds.
+    int closest = -1;
+    for (int r = 0; r < options.restarts; ++r) {
+      if (outcomes[r].broken.kinds > 0 &&
+          (closest < 0 ||
+           outcomes[r].broken.kinds < outcomes[closest].broken.kinds)) {
+        closest = r;
+      }
+    }
+    internal::ThrowInputError(
+        closest < 0
+            ? std::string("excitation design: no restart ended inside the "
+                          "limits")
+            : internal::StrCat("excitation design: no restart ended inside "
+                               "the limits; the closest (restart ",
+                               closest + 1, " of ", options.restarts,
+                               ") still breaks ",
+                               outcomes[closest].broken.text));
+  }
   return best;
 }
 

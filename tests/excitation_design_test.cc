@@ -294,6 +294,28 @@ TEST(ExcitationDesign, AFloorTheUnconstrainedDesignBreaksHoldsWhenConstrained) {
   EXPECT_LT(cond_kept, 2.0 * cond_free);
 }
 
+// A floor no design can keep (0.7 m, for the Panda's frames past joint 3):
+// the error says which limit the closest restart still breaks, and by how
+// much, not only that none ended inside.
+TEST(ExcitationDesign, AnInfeasibleDesignNamesWhatItStillBreaks) {
+  const RobotModel model = testing::LoadDataset("panda");
+  ExcitationOptions options;
+  options.restarts = 2;
+  options.max_iterations = 15;
+  options.workspace.floor = 0.7;
+  options.workspace.first_link = 4;
+  try {
+    DesignExcitation(model, options);
+    FAIL() << "an impossible floor was met";
+  } catch (const InputError& e) {
+    using ::testing::HasSubstr;
+    EXPECT_THAT(e.what(), HasSubstr("no restart ended inside the limits; the "
+                                    "closest (restart "));
+    EXPECT_THAT(e.what(), HasSubstr("still breaks the floor by "));
+    EXPECT_THAT(e.what(), ::testing::Not(HasSubstr("velocity")));
+  }
+}
+
 TEST(ExcitationDesign, AStartOutsideThePositionLimitsIsAnError) {
   const RobotModel model = testing::LoadDataset("puma560");
   ExcitationOptions options;
