@@ -47,7 +47,8 @@ BENCHMARK(BM_DesignExcitation7Dof5Harmonics)
 // rounded to 13.33 s at 100 Hz), a floor at 0.3 m for every frame past
 // joint 2 (stricter than the issue's 0.05 m, which the design does not
 // reach), a workspace box, self-collision of the model's capsules, the
-// torque limits under the nominal parameters. Target: 60 s.
+// torque limits under the nominal parameters. Target: 60 s (issue 32: 20 s).
+// The argument: threads for the restarts (0: every core, 1: serial).
 void BM_DesignConstrainedPanda(benchmark::State& state) {
   const ident::RobotModel model =
       ident::LoadRobotModel(IDENT_DATASETS_DIR "/panda/model.yaml");
@@ -59,6 +60,7 @@ void BM_DesignConstrainedPanda(benchmark::State& state) {
   options.workspace.box = Eigen::AlignedBox3d(Eigen::Vector3d(-0.9, -0.9, 0),
                                               Eigen::Vector3d(0.9, 0.9, 1.3));
   options.workspace.self_collision = ident::SelfCollisionFromModel(model, 0.0);
+  options.threads = static_cast<int>(state.range(0));
   double condition_number = 0.0, torque_margin = 0.0;
   ident::WorkspaceMargins margins;
   for (auto _ : state) {
@@ -76,7 +78,12 @@ void BM_DesignConstrainedPanda(benchmark::State& state) {
   state.counters["self_collision_margin_m"] = margins.self_collision;
   state.counters["tau_margin_Nm"] = torque_margin;
 }
-BENCHMARK(BM_DesignConstrainedPanda)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_DesignConstrainedPanda)
+    ->Arg(0)
+    ->Arg(1)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 
