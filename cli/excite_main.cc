@@ -53,6 +53,11 @@ int main(int argc, char** argv) {
                  task.floor,
                  "keep the link origins (from --workspace-from-link on) and "
                  "the flange at z >= H in the world frame [m]");
+  app.add_flag("--no-floor",
+               task.no_floor,
+               "no floor for a model from a URDF (by default its link origins "
+               "past the first moving link and the flange stay above the "
+               "mounting plane of its root link)");
   app.add_option("--box",
                  task.box,
                  "keep them inside xmin,ymin,zmin,xmax,ymax,zmax (world "

@@ -101,6 +101,7 @@ const KeywordTable<ExciteTaskOptions>& ExciteKeywords() {
       {"workspace_from_link", Keyword(IDENT_EX(design.workspace.first_link))},
       {"clearance", Keyword(IDENT_EX(design.workspace_clearance))},
       {"self_collision", Keyword(IDENT_EX(self_collision))},
+      {"no_floor", Keyword(IDENT_EX(no_floor))},
       {"root", Keyword(IDENT_EX(root))},
       {"velocity_scale", Keyword(IDENT_EX(velocity_scale))},
       {"acceleration_scale", Keyword(IDENT_EX(acceleration_scale))},

@@ -282,7 +282,12 @@ ExcitationRun RunExcitation(const RobotModel& model,
                      ": the trajectory breaks a limit on the dense grid "
                      "(margins ",
                      MarginsText(run, design),
-                     "); nothing written");
+                     "); nothing written",
+                     request.random && !run.workspace_margins.Holds()
+                         ? " (a random draw knows the joint limits only: "
+                           "design one without --random, or lift the floor "
+                           "with --no-floor)"
+                         : "");
   const FourierTrajectory& t = run.trajectory;
   nlohmann::json& j = run.json;
   j["model"] = model.name();
@@ -313,6 +318,9 @@ ExcitationRun RunExcitation(const RobotModel& model,
   if (design.workspace.floor) {
     j["margins_dense_grid"]["floor"] = run.workspace_margins.floor;
     j["workspace"]["floor"] = *design.workspace.floor;
+    if (!request.floor_source.empty()) {
+      j["workspace"]["floor_source"] = request.floor_source;
+    }
   }
   if (design.workspace.box) {
     j["margins_dense_grid"]["box"] = run.workspace_margins.box;

@@ -21,6 +21,8 @@ struct ExcitationRequest {
   /// When given, the CSV starts and ends there: quintic moves from home to
   /// the trajectory's start and back are added around it.
   Eigen::VectorXd home;
+  /// Where the floor came from, for the JSON ("" when there is none).
+  std::string floor_source;
 };
 
 /// A designed trajectory, its samples at the rate, and the JSON `excite`

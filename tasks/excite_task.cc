@@ -64,14 +64,37 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
                          design.workspace_clearance >= 0,
                      "--clearance: expected a finite distance >= 0 [m], got ",
                      design.workspace_clearance);
+  // Safe by default: a robot read from a URDF stands on its root link, so
+  // nothing past the first moving link goes below that plane (the floor is
+  // the clearance below it, which the design keeps). A DH table does not
+  // say where its robot is mounted: no default there.
+  const bool default_floor = !options.Given("--floor") && !options.no_floor &&
+                             !model.root_link().empty();
+  IDENT_THROW_UNLESS(!(options.no_floor && options.Given("--floor")),
+                     "--no-floor: expected either it or --floor, got both");
+  if (default_floor) {
+    design.workspace.floor =
+        model.base().translation().z() - design.workspace_clearance;
+    if (!options.Given("--workspace-from-link")) {
+      design.workspace.first_link = std::min(2, model.num_joints());
+    }
+  }
   // Options of the floor and the box have no effect without one.
-  const bool workspace = options.Given("--floor") || options.Given("--box");
+  const bool workspace =
+      options.Given("--floor") || options.Given("--box") || default_floor;
   for (const char* name : {"--workspace-from-link", "--clearance"}) {
     IDENT_THROW_UNLESS(workspace || !options.Given(name),
                        name,
                        ": has no effect without --floor or --box");
   }
   if (!std::isnan(options.floor)) design.workspace.floor = options.floor;
+  if (default_floor) {
+    request.floor_source = internal::StrCat(
+        "default: the mounting plane of the URDF's root link '",
+        model.root_link(), "' less the clearance (--no-floor lifts it)");
+  } else if (options.Given("--floor")) {
+    request.floor_source = "--floor";
+  }
   const std::vector<double>& box = options.box;
   if (!box.empty()) {
     IDENT_THROW_UNLESS(box.size() == 6,

@@ -33,6 +33,9 @@ struct ExciteTaskOptions {
   double floor = std::numeric_limits<double>::quiet_NaN();  // NaN: none
   std::vector<double> box;  // xmin, ymin, zmin, xmax, ymax, zmax
   bool self_collision = false;
+  /// A model from a URDF gets a floor at its mounting plane by default;
+  /// this lifts it.
+  bool no_floor = false;
   double link_distance = 0.0;
   bool html = false;
   bool ignore_torque_limits = false;

@@ -227,9 +227,30 @@ TEST(RobotCli, AChainOfABranchingUrdfIsChosenEverywhere) {
       << "  shoulder_pan_joint: {qdd: 4}\n  shoulder_lift_joint: {qdd: 4}\n"
       << "  elbow_joint: {qdd: 4}\n  wrist_1_joint: {qdd: 6, qd: 1.5}\n"
       << "  wrist_2_joint: {qdd: 6}\n  wrist_3_joint: {qdd: 6}\n";
+  // Safe by default: a URDF's robot stands on its root link's plane, and
+  // this random draw reaches 0.38 m below it.
+  const testing::ProgramRun floored = testing::RunProgram(
+      "excite", dir + "/ur5.yaml --tip tool0 --random --period 5 --rate 100 "
+                "-o " + dir + "/traj.csv");
+  EXPECT_EQ(floored.exit_code, 1);
+  EXPECT_THAT(floored.err, HasSubstr("floor -0."));
+  EXPECT_THAT(floored.err, HasSubstr("--no-floor"));
+  // A design keeps the floor, and the JSON says where it came from.
+  const testing::ProgramRun designed = testing::RunProgram(
+      "excite", dir + "/ur5.yaml --tip tool0 --restarts 1 --iterations 20 "
+                "--period 5 --rate 100 -o " + dir + "/designed.csv");
+  ASSERT_EQ(designed.exit_code, 0) << designed.err;
+  const nlohmann::json design = nlohmann::json::parse(
+      testing::FileContents(dir + "/designed.json"));
+  EXPECT_EQ(design["workspace"]["floor"].get<double>(), -0.01);
+  EXPECT_EQ(design["workspace"]["first_link"].get<int>(), 2);
+  EXPECT_THAT(design["workspace"]["floor_source"].get<std::string>(),
+              HasSubstr("default: the mounting plane of the URDF's root link "
+                        "'world'"));
+  EXPECT_GE(design["margins_dense_grid"]["floor"].get<double>(), 0.0);
   const testing::ProgramRun excite = testing::RunProgram(
       "excite", dir + "/ur5.yaml --tip tool0 --random --period 5 --rate 100 "
-                "--acceleration-scale 0.5 -o " + dir + "/traj.csv");
+                "--acceleration-scale 0.5 --no-floor -o " + dir + "/traj.csv");
   ASSERT_EQ(excite.exit_code, 0) << excite.err;
   EXPECT_THAT(excite.err, ::testing::Not(HasSubstr("inf")));
   const testing::ProgramRun simulate = testing::RunProgram(
