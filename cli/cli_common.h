@@ -3,14 +3,16 @@
 #include <CLI/CLI.hpp>
 #include <cctype>
 #include <cstdio>
-#include <filesystem>
 #include <exception>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "ident/support/error.h"
 #include "ident/support/internal/interrupt.h"
+#include "ident/support/internal/nearest_names.h"
 
 namespace ident {
 
@@ -39,10 +41,29 @@ inline int ParseCommandLine(CLI::App& app, int argc, char** argv) {
         (word[1] != '-' && app.get_option_no_throw(word.substr(0, 2)));
     if (known) continue;
     std::error_code ec;
-    const std::string hint =
-        std::filesystem::exists(word, ec)
-            ? "; for the file of that name write ./" + word
-            : "";
+    std::string hint;
+    if (std::filesystem::exists(word, ec)) {
+      hint = "; for the file of that name write ./" + word;
+    } else if (name.rfind("--", 0) == 0) {
+      // A misspelt option: the nearest ones (at most a third of its
+      // letters off, so that a word of another kind gets no guess).
+      std::vector<std::string> names;
+      for (const CLI::Option* option : app.get_options()) {
+        for (const std::string& long_name : option->get_lnames()) {
+          names.push_back("--" + long_name);
+        }
+      }
+      std::string nearest;
+      int best = static_cast<int>(name.size()) / 3 + 1;
+      for (const std::string& candidate : names) {
+        const int d = internal::EditDistance(name, candidate);
+        if (d < best) {
+          best = d;
+          nearest = candidate;
+        }
+      }
+      if (!nearest.empty()) hint = "; did you mean " + nearest + "?";
+    }
     std::fprintf(stderr,
                  "%s: usage: %s: not an option%s (see --help)\n",
                  program.c_str(),

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "ident/support/error.h"
+#include "ident/support/internal/nearest_names.h"
 #include "tasks/excite_task.h"
 #include "tasks/identify_task.h"
 #include "tasks/inspect_task.h"
@@ -90,9 +91,13 @@ void ApplyKeywords(const KeywordTable<Options>& table,
     const std::string name = py::str(key).cast<std::string>();
     const auto it = std::find_if(table.begin(), table.end(),
                                  [&](const auto& k) { return k.first == name; });
-    IDENT_THROW_UNLESS(it != table.end(), name, ": expected a keyword of ",
-                       task, " (ident.", task, "_keywords()), got an unknown "
-                       "one");
+    if (it == table.end()) {
+      std::vector<std::string> names;
+      for (const auto& k : table) names.push_back(k.first);
+      IDENT_THROW_UNLESS(false, name, ": expected a keyword of ", task,
+                         " (ident.", task, "_keywords()), got an unknown one",
+                         internal::NearestNames(name, names, 1));
+    }
     it->second(name, value, options);
     if (py::isinstance<py::bool_>(value) && !value.template cast<bool>()) {
       continue;
