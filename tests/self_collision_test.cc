@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -204,6 +205,56 @@ TEST(UrdfCollision, BoundsEveryShapeOnItsBody) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("nowhere.stl"));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("'l2'"));
   }
+}
+
+// package:// as ROS resolves it: ROS_PACKAGE_PATH (a folder holding the
+// package, or one level above it), then AMENT_PREFIX_PATH/share, then the
+// URDF's own folders. Two copies of the mesh of different lengths tell
+// which one was found.
+TEST(UrdfCollision, PackagePathsAreSearchedAsRosDoes) {
+  namespace fs = std::filesystem;
+  const fs::path root = testing::UniqueTempPath("packages");
+  auto mesh = [&](const fs::path& package, double length) {
+    fs::create_directories(package / "meshes");
+    std::ofstream(package / "meshes" / "l2.stl")
+        << "solid l2\nvertex 0 -0.02 -0.02\nvertex " << length
+        << " 0.02 0.02\nendsolid\n";
+  };
+  mesh(root / "ros1" / "src" / "caps_description", 0.1);
+  mesh(root / "ros2" / "share" / "caps_description", 0.3);
+  fs::create_directories(root / "alone");
+  const fs::path urdf = root / "alone" / "caps.urdf";
+  std::ofstream(urdf) << kCollisionUrdf;
+  ModelLoadOptions to_l2;
+  to_l2.tip_link = "l2";
+  // The capsule of link 2 reaches x = 2 * length (the mesh's scale).
+  auto reach = [&]() -> double {
+    const RobotModel model = LoadRobotModel(urdf.string(), to_l2);
+    if (!model.collision_error().empty()) return -1.0;
+    for (const Capsule& c : model.collision()) {
+      if (c.body == 2) return std::max(c.a.x(), c.b.x()) + c.radius;
+    }
+    return -2.0;
+  };
+  const char* ros = std::getenv("ROS_PACKAGE_PATH");
+  const char* ament = std::getenv("AMENT_PREFIX_PATH");
+  const std::string saved_ros = ros ? ros : "", saved_ament = ament ? ament : "";
+  unsetenv("ROS_PACKAGE_PATH");
+  unsetenv("AMENT_PREFIX_PATH");
+  EXPECT_EQ(reach(), -1.0);  // found nowhere
+  setenv("AMENT_PREFIX_PATH", ("/nowhere:" + (root / "ros2").string()).c_str(), 1);
+  const double ament_reach = reach();
+  setenv("ROS_PACKAGE_PATH", (root / "ros1").string().c_str(), 1);  // one level up
+  const double ros_reach = reach();
+  setenv("ROS_PACKAGE_PATH", (root / "ros1" / "src").string().c_str(), 1);
+  const double ros_direct = reach();
+  if (ros) setenv("ROS_PACKAGE_PATH", saved_ros.c_str(), 1); else unsetenv("ROS_PACKAGE_PATH");
+  if (ament) setenv("AMENT_PREFIX_PATH", saved_ament.c_str(), 1); else unsetenv("AMENT_PREFIX_PATH");
+  const double r = std::hypot(0.02, 0.02);
+  EXPECT_NEAR(ament_reach, 0.6 + r, 1e-9);
+  EXPECT_NEAR(ros_reach, 0.2 + r, 1e-9);  // before AMENT_PREFIX_PATH
+  EXPECT_NEAR(ros_direct, 0.2 + r, 1e-9);
+  fs::remove_all(root);
 }
 
 TEST(ModelFile, ReadsCollisionCapsulesPerJointAndForTheBase) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include "ident/model/internal/mesh_bounds.h"
@@ -74,6 +75,32 @@ std::string FindMesh(const std::string& name, const std::string& urdf_path) {
     const std::string pkg = rest.substr(0, rest.find('/'));
     const std::string inside =
         rest.find('/') == std::string::npos ? "" : rest.substr(rest.find('/') + 1);
+    // As ROS resolves package://: ROS_PACKAGE_PATH (ROS 1: folders holding
+    // packages, here or one level down), then AMENT_PREFIX_PATH (ROS 2:
+    // install prefixes, packages in share/), then the URDF's own folders.
+    auto each = [](const char* variable, const auto& visit) {
+      const char* value = std::getenv(variable);
+      if (value == nullptr) return;
+      std::string list = value;
+      for (size_t at = 0; at <= list.size();) {
+        const size_t end = std::min(list.find(':', at), list.size());
+        if (end > at) visit(fs::path(list.substr(at, end - at)));
+        at = end + 1;
+      }
+    };
+    std::error_code error;
+    each("ROS_PACKAGE_PATH", [&](const fs::path& dir) {
+      candidates.push_back(dir / pkg / inside);
+      if (dir.filename() == pkg) candidates.push_back(dir / inside);
+      for (const auto& entry : fs::directory_iterator(dir, error)) {
+        if (entry.is_directory(error)) {
+          candidates.push_back(entry.path() / pkg / inside);
+        }
+      }
+    });
+    each("AMENT_PREFIX_PATH", [&](const fs::path& prefix) {
+      candidates.push_back(prefix / "share" / pkg / inside);
+    });
     for (fs::path dir = folder;; dir = dir.parent_path()) {
       candidates.push_back(dir / pkg / inside);
       if (dir.filename() == pkg) candidates.push_back(dir / inside);
