@@ -75,6 +75,16 @@ int main(int argc, char** argv) {
                task.self_collision,
                "keep the model's collision capsules (YAML or URDF collision "
                "geometry) of links that are not neighbours apart");
+  app.add_option("--allow-pair",
+                 task.allow_pair,
+                 "with --self-collision: leave the pair LINK1,LINK2 out "
+                 "(URDF link or joint names, 'base'); repeatable")
+      ->allow_extra_args(false);
+  app.add_option("--srdf",
+                 task.srdf,
+                 "with --self-collision: leave out the link pairs this MoveIt "
+                 "SRDF disables (<disable_collisions>)")
+      ->check(CLI::ExistingFile);
   app.add_option("--link-distance",
                  task.link_distance,
                  "with --self-collision: the smallest surface distance "

@@ -14,6 +14,7 @@ add_library(ident
   model/model_file.cc
   model/robot_model.cc
   model/rotations.cc
+  model/srdf_reader.cc
   model/urdf_reader.cc
   model/urdf_writer.cc
   model/internal/mesh_bounds.cc

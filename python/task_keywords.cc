@@ -102,6 +102,8 @@ const KeywordTable<ExciteTaskOptions>& ExciteKeywords() {
       {"clearance", Keyword(IDENT_EX(design.workspace_clearance))},
       {"self_collision", Keyword(IDENT_EX(self_collision))},
       {"no_floor", Keyword(IDENT_EX(no_floor))},
+      {"allow_pair", Keyword(IDENT_EX(allow_pair))},
+      {"srdf", Keyword(IDENT_EX(srdf))},
       {"root", Keyword(IDENT_EX(root))},
       {"velocity_scale", Keyword(IDENT_EX(velocity_scale))},
       {"acceleration_scale", Keyword(IDENT_EX(acceleration_scale))},

@@ -335,14 +335,27 @@ ExcitationRun RunExcitation(const RobotModel& model,
         std::isfinite(run.workspace_margins.self_collision)
             ? nlohmann::json(run.workspace_margins.self_collision)
             : nlohmann::json(nullptr);
+    // Bodies by number and, for the reader, by link name.
+    auto name = [&](int body) {
+      const auto& links = model.body_links();
+      if (body < static_cast<int>(links.size()) && !links[body].empty()) {
+        return links[body].front();
+      }
+      return body == 0 ? std::string("base") : model.joint(body - 1).name;
+    };
     nlohmann::json pairs = nlohmann::json::array();
-    for (const auto& [a, b] : BodyPairs(sc)) pairs.push_back({a, b});
+    nlohmann::json link_pairs = nlohmann::json::array();
+    for (const auto& [a, b] : BodyPairs(sc)) {
+      pairs.push_back({a, b});
+      link_pairs.push_back({name(a), name(b)});
+    }
     nlohmann::json touching = nlohmann::json::array();
     for (const auto& [a, b] : sc.always_touching) touching.push_back({a, b});
     j["self_collision"] = {
         {"min_distance", sc.min_distance},
         {"capsules", sc.capsules.size()},
         {"body_pairs", pairs},
+        {"link_pairs", link_pairs},
         {"always_touching", touching},
         {"bodies", "0 the base, i link i; pairs of bodies that are not "
                    "neighbours, surface to surface"}};

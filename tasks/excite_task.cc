@@ -1,17 +1,21 @@
 #include "tasks/excite_task.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <set>
 
 #include "excitation/coefficients_file.h"
 #include "excitation/self_collision.h"
 #include "ident/estimation/base_parameters.h"
 #include "ident/logs/measurement_simulation.h"
 #include "ident/model/model_file.h"
+#include "ident/model/srdf_reader.h"
 #include "ident/support/error.h"
 #include "ident/support/internal/atomic_file.h"
+#include "ident/support/internal/nearest_names.h"
 #include "reports/excitation_preview.h"
 #include "tasks/excitation_run.h"
 
@@ -39,6 +43,79 @@ ExciteTaskResult Evaluate(const ExciteTaskOptions& options,
   ExciteTaskResult result;
   result.json = QualityJson(quality);
   return result;
+}
+
+// The body (0 the base) a link name means: "base", a joint's name (the
+// link it moves), or a URDF link merged into a body.
+int BodyOf(const RobotModel& model, const std::string& name,
+           const std::string& where) {
+  std::vector<std::string> names = {"base"};
+  if (name == "base") return 0;
+  for (int j = 0; j < model.num_joints(); ++j) {
+    if (model.joint(j).name == name) return j + 1;
+    names.push_back(model.joint(j).name);
+  }
+  const auto& bodies = model.body_links();
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    for (const std::string& link : bodies[b]) {
+      if (link == name) return static_cast<int>(b);
+      names.push_back(link);
+    }
+  }
+  throw InputError(where + ": link '" + name +
+                   "': expected a link or joint of the model, got none by "
+                   "that name" + internal::NearestNames(name, names));
+}
+
+// A body by name: its URDF link, or the link of its joint, or the base.
+std::string BodyName(const RobotModel& model, int body) {
+  if (body < static_cast<int>(model.body_links().size()) &&
+      !model.body_links()[body].empty()) {
+    return "'" + model.body_links()[body].front() + "'";
+  }
+  return body == 0 ? std::string("the base")
+                   : "the link of joint '" + model.joint(body - 1).name + "'";
+}
+
+// Leaves out of `limits` the capsule pairs of the body pairs named by the
+// model YAML, the SRDF and --allow-pair; returns how many body pairs.
+int ExcludeNamedPairs(const RobotModel& model,
+                      const ExciteTaskOptions& options,
+                      SelfCollisionLimits* limits) {
+  std::vector<std::pair<std::pair<std::string, std::string>, std::string>>
+      named;
+  for (const auto& p : model.collision_exclude()) {
+    named.push_back({p, options.model + ": collision_exclude"});
+  }
+  if (!options.srdf.empty()) {
+    for (const auto& p : ReadSrdfDisabledPairs(options.srdf)) {
+      named.push_back({p, options.srdf});
+    }
+  }
+  for (const std::string& text : options.allow_pair) {
+    const size_t comma = text.find(',');
+    IDENT_THROW_UNLESS(comma != std::string::npos &&
+                           text.find(',', comma + 1) == std::string::npos,
+                       "--allow-pair: expected link1,link2, got '", text, "'");
+    named.push_back({{text.substr(0, comma), text.substr(comma + 1)},
+                     "--allow-pair"});
+  }
+  std::set<std::pair<int, int>> bodies;
+  for (const auto& [pair, where] : named) {
+    const int a = BodyOf(model, pair.first, where);
+    const int b = BodyOf(model, pair.second, where);
+    bodies.insert({std::min(a, b), std::max(a, b)});
+  }
+  auto& pairs = limits->pairs;
+  pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
+                             [&](const std::pair<int, int>& p) {
+                               const int a = limits->capsules[p.first].body;
+                               const int b = limits->capsules[p.second].body;
+                               return bodies.count({std::min(a, b),
+                                                    std::max(a, b)}) > 0;
+                             }),
+              pairs.end());
+  return static_cast<int>(bodies.size());
 }
 
 // The request of the options: the design with its constraints.
@@ -119,10 +196,18 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
         "geometry), got none");
     design.workspace.self_collision =
         SelfCollisionFromModel(model, options.link_distance);
+    const int excluded =
+        ExcludeNamedPairs(model, options, &*design.workspace.self_collision);
+    if (excluded > 0 && progress) {
+      progress(internal::StrCat(excluded,
+                                " link pairs left out of the self-collision "
+                                "check (collision_exclude, --srdf, "
+                                "--allow-pair)"));
+    }
     for (const auto& [a, b] : design.workspace.self_collision->always_touching) {
       if (progress) {
         progress(internal::StrCat(
-            "bodies ", a, " and ", b,
+            "links ", BodyName(model, a), " and ", BodyName(model, b),
             " touch in every sampled state (their capsules are too large "
             "to separate): not checked"));
       }
@@ -131,6 +216,9 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
     IDENT_THROW_UNLESS(!options.Given("--link-distance"),
                        "--link-distance: expected together with "
                        "--self-collision, got it alone");
+    IDENT_THROW_UNLESS(options.allow_pair.empty() && options.srdf.empty(),
+                       options.srdf.empty() ? "--allow-pair" : "--srdf",
+                       ": has no effect without --self-collision");
   }
   design.seed = options.seed;
   request.rate = options.rate;

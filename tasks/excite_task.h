@@ -33,6 +33,11 @@ struct ExciteTaskOptions {
   double floor = std::numeric_limits<double>::quiet_NaN();  // NaN: none
   std::vector<double> box;  // xmin, ymin, zmin, xmax, ymax, zmax
   bool self_collision = false;
+  /// Link pairs self-collision leaves out, besides the model YAML's
+  /// collision_exclude: "link1,link2" each (--allow-pair), and those a
+  /// MoveIt SRDF disables (--srdf).
+  std::vector<std::string> allow_pair;
+  std::string srdf;
   /// A model from a URDF gets a floor at its mounting plane by default;
   /// this lifts it.
   bool no_floor = false;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "tests/test_support.h"
 
@@ -262,6 +263,69 @@ TEST(RobotCli, AChainOfABranchingUrdfIsChosenEverywhere) {
                       "/report");
   ASSERT_EQ(identify.exit_code, 0) << identify.err;
   EXPECT_THAT(identify.out, HasSubstr("identify: ur5, 501 samples"));
+  std::filesystem::remove_all(dir);
+}
+
+// The pairs a planner never checks: from the robot's MoveIt SRDF, the
+// model YAML's collision_exclude and --allow-pair, named by link; an
+// unknown link gets the nearest names.
+TEST(RobotCli, SrdfPairsAreLeftOutOfTheSelfCollisionCheck) {
+  const std::string description =
+      std::string(IDENT_SHARED_DATA_DIR) +
+      "/../robots/example-robot-data/robots/ur_description";
+  if (!std::filesystem::exists(description)) {
+    GTEST_SKIP() << "../shared/robots is not beside this checkout";
+  }
+  const std::string dir = testing::UniqueTempPath("ur5_srdf");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/ur5.yaml")
+      << "name: ur5\nurdf: " << description << "/urdf/ur5_robot.urdf\n"
+      << "tip: tool0\ngravity: [0, 0, -9.81]\n"
+      << "collision_exclude: [[forearm_link, wrist_3_link]]\nlimits:\n"
+      << "  shoulder_pan_joint: {qdd: 5}\n  shoulder_lift_joint: {qdd: 5}\n"
+      << "  elbow_joint: {qdd: 5}\n  wrist_1_joint: {qdd: 8}\n"
+      << "  wrist_2_joint: {qdd: 8}\n  wrist_3_joint: {qdd: 8}\n";
+  auto pairs_checked = [&](const std::string& extra) {
+    const testing::ProgramRun run = testing::RunProgram(
+        "excite", dir + "/ur5.yaml --self-collision --random --no-floor -o " +
+                      dir + "/t.csv " + extra);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    const nlohmann::json j =
+        nlohmann::json::parse(testing::FileContents(dir + "/t.json"));
+    EXPECT_EQ(j["self_collision"]["link_pairs"].size(),
+              j["self_collision"]["body_pairs"].size());
+    std::set<std::pair<std::string, std::string>> names;
+    for (const auto& p : j["self_collision"]["link_pairs"]) {
+      names.insert({p[0].get<std::string>(), p[1].get<std::string>()});
+    }
+    return std::make_pair(names, run.err);
+  };
+  const auto [yaml_only, yaml_err] = pairs_checked("");
+  EXPECT_THAT(yaml_err, HasSubstr("1 link pairs left out"));
+  EXPECT_EQ(yaml_only.count({"forearm_link", "wrist_3_link"}), 0u);
+  const auto [with_srdf, srdf_err] =
+      pairs_checked("--srdf " + description + "/srdf/ur5.srdf");
+  EXPECT_LE(with_srdf.size(), yaml_only.size());
+  EXPECT_EQ(with_srdf.count({"forearm_link", "wrist_3_link"}), 0u);
+  EXPECT_EQ(with_srdf.count({"wrist_1_link", "wrist_3_link"}), 0u);  // SRDF
+  // A pair the check keeps, allowed by name: gone, and only it.
+  ASSERT_FALSE(yaml_only.empty());
+  const auto kept = *yaml_only.begin();
+  const auto [allowed, allowed_err] =
+      pairs_checked("--allow-pair " + kept.first + "," + kept.second);
+  EXPECT_EQ(allowed.size(), yaml_only.size() - 1);
+  EXPECT_EQ(allowed.count(kept), 0u);
+  EXPECT_THAT(srdf_err, HasSubstr("link pairs left out of the self-collision "
+                                  "check"));
+  EXPECT_THAT(srdf_err, ::testing::Not(HasSubstr("bodies")));
+  const testing::ProgramRun unknown = testing::RunProgram(
+      "excite", dir + "/ur5.yaml --self-collision --random --no-floor "
+                "--allow-pair forearm_lnk,wrist_3_link -o " + dir + "/t.csv");
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_THAT(unknown.err, HasSubstr("--allow-pair: link 'forearm_lnk': "
+                                     "expected a link or joint of the model, "
+                                     "got none by that name; nearest: "
+                                     "'forearm_link'"));
   std::filesystem::remove_all(dir);
 }
 

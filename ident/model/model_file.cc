@@ -405,6 +405,7 @@ RobotModel LoadYamlModel(const std::string& path,
                    "transmission",
                    "torque_constants",
                    "limits",
+                   "collision_exclude",
                    "parameters"});
 
   RobotDescription d;
@@ -441,6 +442,21 @@ RobotModel LoadYamlModel(const std::string& path,
     d.joints = ReadDhJoints(r, root, convention, &d.collision);
   }
   if (root["limits"]) ApplyLimitOverrides(r, root["limits"], &d.joints);
+  if (root["collision_exclude"]) {
+    const YAML::Node pairs = root["collision_exclude"];
+    if (!pairs.IsSequence()) {
+      r.Fail(pairs, "collision_exclude",
+             "expected a list of link pairs such as [[link1, link2]]");
+    }
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const std::string field = "collision_exclude[" + std::to_string(k) + "]";
+      if (!pairs[k].IsSequence() || pairs[k].size() != 2) {
+        r.Fail(pairs[k], field, "expected a pair [link1, link2]");
+      }
+      d.collision_exclude.emplace_back(r.String(pairs[k][0], field),
+                                       r.String(pairs[k][1], field));
+    }
+  }
   d.name = r.String(r.Required(root, "name", "name"), "name");
   const std::vector<double> g =
       r.Numbers(r.Required(root, "gravity", "gravity"), "gravity", 3);

@@ -87,8 +87,14 @@ struct RobotDescription {
   std::string name;
   /// The file it was loaded from (LoadRobotModel), "" when built in code.
   std::string source;
-  /// For a URDF: the links the chain runs from and to (empty otherwise).
+  /// For a URDF: the links the chain runs from and to (empty otherwise),
+  /// and per body (0 the base) the URDF links merged into it.
   std::string root_link, tip_link;
+  std::vector<std::vector<std::string>> body_links;
+  /// Pairs of links (URDF link or joint names, "base") whose collision
+  /// a self-collision check leaves out (the model YAML's
+  /// collision_exclude).
+  std::vector<std::pair<std::string, std::string>> collision_exclude;
   std::optional<DhConvention> dh;
   std::vector<Joint> joints;
   /// In the world frame, which is the base frame unless `base` places the
@@ -137,6 +143,13 @@ class RobotModel {
   const std::string& source() const { return d_.source; }
   const std::string& root_link() const { return d_.root_link; }
   const std::string& tip_link() const { return d_.tip_link; }
+  const std::vector<std::vector<std::string>>& body_links() const {
+    return d_.body_links;
+  }
+  const std::vector<std::pair<std::string, std::string>>& collision_exclude()
+      const {
+    return d_.collision_exclude;
+  }
   int num_joints() const { return static_cast<int>(d_.joints.size()); }
   const Joint& joint(int i) const { return d_.joints[i]; }
   const std::vector<Joint>& joints() const { return d_.joints; }

@@ -185,6 +185,10 @@ void MergeFixedSubtree(const urdf::Link& link,
                        int body,
                        RobotDescription* d) {
   if (acc != nullptr) *acc += InertialInFrame(link, X_F_link, path);
+  if (static_cast<int>(d->body_links.size()) <= body) {
+    d->body_links.resize(body + 1);
+  }
+  d->body_links[body].push_back(link.name);
   AddCollisionCapsules(link, X_F_link, body, path, d);
   // Fixed side branches (sensors, flanges) move with this link; moving
   // side branches are outside the chain and ignored.
