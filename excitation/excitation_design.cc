@@ -443,10 +443,12 @@ void CheckExcitationOptions(const RobotModel& model,
         "one ",
         m.floor < 0  ? internal::StrCat(-m.floor, " m below the floor")
         : m.box < 0 ? internal::StrCat(-m.box, " m outside the box")
-                    : internal::StrCat("with bodies ", m.closest_bodies.first,
-                                       " and ", m.closest_bodies.second, " ",
-                                       -m.self_collision,
-                                       " m closer than the link distance"));
+                    : internal::StrCat(
+                          "with links '",
+                          model.body_name(m.closest_bodies.first), "' and '",
+                          model.body_name(m.closest_bodies.second), "' ",
+                          -m.self_collision,
+                          " m closer than the link distance"));
   }
 }
 
@@ -528,14 +530,10 @@ Broken BrokenLimits(const RobotModel& model,
       CheckWorkspace(model, options.workspace, trajectory, samples);
   add("the floor", w.floor, " m");
   add("the box", w.box, " m");
-  const auto body = [&](int b) {
-    return b == 0 ? std::string("the base")
-                  : internal::StrCat("the link of joint '",
-                                     model.joint(b - 1).name, "'");
-  };
   if (w.self_collision < 0 && w.closest_bodies.first >= 0) {
-    add(internal::StrCat("self-collision of ", body(w.closest_bodies.first),
-                         " and ", body(w.closest_bodies.second)),
+    add(internal::StrCat("self-collision of links '",
+                         model.body_name(w.closest_bodies.first), "' and '",
+                         model.body_name(w.closest_bodies.second), "'"),
         w.self_collision, " m");
   } else {
     add("self-collision", w.self_collision, " m");

@@ -336,13 +336,7 @@ ExcitationRun RunExcitation(const RobotModel& model,
             ? nlohmann::json(run.workspace_margins.self_collision)
             : nlohmann::json(nullptr);
     // Bodies by number and, for the reader, by link name.
-    auto name = [&](int body) {
-      const auto& links = model.body_links();
-      if (body < static_cast<int>(links.size()) && !links[body].empty()) {
-        return links[body].front();
-      }
-      return body == 0 ? std::string("base") : model.joint(body - 1).name;
-    };
+    auto name = [&](int body) { return model.body_name(body); };
     nlohmann::json pairs = nlohmann::json::array();
     nlohmann::json link_pairs = nlohmann::json::array();
     for (const auto& [a, b] : BodyPairs(sc)) {

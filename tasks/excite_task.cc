@@ -67,16 +67,6 @@ int BodyOf(const RobotModel& model, const std::string& name,
                    "that name" + internal::NearestNames(name, names));
 }
 
-// A body by name: its URDF link, or the link of its joint, or the base.
-std::string BodyName(const RobotModel& model, int body) {
-  if (body < static_cast<int>(model.body_links().size()) &&
-      !model.body_links()[body].empty()) {
-    return "'" + model.body_links()[body].front() + "'";
-  }
-  return body == 0 ? std::string("the base")
-                   : "the link of joint '" + model.joint(body - 1).name + "'";
-}
-
 // Leaves out of `limits` the capsule pairs of the body pairs named by the
 // model YAML, the SRDF and --allow-pair; returns how many body pairs.
 int ExcludeNamedPairs(const RobotModel& model,
@@ -200,14 +190,14 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
         ExcludeNamedPairs(model, options, &*design.workspace.self_collision);
     if (excluded > 0 && progress) {
       progress(internal::StrCat(excluded,
-                                " link pairs left out of the self-collision "
-                                "check (collision_exclude, --srdf, "
-                                "--allow-pair)"));
+                                excluded == 1 ? " link pair" : " link pairs",
+                                " left out of the self-collision check "
+                                "(collision_exclude, --srdf, --allow-pair)"));
     }
     for (const auto& [a, b] : design.workspace.self_collision->always_touching) {
       if (progress) {
         progress(internal::StrCat(
-            "links ", BodyName(model, a), " and ", BodyName(model, b),
+            "links '", model.body_name(a), "' and '", model.body_name(b), "'",
             " touch in every sampled state (their capsules are too large "
             "to separate): not checked"));
       }

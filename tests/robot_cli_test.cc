@@ -301,7 +301,7 @@ TEST(RobotCli, SrdfPairsAreLeftOutOfTheSelfCollisionCheck) {
     return std::make_pair(names, run.err);
   };
   const auto [yaml_only, yaml_err] = pairs_checked("");
-  EXPECT_THAT(yaml_err, HasSubstr("1 link pairs left out"));
+  EXPECT_THAT(yaml_err, HasSubstr("1 link pair left out"));
   EXPECT_EQ(yaml_only.count({"forearm_link", "wrist_3_link"}), 0u);
   const auto [with_srdf, srdf_err] =
       pairs_checked("--srdf " + description + "/srdf/ur5.srdf");

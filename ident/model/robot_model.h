@@ -146,6 +146,15 @@ class RobotModel {
   const std::vector<std::vector<std::string>>& body_links() const {
     return d_.body_links;
   }
+  /// A body (0 the base) by name: its URDF link, else "base" or the name of
+  /// the joint that moves it.
+  std::string body_name(int body) const {
+    if (body >= 0 && body < static_cast<int>(d_.body_links.size()) &&
+        !d_.body_links[body].empty()) {
+      return d_.body_links[body].front();
+    }
+    return body <= 0 ? std::string("base") : d_.joints[body - 1].name;
+  }
   const std::vector<std::pair<std::string, std::string>>& collision_exclude()
       const {
     return d_.collision_exclude;
