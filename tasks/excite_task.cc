@@ -127,10 +127,6 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
   IDENT_THROW_UNLESS(!options.Given("--floor") || std::isfinite(options.floor),
                      "--floor: expected a finite height [m], got ",
                      options.floor);
-  IDENT_THROW_UNLESS(std::isfinite(design.workspace_clearance) &&
-                         design.workspace_clearance >= 0,
-                     "--clearance: expected a finite distance >= 0 [m], got ",
-                     design.workspace_clearance);
   // Safe by default: a robot read from a URDF stands on its root link, so
   // nothing past the first moving link goes below that plane (the floor is
   // the clearance below it, which the design keeps). A DH table does not
