@@ -59,6 +59,11 @@ find_library(IDENT_CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)
 # urdfdom writes URDF through TinyXML (a dependency of liburdfdom-dev).
 find_library(IDENT_TINYXML_LIBRARY tinyxml REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Collision meshes as description packages ship them (STL, OBJ, COLLADA):
+# assimp reads them all; qhull gives their convex hulls, to which the
+# self-collision capsules are fitted and against which a design is checked.
+find_package(assimp REQUIRED)
+find_package(Qhull REQUIRED)
 # Streaming identification parses the next block on another thread.
 find_package(Threads REQUIRED)
 # Ceres: excitation design, robust and physically consistent fits (in few

@@ -10,6 +10,9 @@ add_library(ident
   support/internal/interrupt.cc
   # model/
   model/capsule.cc
+  model/capsule_fit.cc
+  model/convex_hull.cc
+  model/convex_shape.cc
   model/dh.cc
   model/model_file.cc
   model/robot_model.cc
@@ -17,7 +20,7 @@ add_library(ident
   model/srdf_reader.cc
   model/urdf_reader.cc
   model/urdf_writer.cc
-  model/internal/mesh_bounds.cc
+  model/internal/mesh_file.cc
   model/internal/urdf_document.cc
   model/internal/yaml_field_reader.cc
   # dynamics/
@@ -68,6 +71,6 @@ target_include_directories(ident SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS}
 target_link_libraries(ident
   PUBLIC Eigen3::Eigen
   PRIVATE Threads::Threads Ceres::ceres yaml-cpp ${urdfdom_LIBRARIES} ${IDENT_CONSOLE_BRIDGE_LIBRARY}
-          ${IDENT_TINYXML_LIBRARY}
+          ${IDENT_TINYXML_LIBRARY} assimp::assimp Qhull::qhull_r
           ${IDENT_SPQR_LIBRARY} ${IDENT_CHOLMOD_LIBRARY}
           ${IDENT_SUITESPARSECONFIG_LIBRARY})

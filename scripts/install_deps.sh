@@ -7,6 +7,8 @@ packages=(
   libeigen3-dev libceres-dev libsuitesparse-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev
+  libassimp-dev  # collision meshes in every format description packages use (STL, OBJ, DAE)
+  libqhull-dev   # their convex hulls, which the capsules are fitted to
   python3-dev pybind11-dev python3-numpy python3-pytest
   chromium  # the excitation preview test renders its page headless
 )

@@ -31,6 +31,7 @@ function(ident_test name)
 endfunction()
 
 ident_test(rotations)
+ident_test(collision_geometry)
 ident_test(kinematics)
 ident_test(inverse_kinematics)
 ident_test(dynamics)

@@ -20,6 +20,19 @@
 namespace ident {
 namespace {
 
+// What the URDF reader is asked for, with the chain's ends as chosen.
+UrdfReadOptions UrdfOptions(const ModelLoadOptions& options,
+                            const std::string& root_link,
+                            const std::string& tip_link) {
+  UrdfReadOptions read;
+  read.root_link = root_link;
+  read.tip_link = tip_link;
+  read.hold = options.hold;
+  read.collision_meshes = options.collision_meshes;
+  read.package_paths = options.package_paths;
+  return read;
+}
+
 // `node`'s limits over `limits`: the fields it gives replace theirs.
 JointLimits OverrideLimits(const YamlFieldReader& r,
                            const YAML::Node& node,
@@ -426,7 +439,7 @@ RobotModel LoadYamlModel(const std::string& path,
              "joints",
              "expected either urdf or a DH joint list, got both");
     }
-    d = ReadUrdf(urdf_path.string(), root_link, tip_link);
+    d = ReadUrdf(urdf_path.string(), UrdfOptions(options, root_link, tip_link));
   } else {
     const std::string dh = r.String(r.Required(root, "dh", "dh"), "dh");
     DhConvention convention;
@@ -550,8 +563,8 @@ RobotModel LoadRobotModel(const std::string& path,
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext == ".urdf") {
     try {
-      RobotDescription description =
-          ReadUrdf(path, options.root_link, options.tip_link);
+      RobotDescription description = ReadUrdf(
+          path, UrdfOptions(options, options.root_link, options.tip_link));
       description.source = path;
       return RobotModel(std::move(description));
     } catch (const InputError& e) {

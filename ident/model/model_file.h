@@ -2,7 +2,9 @@
 
 #include <Eigen/Core>
 
+#include <map>
 #include <string>
+#include <vector>
 
 #include "ident/model/robot_model.h"
 
@@ -13,6 +15,12 @@ struct ModelLoadOptions {
   /// means the YAML's `root:`/`tip:` or the URDF's root and single leaf.
   std::string root_link;
   std::string tip_link;
+  /// For a URDF: joints off the chain held at these positions (--hold),
+  /// collision meshes read (for a self-collision check), and folders
+  /// searched first for package:// names (--package-path).
+  std::map<std::string, double> hold;
+  bool collision_meshes = false;
+  std::vector<std::string> package_paths;
 };
 
 /// Reads a robot model: a YAML model file (DH table or `urdf:` plus what

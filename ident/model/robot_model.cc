@@ -92,6 +92,21 @@ RobotModel::RobotModel(RobotDescription description)
   // In body order, whatever order the file gave them in.
   std::stable_sort(d_.collision.begin(), d_.collision.end(),
                    [](const Capsule& a, const Capsule& b) { return a.body < b.body; });
+  if (d_.collision_hulls.empty()) {
+    for (const Capsule& c : d_.collision) {
+      ConvexShape shape;
+      shape.body = c.body;
+      shape.points = {c.a, c.b};
+      shape.radius = c.radius;
+      d_.collision_hulls.push_back(shape);
+    }
+  }
+  for (const ConvexShape& s : d_.collision_hulls) {
+    IDENT_THROW_UNLESS(s.body >= 0 && s.body <= n && !s.points.empty(),
+                       "model '", d_.name,
+                       "': collision shape: expected a body in 0..", n,
+                       " and at least one point, got body ", s.body);
+  }
   gravity_in_base_ = d_.base.linear().transpose() * d_.gravity;
   S_.resize(n);
   for (int i = 0; i < n; ++i) {

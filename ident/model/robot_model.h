@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ident/model/capsule.h"
+#include "ident/model/convex_shape.h"
 #include "ident/support/sincos.h"
 
 namespace ident {
@@ -90,7 +91,11 @@ struct RobotDescription {
   /// For a URDF: the links the chain runs from and to (empty otherwise),
   /// and per body (0 the base) the URDF links merged into it.
   std::string root_link, tip_link;
+  std::string urdf;  // the URDF file read, "" for a DH model
   std::vector<std::vector<std::string>> body_links;
+  /// Moving joints off the chain (fingers), by name, and the position each
+  /// is held at: their links are merged into the body they hang from.
+  std::vector<std::pair<std::string, double>> held_joints;
   /// Pairs of links (URDF link or joint names, "base") whose collision
   /// a self-collision check leaves out (the model YAML's
   /// collision_exclude).
@@ -104,8 +109,12 @@ struct RobotDescription {
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
   /// Last link frame to the tool (flange) frame.
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
-  /// Collision geometry for self-collision checks (may be empty).
+  /// Collision geometry for self-collision checks (may be empty): the
+  /// capsules the design keeps apart, and the convex shapes they bound
+  /// (a mesh's hull), which the final check measures. A model given only
+  /// capsules (YAML) gets them as its shapes.
   std::vector<Capsule> collision;
+  std::vector<ConvexShape> collision_hulls;
   /// Why the model's collision geometry cannot be used (a URDF mesh of a
   /// format we do not read); empty when it can. Only a self-collision check
   /// needs it, so the model still loads.
@@ -143,6 +152,10 @@ class RobotModel {
   const std::string& source() const { return d_.source; }
   const std::string& root_link() const { return d_.root_link; }
   const std::string& tip_link() const { return d_.tip_link; }
+  const std::string& urdf() const { return d_.urdf; }
+  const std::vector<std::pair<std::string, double>>& held_joints() const {
+    return d_.held_joints;
+  }
   const std::vector<std::vector<std::string>>& body_links() const {
     return d_.body_links;
   }
@@ -170,6 +183,9 @@ class RobotModel {
   const Eigen::Isometry3d& base() const { return d_.base; }
   const Eigen::Isometry3d& tool() const { return d_.tool; }
   const std::vector<Capsule>& collision() const { return d_.collision; }
+  const std::vector<ConvexShape>& collision_hulls() const {
+    return d_.collision_hulls;
+  }
   const std::string& collision_error() const { return d_.collision_error; }
   const DriveModel& drive() const { return d_.drive; }
   const Eigen::MatrixXd& motor_from_joint() const { return Nq_; }

@@ -7,9 +7,12 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "ident/model/internal/mesh_bounds.h"
+#include "ident/model/capsule_fit.h"
+#include "ident/model/convex_hull.h"
+#include "ident/model/internal/mesh_file.h"
 #include "ident/model/internal/urdf_document.h"
 #include "ident/support/error.h"
+#include "ident/support/internal/nearest_names.h"
 
 namespace ident {
 namespace {
@@ -63,9 +66,11 @@ Eigen::Matrix<double, 10, 1> InertialInFrame(const urdf::Link& link,
 }
 
 // Where a URDF mesh file is: file:// and relative names from the URDF's
-// folder; package://pkg/rest (no ROS to ask) as pkg/rest or rest in the
-// URDF's folder or one of its parents. Empty if none exists.
-std::string FindMesh(const std::string& name, const std::string& urdf_path) {
+// folder; package://pkg/rest (no ROS to ask) as pkg/rest in the package
+// paths (--package-path, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH/share) or
+// the URDF's folder or one of its parents. Empty if none exists.
+std::string FindMesh(const std::string& name, const std::string& urdf_path,
+                     const std::vector<std::string>& package_paths) {
   namespace fs = std::filesystem;
   const fs::path folder = fs::absolute(fs::path(urdf_path)).parent_path();
   const std::string file = "file://", package = "package://";
@@ -89,7 +94,7 @@ std::string FindMesh(const std::string& name, const std::string& urdf_path) {
       }
     };
     std::error_code error;
-    each("ROS_PACKAGE_PATH", [&](const fs::path& dir) {
+    auto package_folder = [&](const fs::path& dir) {
       candidates.push_back(dir / pkg / inside);
       if (dir.filename() == pkg) candidates.push_back(dir / inside);
       for (const auto& entry : fs::directory_iterator(dir, error)) {
@@ -97,7 +102,9 @@ std::string FindMesh(const std::string& name, const std::string& urdf_path) {
           candidates.push_back(entry.path() / pkg / inside);
         }
       }
-    });
+    };
+    for (const std::string& dir : package_paths) package_folder(dir);
+    each("ROS_PACKAGE_PATH", package_folder);
     each("AMENT_PREFIX_PATH", [&](const fs::path& prefix) {
       candidates.push_back(prefix / "share" / pkg / inside);
     });
@@ -119,42 +126,69 @@ std::string FindMesh(const std::string& name, const std::string& urdf_path) {
   return "";
 }
 
-// Bounding capsules of `link`'s collision geometry, placed by X_F_link in
-// the frame of `body`; a mesh we cannot read leaves its reason in
-// d->collision_error (only a self-collision check needs the geometry).
-void AddCollisionCapsules(const urdf::Link& link,
+// Capsules around `link`'s collision geometry and the geometry itself (its
+// convex hull, for the final check), placed by X_F_link in the frame of
+// `body`; a mesh we cannot read leaves its reason in d->collision_error
+// (only a self-collision check needs the geometry).
+void AddCollisionGeometry(const urdf::Link& link,
                           const Eigen::Isometry3d& X_F_link,
                           int body,
                           const std::string& path,
+                          const UrdfReadOptions& options,
                           RobotDescription* d) {
   for (const urdf::CollisionSharedPtr& collision : link.collision_array) {
     if (!collision || !collision->geometry) continue;
     const Eigen::Isometry3d X = X_F_link * ToIsometry(collision->origin);
     const urdf::Geometry& g = *collision->geometry;
-    Capsule c;
+    std::vector<Capsule> capsules;
+    ConvexShape shape;
     if (g.type == urdf::Geometry::SPHERE) {
-      c = SphereCapsule(X, static_cast<const urdf::Sphere&>(g).radius);
+      const double radius = static_cast<const urdf::Sphere&>(g).radius;
+      capsules = {SphereCapsule(X, radius)};
+      shape.points = {X.translation()};
+      shape.radius = radius;
     } else if (g.type == urdf::Geometry::BOX) {
       const urdf::Vector3& dim = static_cast<const urdf::Box&>(g).dim;
-      c = BoxCapsule(X, Eigen::Vector3d(dim.x, dim.y, dim.z));
+      const Eigen::Vector3d half = Eigen::Vector3d(dim.x, dim.y, dim.z) / 2;
+      capsules = {BoxCapsule(X, 2 * half)};
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d sign((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1,
+                                   (corner & 4) ? 1 : -1);
+        shape.points.push_back(X * sign.cwiseProduct(half));
+      }
     } else if (g.type == urdf::Geometry::CYLINDER) {
       const auto& cylinder = static_cast<const urdf::Cylinder&>(g);
-      c = CylinderCapsule(X, cylinder.radius, cylinder.length);
+      capsules = {CylinderCapsule(X, cylinder.radius, cylinder.length)};
+      const Eigen::Vector3d axis = X.linear().col(2);
+      shape.points = {X.translation() - cylinder.length / 2 * axis,
+                      X.translation() + cylinder.length / 2 * axis};
+      shape.disc_axis = axis;
+      shape.disc_radius = cylinder.radius;
     } else if (g.type == urdf::Geometry::MESH) {
       const auto& mesh = static_cast<const urdf::Mesh&>(g);
-      const std::string file = FindMesh(mesh.filename, path);
+      if (!options.collision_meshes) {
+        if (d->collision_error.empty()) {
+          d->collision_error = internal::StrCat(
+              path, ": link '", link.name, "' collision mesh '", mesh.filename,
+              "': not read (meshes are read for a self-collision check)");
+        }
+        continue;
+      }
+      const std::string file =
+          FindMesh(mesh.filename, path, options.package_paths);
       if (file.empty()) {
         if (d->collision_error.empty()) {
           d->collision_error = internal::StrCat(
               path, ": link '", link.name, "' collision mesh '", mesh.filename,
-              "': expected a file beside the URDF or in a parent folder, "
+              "': expected a file beside the URDF, in a parent folder or "
+              "on ROS_PACKAGE_PATH / AMENT_PREFIX_PATH / --package-path, "
               "found none");
         }
         continue;
       }
-      Eigen::AlignedBox3d box;
+      std::vector<Eigen::Vector3d> vertices;
       try {
-        box = MeshBounds(file);
+        vertices = MeshVertices(file);
       } catch (const InputError& e) {
         if (d->collision_error.empty()) {
           d->collision_error = internal::StrCat(
@@ -163,54 +197,94 @@ void AddCollisionCapsules(const urdf::Link& link,
         continue;
       }
       const Eigen::Vector3d scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
-      Eigen::Isometry3d X_box = X;
-      X_box.translation() = X * box.center().cwiseProduct(scale);
-      c = BoxCapsule(X_box, box.sizes().cwiseProduct(scale));
+      for (Eigen::Vector3d& v : vertices) v = X * v.cwiseProduct(scale);
+      const ConvexHull hull = ComputeConvexHull(vertices);
+      capsules = FitCapsules(hull);
+      shape.points = hull.vertices;
     } else {
       continue;
     }
-    c.body = body;
-    d->collision.push_back(c);
+    for (Capsule& c : capsules) {
+      c.body = body;
+      d->collision.push_back(c);
+    }
+    shape.body = body;
+    d->collision_hulls.push_back(std::move(shape));
   }
 }
 
-// Adds the inertia of `link` and of everything hanging from it through fixed
-// joints (except `skip`, the next link of the chain) to `acc` (none for the
-// base), and their collision geometry to body `body` of *d.
-void MergeFixedSubtree(const urdf::Link& link,
-                       const Eigen::Isometry3d& X_F_link,
-                       const std::string& skip,
-                       const std::string& path,
-                       Eigen::Matrix<double, 10, 1>* acc,
-                       int body,
-                       RobotDescription* d) {
+// Where a moving joint off the chain is held: as asked, else the middle
+// of its range (0 without one).
+double HeldPosition(const urdf::Joint& j, const UrdfReadOptions& options,
+                    const std::string& path) {
+  const auto asked = options.hold.find(j.name);
+  const bool limited = j.limits && j.type != urdf::Joint::CONTINUOUS &&
+                       j.limits->upper >= j.limits->lower;
+  if (asked == options.hold.end()) {
+    return limited ? (j.limits->lower + j.limits->upper) / 2 : 0.0;
+  }
+  IDENT_THROW_UNLESS(
+      std::isfinite(asked->second) &&
+          (!limited || (asked->second >= j.limits->lower &&
+                        asked->second <= j.limits->upper)),
+      path, ": --hold ", j.name, ": expected a position within the joint's "
+      "limits [", limited ? j.limits->lower : -INFINITY, ", ",
+      limited ? j.limits->upper : INFINITY, "], got ", asked->second);
+  return asked->second;
+}
+
+// The placement of a held joint's child: its origin, then its motion by q.
+Eigen::Isometry3d HeldPlacement(const urdf::Joint& j, double q) {
+  Eigen::Isometry3d X = ToIsometry(j.parent_to_joint_origin_transform);
+  const Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+  if (axis.norm() < 1e-9) return X;
+  if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS) {
+    X.rotate(Eigen::AngleAxisd(q, axis.normalized()));
+  } else if (j.type == urdf::Joint::PRISMATIC) {
+    X.translate(q * axis.normalized());
+  }  // floating and planar joints are held at their origin
+  return X;
+}
+
+// Adds the inertia of `link` and of everything hanging from it off the
+// chain (except `skip`, the next link of the chain) to `acc` (none for the
+// base), and their collision geometry to body `body` of *d: fixed
+// branches (sensors, flanges) and moving ones (fingers), held still.
+void MergeSubtree(const urdf::Link& link,
+                  const Eigen::Isometry3d& X_F_link,
+                  const std::string& skip,
+                  const std::string& path,
+                  const UrdfReadOptions& options,
+                  Eigen::Matrix<double, 10, 1>* acc,
+                  int body,
+                  RobotDescription* d) {
   if (acc != nullptr) *acc += InertialInFrame(link, X_F_link, path);
   if (static_cast<int>(d->body_links.size()) <= body) {
     d->body_links.resize(body + 1);
   }
   d->body_links[body].push_back(link.name);
-  AddCollisionCapsules(link, X_F_link, body, path, d);
-  // Fixed side branches (sensors, flanges) move with this link; moving
-  // side branches are outside the chain and ignored.
+  AddCollisionGeometry(link, X_F_link, body, path, options, d);
   for (const auto& child_link : link.child_links) {
     const auto& j = child_link->parent_joint;
-    if (j->type != urdf::Joint::FIXED || child_link->name == skip) continue;
-    MergeFixedSubtree(
-        *child_link,
-        X_F_link * ToIsometry(j->parent_to_joint_origin_transform),
-        "",
-        path,
-        acc,
-        body,
-        d);
+    if (child_link->name == skip) continue;
+    Eigen::Isometry3d X_child =
+        ToIsometry(j->parent_to_joint_origin_transform);
+    if (j->type != urdf::Joint::FIXED) {
+      const double q = HeldPosition(*j, options, path);
+      d->held_joints.emplace_back(j->name, q);
+      X_child = HeldPlacement(*j, q);
+    }
+    MergeSubtree(*child_link, X_F_link * X_child, "", path, options, acc,
+                 body, d);
   }
 }
 
 }  // namespace
 
 RobotDescription ReadUrdf(const std::string& path,
-                          const std::string& root_link,
-                          const std::string& tip_link) {
+                          const UrdfReadOptions& options) {
+  const std::string& root_link = options.root_link;
+  const std::string& tip_link = options.tip_link;
   const urdf::ModelInterfaceSharedPtr urdf = ParseUrdfFile(path);
   const std::vector<urdf::JointConstSharedPtr> chain =
       ChainJoints(*urdf, root_link, tip_link, path);
@@ -224,9 +298,9 @@ RobotDescription ReadUrdf(const std::string& path,
   Eigen::Isometry3d X_acc = Eigen::Isometry3d::Identity();
   // The base (body 0) is the root and what is fixed to it: its inertia
   // does not matter, its collision geometry does.
-  MergeFixedSubtree(*urdf->getLink(root), X_acc,
-                    chain.empty() ? "" : chain.front()->child_link_name, path,
-                    nullptr, 0, &d);
+  MergeSubtree(*urdf->getLink(root), X_acc,
+               chain.empty() ? "" : chain.front()->child_link_name, path,
+               options, nullptr, 0, &d);
   for (size_t c = 0; c < chain.size(); ++c) {
     const urdf::Joint& uj = *chain[c];
     const auto child = urdf->getLink(uj.child_link_name);
@@ -236,9 +310,9 @@ RobotDescription ReadUrdf(const std::string& path,
         ToIsometry(uj.parent_to_joint_origin_transform);
     if (uj.type == urdf::Joint::FIXED) {
       X_acc = X_acc * origin;
-      MergeFixedSubtree(*child, X_acc, next, path,
-                        links.empty() ? nullptr : &links.back(),
-                        static_cast<int>(links.size()), &d);
+      MergeSubtree(*child, X_acc, next, path, options,
+                   links.empty() ? nullptr : &links.back(),
+                   static_cast<int>(links.size()), &d);
       continue;
     }
     IDENT_THROW_UNLESS(uj.type == urdf::Joint::REVOLUTE ||
@@ -274,8 +348,8 @@ RobotDescription ReadUrdf(const std::string& path,
     d.joints.push_back(j);
     X_acc = Eigen::Isometry3d::Identity();
     links.push_back(Eigen::Matrix<double, 10, 1>::Zero());
-    MergeFixedSubtree(*child, X_acc, next, path, &links.back(),
-                      static_cast<int>(links.size()), &d);
+    MergeSubtree(*child, X_acc, next, path, options, &links.back(),
+                 static_cast<int>(links.size()), &d);
   }
   IDENT_THROW_UNLESS(!d.joints.empty(),
                      path,
@@ -284,7 +358,21 @@ RobotDescription ReadUrdf(const std::string& path,
                      "' to '",
                      tip,
                      "': expected at least one moving joint, got none");
+  // A joint to hold that is not held: on the chain, or not in the URDF.
+  for (const auto& [name, value] : options.hold) {
+    std::vector<std::string> held;
+    for (const auto& [h, q] : d.held_joints) held.push_back(h);
+    if (std::find(held.begin(), held.end(), name) != held.end()) continue;
+    const bool on_chain = std::any_of(
+        d.joints.begin(), d.joints.end(),
+        [&](const Joint& j) { return j.name == name; });
+    IDENT_THROW_UNLESS(false, path, ": --hold ", name, ": expected a moving "
+                       "joint off the chain ", root, " -> ", tip, ", got ",
+                       on_chain ? "a joint of the chain"
+                                : "no such joint" + internal::NearestNames(name, held));
+  }
   d.tool = X_acc;
+  d.urdf = path;
   d.root_link = root;
   d.tip_link = tip;
 

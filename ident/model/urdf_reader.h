@@ -1,20 +1,37 @@
 #pragma once
 
+#include <map>
 #include <string>
+#include <vector>
 
 #include "ident/model/robot_model.h"
 
 namespace ident {
 
-/// Reads the serial chain of a URDF from `root_link` (empty: the URDF's root)
-/// to `tip_link` (empty: the single leaf, when the tree does not branch).
+struct UrdfReadOptions {
+  /// The chain's ends: empty means the URDF's root and its single leaf.
+  std::string root_link, tip_link;
+  /// Moving joints off the chain (fingers, a second arm) held at these
+  /// positions by name; the others at the middle of their range, or 0.
+  std::map<std::string, double> hold;
+  /// Read collision meshes (slow for large meshes: only a self-collision
+  /// check needs them). Without, only the URDF's primitive shapes are read
+  /// and collision_error says why meshes are missing.
+  bool collision_meshes = false;
+  /// Folders searched first for package://name/... (--package-path): each
+  /// holding packages, here or one level down.
+  std::vector<std::string> package_paths;
+};
+
+/// Reads the serial chain of a URDF from options.root_link to tip_link.
 /// Fixed joints are merged: their placement into the next moving joint (or
-/// the tool frame past the last one), their links' inertia into the moving
-/// link they hang from. Each moving link's inertial becomes its nominal
+/// the tool frame past the last one), their links' inertia and geometry
+/// into the moving link they hang from; so are moving joints off the chain,
+/// at their held position. Each moving link's inertial becomes its nominal
 /// parameters. Gravity defaults to (0, 0, -9.81); no drive parameters.
-/// @throws InputError naming the file and the element that is wrong.
+/// @throws InputError naming the file and the element that is wrong (a
+/// held joint that is not off the chain among them).
 RobotDescription ReadUrdf(const std::string& path,
-                          const std::string& root_link,
-                          const std::string& tip_link);
+                          const UrdfReadOptions& options);
 
 }  // namespace ident
