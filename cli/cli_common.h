@@ -13,6 +13,7 @@
 #include "ident/support/error.h"
 #include "ident/support/internal/interrupt.h"
 #include "ident/support/internal/nearest_names.h"
+#include "tasks/model_choice.h"
 
 namespace ident {
 
@@ -99,6 +100,20 @@ inline std::set<std::string> GivenOptions(const CLI::App& app) {
 
 /// A usage error found after parsing (an option that has no effect in its
 /// context): one line like CLI11's, exit code 2.
+// The options that choose a URDF's model, the same on every executable.
+inline void AddModelChoice(CLI::App& app, ModelChoice* chain) {
+  app.add_option("--root", chain->root, "URDF root link (default: its root)");
+  app.add_option("--tip", chain->tip,
+                 "URDF tip link (default: its single leaf)");
+  app.add_option("--hold", chain->hold,
+                 "NAME=VALUE: hold a moving joint off the chain (a finger) "
+                 "at VALUE (rad or m) and merge its link into the one it "
+                 "hangs from; default the middle of its range (repeatable)");
+  app.add_option("--package-path", chain->package_path,
+                 "folder searched first for package:// names: holding "
+                 "packages, here or one level down (repeatable)");
+}
+
 inline int UsageError(const char* argv0, const std::string& why) {
   std::string program = argv0 ? argv0 : "ident";
   program = program.substr(program.find_last_of('/') + 1);

@@ -83,8 +83,12 @@ int main(int argc, char** argv) {
   app.add_option("--srdf",
                  task.srdf,
                  "with --self-collision: leave out the link pairs this MoveIt "
-                 "SRDF disables (<disable_collisions>)")
+                 "SRDF disables (<disable_collisions>); default: the "
+                 "robot's SRDF beside its URDF, if there is one")
       ->check(CLI::ExistingFile);
+  app.add_flag("--no-srdf", task.no_srdf,
+               "with --self-collision: use no SRDF, not even one found "
+               "beside the URDF");
   app.add_option("--link-distance",
                  task.link_distance,
                  "with --self-collision: the smallest surface distance "
@@ -111,8 +115,7 @@ int main(int argc, char** argv) {
                  "scale every joint's acceleration limit by this factor "
                  "(0, 1], as MoveIt's acceleration scaling")
       ->check(CLI::Range(1e-6, 1.0));
-  app.add_option("--root", task.root, "URDF root link (default: its root)");
-  app.add_option("--tip", task.tip, "URDF tip link (default: its single leaf)");
+  ident::AddModelChoice(app, &task.chain);
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }

@@ -205,8 +205,7 @@ int main(int argc, char** argv) {
                  format.current_pattern,
                  "pattern of motor current columns (e.g. i{i}), read through "
                  "--torque-constants");
-  app.add_option("--root", task.root, "URDF root link (default: its root)");
-  app.add_option("--tip", task.tip, "URDF tip link (default: its single leaf)");
+  ident::AddModelChoice(app, &task.chain);
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }

@@ -28,8 +28,7 @@ int main(int argc, char** argv) {
   app.add_option(
       "--seed", task.seed, "seed of the random states used for --base");
   app.add_flag("--json", json, "print JSON instead of text");
-  app.add_option("--root", task.root, "URDF root link (default: its root)");
-  app.add_option("--tip", task.tip, "URDF tip link (default: its single leaf)");
+  ident::AddModelChoice(app, &task.chain);
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }

@@ -82,8 +82,7 @@ int main(int argc, char** argv) {
                  "log motor currents i1..in = tau_motor / k instead of "
                  "torques [N m/A per joint]")
       ->delimiter(',');
-  app.add_option("--root", task.root, "URDF root link (default: its root)");
-  app.add_option("--tip", task.tip, "URDF tip link (default: its single leaf)");
+  ident::AddModelChoice(app, &task.chain);
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;
   }

@@ -18,6 +18,7 @@
 #include "ident/model/model_file.h"
 #include "ident/support/error.h"
 #include "python/task_keywords.h"
+#include "tasks/model_choice.h"
 #include "tasks/excitation_run.h"
 #include "tasks/excite_task.h"
 #include "tasks/identify_task.h"
@@ -388,14 +389,17 @@ PYBIND11_MODULE(ident, m) {
   m.def(
       "load_model",
       [](const std::string& path, const std::string& root,
-         const std::string& tip) {
-        ident::ModelLoadOptions options;
-        options.root_link = root;
-        options.tip_link = tip;
-        return ident::LoadRobotModel(path, options);
+         const std::string& tip, const std::vector<std::string>& hold,
+         const std::vector<std::string>& package_path) {
+        return ident::LoadRobotModel(
+            path, ident::LoadOptions({root, tip, hold, package_path}));
       },
       py::arg("path"), py::arg("root") = "", py::arg("tip") = "",
-      "Loads a model YAML or a URDF (root and tip links: its chain's ends)");
+      py::arg("hold") = std::vector<std::string>{},
+      py::arg("package_path") = std::vector<std::string>{},
+      "Loads a model YAML or a URDF (root and tip links: its chain's ends; "
+      "hold: 'joint=value' for joints off the chain; package_path: folders "
+      "for package:// names)");
   m.def("excite", &ident::ExcitePy, py::arg("model"),
         ("Runs excite on a model (a Model or a model file): the same task, "
          "options and defaults as the CLI (keywords: its names, '_' for "

@@ -3,6 +3,7 @@
 add_library(tasks
   excitation_run.cc
   excite_task.cc
+  model_choice.cc
   identify_task.cc
   inspect_task.cc
   simulate_task.cc

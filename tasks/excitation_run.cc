@@ -191,6 +191,11 @@ std::string MarginsText(const ExcitationRun& run,
   if (design.workspace.self_collision) {
     text += internal::StrCat(", self-collision ",
                              run.workspace_margins.self_collision, " m");
+    if (!run.closest_links.first.empty() &&
+        run.workspace_margins.self_collision < 0) {
+      text += internal::StrCat(" between '", run.closest_links.first,
+                               "' and '", run.closest_links.second, "'");
+    }
   }
   if (std::isfinite(run.torque_margin)) {
     text += internal::StrCat(", tau ", run.torque_margin, " N m");
@@ -275,6 +280,25 @@ ExcitationRun RunExcitation(const RobotModel& model,
   run.workspace_margins =
       CheckWorkspace(model, design.workspace, run.trajectory, dense);
   run.torque_margin = TorqueMargin(model, design, run.trajectory, dense);
+  if (design.workspace.self_collision) {
+    // The design keeps capsules apart; what must hold is the distance of
+    // the shapes they bound (a mesh's hull), checked here on the dense
+    // grid.
+    const SelfCollisionLimits& sc = *design.workspace.self_collision;
+    run.pair_distances =
+        PairDistancesOverTrajectory(model, sc, run.trajectory, dense);
+    run.workspace_margins.self_collision =
+        std::numeric_limits<double>::infinity();
+    for (const PairDistanceOverTrajectory& p : run.pair_distances) {
+      if (p.always_touching) continue;
+      if (p.shapes - sc.min_distance < run.workspace_margins.self_collision) {
+        run.workspace_margins.self_collision = p.shapes - sc.min_distance;
+        run.workspace_margins.closest_bodies = p.bodies;
+        run.closest_links = {model.body_name(p.bodies.first),
+                             model.body_name(p.bodies.second)};
+      }
+    }
+  }
   const LimitMargins& margins = run.margins;
   IDENT_THROW_UNLESS(margins.Holds() && run.workspace_margins.Holds() &&
                          run.torque_margin >= 0,
@@ -345,12 +369,34 @@ ExcitationRun RunExcitation(const RobotModel& model,
     }
     nlohmann::json touching = nlohmann::json::array();
     for (const auto& [a, b] : sc.always_touching) touching.push_back({a, b});
+    // The smallest distance per pair on the dense grid, closest first.
+    std::vector<PairDistanceOverTrajectory> sorted = run.pair_distances;
+    std::stable_sort(sorted.begin(), sorted.end(),
+                     [](const auto& x, const auto& y) {
+                       return x.shapes < y.shapes;
+                     });
+    nlohmann::json distances = nlohmann::json::array();
+    auto finite = [](double v) {
+      return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+    };
+    for (const PairDistanceOverTrajectory& p : sorted) {
+      distances.push_back({{"links", {name(p.bodies.first), name(p.bodies.second)}},
+                           {"bodies", {p.bodies.first, p.bodies.second}},
+                           {"distance", finite(p.shapes)},
+                           {"capsule_distance", finite(p.capsules)},
+                           {"t", p.t},
+                           {"checked", !p.always_touching}});
+    }
     j["self_collision"] = {
         {"min_distance", sc.min_distance},
         {"capsules", sc.capsules.size()},
         {"body_pairs", pairs},
         {"link_pairs", link_pairs},
         {"always_touching", touching},
+        {"closest", distances},
+        {"distance", "between the true shapes (a mesh's convex hull), "
+                     "smallest on the dense grid; the design keeps the "
+                     "capsules around them min_distance apart"},
         {"bodies", "0 the base, i link i; pairs of bodies that are not "
                    "neighbours, surface to surface"}};
   }

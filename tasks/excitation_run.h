@@ -5,6 +5,7 @@
 
 #include "excitation/excitation_design.h"
 #include "excitation/fourier_trajectory.h"
+#include "excitation/self_collision.h"
 #include "excitation/trajectory_quality.h"
 #include "ident/estimation/base_parameters.h"
 #include "ident/logs/log_reader.h"
@@ -32,7 +33,13 @@ struct ExcitationRun {
   FourierTrajectory trajectory;
   JointLog samples;
   LimitMargins margins;  // on the dense grid
-  WorkspaceMargins workspace_margins;
+  WorkspaceMargins workspace_margins;  // self_collision: the true shapes'
+  /// Per body pair kept apart (then those always touching), the smallest
+  /// distance on the dense grid between capsules and between the true
+  /// shapes (mesh hulls).
+  std::vector<PairDistanceOverTrajectory> pair_distances;
+  /// The links of the self-collision margin (of workspace_margins).
+  std::pair<std::string, std::string> closest_links;
   double torque_margin = 0.0;  // N m; +inf when torques are not limited
   /// Set when the period was rounded to a whole number of samples at the
   /// rate (so that the last row is at rest): what was asked and what is.

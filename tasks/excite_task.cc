@@ -71,15 +71,16 @@ int BodyOf(const RobotModel& model, const std::string& name,
 // model YAML, the SRDF and --allow-pair; returns how many body pairs.
 int ExcludeNamedPairs(const RobotModel& model,
                       const ExciteTaskOptions& options,
+                      const std::string& srdf,
                       SelfCollisionLimits* limits) {
   std::vector<std::pair<std::pair<std::string, std::string>, std::string>>
       named;
   for (const auto& p : model.collision_exclude()) {
     named.push_back({p, options.model + ": collision_exclude"});
   }
-  if (!options.srdf.empty()) {
-    for (const auto& p : ReadSrdfDisabledPairs(options.srdf)) {
-      named.push_back({p, options.srdf});
+  if (!srdf.empty()) {
+    for (const auto& p : ReadSrdfDisabledPairs(srdf)) {
+      named.push_back({p, srdf});
     }
   }
   for (const std::string& text : options.allow_pair) {
@@ -105,6 +106,13 @@ int ExcludeNamedPairs(const RobotModel& model,
                                                     std::max(a, b)}) > 0;
                              }),
               pairs.end());
+  // Named pairs that always touch are left out by name, not as touching.
+  auto& touching = limits->always_touching;
+  touching.erase(std::remove_if(touching.begin(), touching.end(),
+                                [&](const std::pair<int, int>& p) {
+                                  return bodies.count(p) > 0;
+                                }),
+                 touching.end());
   return static_cast<int>(bodies.size());
 }
 
@@ -182,8 +190,20 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
         "geometry), got none");
     design.workspace.self_collision =
         SelfCollisionFromModel(model, options.link_distance);
-    const int excluded =
-        ExcludeNamedPairs(model, options, &*design.workspace.self_collision);
+    IDENT_THROW_UNLESS(!(options.no_srdf && !options.srdf.empty()),
+                       "--no-srdf: expected either it or --srdf, got both");
+    // Without --srdf, the robot's own SRDF when it sits beside its URDF.
+    std::string srdf = options.srdf;
+    if (srdf.empty() && !options.no_srdf && !model.urdf().empty()) {
+      srdf = FindSrdfBeside(model.urdf(), model.name());
+      if (!srdf.empty() && progress) {
+        progress("self-collision: link pairs from " + srdf +
+                 " (found beside the URDF; --srdf for another, --no-srdf "
+                 "for none)");
+      }
+    }
+    const int excluded = ExcludeNamedPairs(model, options, srdf,
+                                           &*design.workspace.self_collision);
     if (excluded > 0 && progress) {
       progress(internal::StrCat(excluded,
                                 excluded == 1 ? " link pair" : " link pairs",
@@ -202,8 +222,11 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
     IDENT_THROW_UNLESS(!options.Given("--link-distance"),
                        "--link-distance: expected together with "
                        "--self-collision, got it alone");
-    IDENT_THROW_UNLESS(options.allow_pair.empty() && options.srdf.empty(),
-                       options.srdf.empty() ? "--allow-pair" : "--srdf",
+    IDENT_THROW_UNLESS(options.allow_pair.empty() && options.srdf.empty() &&
+                           !options.no_srdf,
+                       !options.srdf.empty() ? "--srdf"
+                       : options.no_srdf     ? "--no-srdf"
+                                             : "--allow-pair",
                        ": has no effect without --self-collision");
   }
   design.seed = options.seed;
@@ -316,9 +339,8 @@ ExciteTaskResult Run(const ExciteTaskOptions& options,
 
 ExciteTaskResult RunExciteTask(const ExciteTaskOptions& options,
                                const TaskProgress& progress) {
-  ModelLoadOptions load;
-  load.root_link = options.root;
-  load.tip_link = options.tip;
+  ModelLoadOptions load = LoadOptions(options.chain);
+  load.collision_meshes = options.self_collision;
   return Run(options, LoadRobotModel(options.model, load), progress);
 }
 

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+
+#include "tasks/model_choice.h"
 #include <vector>
 
 #include "excitation/excitation_design.h"
@@ -17,7 +19,7 @@ namespace ident {
 /// in snake_case, its default).
 struct ExciteTaskOptions {
   std::string model;     // YAML or URDF
-  std::string root, tip;  // a URDF's chain ends (--root, --tip)
+  ModelChoice chain;  // --root, --tip, --hold, --package-path
   std::string output;    // trajectory CSV (JSON beside it); "": none written
   std::string evaluate;  // score this trajectory (CSV or coefficients JSON)
   int harmonics = 5;
@@ -37,7 +39,8 @@ struct ExciteTaskOptions {
   /// collision_exclude: "link1,link2" each (--allow-pair), and those a
   /// MoveIt SRDF disables (--srdf).
   std::vector<std::string> allow_pair;
-  std::string srdf;
+  std::string srdf;  // "": the robot's SRDF found beside its URDF, if any
+  bool no_srdf = false;  // --no-srdf: not even that one
   /// A model from a URDF gets a floor at its mounting plane by default;
   /// this lifts it.
   bool no_floor = false;

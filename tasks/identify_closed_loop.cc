@@ -31,9 +31,7 @@ ClosedLoopController ReadController(const IdentifyTaskOptions& options,
                      " and qdd1..qdd",
                      model.num_joints(),
                      " columns, got positions only");
-  ModelLoadOptions load;
-  load.root_link = options.root;
-  load.tip_link = options.tip;
+  ModelLoadOptions load = LoadOptions(options.chain);
   const RobotModel nominal = options.nominal.empty()
                                  ? model
                                  : LoadRobotModel(options.nominal, load);

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+
+#include "tasks/model_choice.h"
 #include <vector>
 
 #include "ident/estimation/identification.h"
@@ -24,7 +26,7 @@ struct IdentifyTaskOptions {
   std::map<int, JointLog> array_logs;
   std::string model;   // YAML or URDF; "": model.yaml beside the log, or
                        // the model its simulation sidecar names
-  std::string root, tip;  // a URDF's chain ends (--root, --tip)
+  ModelChoice chain;  // --root, --tip, --hold, --package-path
   std::string output;  // report folder; "": none written (the CLI's
                        // default is <log stem>_identification)
   std::string method = "wls";  // ols wls huber cauchy tukey tls iv didim

@@ -25,9 +25,7 @@ Eigen::VectorXd StateVector(const std::vector<double>& values,
 }  // namespace
 
 InspectTaskResult RunInspectTask(const InspectTaskOptions& options) {
-  ModelLoadOptions load;
-  load.root_link = options.root;
-  load.tip_link = options.tip;
+  ModelLoadOptions load = LoadOptions(options.chain);
   const RobotModel model = LoadRobotModel(options.model, load);
   InspectTaskResult result;
   if (options.base) {

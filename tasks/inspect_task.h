@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+
+#include "tasks/model_choice.h"
 #include <vector>
 
 #include "ident/estimation/base_parameters.h"
@@ -17,7 +19,7 @@ struct InspectTaskOptions {
   std::vector<double> q, qd, qdd;   // the state; empty: zero
   bool base = false;                // the base parameters instead
   std::uint32_t seed = BaseParametersOptions{}.seed;  // of its random states
-  std::string root, tip;            // a URDF's chain ends
+  ModelChoice chain;  // --root, --tip, --hold, --package-path
   std::set<std::string> given;      // the options given, by their CLI names
 };
 

@@ -57,9 +57,7 @@ SimulateTaskResult RunSimulateTask(SimulateTaskOptions o) {
       options.clock.gap_max = static_cast<int>(o.time_gaps[2]);
     }
   }
-  ModelLoadOptions load;
-  load.root_link = o.root;
-  load.tip_link = o.tip;
+  ModelLoadOptions load = LoadOptions(o.chain);
   const RobotModel model = LoadRobotModel(o.model, load);
   IDENT_THROW_UNLESS(model.parameters().has_value(),
                      o.model,

@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+
+#include "tasks/model_choice.h"
 #include <vector>
 
 #include "ident/logs/measurement_simulation.h"
@@ -15,7 +17,7 @@ namespace ident {
 /// name in snake_case, its default).
 struct SimulateTaskOptions {
   std::string model;       // YAML or URDF with the true parameters
-  std::string root, tip;   // a URDF's chain ends (--root, --tip)
+  ModelChoice chain;  // --root, --tip, --hold, --package-path
   std::string trajectory;  // CSV t, q, qd, qdd
   std::string output;      // log CSV (sidecar JSON beside it); "": none
   /// --closed-loop, --substeps, --log-every, --positions-only,

@@ -86,9 +86,7 @@ IdentifySetup SetUpIdentify(IdentifyTaskOptions* options,
              : [&] {
                  const std::string path =
                      FindModel(options->model, options->logs.front());
-                 ModelLoadOptions load;
-                 load.root_link = options->root;
-                 load.tip_link = options->tip;
+                 ModelLoadOptions load = LoadOptions(options->chain);
                  return IdentifySetup{path, LoadRobotModel(path, load)};
                }();
   ResolveFormat(setup.model, options);
