@@ -58,6 +58,7 @@ SelfCollisionLimits SelfCollisionFromModel(const RobotModel& model,
                      min_distance);
   SelfCollisionLimits limits;
   limits.capsules = model.collision();
+  limits.shapes = model.collision_hulls();
   limits.min_distance = min_distance;
   const int m = static_cast<int>(limits.capsules.size());
   std::vector<std::pair<int, int>> candidates;
@@ -147,6 +148,77 @@ Eigen::VectorXd BodyPairDistances(const SelfCollisionLimits& limits,
         std::make_pair(std::min(a, b), std::max(a, b)));
     double& slot = out(at - bodies.begin());
     slot = std::min(slot, d(k));
+  }
+  return out;
+}
+
+std::vector<PairDistanceOverTrajectory> PairDistancesOverTrajectory(
+    const RobotModel& model, const SelfCollisionLimits& limits,
+    const FourierTrajectory& trajectory, int samples) {
+  std::vector<PairDistanceOverTrajectory> out;
+  for (const auto& p : BodyPairs(limits)) out.push_back({p});
+  for (const auto& p : limits.always_touching) {
+    out.push_back({p});
+    out.back().always_touching = true;
+  }
+  if (out.empty()) return out;
+  // Per pair, which capsules and which shapes belong to its two bodies.
+  auto on = [](int body, const auto& items) {
+    std::vector<int> k;
+    for (size_t i = 0; i < items.size(); ++i) {
+      if (items[i].body == body) k.push_back(static_cast<int>(i));
+    }
+    return k;
+  };
+  const int n = model.num_joints();
+  auto pose = [&](const ForwardKinematicsResult& fk, int body) {
+    return body == 0 ? Eigen::Isometry3d::Identity() : fk.link_poses[body - 1];
+  };
+  auto time = [&](int k) { return trajectory.period() * k / samples; };
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  // Capsule distances of every pair at every state: a lower bound of the
+  // shapes' distance.
+  Eigen::MatrixXd capsule(out.size(), samples + 1);
+  for (int k = 0; k <= samples; ++k) {
+    trajectory.Evaluate(time(k), q, qd, qdd);
+    const ForwardKinematicsResult fk = ForwardKinematics(model, q);
+    for (size_t p = 0; p < out.size(); ++p) {
+      double d = std::numeric_limits<double>::infinity();
+      for (int i : on(out[p].bodies.first, limits.capsules)) {
+        for (int j : on(out[p].bodies.second, limits.capsules)) {
+          const auto [a0, a1] = SegmentAt(limits.capsules[i], fk);
+          const auto [b0, b1] = SegmentAt(limits.capsules[j], fk);
+          d = std::min(d, ClosestPoints(a0, a1, b0, b1).distance() -
+                              limits.capsules[i].radius -
+                              limits.capsules[j].radius);
+        }
+      }
+      capsule(p, k) = d;
+    }
+  }
+  for (size_t p = 0; p < out.size(); ++p) {
+    PairDistanceOverTrajectory& r = out[p];
+    std::vector<int> order(samples + 1);
+    for (int k = 0; k <= samples; ++k) order[k] = k;
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return capsule(p, a) < capsule(p, b); });
+    r.capsules = capsule(p, order.front());
+    const std::vector<int> a_shapes = on(r.bodies.first, limits.shapes);
+    const std::vector<int> b_shapes = on(r.bodies.second, limits.shapes);
+    for (int k : order) {
+      if (capsule(p, k) >= r.shapes) break;  // no closer shapes beyond
+      trajectory.Evaluate(time(k), q, qd, qdd);
+      const ForwardKinematicsResult fk = ForwardKinematics(model, q);
+      for (int i : a_shapes) {
+        for (int j : b_shapes) {
+          const ConvexShape& sa = limits.shapes[i];
+          const ConvexShape& sb = limits.shapes[j];
+          const double d = ConvexDistance(sa, pose(fk, sa.body), sb,
+                                          pose(fk, sb.body));
+          if (d < r.shapes) r.shapes = d, r.t = time(k);
+        }
+      }
+    }
   }
   return out;
 }

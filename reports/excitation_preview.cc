@@ -111,7 +111,20 @@ nlohmann::json PreviewData(const RobotModel& model,
     for (size_t k = 0; k < std::min<size_t>(kDrawnLinkPairs, order.size());
          ++k) {
       const auto& [a, b] = pairs[order[k]];
-      closest.push_back({{"bodies", {a, b}}, {"distance", distances[order[k]]}});
+      nlohmann::json pair = {{"bodies", {a, b}},
+                             {"links", {model.body_name(a), model.body_name(b)}},
+                             {"distance", distances[order[k]]}};
+      // The true shapes' smallest distance on the dense grid, from the
+      // excitation's JSON.
+      if (excitation.contains("self_collision")) {
+        for (const auto& c : excitation["self_collision"].value(
+                 "closest", nlohmann::json::array())) {
+          if (c["bodies"] == nlohmann::json({a, b})) {
+            pair["shape_distance"] = c["distance"];
+          }
+        }
+      }
+      closest.push_back(pair);
     }
     data["link_pairs"] = closest;
     data["min_link_distance"] = sc->min_distance;
@@ -209,7 +222,9 @@ constexpr const char* kScript = R"JS(
   const links = document.getElementById('links');
   (data.link_pairs || []).forEach(p => {
     const [a, b] = p.bodies;
-    plot(links, 'distance between bodies ' + a + ' and ' + b + ' [m]',
+    const shapes = p.shape_distance === undefined || p.shape_distance === null
+        ? '' : ' (meshes at least ' + p.shape_distance.toFixed(4) + ')';
+    plot(links, p.links[0] + ' to ' + p.links[1] + ': capsules [m]' + shapes,
          'link_distance_' + a + '_' + b, data.t, p.distance,
          [data.min_link_distance], [], false);
   });
@@ -257,8 +272,9 @@ std::string ExcitationPreviewHtml(const RobotModel& model,
       << "<h2>Joints</h2><div id='joints'></div>"
       << "<h2>Flange path (world frame)</h2><div id='path' class='row'></div>"
       << (design.workspace.self_collision
-              ? "<h2>Self-collision: the closest link pairs (capsule surfaces; "
-                "body 0 the base)</h2>"
+              ? "<h2>Self-collision: the closest link pairs (capsule surfaces "
+                "over time; the meshes' smallest distance on the dense grid "
+                "in each title)</h2>"
               : "")
       << "<div id='links' class='row'></div>"
       << "<script type='application/json' id='data'>" << embedded

@@ -300,7 +300,7 @@ TEST(RobotCli, SrdfPairsAreLeftOutOfTheSelfCollisionCheck) {
     }
     return std::make_pair(names, run.err);
   };
-  const auto [yaml_only, yaml_err] = pairs_checked("");
+  const auto [yaml_only, yaml_err] = pairs_checked("--no-srdf");
   EXPECT_THAT(yaml_err, HasSubstr("1 link pair left out"));
   EXPECT_EQ(yaml_only.count({"forearm_link", "wrist_3_link"}), 0u);
   const auto [with_srdf, srdf_err] =
@@ -308,11 +308,15 @@ TEST(RobotCli, SrdfPairsAreLeftOutOfTheSelfCollisionCheck) {
   EXPECT_LE(with_srdf.size(), yaml_only.size());
   EXPECT_EQ(with_srdf.count({"forearm_link", "wrist_3_link"}), 0u);
   EXPECT_EQ(with_srdf.count({"wrist_1_link", "wrist_3_link"}), 0u);  // SRDF
+  // The SRDF of the description package is found beside its URDF.
+  const auto [found, found_err] = pairs_checked("");
+  EXPECT_EQ(found, with_srdf);
+  EXPECT_THAT(found_err, HasSubstr("/srdf/ur5.srdf (found beside the URDF"));
   // A pair the check keeps, allowed by name: gone, and only it.
   ASSERT_FALSE(yaml_only.empty());
   const auto kept = *yaml_only.begin();
   const auto [allowed, allowed_err] =
-      pairs_checked("--allow-pair " + kept.first + "," + kept.second);
+      pairs_checked("--no-srdf --allow-pair " + kept.first + "," + kept.second);
   EXPECT_EQ(allowed.size(), yaml_only.size() - 1);
   EXPECT_EQ(allowed.count(kept), 0u);
   EXPECT_THAT(srdf_err, HasSubstr("link pairs left out of the self-collision "

@@ -9,11 +9,13 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
+#include <array>
 
 #include "excitation/excitation_design.h"
 #include "excitation/trajectory_quality.h"
 #include "ident/estimation/base_parameters.h"
-#include "ident/model/internal/mesh_bounds.h"
+#include "ident/model/internal/mesh_file.h"
 #include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
@@ -71,8 +73,9 @@ TEST(ClosestPoints, AgreeWithABruteForceSearch) {
 }
 
 // Whether capsule c contains point x.
-bool Contains(const Capsule& c, const Eigen::Vector3d& x) {
-  return ClosestPoints(c.a, c.b, x, x).distance() <= c.radius + 1e-12;
+bool Contains(const Capsule& c, const Eigen::Vector3d& x,
+              double tolerance = 1e-12) {
+  return ClosestPoints(c.a, c.b, x, x).distance() <= c.radius + tolerance;
 }
 
 TEST(BoundingCapsules, ContainTheirShapes) {
@@ -103,7 +106,30 @@ TEST(BoundingCapsules, ContainTheirShapes) {
   EXPECT_FALSE(Contains(sphere, X * Eigen::Vector3d(0, 0.21, 0)));
 }
 
-TEST(MeshBounds, ReadsBinaryAndAsciiStlAndObj) {
+// An ASCII STL of the box [x0, x1] x [-h, h] x [-h, h]: 12 triangles.
+std::string BoxStl(double x0, double x1, double h) {
+  const double x[2] = {x0, x1};
+  auto corner = [&](int c) {
+    std::ostringstream v;
+    v << "vertex " << x[c & 1] << " " << ((c & 2) ? h : -h) << " "
+      << ((c & 4) ? h : -h) << "\n";
+    return v.str();
+  };
+  // Each face as two triangles of corner numbers (bit 0 x, 1 y, 2 z).
+  const int faces[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1},
+                           {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
+  std::string text = "solid box\n";
+  for (const auto& f : faces) {
+    for (const auto& t : {std::array<int, 3>{f[0], f[1], f[2]},
+                          std::array<int, 3>{f[0], f[2], f[3]}}) {
+      text += "facet normal 0 0 0\nouter loop\n" + corner(t[0]) +
+              corner(t[1]) + corner(t[2]) + "endloop\nendfacet\n";
+    }
+  }
+  return text + "endsolid box\n";
+}
+
+TEST(MeshVertices, ReadsStlObjAndColladaInMetres) {
   // One triangle (0,0,0) (1,2,0) (0,-1,3) in each format.
   std::string binary(84 + 50, '\0');
   const std::uint32_t one = 1;
@@ -114,21 +140,38 @@ TEST(MeshBounds, ReadsBinaryAndAsciiStlAndObj) {
       "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 2 0\n"
       "vertex 0 -1 3\nendloop\nendfacet\nendsolid t\n";
   const std::string obj = "# t\nv 0 0 0\nv 1 2 0\nv 0 -1 3\nf 1 2 3\n";
+  // COLLADA in millimetres and Z_UP: read in metres, and not turned.
+  const std::string dae = R"(<?xml version="1.0"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+ <asset><unit name="millimeter" meter="0.001"/><up_axis>Z_UP</up_axis></asset>
+ <library_geometries><geometry id="g"><mesh>
+  <source id="p"><float_array id="pa" count="9">0 0 0 1000 2000 0 0 -1000 3000</float_array>
+   <technique_common><accessor source="#pa" count="3" stride="3">
+    <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+   </accessor></technique_common></source>
+  <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+  <triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+ </mesh></geometry></library_geometries>
+ <library_visual_scenes><visual_scene id="s"><node id="n">
+  <instance_geometry url="#g"/></node></visual_scene></library_visual_scenes>
+ <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>)";
   for (const auto& [name, text] :
        {std::pair<std::string, std::string>{"b.stl", binary},
         {"a.STL", ascii},
-        {"o.obj", obj}}) {
-    const Eigen::AlignedBox3d box = MeshBounds(WriteFile(name, text));
-    EXPECT_TRUE(box.min().isApprox(Eigen::Vector3d(0, -1, 0))) << name;
-    EXPECT_TRUE(box.max().isApprox(Eigen::Vector3d(1, 2, 3))) << name;
+        {"o.obj", obj},
+        {"c.dae", dae}}) {
+    Eigen::AlignedBox3d box;
+    for (const auto& p : MeshVertices(WriteFile(name, text))) box.extend(p);
+    EXPECT_LT((box.min() - Eigen::Vector3d(0, -1, 0)).norm(), 1e-6) << name;
+    EXPECT_LT((box.max() - Eigen::Vector3d(1, 2, 3)).norm(), 1e-6) << name;
   }
-  const std::string dae = WriteFile("m.dae", "<COLLADA/>");
+  const std::string bad = WriteFile("m.dae", "<COLLADA/>");
   try {
-    MeshBounds(dae);
-    FAIL() << "a .dae mesh was read";
+    MeshVertices(bad);
+    FAIL() << "an empty COLLADA file was read";
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr(dae));
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("expected an STL or OBJ mesh"));
+    EXPECT_THAT(e.what(), ::testing::StartsWith(bad + ": expected"));
   }
 }
 
@@ -165,11 +208,12 @@ TEST(UrdfCollision, BoundsEveryShapeOnItsBody) {
   fs::create_directories(root / "caps_description" / "urdf");
   // An ASCII STL spanning x in [0, 0.2] (0.4 after scaling), y and z +-0.02.
   std::ofstream(root / "caps_description" / "meshes" / "l2.stl")
-      << "solid l2\nvertex 0 -0.02 -0.02\nvertex 0.2 0.02 0.02\nendsolid\n";
+      << BoxStl(0.0, 0.2, 0.02);
   const fs::path urdf = root / "caps_description" / "urdf" / "caps.urdf";
   std::ofstream(urdf) << kCollisionUrdf;
   ModelLoadOptions to_l2;
   to_l2.tip_link = "l2";
+  to_l2.collision_meshes = true;
   const RobotModel model = LoadRobotModel(urdf.string(), to_l2);
   ASSERT_TRUE(model.collision_error().empty()) << model.collision_error();
   ASSERT_EQ(model.collision().size(), 4u);
@@ -181,9 +225,18 @@ TEST(UrdfCollision, BoundsEveryShapeOnItsBody) {
       EXPECT_NEAR(c.a.z(), -0.1, 1e-12);
       EXPECT_NEAR(c.radius, std::hypot(0.1, 0.05), 1e-12);
     } else if (c.body == 2) {  // the mesh: from x = 0 to 0.4 in link 2
-      EXPECT_TRUE(Contains(c, Eigen::Vector3d(0.4, 0.02, 0.02)));
-      EXPECT_TRUE(Contains(c, Eigen::Vector3d(0.0, -0.02, -0.02)));
-      EXPECT_NEAR(c.radius, std::hypot(0.02, 0.02), 1e-9);
+      // (STL stores floats: the corners are within 1e-8 of these.)
+      for (int corner = 0; corner < 8; ++corner) {
+        EXPECT_TRUE(Contains(c, Eigen::Vector3d(corner & 1 ? 0.4 : 0.0,
+                                                corner & 2 ? 0.02 : -0.02,
+                                                corner & 4 ? 0.02 : -0.02),
+                             1e-8))
+            << corner;
+      }
+      // The least volume has a radius a little over the cross-section's
+      // half diagonal (a shorter segment pays for it).
+      EXPECT_GE(c.radius, std::hypot(0.02, 0.02) - 1e-8);
+      EXPECT_LE(c.radius, 1.01 * std::hypot(0.02, 0.02));
     } else if (c.radius == 0.03) {  // the sensor's sphere, fixed to link 1
       EXPECT_TRUE(c.a.isApprox(Eigen::Vector3d(0.1, 0, 0.05)));
     } else {  // the cylinder, turned along x
@@ -216,9 +269,7 @@ TEST(UrdfCollision, PackagePathsAreSearchedAsRosDoes) {
   const fs::path root = testing::UniqueTempPath("packages");
   auto mesh = [&](const fs::path& package, double length) {
     fs::create_directories(package / "meshes");
-    std::ofstream(package / "meshes" / "l2.stl")
-        << "solid l2\nvertex 0 -0.02 -0.02\nvertex " << length
-        << " 0.02 0.02\nendsolid\n";
+    std::ofstream(package / "meshes" / "l2.stl") << BoxStl(0.0, length, 0.02);
   };
   mesh(root / "ros1" / "src" / "caps_description", 0.1);
   mesh(root / "ros2" / "share" / "caps_description", 0.3);
@@ -227,14 +278,17 @@ TEST(UrdfCollision, PackagePathsAreSearchedAsRosDoes) {
   std::ofstream(urdf) << kCollisionUrdf;
   ModelLoadOptions to_l2;
   to_l2.tip_link = "l2";
-  // The capsule of link 2 reaches x = 2 * length (the mesh's scale).
+  to_l2.collision_meshes = true;
+  // The hull of link 2's mesh reaches x = 2 * length (the mesh's scale).
   auto reach = [&]() -> double {
     const RobotModel model = LoadRobotModel(urdf.string(), to_l2);
     if (!model.collision_error().empty()) return -1.0;
-    for (const Capsule& c : model.collision()) {
-      if (c.body == 2) return std::max(c.a.x(), c.b.x()) + c.radius;
+    double x = -2.0;
+    for (const ConvexShape& s : model.collision_hulls()) {
+      if (s.body != 2) continue;
+      for (const auto& p : s.points) x = std::max(x, p.x());
     }
-    return -2.0;
+    return x;
   };
   const char* ros = std::getenv("ROS_PACKAGE_PATH");
   const char* ament = std::getenv("AMENT_PREFIX_PATH");
@@ -250,10 +304,9 @@ TEST(UrdfCollision, PackagePathsAreSearchedAsRosDoes) {
   const double ros_direct = reach();
   if (ros) setenv("ROS_PACKAGE_PATH", saved_ros.c_str(), 1); else unsetenv("ROS_PACKAGE_PATH");
   if (ament) setenv("AMENT_PREFIX_PATH", saved_ament.c_str(), 1); else unsetenv("AMENT_PREFIX_PATH");
-  const double r = std::hypot(0.02, 0.02);
-  EXPECT_NEAR(ament_reach, 0.6 + r, 1e-9);
-  EXPECT_NEAR(ros_reach, 0.2 + r, 1e-9);  // before AMENT_PREFIX_PATH
-  EXPECT_NEAR(ros_direct, 0.2 + r, 1e-9);
+  EXPECT_NEAR(ament_reach, 0.6, 1e-6);
+  EXPECT_NEAR(ros_reach, 0.2, 1e-6);  // before AMENT_PREFIX_PATH
+  EXPECT_NEAR(ros_direct, 0.2, 1e-6);
   fs::remove_all(root);
 }
 

@@ -2,6 +2,9 @@
 
 #include <tinyxml.h>
 
+#include <algorithm>
+#include <filesystem>
+
 #include "ident/support/error.h"
 #include "ident/support/internal/input_file.h"
 
@@ -33,6 +36,32 @@ std::vector<std::pair<std::string, std::string>> ReadSrdfDisabledPairs(
     pairs.emplace_back(a, b);
   }
   return pairs;
+}
+
+std::string FindSrdfBeside(const std::string& urdf_path,
+                           const std::string& robot_name) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::absolute(fs::path(urdf_path)).parent_path();
+  const fs::path parent = folder.parent_path();
+  std::vector<std::string> found;
+  std::error_code error;
+  for (const fs::path& dir :
+       {folder, parent, parent / "srdf", parent / "config"}) {
+    for (const auto& entry : fs::directory_iterator(dir, error)) {
+      if (entry.path().extension() != ".srdf") continue;
+      // Only the root element's name is needed: a file that does not parse
+      // is not this robot's.
+      TiXmlDocument doc;
+      if (!doc.LoadFile(entry.path().string().c_str())) continue;
+      const TiXmlElement* robot = doc.RootElement();
+      const char* name = robot != nullptr ? robot->Attribute("name") : nullptr;
+      if (name != nullptr && robot_name == name) {
+        found.push_back(entry.path().string());
+      }
+    }
+  }
+  std::sort(found.begin(), found.end());
+  return found.empty() ? "" : found.front();
 }
 
 }  // namespace ident
