@@ -1,5 +1,6 @@
 add_library(excitation
   coefficients_file.cc
+  constraints_alone.cc
   excitation_design.cc
   fourier_trajectory.cc
   rest_to_rest_move.cc

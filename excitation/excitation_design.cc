@@ -457,16 +457,20 @@ double TorqueMarginAt(const RobotModel& model,
                       const Eigen::Ref<const Eigen::VectorXd>& q,
                       const Eigen::Ref<const Eigen::VectorXd>& qd,
                       const Eigen::Ref<const Eigen::VectorXd>& qdd,
-                      InverseDynamicsWorkspace* ws) {
+                      InverseDynamicsWorkspace* ws,
+                      int* joint) {
   double margin = std::numeric_limits<double>::infinity();
   if (!options.torque_limits || !model.parameters()) return margin;
   const int n = model.num_joints();
   Eigen::VectorXd tau(n);
   InverseDynamics(model, *model.parameters(), q, qd, qdd, ws, tau);
   for (int i = 0; i < n; ++i) {
-    margin = std::min(margin, model.joint(i).limits.tau_max /
-                                      options.torque_margin -
-                                  std::abs(tau(i)));
+    const double m =
+        model.joint(i).limits.tau_max / options.torque_margin - std::abs(tau(i));
+    if (m < margin) {
+      margin = m;
+      if (joint != nullptr) *joint = i;
+    }
   }
   return margin;
 }
@@ -474,8 +478,10 @@ double TorqueMarginAt(const RobotModel& model,
 double TorqueMargin(const RobotModel& model,
                     const ExcitationOptions& options,
                     const FourierTrajectory& trajectory,
-                    int samples) {
+                    int samples,
+                    int* joint) {
   double margin = std::numeric_limits<double>::infinity();
+  if (joint != nullptr) *joint = -1;
   if (!options.torque_limits || !model.parameters()) return margin;
   const int n = model.num_joints();
   bool limited = false;
@@ -487,7 +493,12 @@ double TorqueMargin(const RobotModel& model,
   Eigen::VectorXd q(n), qd(n), qdd(n);
   for (int k = 0; k <= samples; ++k) {
     trajectory.Evaluate(trajectory.period() * k / samples, q, qd, qdd);
-    margin = std::min(margin, TorqueMarginAt(model, options, q, qd, qdd, &ws));
+    int at = -1;
+    const double m = TorqueMarginAt(model, options, q, qd, qdd, &ws, &at);
+    if (m < margin) {
+      margin = m;
+      if (joint != nullptr) *joint = at;
+    }
   }
   return margin;
 }
@@ -522,14 +533,26 @@ Broken BrokenLimits(const RobotModel& model,
                                  -margin, unit);
     ++out.kinds;
   };
+  auto joint = [&](const char* limit, int i) {
+    return i < 0 ? std::string("the ") + limit + " limits"
+                 : internal::StrCat("the ", limit, " limit of joint '",
+                                    model.joint(i).name, "'");
+  };
+  auto frame = [&](const char* limit, int f) {
+    if (f < 0) return std::string(limit);
+    return internal::StrCat(limit, f > model.num_joints()
+                                       ? std::string(" (at the flange)")
+                                       : " (at link '" + model.body_name(f) +
+                                             "')");
+  };
   const LimitMargins joints = CheckLimits(model, trajectory, samples);
-  add("the position limits", joints.q, " rad");
-  add("the velocity limits", joints.qd, " rad/s");
-  add("the acceleration limits", joints.qdd, " rad/s^2");
+  add(joint("position", joints.q_joint), joints.q, " rad");
+  add(joint("velocity", joints.qd_joint), joints.qd, " rad/s");
+  add(joint("acceleration", joints.qdd_joint), joints.qdd, " rad/s^2");
   const WorkspaceMargins w =
       CheckWorkspace(model, options.workspace, trajectory, samples);
-  add("the floor", w.floor, " m");
-  add("the box", w.box, " m");
+  add(frame("the floor", w.floor_frame), w.floor, " m");
+  add(frame("the box", w.box_frame), w.box, " m");
   if (w.self_collision < 0 && w.closest_bodies.first >= 0) {
     add(internal::StrCat("self-collision of links '",
                          model.body_name(w.closest_bodies.first), "' and '",
@@ -538,8 +561,10 @@ Broken BrokenLimits(const RobotModel& model,
   } else {
     add("self-collision", w.self_collision, " m");
   }
-  add("the torque limits", TorqueMargin(model, options, trajectory, samples),
-      " N m");
+  int tau_joint = -1;
+  const double tau =
+      TorqueMargin(model, options, trajectory, samples, &tau_joint);
+  add(joint("torque", tau_joint), tau, " N m");
   return out;
 }
 
@@ -696,7 +721,7 @@ ExcitationResult DesignExcitation(const RobotModel& model,
         closest = r;
       }
     }
-    internal::ThrowInputError(
+    throw InfeasibleExcitation(
         closest < 0
             ? std::string("excitation design: no restart ended inside the "
                           "limits")
@@ -704,7 +729,8 @@ ExcitationResult DesignExcitation(const RobotModel& model,
                                "the limits; the closest (restart ",
                                closest + 1, " of ", options.restarts,
                                ") still breaks ",
-                               outcomes[closest].broken.text));
+                               outcomes[closest].broken.text),
+        outcomes[std::max(closest, 0)].trajectory);
   }
   return best;
 }

@@ -3,11 +3,13 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 
 #include "excitation/fourier_trajectory.h"
 #include "excitation/workspace_limits.h"
 #include "ident/dynamics/dynamics.h"
 #include "ident/model/robot_model.h"
+#include "ident/support/error.h"
 
 namespace ident {
 
@@ -57,6 +59,15 @@ struct ExcitationResult {
   std::string message;
 };
 
+/// No restart of a design ended inside its limits: the message names what
+/// the closest restart still breaks; `closest` is its trajectory.
+class InfeasibleExcitation : public InputError {
+ public:
+  InfeasibleExcitation(const std::string& message, FourierTrajectory closest)
+      : InputError(message), closest(std::move(closest)) {}
+  FourierTrajectory closest;
+};
+
 /// Called after each iteration: restart, iteration, cost (with penalty).
 using ExcitationProgress =
     std::function<void(int restart, int iteration, double cost)>;
@@ -70,7 +81,8 @@ using ExcitationProgress =
 /// regressor's state derivatives (central differences of the regressor per
 /// state, exact in qdd), not differences of the whole criterion. The result
 /// is scaled back inside the limits if the penalty left it outside.
-/// @throws InputError for impossible limits or options.
+/// @throws InfeasibleExcitation when no restart ends inside the limits;
+/// InputError for impossible limits or options.
 ExcitationResult DesignExcitation(const RobotModel& model,
                                   const ExcitationOptions& options,
                                   const ExcitationProgress& progress = {});
@@ -84,22 +96,25 @@ void CheckExcitationOptions(const RobotModel& model,
 
 /// min over joints of tau_max_i / torque_margin - |tau_i| at one state under
 /// the model's nominal parameters (+inf when options.torque_limits is off or
-/// the model has none).
+/// the model has none); `joint`, when given, gets the joint of the minimum.
 double TorqueMarginAt(const RobotModel& model,
                       const ExcitationOptions& options,
                       const Eigen::Ref<const Eigen::VectorXd>& q,
                       const Eigen::Ref<const Eigen::VectorXd>& qd,
                       const Eigen::Ref<const Eigen::VectorXd>& qdd,
-                      InverseDynamicsWorkspace* ws);
+                      InverseDynamicsWorkspace* ws,
+                      int* joint = nullptr);
 
 /// The smallest torque margin, min over joints of tau_max_i / torque_margin
 /// - |tau_i|, under the model's nominal parameters on `samples` + 1 states
 /// of one period; +inf when options.torque_limits is off or the model has
-/// no nominal parameters or no finite torque limit.
+/// no nominal parameters or no finite torque limit; `joint`, when given,
+/// gets the joint of the minimum (-1 when there is none).
 double TorqueMargin(const RobotModel& model,
                     const ExcitationOptions& options,
                     const FourierTrajectory& trajectory,
-                    int samples);
+                    int samples,
+                    int* joint = nullptr);
 
 /// Whether every limit the design keeps (joints, workspace, torques) holds
 /// on `samples` + 1 states of one period.

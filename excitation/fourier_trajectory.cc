@@ -63,9 +63,15 @@ LimitMargins CheckLimits(const RobotModel& model,
     tr.Evaluate(tr.period() * k / samples, q, qd, qdd);
     for (int i = 0; i < n; ++i) {
       const JointLimits& l = model.joint(i).limits;
-      m.q = std::min(m.q, std::min(q(i) - l.q_min, l.q_max - q(i)));
-      m.qd = std::min(m.qd, l.qd_max - std::abs(qd(i)));
-      m.qdd = std::min(m.qdd, l.qdd_max - std::abs(qdd(i)));
+      auto keep = [i](double margin, double* smallest, int* joint) {
+        if (margin < *smallest) {
+          *smallest = margin;
+          *joint = i;
+        }
+      };
+      keep(std::min(q(i) - l.q_min, l.q_max - q(i)), &m.q, &m.q_joint);
+      keep(l.qd_max - std::abs(qd(i)), &m.qd, &m.qd_joint);
+      keep(l.qdd_max - std::abs(qdd(i)), &m.qdd, &m.qdd_joint);
     }
   }
   return m;

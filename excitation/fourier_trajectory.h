@@ -42,6 +42,7 @@ void MakeRestAtEnds(FourierTrajectory* trajectory);
 /// (to the nearer bound), qd and qdd; negative means violated.
 struct LimitMargins {
   double q = 0, qd = 0, qdd = 0;
+  int q_joint = -1, qd_joint = -1, qdd_joint = -1;  // where each is smallest
   bool Holds() const { return q >= 0 && qd >= 0 && qdd >= 0; }
 };
 LimitMargins CheckLimits(const RobotModel& model,

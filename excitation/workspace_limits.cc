@@ -39,7 +39,9 @@ std::vector<Point> Points(const RobotModel& model,
 WorkspaceMargins Smallest(const WorkspaceMargins& a, const WorkspaceMargins& b) {
   WorkspaceMargins m;
   m.floor = std::min(a.floor, b.floor);
+  m.floor_frame = b.floor < a.floor ? b.floor_frame : a.floor_frame;
   m.box = std::min(a.box, b.box);
+  m.box_frame = b.box < a.box ? b.box_frame : a.box_frame;
   const WorkspaceMargins& closer = b.self_collision < a.self_collision ? b : a;
   m.self_collision = closer.self_collision;
   m.closest_bodies = closer.closest_bodies;
@@ -63,14 +65,25 @@ WorkspaceMargins WorkspaceMarginsAt(const RobotModel& model,
   WorkspaceMargins m;
   if (!limits.active()) return m;
   const ForwardKinematicsResult fk = ForwardKinematics(model, q);
-  for (const Point& point : Points(model, limits, fk)) {
-    const Eigen::Vector3d& p = point.world;
-    if (limits.floor) m.floor = std::min(m.floor, p.z() - *limits.floor);
+  const std::vector<Point> points = Points(model, limits, fk);
+  for (size_t k = 0; k < points.size(); ++k) {
+    const Eigen::Vector3d& p = points[k].world;
+    // The last point is the flange's, frame n + 1.
+    const int frame = k + 1 == points.size() ? model.num_joints() + 1
+                                             : points[k].link + 1;
+    if (limits.floor && p.z() - *limits.floor < m.floor) {
+      m.floor = p.z() - *limits.floor;
+      m.floor_frame = frame;
+    }
     if (limits.box) {
       const Eigen::Vector3d inside_low = p - limits.box->min();
       const Eigen::Vector3d inside_high = limits.box->max() - p;
-      m.box = std::min(
-          {m.box, inside_low.minCoeff(), inside_high.minCoeff()});
+      const double inside =
+          std::min(inside_low.minCoeff(), inside_high.minCoeff());
+      if (inside < m.box) {
+        m.box = inside;
+        m.box_frame = frame;
+      }
     }
   }
   if (limits.self_collision && !limits.self_collision->pairs.empty()) {

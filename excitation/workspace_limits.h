@@ -36,6 +36,9 @@ struct WorkspaceMargins {
   double box = std::numeric_limits<double>::infinity();
   double self_collision = std::numeric_limits<double>::infinity();
   std::pair<int, int> closest_bodies{-1, -1};  // of the self_collision margin
+  // The frame of the floor and box margins: i for link i's origin, n + 1
+  // for the flange (-1 when not limited).
+  int floor_frame = -1, box_frame = -1;
   bool Holds() const {
     return floor >= 0 && box >= 0 && self_collision >= 0;
   }

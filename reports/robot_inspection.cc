@@ -11,6 +11,7 @@
 #include "ident/dynamics/dynamics.h"
 #include "ident/dynamics/kinematics.h"
 #include "ident/model/dh.h"
+#include "ident/support/error.h"
 #include "ident/support/internal/dense_svd.h"
 
 namespace ident {
@@ -84,9 +85,12 @@ namespace {
 nlohmann::json ChainJson(const RobotModel& model) {
   nlohmann::json joints = nlohmann::json::array();
   for (const Joint& j : model.joints()) joints.push_back(j.name);
+  nlohmann::json held = nlohmann::json::object();
+  for (const auto& [name, q] : model.held_joints()) held[name] = q;
   return {{"root", model.root_link()},
           {"tip", model.tip_link()},
-          {"joints", joints}};
+          {"joints", joints},
+          {"held", held}};
 }
 
 std::string ChainLine(const nlohmann::json& r) {
@@ -95,9 +99,16 @@ std::string ChainLine(const nlohmann::json& r) {
   for (const auto& j : r["chain"]["joints"]) {
     joints += (joints.empty() ? "" : ", ") + j.get<std::string>();
   }
+  std::string held;
+  for (const auto& [name, q] : r["chain"]["held"].items()) {
+    held += (held.empty() ? "" : ", ") + name + " = " +
+            internal::StrCat(q.get<double>());
+  }
   return "chain " + r["chain"]["root"].get<std::string>() + " -> " +
          r["chain"]["tip"].get<std::string>() + " (--root, --tip): " +
-         joints + "\n";
+         joints + "\n" +
+         (held.empty() ? "" : "held off the chain (--hold joint=value): " +
+                                  held + "\n");
 }
 
 }  // namespace

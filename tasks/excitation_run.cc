@@ -170,112 +170,13 @@ void AddMovesFromHome(const RobotModel& model,
   }
 }
 
-}  // namespace
-
-std::string MarginsText(const ExcitationRun& run,
-                        const ExcitationOptions& design) {
-  // A limit the model does not give has no margin: said so, not "inf".
-  auto margin = [](double value) {
-    return std::isfinite(value) ? internal::StrCat(value)
-                                : std::string("(no limit)");
-  };
-  std::string text = internal::StrCat("q ", margin(run.margins.q), ", qd ",
-                                      margin(run.margins.qd), ", qdd ",
-                                      margin(run.margins.qdd));
-  if (design.workspace.floor) {
-    text += internal::StrCat(", floor ", run.workspace_margins.floor, " m");
-  }
-  if (design.workspace.box) {
-    text += internal::StrCat(", box ", run.workspace_margins.box, " m");
-  }
-  if (design.workspace.self_collision) {
-    text += internal::StrCat(", self-collision ",
-                             run.workspace_margins.self_collision, " m");
-    if (!run.closest_links.first.empty() &&
-        run.workspace_margins.self_collision < 0) {
-      text += internal::StrCat(" between '", run.closest_links.first,
-                               "' and '", run.closest_links.second, "'");
-    }
-  }
-  if (std::isfinite(run.torque_margin)) {
-    text += internal::StrCat(", tau ", run.torque_margin, " N m");
-  }
-  return text;
-}
-
-nlohmann::json QualityJson(const TrajectoryQuality& q) {
-  auto finite = [](double v) {
-    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-  };
-  return {{"condition_number", finite(q.condition_number)},
-          {"condition_number_scaling",
-           "base regressor over the samples, columns scaled to unit norm"},
-          {"log_det", finite(q.log_det)},
-          {"margins",
-           {{"q", finite(q.q_margin)},
-            {"qd", finite(q.qd_margin)},
-            {"qdd", finite(q.qdd_margin)},
-            {"tau", finite(q.tau_margin)}}},
-          {"samples", q.samples}};
-}
-
-void RefuseUndetermined(const std::string& what,
-                        const BaseParameters& base,
-                        const TrajectoryQuality& quality) {
-  if (quality.undetermined.empty()) return;
-  std::string names;
-  for (const int k : quality.undetermined) {
-    names += (names.empty() ? "" : "; ") + base.combinations[k];
-  }
-  internal::ThrowInputError(
-      what + ": the trajectory does not excite the robot enough to "
-             "determine " +
-      std::to_string(quality.undetermined.size()) + " base parameters (" +
-      std::to_string(quality.samples) + " samples): " + names);
-}
-
-ExcitationRun RunExcitation(const RobotModel& model,
-                            const BaseParameters& base,
-                            const ExcitationRequest& request,
-                            const std::string& model_label,
-                            const std::string& output_label,
-                            const ExcitationProgress& progress) {
-  CheckSampling(model, base, request);
-  CheckExcitationOptions(model, request.design);
-  ExcitationRun run;
-  // The CSV ends at rest (qd = qdd = 0) only if its last row falls on the
-  // period, t = k / rate: so the period becomes a whole number of samples,
-  // the nearest, before the design.
-  ExcitationRequest rounded = request;
-  const double samples = request.design.period * request.rate;
-  const double whole = std::max(1.0, std::round(samples));
-  if (std::abs(samples - whole) > 1e-9 * whole) {
-    rounded.design.period = whole / request.rate;
-    CheckSampling(model, base, rounded);
-    run.period_note = internal::StrCat(
-        std::setprecision(10), "--period ", request.design.period, " s is ", samples,
-        " samples at ", request.rate, " Hz: rounded to ", whole,
-        " samples, ", rounded.design.period,
-        " s, so that the last row is at rest");
-  }
-  const ExcitationOptions& design = rounded.design;
-  // Limits on a grid 10x denser than the exported one (at most two
-  // million states: past that the CSV's own grid is already dense).
-  const double rows = design.period * request.rate;
-  const int dense =
-      static_cast<int>(std::max(rows, std::min(10 * rows, 2e6)));
-  if (request.random) {
-    // Random within q, qd, qdd; then shrunk into the workspace and torque
-    // limits, which the draw does not know.
-    run.trajectory = RandomFeasibleTrajectory(model,
-                                              design.harmonics,
-                                              2 * M_PI / design.period,
-                                              design.seed,
-                                              design.start);
-    ShrinkIntoLimits(model, design, dense, &run.trajectory);
-  } else {
-    run.trajectory = DesignExcitation(model, design, progress).trajectory;
-  }
+// The dense grid's margins of `run.trajectory` and, with self-collision,
+// the true shapes' distances per pair (the self-collision margin theirs).
+void MeasureOnDenseGrid(const RobotModel& model,
+                       const ExcitationOptions& design,
+                       int dense,
+                       ExcitationRun* out) {
+  ExcitationRun& run = *out;
   run.margins = CheckLimits(model, run.trajectory, dense);
   run.workspace_margins =
       CheckWorkspace(model, design.workspace, run.trajectory, dense);
@@ -299,21 +200,16 @@ ExcitationRun RunExcitation(const RobotModel& model,
       }
     }
   }
+}
+
+// The JSON of a run beside its CSV: coefficients, margins, constraints.
+nlohmann::json DesignJson(const RobotModel& model,
+                          const ExcitationRequest& request,
+                          const ExcitationOptions& design,
+                          const ExcitationRun& run) {
   const LimitMargins& margins = run.margins;
-  IDENT_THROW_UNLESS(margins.Holds() && run.workspace_margins.Holds() &&
-                         run.torque_margin >= 0,
-                     model_label,
-                     ": the trajectory breaks a limit on the dense grid "
-                     "(margins ",
-                     MarginsText(run, design),
-                     "); nothing written",
-                     request.random && !run.workspace_margins.Holds()
-                         ? " (a random draw knows the joint limits only: "
-                           "design one without --random, or lift the floor "
-                           "with --no-floor)"
-                         : "");
   const FourierTrajectory& t = run.trajectory;
-  nlohmann::json& j = run.json;
+  nlohmann::json j;
   j["model"] = model.name();
   j["omega_f"] = t.omega_f;
   j["period"] = t.period();
@@ -409,11 +305,150 @@ ExcitationRun RunExcitation(const RobotModel& model,
     j["margins_dense_grid"]["tau"] = run.torque_margin;
     j["torque_margin_factor"] = design.torque_margin;
   }
+  return j;
+}
+
+}  // namespace
+
+std::string MarginsText(const ExcitationRun& run,
+                        const ExcitationOptions& design) {
+  // A limit the model does not give has no margin: said so, not "inf".
+  auto margin = [](double value) {
+    return std::isfinite(value) ? internal::StrCat(value)
+                                : std::string("(no limit)");
+  };
+  std::string text = internal::StrCat("q ", margin(run.margins.q), ", qd ",
+                                      margin(run.margins.qd), ", qdd ",
+                                      margin(run.margins.qdd));
+  if (design.workspace.floor) {
+    text += internal::StrCat(", floor ", run.workspace_margins.floor, " m");
+  }
+  if (design.workspace.box) {
+    text += internal::StrCat(", box ", run.workspace_margins.box, " m");
+  }
+  if (design.workspace.self_collision) {
+    text += internal::StrCat(", self-collision ",
+                             run.workspace_margins.self_collision, " m");
+    if (!run.closest_links.first.empty() &&
+        run.workspace_margins.self_collision < 0) {
+      text += internal::StrCat(" between '", run.closest_links.first,
+                               "' and '", run.closest_links.second, "'");
+    }
+  }
+  if (std::isfinite(run.torque_margin)) {
+    text += internal::StrCat(", tau ", run.torque_margin, " N m");
+  }
+  return text;
+}
+
+nlohmann::json QualityJson(const TrajectoryQuality& q) {
+  auto finite = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  return {{"condition_number", finite(q.condition_number)},
+          {"condition_number_scaling",
+           "base regressor over the samples, columns scaled to unit norm"},
+          {"log_det", finite(q.log_det)},
+          {"margins",
+           {{"q", finite(q.q_margin)},
+            {"qd", finite(q.qd_margin)},
+            {"qdd", finite(q.qdd_margin)},
+            {"tau", finite(q.tau_margin)}}},
+          {"samples", q.samples}};
+}
+
+void RefuseUndetermined(const std::string& what,
+                        const BaseParameters& base,
+                        const TrajectoryQuality& quality) {
+  if (quality.undetermined.empty()) return;
+  std::string names;
+  for (const int k : quality.undetermined) {
+    names += (names.empty() ? "" : "; ") + base.combinations[k];
+  }
+  internal::ThrowInputError(
+      what + ": the trajectory does not excite the robot enough to "
+             "determine " +
+      std::to_string(quality.undetermined.size()) + " base parameters (" +
+      std::to_string(quality.samples) + " samples): " + names);
+}
+
+ExcitationRun RunExcitation(const RobotModel& model,
+                            const BaseParameters& base,
+                            const ExcitationRequest& request,
+                            const std::string& model_label,
+                            const std::string& output_label,
+                            const ExcitationProgress& progress) {
+  CheckSampling(model, base, request);
+  CheckExcitationOptions(model, request.design);
+  ExcitationRun run;
+  // The CSV ends at rest (qd = qdd = 0) only if its last row falls on the
+  // period, t = k / rate: so the period becomes a whole number of samples,
+  // the nearest, before the design.
+  ExcitationRequest rounded = request;
+  const double samples = request.design.period * request.rate;
+  const double whole = std::max(1.0, std::round(samples));
+  if (std::abs(samples - whole) > 1e-9 * whole) {
+    rounded.design.period = whole / request.rate;
+    CheckSampling(model, base, rounded);
+    run.period_note = internal::StrCat(
+        std::setprecision(10), "--period ", request.design.period, " s is ", samples,
+        " samples at ", request.rate, " Hz: rounded to ", whole,
+        " samples, ", rounded.design.period,
+        " s, so that the last row is at rest");
+  }
+  const ExcitationOptions& design = rounded.design;
+  // Limits on a grid 10x denser than the exported one (at most two
+  // million states: past that the CSV's own grid is already dense).
+  const double rows = design.period * request.rate;
+  const int dense =
+      static_cast<int>(std::max(rows, std::min(10 * rows, 2e6)));
+  std::string infeasible;  // why no design ended inside the limits
+  if (request.random) {
+    // Random within q, qd, qdd; then shrunk into the workspace and torque
+    // limits, which the draw does not know.
+    run.trajectory = RandomFeasibleTrajectory(model,
+                                              design.harmonics,
+                                              2 * M_PI / design.period,
+                                              design.seed,
+                                              design.start);
+    ShrinkIntoLimits(model, design, dense, &run.trajectory);
+  } else {
+    try {
+      run.trajectory = DesignExcitation(model, design, progress).trajectory;
+    } catch (const InfeasibleExcitation& e) {
+      // Measured and described as a design would be, for a closer look.
+      infeasible = e.what();
+      run.trajectory = e.closest;
+    }
+  }
+  MeasureOnDenseGrid(model, design, dense, &run);
+  if (!infeasible.empty()) {
+    nlohmann::json j = DesignJson(model, request, design, run);
+    j["feasible"] = false;
+    j["infeasible"] = {{"reason", infeasible}};
+    throw InfeasibleExcitationRun(
+        internal::StrCat(model_label, ": ", infeasible), std::move(j));
+  }
+  const LimitMargins& margins = run.margins;
+  IDENT_THROW_UNLESS(margins.Holds() && run.workspace_margins.Holds() &&
+                         run.torque_margin >= 0,
+                     model_label,
+                     ": the trajectory breaks a limit on the dense grid "
+                     "(margins ",
+                     MarginsText(run, design),
+                     "); nothing written",
+                     request.random && !run.workspace_margins.Holds()
+                         ? " (a random draw knows the joint limits only: "
+                           "design one without --random, or lift the floor "
+                           "with --no-floor)"
+                         : "");
+  run.json = DesignJson(model, request, design, run);
+  const FourierTrajectory& t = run.trajectory;
   run.samples = t.Sample(request.rate);
   const TrajectoryQuality quality =
       EvaluateTrajectory(model, base, run.samples);
   RefuseUndetermined(output_label, base, quality);
-  j["quality"] = QualityJson(quality);
+  run.json["quality"] = QualityJson(quality);
   if (request.home.size() != 0) AddMovesFromHome(model, request, &run);
   return run;
 }

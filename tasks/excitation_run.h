@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "excitation/excitation_design.h"
 #include "excitation/fourier_trajectory.h"
@@ -10,6 +11,7 @@
 #include "ident/estimation/base_parameters.h"
 #include "ident/logs/log_reader.h"
 #include "ident/model/robot_model.h"
+#include "ident/support/error.h"
 
 namespace ident {
 
@@ -47,13 +49,24 @@ struct ExcitationRun {
   nlohmann::json json;
 };
 
+/// No design ended inside the limits: the message names what the closest
+/// restart still breaks, `json` is what its run would have written (with
+/// "feasible": false), for a closer look.
+class InfeasibleExcitationRun : public InputError {
+ public:
+  InfeasibleExcitationRun(const std::string& message, nlohmann::json json)
+      : InputError(message), json(std::move(json)) {}
+  nlohmann::json json;
+};
+
 /// Checks the request (finite period and rate, at most 1e7 samples per
 /// period, the highest harmonic below the samples' Nyquist frequency,
 /// enough samples for the base parameters), designs, checks the limits on
 /// the dense grid and that the samples determine every base parameter.
 /// `model_label` and `output_label` name the model and the output in
 /// errors.
-/// @throws InputError with the messages of `excite`.
+/// @throws InfeasibleExcitationRun when no design ends inside the limits;
+/// InputError with the other messages of `excite`.
 ExcitationRun RunExcitation(const RobotModel& model,
                             const BaseParameters& base,
                             const ExcitationRequest& request,

@@ -7,6 +7,7 @@
 #include <optional>
 #include <set>
 
+#include "excitation/constraints_alone.h"
 #include "excitation/coefficients_file.h"
 #include "excitation/self_collision.h"
 #include "ident/estimation/base_parameters.h"
@@ -46,11 +47,16 @@ ExciteTaskResult Evaluate(const ExciteTaskOptions& options,
 }
 
 // The body (0 the base) a link name means: "base", a joint's name (the
-// link it moves), or a URDF link merged into a body.
+// link it moves), or a URDF link merged into a body; -1 for a link of the
+// URDF above the chosen root (nothing of the model to keep apart).
 int BodyOf(const RobotModel& model, const std::string& name,
            const std::string& where) {
   std::vector<std::string> names = {"base"};
   if (name == "base") return 0;
+  const auto& outside = model.links_outside();
+  if (std::find(outside.begin(), outside.end(), name) != outside.end()) {
+    return -1;
+  }
   for (int j = 0; j < model.num_joints(); ++j) {
     if (model.joint(j).name == name) return j + 1;
     names.push_back(model.joint(j).name);
@@ -95,6 +101,8 @@ int ExcludeNamedPairs(const RobotModel& model,
   for (const auto& [pair, where] : named) {
     const int a = BodyOf(model, pair.first, where);
     const int b = BodyOf(model, pair.second, where);
+    if (a < 0 || b < 0) continue;  // a link not in the model
+    if (a == b) continue;  // links lumped into one body: never a pair
     bodies.insert({std::min(a, b), std::max(a, b)});
   }
   auto& pairs = limits->pairs;
@@ -204,7 +212,7 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
     }
     const int excluded = ExcludeNamedPairs(model, options, srdf,
                                            &*design.workspace.self_collision);
-    if (excluded > 0 && progress) {
+    if ((excluded > 0 || !srdf.empty()) && progress) {
       progress(internal::StrCat(excluded,
                                 excluded == 1 ? " link pair" : " link pairs",
                                 " left out of the self-collision check "
@@ -269,6 +277,58 @@ void RequireAccelerationLimits(const RobotModel& model,
       "names the URDF: limits: {" + missing.front() + ": {qdd: 10}, ...}");
 }
 
+// Where the JSON of a trajectory written to `output` goes: beside it.
+std::string JsonPathOf(const std::string& output, const char* suffix) {
+  const fs::path path(output);
+  return (path.has_extension()
+              ? fs::path(path).replace_extension(suffix)
+              : fs::path(output + suffix))
+      .string();
+}
+
+// No design met every constraint: which of them can be met on their own,
+// and the closest design's JSON beside the output (as .infeasible.json),
+// then the error that says both.
+[[noreturn]] void ExplainInfeasible(const ExciteTaskOptions& options,
+                                    const RobotModel& model,
+                                    const ExcitationOptions& design,
+                                    const InfeasibleExcitationRun& e,
+                                    const TaskProgress& progress) {
+  const std::vector<ConstraintAlone> alone = ConstraintsOnTheirOwn(
+      model, design, [&](const std::string& name) {
+        if (progress) {
+          progress("infeasible: trying " + name +
+                   " on its own (with the joint limits)");
+        }
+      });
+  nlohmann::json json = e.json;
+  std::string met, unmet;
+  for (const ConstraintAlone& c : alone) {
+    if (c.tried) json["infeasible"]["met_on_its_own"][c.name] = c.met;
+    std::string& list = c.met ? met : unmet;
+    list += (list.empty() ? "" : ", ") + c.name;
+  }
+  std::string text = e.what();
+  if (alone.size() == 1) {
+    text += "; " + alone[0].name + " is the only constraint beyond the "
+            "joint limits";
+  } else if (!alone.empty()) {
+    if (!met.empty()) text += "; met on its own: " + met;
+    if (!unmet.empty()) text += "; not met even on its own: " + unmet;
+    if (unmet.empty()) text += " (not all together)";
+  }
+  if (!options.output.empty()) {
+    const std::string path = JsonPathOf(options.output, ".infeasible.json");
+    CheckNotAnInput(path, {options.model});
+    AtomicFileWriter file(path);
+    file.stream() << json.dump(2) << "\n";
+    CommitTogether({&file});
+    text += "; the closest design's margins are in " + path +
+            " (nothing else written)";
+  }
+  throw InputError(text);
+}
+
 ExciteTaskResult Run(const ExciteTaskOptions& options,
                      const RobotModel& unscaled,
                      const TaskProgress& progress) {
@@ -279,30 +339,33 @@ ExciteTaskResult Run(const ExciteTaskOptions& options,
   const BaseParameters base = ComputeBaseParameters(model);
   const ExcitationRequest request = Request(options, model, progress);
   const std::string& output = options.output;
-  const ExcitationRun run = RunExcitation(
-      model, base, request, options.model,
-      (output.empty() ? std::string("trajectory") : output + " (not written)"),
-      [&](int restart, int iteration, double cost) {
-        if (progress && iteration % 10 == 0) {
-          char line[128];
-          std::snprintf(line, sizeof line,
-                        "restart %d/%d, iteration %d, cost %.4f",
-                        restart + 1, request.design.restarts, iteration,
-                        cost);
-          progress(line);
-        }
-      });
+  const ExcitationRun run = [&] {
+    try {
+      return RunExcitation(
+          model, base, request, options.model,
+          (output.empty() ? std::string("trajectory")
+                          : output + " (not written)"),
+          [&](int restart, int iteration, double cost) {
+            if (progress && iteration % 10 == 0) {
+              char line[128];
+              std::snprintf(line, sizeof line,
+                            "restart %d/%d, iteration %d, cost %.4f",
+                            restart + 1, request.design.restarts, iteration,
+                            cost);
+              progress(line);
+            }
+          });
+    } catch (const InfeasibleExcitationRun& e) {
+      ExplainInfeasible(options, model, request.design, e, progress);
+    }
+  }();
   if (progress && !run.period_note.empty()) progress(run.period_note);
   ExciteTaskResult result;
   result.json = run.json;
   result.samples = run.samples;
   result.margins = MarginsText(run, request.design);
   if (output.empty()) return result;
-  const std::string json_path =
-      (fs::path(output).has_extension()
-           ? fs::path(output).replace_extension(".json")
-           : fs::path(output + ".json"))
-          .string();
+  const std::string json_path = JsonPathOf(output, ".json");
   IDENT_THROW_UNLESS(json_path != output,
                      output,
                      ": expected a CSV path (its coefficients go beside it ",

@@ -311,7 +311,7 @@ TEST(ExcitationDesign, AnInfeasibleDesignNamesWhatItStillBreaks) {
     using ::testing::HasSubstr;
     EXPECT_THAT(e.what(), HasSubstr("no restart ended inside the limits; the "
                                     "closest (restart "));
-    EXPECT_THAT(e.what(), HasSubstr("still breaks the floor by "));
+    EXPECT_THAT(e.what(), HasSubstr("still breaks the floor (at link '"));
     EXPECT_THAT(e.what(), ::testing::Not(HasSubstr("velocity")));
   }
 }

@@ -3,6 +3,7 @@
 
 #include <Eigen/SVD>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -312,6 +313,37 @@ TEST(ExciteCli, BadCoefficientsAndStartsAreOneLineErrors) {
               ::testing::HasSubstr("start: joint 'j2' expected inside its "
                                    "position limits (-0.7854, 3.927), got -2"));
   EXPECT_FALSE(std::ifstream(out).good());
+}
+
+// No design meets a floor 0.7 m up for the Panda's frames past joint 3:
+// the error names the binding limit and where, says which constraint
+// cannot be met even on its own (the floor; the torque limits can), and
+// the closest design's JSON is written beside the output, nothing else.
+TEST(ExciteCli, AnInfeasibleDesignSaysWhichConstraintCannotBeMet) {
+  const std::string model = testing::DatasetPath("panda/model.yaml");
+  const std::string dir = testing::UniqueTempPath("excite_infeasible");
+  std::filesystem::create_directories(dir);
+  const testing::ProgramRun run = testing::RunProgram(
+      "excite", model + " -o " + dir + "/t.csv --floor 0.7 "
+                "--workspace-from-link 4 --restarts 2 --iterations 15");
+  EXPECT_EQ(run.exit_code, 1);
+  using ::testing::HasSubstr;
+  EXPECT_THAT(run.err, HasSubstr("still breaks the floor (at "));
+  EXPECT_THAT(run.err, HasSubstr("; met on its own: the torque limits; not "
+                                 "met even on its own: the floor; the "
+                                 "closest design's margins are in " +
+                                 dir + "/t.infeasible.json"));
+  EXPECT_THAT(run.err, HasSubstr("trying the floor on its own"));
+  EXPECT_EQ(testing::ListFolder(dir),
+            std::vector<std::string>{"t.infeasible.json"});
+  const nlohmann::json j =
+      nlohmann::json::parse(testing::FileContents(dir + "/t.infeasible.json"));
+  EXPECT_FALSE(j["feasible"].get<bool>());
+  EXPECT_LT(j["margins_dense_grid"]["floor"].get<double>(), 0.0);
+  EXPECT_FALSE(j["infeasible"]["met_on_its_own"]["the floor"].get<bool>());
+  EXPECT_TRUE(
+      j["infeasible"]["met_on_its_own"]["the torque limits"].get<bool>());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -93,6 +93,8 @@ struct RobotDescription {
   std::string root_link, tip_link;
   std::string urdf;  // the URDF file read, "" for a DH model
   std::vector<std::vector<std::string>> body_links;
+  /// The URDF's links that are in no body: above the chosen root.
+  std::vector<std::string> links_outside;
   /// Moving joints off the chain (fingers), by name, and the position each
   /// is held at: their links are merged into the body they hang from.
   std::vector<std::pair<std::string, double>> held_joints;
@@ -155,6 +157,9 @@ class RobotModel {
   const std::string& urdf() const { return d_.urdf; }
   const std::vector<std::pair<std::string, double>>& held_joints() const {
     return d_.held_joints;
+  }
+  const std::vector<std::string>& links_outside() const {
+    return d_.links_outside;
   }
   const std::vector<std::vector<std::string>>& body_links() const {
     return d_.body_links;

@@ -371,6 +371,16 @@ RobotDescription ReadUrdf(const std::string& path,
                        on_chain ? "a joint of the chain"
                                 : "no such joint" + internal::NearestNames(name, held));
   }
+  std::vector<urdf::LinkSharedPtr> all_links;
+  urdf->getLinks(all_links);
+  for (const auto& link : all_links) {
+    const bool in_a_body = std::any_of(
+        d.body_links.begin(), d.body_links.end(), [&](const auto& body) {
+          return std::find(body.begin(), body.end(), link->name) != body.end();
+        });
+    if (!in_a_body) d.links_outside.push_back(link->name);
+  }
+  std::sort(d.links_outside.begin(), d.links_outside.end());
   d.tool = X_acc;
   d.urdf = path;
   d.root_link = root;
