@@ -109,12 +109,12 @@ int main(int argc, char** argv) {
                  task.velocity_scale,
                  "scale every joint's velocity limit by this factor (0, 1], "
                  "as MoveIt's velocity scaling")
-      ->check(CLI::Range(1e-6, 1.0));
+      ->check(CLI::Range(ident::ExciteTaskOptions::kSmallestLimitScale, 1.0));
   app.add_option("--acceleration-scale",
                  task.acceleration_scale,
                  "scale every joint's acceleration limit by this factor "
                  "(0, 1], as MoveIt's acceleration scaling")
-      ->check(CLI::Range(1e-6, 1.0));
+      ->check(CLI::Range(ident::ExciteTaskOptions::kSmallestLimitScale, 1.0));
   ident::AddModelChoice(app, &task.chain);
   if (const int code = ident::ParseCommandLine(app, argc, argv); code >= 0) {
     return code;

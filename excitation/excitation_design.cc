@@ -394,46 +394,46 @@ class Progress : public ceres::IterationCallback {
 void CheckExcitationOptions(const RobotModel& model,
                             const ExcitationOptions& options) {
   IDENT_THROW_UNLESS(options.period > 0 && std::isfinite(options.period),
-                     "period: expected a positive time, got ",
+                     "--period: expected a positive time, got ",
                      options.period);
   IDENT_THROW_UNLESS(options.grid >= 10,
-                     "grid: expected at least 10 states, got ",
+                     "--grid: expected at least 10 states, got ",
                      options.grid);
   IDENT_THROW_UNLESS(options.restarts >= 1,
-                     "restarts: expected at least 1, got ",
+                     "--restarts: expected at least 1, got ",
                      options.restarts);
   IDENT_THROW_UNLESS(options.max_iterations >= 1,
-                     "iterations: expected at least 1, got ",
+                     "--iterations: expected at least 1, got ",
                      options.max_iterations);
   if (options.start.size() != 0) {
     IDENT_THROW_UNLESS(options.start.size() == model.num_joints(),
-                       "start: expected ",
+                       "--start: expected ",
                        model.num_joints(),
                        " joint values, got ",
                        options.start.size());
   }
   IDENT_THROW_UNLESS(options.torque_margin >= 1 &&
                          std::isfinite(options.torque_margin),
-                     "torque margin: expected a factor >= 1, got ",
+                     "--torque-margin: expected a factor >= 1, got ",
                      options.torque_margin);
   const WorkspaceLimits& w = options.workspace;
   IDENT_THROW_UNLESS(!w.floor || std::isfinite(*w.floor),
-                     "floor: expected a finite height [m], got ",
+                     "--floor: expected a finite height [m], got ",
                      w.floor.value_or(0.0));
   if (w.box) {
     IDENT_THROW_UNLESS(
         w.box->min().allFinite() && w.box->max().allFinite() &&
             (w.box->max() - w.box->min()).minCoeff() > 0,
-        "box: expected finite xmin,ymin,zmin,xmax,ymax,zmax with each min "
+        "--box: expected finite xmin,ymin,zmin,xmax,ymax,zmax with each min "
         "below its max, got (",
         w.box->min().transpose(), ") to (", w.box->max().transpose(), ")");
   }
   IDENT_THROW_UNLESS(w.first_link >= 1 && w.first_link <= model.num_joints(),
-                     "workspace: expected the first constrained link in 1..",
+                     "--workspace-from-link: expected the first constrained link in 1..",
                      model.num_joints(), ", got ", w.first_link);
   IDENT_THROW_UNLESS(options.workspace_clearance >= 0 &&
                          std::isfinite(options.workspace_clearance),
-                     "workspace clearance: expected a length >= 0 [m], got ",
+                     "--clearance: expected a length >= 0 [m], got ",
                      options.workspace_clearance);
   if (options.start.size() != 0 && w.active()) {
     const WorkspaceMargins m = WorkspaceMarginsAt(model, w, options.start);

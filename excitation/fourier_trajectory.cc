@@ -84,7 +84,7 @@ FourierTrajectory RandomFeasibleTrajectory(const RobotModel& model,
                                            const Eigen::VectorXd& start) {
   const int n = model.num_joints();
   IDENT_THROW_UNLESS(harmonics >= 2,
-                     "harmonics: expected at least 2 (rest ",
+                     "--harmonics: expected at least 2 (rest ",
                      "at the ends takes two constraints), got ",
                      harmonics);
   IDENT_THROW_UNLESS(omega_f > 0 && std::isfinite(omega_f),

@@ -44,6 +44,51 @@ void CheckBound(const std::string& name, const T& value, Bound bound) {
   }
 }
 
+// What a keyword's value must be, in the caller's words.
+template <typename T>
+struct KeywordType {
+  static constexpr const char* kWords = "a value of another type";
+};
+template <> struct KeywordType<bool> {
+  static constexpr const char* kWords = "True or False";
+};
+template <> struct KeywordType<double> {
+  static constexpr const char* kWords = "a number";
+};
+template <> struct KeywordType<int> {
+  static constexpr const char* kWords = "a whole number";
+};
+template <> struct KeywordType<unsigned> {
+  static constexpr const char* kWords = "a whole number >= 0";
+};
+template <> struct KeywordType<std::string> {
+  static constexpr const char* kWords = "a string";
+};
+template <> struct KeywordType<std::vector<double>> {
+  static constexpr const char* kWords = "a number or a list of numbers";
+};
+template <> struct KeywordType<std::vector<std::string>> {
+  static constexpr const char* kWords = "a string or a list of strings";
+};
+
+template <typename T>
+struct IsVector : std::false_type {};
+template <typename E>
+struct IsVector<std::vector<E>> : std::true_type {};
+
+// The value as T; for a list keyword, one value is a list of one (as one
+// value after the CLI's option).
+template <typename T>
+T CastKeyword(const py::handle& value) {
+  if constexpr (IsVector<T>::value) {
+    using Element = typename T::value_type;
+    const bool sequence =
+        py::isinstance<py::sequence>(value) && !py::isinstance<py::str>(value);
+    if (!sequence) return T{value.template cast<Element>()};
+  }
+  return value.template cast<T>();
+}
+
 template <typename Options, typename T>
 KeywordSetter<Options> Keyword(T& (*field)(Options&),
                                Bound bound = Bound::kNone) {
@@ -51,11 +96,13 @@ KeywordSetter<Options> Keyword(T& (*field)(Options&),
                         Options* options) {
     T v;
     try {
-      v = value.template cast<T>();
+      v = CastKeyword<T>(value);
     } catch (const py::cast_error&) {
       internal::ThrowInputError(internal::StrCat(
-          name, ": expected ", py::type_id<T>(), ", got ",
-          py::str(value).cast<std::string>()));
+          name, ": expected ", KeywordType<T>::kWords, ", got ",
+          py::str(value).cast<std::string>(), " (",
+          py::str(py::type::of(value).attr("__name__")).cast<std::string>(),
+          ")"));
     }
     CheckBound(name, v, bound);
     field(*options) = v;

@@ -19,7 +19,10 @@ nlohmann::json SimulationSidecar(const std::string& log_path,
                                  const MeasurementNoise& noise,
                                  const SimulatedLog& result) {
   nlohmann::json j;
-  const auto dir = std::filesystem::absolute(log_path).parent_path();
+  // No log written (the Python module's arrays): the current folder.
+  const auto dir = log_path.empty()
+                       ? std::filesystem::current_path()
+                       : std::filesystem::absolute(log_path).parent_path();
   j["model"] =
       std::filesystem::relative(std::filesystem::absolute(model_path), dir)
           .string();

@@ -12,7 +12,8 @@ namespace ident {
 /// (by name), the noise and simulation settings and the seed, so that an
 /// accuracy test can score an estimate against the truth.
 /// Paths are written relative to the log's folder, so that a shipped log
-/// and its sidecar move together.
+/// and its sidecar move together (to the current folder when `log_path` is
+/// empty: nothing is written).
 nlohmann::json SimulationSidecar(const std::string& log_path,
                                  const std::string& model_path,
                                  const std::string& trajectory_path,

@@ -36,13 +36,13 @@ void CheckSampling(const RobotModel& model,
   IDENT_THROW_UNLESS(harmonics / period < 0.5 * rate,
                      "--harmonics: expected the highest harmonic (",
                      harmonics,
-                     " / ",
+                     " / --period ",
                      period,
                      " s = ",
                      harmonics / period,
-                     " Hz) below the Nyquist frequency of the CSV (",
-                     0.5 * rate,
-                     " Hz)");
+                     " Hz) below the Nyquist frequency of the CSV (--rate ",
+                     rate,
+                     " Hz / 2)");
   // Each sample gives n equations: the period must hold enough of them.
   const double needed =
       std::ceil(static_cast<double>(base.rank) / model.num_joints());
@@ -168,6 +168,29 @@ void AddMovesFromHome(const RobotModel& model,
     j["moves_from_home"]["margins"]["self_collision"] =
         margins.workspace.self_collision;
   }
+}
+
+// The options that set the limits `run` breaks, so that an error names
+// what to change: "--floor; --torque-margin, --ignore-torque-limits".
+std::string OptionsOfBrokenLimits(const ExcitationRun& run,
+                                  const ExcitationRequest& request) {
+  std::vector<std::string> options;
+  if (run.margins.qd < 0) options.push_back("--velocity-scale");
+  if (run.margins.qdd < 0) options.push_back("--acceleration-scale");
+  const WorkspaceMargins& w = run.workspace_margins;
+  if (w.floor < 0) {
+    options.push_back(request.floor_source == "--floor" ? "--floor"
+                                                        : "--no-floor");
+  }
+  if (w.box < 0) options.push_back("--box");
+  if (w.self_collision < 0) options.push_back("--link-distance, --allow-pair");
+  if (run.torque_margin < 0) {
+    options.push_back("--torque-margin, --ignore-torque-limits");
+  }
+  if (options.empty()) options.push_back("--start, --seed");
+  std::string text;
+  for (const std::string& o : options) text += (text.empty() ? "" : "; ") + o;
+  return text;
 }
 
 // The dense grid's margins of `run.trajectory` and, with self-collision,
@@ -436,7 +459,8 @@ ExcitationRun RunExcitation(const RobotModel& model,
                      ": the trajectory breaks a limit on the dense grid "
                      "(margins ",
                      MarginsText(run, design),
-                     "); nothing written",
+                     "); nothing written; the options of the broken limits: ",
+                     OptionsOfBrokenLimits(run, request),
                      request.random && !run.workspace_margins.Holds()
                          ? " (a random draw knows the joint limits only: "
                            "design one without --random, or lift the floor "

@@ -249,6 +249,16 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
 RobotModel ScaledLimits(const RobotModel& model,
                         double velocity_scale,
                         double acceleration_scale) {
+  // The CLI's range check lets NaN through; Python has none. Below 1e-6
+  // nothing moves enough to be measured.
+  for (const auto& [name, scale] : {std::pair{"--velocity-scale", velocity_scale},
+                                    std::pair{"--acceleration-scale",
+                                              acceleration_scale}}) {
+    IDENT_THROW_UNLESS(scale >= ExciteTaskOptions::kSmallestLimitScale && scale <= 1, name,
+                       ": expected a factor in [",
+                       ExciteTaskOptions::kSmallestLimitScale,
+                       ", 1], got ", scale);
+  }
   if (velocity_scale == 1.0 && acceleration_scale == 1.0) return model;
   RobotDescription d = model.description();
   for (Joint& j : d.joints) {

@@ -47,8 +47,9 @@ struct ExciteTaskOptions {
   double link_distance = 0.0;
   bool html = false;
   bool ignore_torque_limits = false;
-  /// MoveIt's scaling factors (0, 1] on every joint's velocity and
-  /// acceleration limits.
+  /// MoveIt's scaling factors [kSmallestLimitScale, 1] on every joint's
+  /// velocity and acceleration limits.
+  static constexpr double kSmallestLimitScale = 1e-6;
   double velocity_scale = 1.0;
   double acceleration_scale = 1.0;
   std::set<std::string> given;  // the options given, by their CLI names

@@ -327,7 +327,7 @@ TEST(ExcitationDesign, AStartOutsideThePositionLimitsIsAnError) {
   options.start = Eigen::VectorXd::Zero(3);
   EXPECT_THAT([&] { DesignExcitation(model, options); },
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(
-                  "start: expected 6 joint values, got 3")));
+                  "--start: expected 6 joint values, got 3")));
 }
 
 }  // namespace

@@ -155,11 +155,12 @@ TEST(LogPreparation, DropsTheFiltersTransientsAtEachEnd) {
 
 // A cut-off whose transient takes more than a quarter of the log at each
 // end is refused, naming the lowest cut-off that fits; that one is
-// accepted. Nothing as long as the filter's own response is built.
+// accepted. Nothing as long as the filter's own response is built, and a
+// cut-off so low that its poles round onto the unit circle is no exception.
 TEST(LogPreparation, RefusesAFilterLongerThanTheLog) {
   const RobotModel model = testing::LoadDataset("planar2");
   const SimulatedLog sim = OpenLoopLog(model, false);
-  for (const double cutoff : {0.1, 1e-9}) {
+  for (const double cutoff : {0.1, 1e-9, 1e-300}) {
     PreparationOptions options;
     options.torque_cutoff_hz = cutoff;
     std::string message;
@@ -168,7 +169,7 @@ TEST(LogPreparation, RefusesAFilterLongerThanTheLog) {
     } catch (const InputError& e) {
       message = e.what();
     }
-    const std::string named = "the lowest torque cutoff the log allows is ";
+    const std::string named = "the lowest --torque-cutoff the log allows is ";
     ASSERT_NE(message.find(named), std::string::npos) << message;
     const double lowest = std::stod(message.substr(message.find(named) +
                                                    named.size()));

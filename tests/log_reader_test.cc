@@ -311,7 +311,8 @@ INSTANTIATE_TEST_SUITE_P(
                    ":1: expected column 'qd2' (2 joints), got none"},
         BadLogCase{"no_time",
                    "q1,q2\n1,2\n",
-                   ":1: expected a time column 't' or a sample period, got "
+                   ":1: expected a time column 't' or a sample period "
+                   "(--sample-period, or the format's sample_period), got "
                    "neither"},
         BadLogCase{"non_numeric",
                    "t,q1,q2\n0,1,2\n0.1,abc,2\n",

@@ -617,7 +617,9 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
   for (size_t i = 0; i < result.logs.size(); ++i) {
     IDENT_THROW_UNLESS(result.logs[i].samples > 0,
                        paths[i],
-                       ": expected samples, got none");
+                       ": expected samples, got none (none in the log, or none "
+                       "left after the filter margins, --margin, --decimate "
+                       "and --min-speed)");
   }
   return result;
 }

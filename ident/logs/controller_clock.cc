@@ -12,13 +12,13 @@ namespace ident {
 
 void CheckClockImperfections(const ClockImperfections& clock) {
   IDENT_THROW_UNLESS(std::isfinite(clock.jitter) && clock.jitter >= 0,
-                     "time jitter: expected a finite number >= 0 [s], got ",
+                     "--time-jitter: expected a finite number >= 0 [s], got ",
                      clock.jitter);
   IDENT_THROW_UNLESS(clock.gap_fraction >= 0 && clock.gap_fraction < 1,
-                     "time gaps: expected a fraction in [0, 1), got ",
+                     "--time-gaps: expected a fraction in [0, 1), got ",
                      clock.gap_fraction);
   IDENT_THROW_UNLESS(clock.gap_min >= 1 && clock.gap_max >= clock.gap_min,
-                     "time gaps: expected 1 <= min <= max missed samples, "
+                     "--time-gaps: expected 1 <= min <= max missed samples, "
                      "got ",
                      clock.gap_min,
                      " and ",

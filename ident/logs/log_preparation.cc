@@ -113,8 +113,8 @@ double LowestFittingCutoff(PreparationOptions options,
       message << "; no " << name << " is enough" << with_others;
     }
   };
-  lowest(&PreparationOptions::cutoff_hz, "cutoff");
-  lowest(&PreparationOptions::torque_cutoff_hz, "torque cutoff");
+  lowest(&PreparationOptions::cutoff_hz, "--cutoff");
+  lowest(&PreparationOptions::torque_cutoff_hz, "--torque-cutoff");
   if (options.decimation > 1) {
     // The anti-alias filter's cut-off falls as the factor grows.
     PreparationOptions fewer = options;
@@ -123,7 +123,7 @@ double LowestFittingCutoff(PreparationOptions options,
                longest) {
       --fewer.decimation;
     }
-    message << "; the largest decimation the log allows"
+    message << "; the largest --decimate the log allows"
             << (fewer.decimation > 1 ? "" : " (with the filters as given)")
             << " is " << fewer.decimation;
   }
@@ -142,6 +142,9 @@ EdgeTransients EdgeTransientsOf(const PreparationOptions& options,
                                 Eigen::Index limit) {
   EdgeTransients t;
   if (options.cutoff_hz > 0) {
+    IDENT_THROW_UNLESS(options.cutoff_hz < 0.5 * rate_hz,
+                       "--cutoff: expected below the Nyquist frequency ",
+                       0.5 * rate_hz, " Hz, got ", options.cutoff_hz);
     t.position_filter = ZeroPhaseTransient(
         ButterworthLowPass(options.order, options.cutoff_hz, rate_hz), limit);
   }
@@ -198,20 +201,20 @@ PreparedLog PrepareWithMargin(JointLog log,
                      ">= 1, got ",
                      options.decimation);
   IDENT_THROW_UNLESS(options.margin >= PreparationOptions::kMarginFromFilters,
-                     "margin: expected a number of samples >= 0, got ",
+                     "--margin: expected a number of samples >= 0, got ",
                      options.margin);
   IDENT_THROW_UNLESS(2 * margin.samples < N,
-                     "margin: expected 0 to ",
+                     "--margin: expected 0 to ",
                      (N - 1) / 2,
                      " samples, got ",
                      margin.samples);
   IDENT_THROW_UNLESS(options.torque_cutoff_hz >= 0 &&
                          std::isfinite(options.torque_cutoff_hz),
-                     "torque cutoff: expected a frequency > 0 [Hz] (0: no ",
+                     "--torque-cutoff: expected a frequency > 0 [Hz] (0: no ",
                      "filter), got ",
                      options.torque_cutoff_hz);
   IDENT_THROW_UNLESS(options.min_speed >= 0,
-                     "minimum speed: expected >= 0, ",
+                     "--min-speed: expected >= 0, ",
                      "got ",
                      options.min_speed);
 
@@ -256,7 +259,7 @@ PreparedLog PrepareWithMargin(JointLog log,
   const double parallel_cutoff = ParallelCutoff(options, rate);
   if (parallel_cutoff > 0) {
     IDENT_THROW_UNLESS(parallel_cutoff < 0.5 * rate,
-                       "torque cutoff: expected below the Nyquist frequency ",
+                       "--torque-cutoff: expected below the Nyquist frequency ",
                        0.5 * rate,
                        " Hz, got ",
                        parallel_cutoff);
@@ -275,8 +278,8 @@ PreparedLog PrepareWithMargin(JointLog log,
     out.kept.push_back(k);
   }
   IDENT_THROW_UNLESS(!out.kept.empty(),
-                     "log preparation: expected samples ",
-                     "to remain after the margin, decimation and speed test, ",
+                     "log preparation: expected samples to remain after the "
+                     "filter margins, --margin, --decimate and --min-speed, "
                      "got none");
   return out;
 }
@@ -442,7 +445,8 @@ PreparedSegments PrepareSegments(JointLog log,
                      uniform.segments.size(),
                      " segments of at most ",
                      longest,
-                     " samples");
+                     " samples (the minimum grows with --margin, "
+                     "--savitzky-golay and the filters' transients)");
   return out;
 }
 

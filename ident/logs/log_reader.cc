@@ -27,7 +27,7 @@ LogReader::LogReader(const std::string& path,
   const int n = model.num_joints();
   IDENT_THROW_UNLESS(format.position_offsets.empty() ||
                          static_cast<int>(format.position_offsets.size()) == n,
-                     "position offsets: expected ",
+                     "--position-offsets: expected ",
                      n,
                      " values, got ",
                      format.position_offsets.size());
@@ -47,18 +47,19 @@ LogReader::LogReader(const std::string& path,
                      path,
                      ":1: expected a time column '",
                      main_->chosen[Role::kTime].front(),
-                     "' or a sample period, got both (drop the sample period "
-                     "or the column)");
+                     "' or a sample period (--sample-period, or the format's "
+                     "sample_period), got both (drop one)");
   IDENT_THROW_UNLESS(has_time_ || format.sample_period > 0.0,
                      path,
                      ":1: expected a time column '",
                      format.time_column,
-                     "' or a sample period, got neither");
+                     "' or a sample period (--sample-period, or the format's "
+                     "sample_period), got neither");
   // Constants given for a log of torques would be taken silently.
   IDENT_THROW_UNLESS(!format.current_pattern.empty() ||
                          format.torque_constants.empty(),
                      path,
-                     ": torque constants: have no effect on a log of torques "
+                     ": --torque-constants: have no effect on a log of torques "
                      "(they convert current columns, which the format does "
                      "not name: --current-columns or a preset of currents)");
   if (!format.current_pattern.empty()) {
@@ -78,13 +79,13 @@ LogReader::LogReader(const std::string& path,
                        "(--torque-constants, the log format's or the model's "
                        "torque_constants), got none");
     IDENT_THROW_UNLESS(static_cast<int>(k.size()) == n,
-                       "torque constants: expected ",
+                       "--torque-constants: expected ",
                        n,
                        " values, got ",
                        k.size());
     for (double v : k) {
       IDENT_THROW_UNLESS(v > 0 && std::isfinite(v),
-                         "torque constants: expected positive numbers ",
+                         "--torque-constants: expected positive numbers ",
                          "[N m/A], got ",
                          v);
     }

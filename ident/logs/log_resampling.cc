@@ -159,17 +159,20 @@ double MedianStep(const Eigen::Ref<const Eigen::VectorXd>& t) {
   return median;
 }
 
+// The most memory resampling may take (q, qd, qdd, tau and t per sample).
+constexpr double kMaxResampledBytes = 8e9;
+
 UniformSegments ResampleUniformly(JointLog log,
                                   const ResamplingOptions& options) {
   const Eigen::Index N = log.num_samples();
   IDENT_THROW_UNLESS(N >= 3, "log: expected at least 3 samples, got ", N);
   IDENT_THROW_UNLESS(std::isfinite(options.rate_hz) && options.rate_hz >= 0,
-                     "resample rate: expected a frequency > 0 [Hz] (0: the ",
+                     "--resample-rate: expected a frequency > 0 [Hz] (0: the ",
                      "median step), got ",
                      options.rate_hz);
   IDENT_THROW_UNLESS(options.max_gap_steps > 1 &&
                          std::isfinite(options.max_gap_steps),
-                     "maximum gap: expected a finite number of median steps ",
+                     "--max-gap: expected a finite number of median steps ",
                      "> 1, got ",
                      options.max_gap_steps);
   for (Eigen::Index k = 1; k < N; ++k) {
@@ -210,6 +213,27 @@ UniformSegments ResampleUniformly(JointLog log,
   clock.resampled = !uniform || std::abs(h - clock.median_step) >
                                     kUniformTolerance * clock.median_step;
   clock.sample_period = h;
+  if (clock.resampled) {
+    // The samples the new clock makes, counted before any is made: a rate
+    // far above the log's would fill the memory, one far below it leaves
+    // no segment.
+    double samples = 0.0, longest = 0.0;
+    for (size_t p = 0; p + 1 < starts.size(); ++p) {
+      const double span = log.t(starts[p + 1] - 1) - log.t(starts[p]);
+      longest = std::max(longest, std::floor(span / h) + 1);
+      samples += std::floor(span / h) + 1;
+    }
+    const double bytes = samples * (4.0 * log.q.cols() + 1) * sizeof(double);
+    IDENT_THROW_UNLESS(bytes <= kMaxResampledBytes,
+                       "--resample-rate: expected at most ",
+                       kMaxResampledBytes / 1e9, " GB of resampled samples, ",
+                       "got ", 1.0 / h, " Hz: ", samples, " samples, ",
+                       bytes / 1e9, " GB");
+    IDENT_THROW_UNLESS(longest >= 3,
+                       "--resample-rate: expected a rate that leaves a "
+                       "segment of at least 3 samples, got ", 1.0 / h,
+                       " Hz: at most ", longest, " samples");
+  }
   if (!clock.resampled && starts.size() == 2) {
     // Exactly as logged: the mean step (equal to the median to 1e-6).
     clock.sample_period =

@@ -67,11 +67,11 @@ SimulatedLog SimulateMeasurements(const RobotModel& model,
                      ", got positions only");
   IDENT_THROW_UNLESS(N >= 2, "trajectory: expected at least 2 rows, got ", N);
   IDENT_THROW_UNLESS(options.log_every >= 1,
-                     "log rate: expected every k-th ",
+                     "--log-every: expected every k-th ",
                      "sample with k >= 1, got ",
                      options.log_every);
   IDENT_THROW_UNLESS(
-      options.substeps >= 1, "substeps: expected >= 1, got ", options.substeps);
+      options.substeps >= 1, "--substeps: expected >= 1, got ", options.substeps);
 
   SimulatedLog out;
   JointLog& real = out.truth;
@@ -151,12 +151,12 @@ SimulatedLog SimulateMeasurements(const RobotModel& model,
   std::mt19937 rng(options.seed);
   std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> uniform;
-  const Eigen::VectorXd q_sigma = PerJoint(noise.position_sigma, n, "q noise");
+  const Eigen::VectorXd q_sigma = PerJoint(noise.position_sigma, n, "--q-noise");
   const Eigen::VectorXd tau_sigma =
-      PerJoint(noise.torque_sigma, n, "tau noise");
+      PerJoint(noise.torque_sigma, n, "--tau-noise");
   const Eigen::VectorXd step = PerJoint(noise.encoder_step, n, "encoder step");
   IDENT_THROW_UNLESS(noise.outlier_fraction >= 0 && noise.outlier_fraction <= 1,
-                     "outlier fraction: expected 0 to 1, got ",
+                     "--outliers: expected 0 to 1, got ",
                      noise.outlier_fraction);
   JointLog measured = real;
   for (Eigen::Index k = 0; k < N; ++k) {

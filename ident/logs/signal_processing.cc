@@ -85,16 +85,19 @@ void CausalPass(const LowPassFilter& filter, Eigen::VectorXd* x) {
 
 Eigen::Index ZeroPhaseSettling(const LowPassFilter& filter) {
   // The slowest pole (radius r) forgets its start by 1e-9 after
-  // log(1e-9) / log(r) samples; 64 when no pole is inside the unit circle.
+  // log(1e-9) / log(r) samples; 64 when every pole is at the origin. A
+  // pole on the unit circle (a cut-off so low that 1 - r rounds to 0)
+  // never forgets: the longest settling there is.
   double slowest = 0.0;
   for (const BiquadSection& s : filter.sections) {
     const double r = s.a2 != 0.0 ? std::sqrt(std::abs(s.a2)) : std::abs(s.a1);
     slowest = std::max(slowest, r);
   }
-  if (!(slowest > 0.0 && slowest < 1.0)) return 64;
+  constexpr Eigen::Index kNever = static_cast<Eigen::Index>(1e15);
+  if (!(slowest < 1.0)) return kNever;
+  if (!(slowest > 0.0)) return 64;
   const double settle = std::ceil(std::log(1e-9) / std::log(slowest));
-  return settle < 1e15 ? static_cast<Eigen::Index>(settle)
-                       : static_cast<Eigen::Index>(1e15);
+  return settle < 1e15 ? static_cast<Eigen::Index>(settle) : kNever;
 }
 
 Eigen::Index ZeroPhasePadding(const LowPassFilter& filter,
@@ -184,15 +187,15 @@ Eigen::MatrixXd SavitzkyGolay(const Eigen::Ref<const Eigen::MatrixXd>& x,
                               int derivative) {
   const Eigen::Index n = x.rows();
   IDENT_THROW_UNLESS(window % 2 == 1 && window > degree && window <= n,
-                     "Savitzky-Golay: expected an odd window larger than the ",
+                     "--savitzky-golay: expected an odd window larger than the ",
                      "degree ",
                      degree,
                      " and at most the ",
                      n,
-                     " samples, got ",
+                     " samples of the segment, got ",
                      window);
   IDENT_THROW_UNLESS(derivative >= 0 && derivative <= 2 && derivative <= degree,
-                     "Savitzky-Golay: expected derivative 0, 1 or 2 (at most "
+                     "--savitzky-golay: expected derivative 0, 1 or 2 (at most "
                      "the degree), got ",
                      derivative);
   const int half = window / 2;

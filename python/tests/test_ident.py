@@ -318,3 +318,16 @@ def test_keywords_check_values_as_the_cli_does(program, call):
         value = -1 if bound == ">=" else 0
         with pytest.raises(ident.InputError, match=f"^{keyword}: expected a number"):
             call(**{keyword: value})
+
+
+def test_simulate_without_output_returns_the_log_and_writes_nothing(
+        tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    log = ident.simulate(dataset("uarm2", "model.yaml"),
+                         dataset("uarm2", "trajectory.csv"), tau_noise=0.01)
+    assert log["q"].shape == (len(log["t"]), 3)
+    assert log["tau"].shape == (len(log["t"]), 3)
+    # Paths in the sidecar are relative to the current folder.
+    assert os.path.normpath(os.path.join(tmp_path, log["sidecar"]["model"])) == \
+        os.path.normpath(dataset("uarm2", "model.yaml"))
+    assert os.listdir(tmp_path) == []

@@ -1,5 +1,6 @@
 #include "tasks/internal/identify_setup.h"
 
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,13 +21,27 @@ void ApplySavitzkyGolay(IdentifyTaskOptions* options) {
   if (options->savitzky_golay.empty()) return;
   PreparationOptions& preparation = options->estimation.preparation;
   preparation.method = DerivativeMethod::kSavitzkyGolay;
-  IDENT_THROW_UNLESS(std::sscanf(options->savitzky_golay.c_str(),
-                                 "%d,%d",
-                                 &preparation.savitzky_golay_window,
-                                 &preparation.savitzky_golay_degree) == 2,
-                     "--savitzky-golay: expected WINDOW,DEGREE, got '",
-                     options->savitzky_golay,
-                     "'");
+  // Both whole numbers, read in full (sscanf's %d would take "1e300" as 1
+  // and overflow on 2^63).
+  const std::string& text = options->savitzky_golay;
+  const size_t comma = text.find(',');
+  int window = 0, degree = 0;
+  auto whole = [&](size_t from, size_t to, int* value) {
+    const auto [end, error] =
+        std::from_chars(text.data() + from, text.data() + to, *value);
+    return error == std::errc() && end == text.data() + to && from < to;
+  };
+  IDENT_THROW_UNLESS(comma != std::string::npos &&
+                         whole(0, comma, &window) &&
+                         whole(comma + 1, text.size(), &degree),
+                     "--savitzky-golay: expected WINDOW,DEGREE (two whole "
+                     "numbers), got '", text, "'");
+  // q'' is the second derivative of the fitted polynomial.
+  IDENT_THROW_UNLESS(degree >= 2 && window % 2 == 1 && window > degree,
+                     "--savitzky-golay: expected a degree >= 2 and an odd "
+                     "window larger than it, got ", window, ",", degree);
+  preparation.savitzky_golay_window = window;
+  preparation.savitzky_golay_degree = degree;
   preparation.derive_rates = true;
 }
 
