@@ -40,7 +40,12 @@ InspectTaskResult RunInspectTask(const InspectTaskOptions& options) {
   const RobotState state{StateVector(options.q, n, "q"),
                          StateVector(options.qd, n, "qd"),
                          StateVector(options.qdd, n, "qdd")};
-  result.json = InspectRobot(model, state);
+  try {
+    result.json = InspectRobot(model, state);
+  } catch (const InputError& e) {
+    // The dynamics of the model's own parameters: the file says them.
+    throw InputError(options.model + ": " + e.what());
+  }
   result.text = FormatRobotInspection(result.json);
   return result;
 }

@@ -102,6 +102,33 @@ TEST(IdentifyCli, AFolderNamedLikeAnOutputIsNotReplaced) {
   fs::remove_all(out);
 }
 
+// Outputs named through symbolic links are written where the links point:
+// a report folder's link and a file's link both stay links, and their
+// targets get the new outputs (a rename onto the link would replace it and
+// leave the target's old report).
+TEST(IdentifyCli, OutputsThroughSymbolicLinksReachTheirTargets) {
+  namespace fs = std::filesystem;
+  const fs::path dir = testing::UniqueTempPath("output_links");
+  fs::create_directories(dir / "reports" / "run1");
+  std::ofstream(dir / "reports" / "run1" / "report.json") << "old\n";
+  std::ofstream(dir / "model_target.yaml") << "old\n";
+  fs::create_directory_symlink("reports/run1", dir / "latest");
+  fs::create_symlink("model_target.yaml", dir / "model.yaml");
+  const testing::ProgramRun r = testing::RunProgram(
+      "identify", testing::DatasetPath("puma560/log.csv") + " -o " +
+                      (dir / "latest").string() + " --export-model " +
+                      (dir / "model.yaml").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir / "latest"));
+  EXPECT_TRUE(fs::is_symlink(dir / "model.yaml"));
+  EXPECT_NE(testing::FileContents(
+                (dir / "reports" / "run1" / "report.json").string()),
+            "old\n");
+  EXPECT_THAT(testing::FileContents((dir / "model_target.yaml").string()),
+              HasSubstr("parameters:\n  links:"));
+  fs::remove_all(dir);
+}
+
 TEST(IdentifyCli, JsonOnStdoutAndValidation) {
   const std::string out = testing::UniqueTempPath("id_json");
   const testing::ProgramRun r = testing::RunProgram(

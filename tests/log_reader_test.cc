@@ -43,6 +43,22 @@ TEST_F(LogReaderTest, ReadsTheDefaultColumns) {
   EXPECT_DOUBLE_EQ(log.tau(2, 0), 6);
 }
 
+// A number below a double's range is its nearest double (0); one above
+// it is refused, by line and column.
+TEST_F(LogReaderTest, ReadsUnderflowAsItsNearestDoubleAndRefusesOverflow) {
+  const std::string good = WriteLog("underflow.csv",
+                                    "t,q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2\n"
+                                    "0,1e-400,0.2,1,2,10,20,5,6\n"
+                                    "0.01,0.1,0.2,1,2,10,20,-1e-400,6\n");
+  const JointLog log = ReadJointLog(good, planar2_);
+  EXPECT_EQ(log.q(0, 0), 0.0);
+  EXPECT_EQ(log.tau(1, 0), 0.0);
+  const std::string bad = WriteLog("overflow.csv",
+                                   "t,q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2\n"
+                                   "0,1e400,0.2,1,2,10,20,5,6\n");
+  EXPECT_THROW(ReadJointLog(bad, planar2_), InputError);
+}
+
 TEST_F(LogReaderTest, MapsColumnsConvertsDegreesAndUsesASamplePeriod) {
   const std::string path =
       WriteLog("ros.csv",

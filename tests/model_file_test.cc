@@ -158,6 +158,12 @@ TEST(ModelFile, ReadsPiExpressions) {
   EXPECT_DOUBLE_EQ(v, 1e-3);
   EXPECT_FALSE(ParseModelNumber("pie", &v));
   EXPECT_FALSE(ParseModelNumber("1.5x", &v));
+  // Below a double's range: its nearest double; above it: refused.
+  EXPECT_TRUE(ParseModelNumber("1e-400", &v));
+  EXPECT_EQ(v, 0.0);
+  EXPECT_TRUE(ParseModelNumber("-4e-320", &v));
+  EXPECT_DOUBLE_EQ(v, -4e-320);
+  EXPECT_FALSE(ParseModelNumber("1e400", &v));
 }
 
 // Each bad file gives one line naming the file, the line and the field,

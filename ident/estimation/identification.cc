@@ -17,6 +17,10 @@
 namespace ident {
 namespace {
 
+// The most resamples of --bootstrap.
+constexpr int kMaxBootstrap = 100000;
+
+
 using internal::ActiveColumns;
 using internal::BlockSource;
 using internal::FoldBlock;
@@ -477,12 +481,19 @@ IdentificationResult Identify(const RobotModel& model,
     result.friction_model = options.friction;
   }
   if (options.physically_consistent && options.consistent.bootstrap > 1) {
+    // Each resample is a whole consistent fit (tens of ms to seconds):
+    // past this count the run would not end in a working day, and its
+    // (rank + parameters) x count estimates would not fit in memory first.
+    IDENT_THROW_UNLESS(options.consistent.bootstrap <= kMaxBootstrap,
+                       "--bootstrap: expected at most ", kMaxBootstrap,
+                       " resamples (each one a consistent fit), got ",
+                       options.consistent.bootstrap);
     const Eigen::Index samples = result.samples;
     const Eigen::Index block = std::max(1, options.consistent.bootstrap_block);
     // One block holding (nearly) the whole log resamples it unchanged: the
     // spread would be 0, not an uncertainty.
     IDENT_THROW_UNLESS(2 * block <= samples,
-                       "bootstrap block: expected at most half of the ",
+                       "--bootstrap-block: expected at most half of the ",
                        samples,
                        " samples used (",
                        samples / 2,

@@ -513,7 +513,10 @@ bool ParseModelNumber(const std::string& text, double* value) {
   char* end = nullptr;
   errno = 0;
   const double number = std::strtod(begin, &end);
-  if (end != begin && *end == '\0' && errno == 0) {
+  // A number below a double's range (1e-400) is its nearest double, 0 or
+  // subnormal; one above it (1e400) is refused.
+  const bool underflow = errno == ERANGE && std::abs(number) < 1.0;
+  if (end != begin && *end == '\0' && (errno == 0 || underflow)) {
     *value = number;
     return true;
   }

@@ -29,6 +29,17 @@ LineReader::LineReader(const std::string& path, std::size_t max_bytes)
   IDENT_THROW_UNLESS(in_.good(), path, ": cannot open the file");
 }
 
+// Lines that end in '\r' alone (classic Mac files) read as one line whose
+// "columns" run on: said by the first line, which then holds a '\r' before
+// its end.
+void LineReader::RefuseCarriageReturnsAlone(std::string_view first) const {
+  const std::size_t cr = first.find('\r');
+  IDENT_THROW_UNLESS(cr == std::string_view::npos || cr + 1 == first.size(),
+                     path_, ":1: expected lines that end in \\n or \\r\\n, ",
+                     "got lines that end in \\r alone (convert them: ",
+                     "tr '\\r' '\\n')");
+}
+
 bool LineReader::Next(long line_number,
                       std::string_view* line,
                       bool* terminated) {
@@ -45,6 +56,7 @@ bool LineReader::Next(long line_number,
       *line = std::string_view(buffer_.get() + begin_, at - begin_);
       *terminated = true;
       begin_ = at + 1;
+      if (line_number == 1) RefuseCarriageReturnsAlone(*line);
       return true;
     }
     IDENT_THROW_UNLESS(end_ - begin_ <= max_bytes_,
@@ -56,6 +68,7 @@ bool LineReader::Next(long line_number,
       *line = std::string_view(buffer_.get() + begin_, end_ - begin_);
       *terminated = false;
       begin_ = end_;
+      if (line_number == 1) RefuseCarriageReturnsAlone(*line);
       return true;
     }
     // Keep the unfinished line, then append the next chunk after it.

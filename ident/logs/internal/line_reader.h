@@ -25,6 +25,7 @@ class LineReader {
   bool Next(long line_number, std::string_view* line, bool* terminated);
 
  private:
+  void RefuseCarriageReturnsAlone(std::string_view first) const;
   std::string path_;
   std::size_t max_bytes_;
   std::ifstream in_;

@@ -1,5 +1,8 @@
 // The cells of a log line: trimmed, parsed as numbers, named for messages.
+#include <cerrno>
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <string>
 #include <string_view>
 
@@ -37,6 +40,19 @@ bool ParseDouble(std::string_view text, double* value) {
   if (text.empty()) return false;
   const auto [end, error] =
       std::from_chars(text.data(), text.data() + text.size(), *value);
+  if (error == std::errc::result_out_of_range &&
+      end == text.data() + text.size()) {
+    // Below a double's range (1e-400): its nearest double, 0 or subnormal;
+    // above it (1e400): refused.
+    const std::string copy(text);
+    errno = 0;
+    const double rounded = std::strtod(copy.c_str(), nullptr);
+    if (std::abs(rounded) < 1.0) {
+      *value = rounded;
+      return true;
+    }
+    return false;
+  }
   return error == std::errc() && end == text.data() + text.size();
 }
 

@@ -1,5 +1,6 @@
 #include "ident/model/internal/yaml_field_reader.h"
 
+#include <cctype>
 #include <set>
 
 #include "ident/support/internal/input_file.h"
@@ -39,10 +40,51 @@ void RefuseDuplicateKeys(const std::string& path,
   }
 }
 
+// The deepest flow nesting ([ and { outside quotes and comments) any file
+// of ours needs is a handful; yaml-cpp gives up on deep nesting with a
+// message that does not say so ("bad file"), or runs out of stack.
+constexpr int kDeepestNesting = 64;
+
+void RefuseDeepNesting(const std::string& path, const std::string& text) {
+  int depth = 0, line = 1;
+  char quote = 0;
+  bool comment = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      comment = false;
+      continue;
+    }
+    if (comment) continue;
+    if (quote != 0) {
+      if (c == '\\' && quote == '"') {
+        ++i;
+      } else if (c == quote) {
+        quote = 0;
+      }
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '#' && (i == 0 || std::isspace(
+                                          static_cast<unsigned char>(text[i - 1])))) {
+      comment = true;
+    } else if (c == '[' || c == '{') {
+      IDENT_THROW_UNLESS(++depth <= kDeepestNesting, path, ":", line,
+                         ": expected YAML nested at most ", kDeepestNesting,
+                         " levels deep, got deeper");
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
 }  // namespace
 
 YAML::Node LoadYamlFile(const std::string& path) {
   const std::string text = ReadSmallFile(path);
+  RefuseDeepNesting(path, text);
   std::vector<YAML::Node> documents;
   try {
     documents = YAML::LoadAll(text);

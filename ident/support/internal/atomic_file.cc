@@ -35,6 +35,23 @@ bool Exists(const std::string& path) {
   return ::lstat(path.c_str(), &st) == 0;
 }
 
+// Where an output really goes: through a symbolic link at its path (a
+// rename onto the link would replace the link, leaving its target stale).
+std::string ThroughLinks(std::string path) {
+  for (int hops = 0; hops < 40; ++hops) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(path, ec))) return path;
+    const fs::path target = fs::read_symlink(path, ec);
+    if (ec) return path;
+    path = (target.is_absolute() ? target
+                                 : fs::path(path).parent_path() / target)
+               .lexically_normal()
+               .string();
+  }
+  internal::ThrowInputError(path + ": expected an output path, got a loop "
+                                   "of symbolic links");
+}
+
 }  // namespace
 
 namespace internal {
@@ -89,9 +106,9 @@ void RemoveStaleLeftovers(const std::string& path) {
 }
 
 AtomicFileWriter::AtomicFileWriter(const std::string& path)
-    : path_(path), temporary_(Sibling(path, "tmp")) {
-  CheckOutputPath(path);
-  RemoveStaleLeftovers(path);
+    : path_(ThroughLinks(path)), temporary_(Sibling(path_, "tmp")) {
+  CheckOutputPath(path_);
+  RemoveStaleLeftovers(path_);
   // Registered before it exists, so that no signal can leave it behind.
   slot_ = internal::RegisterTemporaryFile(temporary_.c_str());
   out_.open(temporary_, std::ios::out | std::ios::trunc);
@@ -232,6 +249,7 @@ OutputFolder::OutputFolder(const std::string& path)
   if (!path_.empty() && path_.back() == '/' && path_.size() > 1) {
     path_.pop_back();
   }
+  path_ = ThroughLinks(path_);
   staging_ = Sibling(path_, "new");
   struct stat st;
   if (::stat(path_.c_str(), &st) == 0) {
