@@ -12,7 +12,8 @@ seconds="${1:-60}"
 shift || true
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(model_yaml urdf log_csv trajectory_csv coefficients_json)
+  targets=(model_yaml urdf log_csv trajectory_csv coefficients_json log_format
+    payload_yaml srdf mesh)
 fi
 "$root/scripts/install_deps.sh"
 if ! command -v clang++ >/dev/null ||

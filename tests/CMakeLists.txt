@@ -76,6 +76,9 @@ add_dependencies(excitation_preview_test excite)
 ident_test(interrupt)
 ident_test(bad_inputs)
 ident_test(option_sweep)
+if(IDENT_SANITIZE)
+  target_compile_definitions(option_sweep_test PRIVATE IDENT_UNDER_SANITIZERS)
+endif()
 add_dependencies(option_sweep_test robot simulate identify excite)
 ident_test(hostile_inputs)
 ident_test(robust_fit Ceres::ceres)
@@ -119,3 +122,19 @@ endif()
 # refuses a tree with one wrong include of each kind.
 add_test(NAME Layers.CheckRefusesEveryWrongInclude
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers/check.sh ${PROJECT_SOURCE_DIR})
+
+# Each fuzz target replayed over its seed corpus (the regression inputs of
+# fixed bugs among them) with the build's own compiler: no libFuzzer, so it
+# runs in every build; an input that crashes or throws anything but an
+# InputError fails it.
+foreach(target model_yaml urdf log_csv trajectory_csv coefficients_json
+        log_format payload_yaml srdf mesh)
+  add_executable(${target}_replay fuzz/${target}_fuzzer.cc fuzz/replay_main.cc)
+  target_include_directories(${target}_replay PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(${target}_replay PRIVATE ${IDENT_WARNINGS})
+  target_compile_definitions(${target}_replay PRIVATE
+    IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+  target_link_libraries(${target}_replay PRIVATE ident excitation)
+  add_test(NAME FuzzCorpus.${target}
+    COMMAND ${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target})
+endforeach()

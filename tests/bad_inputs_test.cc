@@ -99,8 +99,10 @@ INSTANTIATE_TEST_SUITE_P(Corpus,
                            return info.param;
                          });
 
-TEST(BadInputCorpus, HoldsAtLeastFortyCases) {
-  EXPECT_GE(CaseNames().size(), 40u);
+// The corpus as of 2026-12-23: a case folder lost (or a directory listing
+// that finds few) fails here, not silently.
+TEST(BadInputCorpus, HoldsEveryCaseItHad) {
+  EXPECT_GE(CaseNames().size(), 180u);
 }
 
 }  // namespace

@@ -76,7 +76,14 @@ struct Outcome {
 
 Outcome RunBounded(const std::string& program, const std::string& args) {
   const std::string err_path = testing::UniqueTempPath("sweep_err.txt");
-  const std::string command = "bash -c 'ulimit -v 600000; exec timeout 10 " +
+  // Under AddressSanitizer a program reserves terabytes of address space
+  // for its shadow memory: no address-space limit there.
+#ifdef IDENT_UNDER_SANITIZERS
+  const std::string limit = "";
+#else
+  const std::string limit = "ulimit -v 600000; ";
+#endif
+  const std::string command = "bash -c '" + limit + "exec timeout 10 " +
                               Program(program) + " " + args + "' >/dev/null 2>" +
                               err_path;
   const auto start = std::chrono::steady_clock::now();
@@ -85,7 +92,7 @@ Outcome RunBounded(const std::string& program, const std::string& args) {
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                             start)
                   .count();
-  o.exit_code = WEXITSTATUS(status);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   std::istringstream err(testing::FileContents(err_path));
   std::filesystem::remove(err_path);
   const std::regex progress(R"(^\w+: (restart \d|infeasible: trying))");

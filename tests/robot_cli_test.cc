@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -20,6 +21,17 @@ using RunResult = testing::ProgramRun;
 
 RunResult RunRobot(const std::string& args) {
   return testing::RunProgram("robot", args);
+}
+
+// The harness itself: a program killed by a signal is not read as exit 0
+// (WEXITSTATUS of a signalled status is 0).
+TEST(Harness, ADeathBySignalIsNotAnExitCode) {
+  const RunResult r = RunRobot("--help >/dev/null; kill -SEGV $$");
+  EXPECT_TRUE(r.signaled);
+  EXPECT_EQ(r.exit_code, 128 + SIGSEGV);
+  const RunResult fine = RunRobot("--help");
+  EXPECT_FALSE(fine.signaled);
+  EXPECT_EQ(fine.exit_code, 0);
 }
 
 TEST(RobotCli, JsonHasTheDesignKeys) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "tests/test_support.h"
@@ -31,6 +32,58 @@ TEST(Rotations, ElementaryRotationsAreProperAndTurnTheRightWay) {
   EXPECT_GT((Ry(a) * Eigen::Vector3d::UnitZ()).x(), 0.0);
   EXPECT_TRUE(MatricesNear(
       Rz(a), AxisAngleRotation(Eigen::Vector3d::UnitZ(), a), kTolerance));
+}
+
+// Elementary rotations written out here, independently of the library's.
+Eigen::Matrix3d HandRx(double a) {
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+  return R;
+}
+Eigen::Matrix3d HandRy(double a) {
+  Eigen::Matrix3d R;
+  R << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a);
+  return R;
+}
+Eigen::Matrix3d HandRz(double a) {
+  Eigen::Matrix3d R;
+  R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
+  return R;
+}
+
+// The conventions as products, and entries of the closed forms (Siciliano
+// et al., eqs. 2.18 and 2.21): a swapped composition order fails here,
+// where a round trip would not notice it.
+TEST(Rotations, EulerAndRpyAreTheStatedProductsOfElementaryRotations) {
+  const double phi = 0.7, theta = -1.1, psi = 2.3;
+  EXPECT_TRUE(MatricesNear(Rx(phi), HandRx(phi), kTolerance));
+  EXPECT_TRUE(MatricesNear(Ry(phi), HandRy(phi), kTolerance));
+  EXPECT_TRUE(MatricesNear(Rz(phi), HandRz(phi), kTolerance));
+  const Eigen::Matrix3d zyz = RotationFromZyz(Eigen::Vector3d(phi, theta, psi));
+  EXPECT_TRUE(MatricesNear(zyz, HandRz(phi) * HandRy(theta) * HandRz(psi),
+                           kTolerance));
+  EXPECT_NEAR(zyz(2, 2), std::cos(theta), kTolerance);
+  EXPECT_NEAR(zyz(0, 2), std::cos(phi) * std::sin(theta), kTolerance);
+  EXPECT_NEAR(zyz(2, 0), -std::sin(theta) * std::cos(psi), kTolerance);
+  EXPECT_NEAR(zyz(2, 1), std::sin(theta) * std::sin(psi), kTolerance);
+  const double roll = 0.4, pitch = -0.9, yaw = 1.7;
+  const Eigen::Matrix3d rpy = RotationFromRpy(Eigen::Vector3d(roll, pitch, yaw));
+  EXPECT_TRUE(MatricesNear(rpy, HandRz(yaw) * HandRy(pitch) * HandRx(roll),
+                           kTolerance));
+  EXPECT_NEAR(rpy(2, 0), -std::sin(pitch), kTolerance);
+  EXPECT_NEAR(rpy(2, 1), std::cos(pitch) * std::sin(roll), kTolerance);
+  EXPECT_NEAR(rpy(1, 0), std::sin(yaw) * std::cos(pitch), kTolerance);
+  EXPECT_NEAR(rpy(0, 2),
+              std::cos(yaw) * std::sin(pitch) * std::cos(roll) +
+                  std::sin(yaw) * std::sin(roll),
+              kTolerance);
+  // And the extraction returns these angles from the hand-made products.
+  EXPECT_TRUE(MatricesNear(
+      RpyFromRotation(HandRz(yaw) * HandRy(pitch) * HandRx(roll)).angles,
+      Eigen::Vector3d(roll, pitch, yaw), 1e-12));
+  EXPECT_TRUE(MatricesNear(
+      ZyzFromRotation(HandRz(phi) * HandRy(-theta) * HandRz(psi)).angles,
+      Eigen::Vector3d(phi, -theta, psi), 1e-12));
 }
 
 TEST(Rotations, HomogeneousInverseUndoesTheTransform) {

@@ -131,7 +131,12 @@ ProgramRun RunProgram(const std::string& program, const std::string& args) {
     r.out.append(buffer, got);
   }
   const int status = pclose(pipe);
-  r.exit_code = WEXITSTATUS(status);
+  // Death by a signal is no exit code: WEXITSTATUS would read 0 there.
+  r.exit_code = WIFSIGNALED(status) ? 128 + WTERMSIG(status)
+                : WIFEXITED(status) ? WEXITSTATUS(status)
+                                    : -1;
+  r.signaled = WIFSIGNALED(status) ||
+               (WIFEXITED(status) && WEXITSTATUS(status) > 128);
   std::ifstream err(err_path);
   r.err.assign(std::istreambuf_iterator<char>(err), {});
   return r;

@@ -49,7 +49,8 @@ std::vector<std::string> ListFolder(const std::string& dir);
 
 /// Result of running one of the toolkit's executables.
 struct ProgramRun {
-  int exit_code = -1;
+  int exit_code = -1;  // 128 + the signal for a program killed by one
+  bool signaled = false;
   std::string out;  // stdout
   std::string err;  // stderr
 };

@@ -89,7 +89,7 @@ def compare(ours, theirs, where):
     elif isinstance(theirs, list):
         assert isinstance(ours, list) and len(ours) == len(theirs), (
             f"{where}: lengths {len(ours)} and {len(theirs)}")
-        for k, (a, b) in enumerate(zip(ours, theirs)):
+        for k, (a, b) in enumerate(zip(ours, theirs, strict=True)):
             compare(a, b, f"{where}[{k}]")
     elif isinstance(theirs, float) or isinstance(ours, float):
         assert math.isclose(ours, theirs, rel_tol=TOLERANCE,

@@ -82,7 +82,7 @@ def test_identify_gives_the_report_of_the_cli(puma):
     report = ident.identify(puma, log)
     assert set(report) == set(cli)
     assert report["rank"] == cli["rank"]
-    for ours, theirs in zip(report["base_parameters"], cli["base_parameters"]):
+    for ours, theirs in zip(report["base_parameters"], cli["base_parameters"], strict=True):
         assert ours["name"] == theirs["name"]
         assert ours["value"] == pytest.approx(theirs["value"], rel=1e-9, abs=1e-12)
         assert ours["std"] == pytest.approx(theirs["std"], rel=1e-9, abs=1e-12)
@@ -98,7 +98,7 @@ def test_identify_from_arrays_equals_identify_from_the_file(puma):
               "tau": data[:, 1 + 3 * n:1 + 4 * n]}
     from_file = ident.identify(puma, log)
     from_arrays = ident.identify(puma, arrays)
-    for a, b in zip(from_file["base_parameters"], from_arrays["base_parameters"]):
+    for a, b in zip(from_file["base_parameters"], from_arrays["base_parameters"], strict=True):
         assert a["value"] == pytest.approx(b["value"], rel=1e-9, abs=1e-12)
 
 
@@ -126,7 +126,7 @@ def test_identify_options_act_as_on_the_cli(puma):
     report = ident.identify(puma, log, method="ols", cutoff=5, derive=True,
                             decimate=2)
     assert report["samples"] == cli["samples"]
-    for ours, theirs in zip(report["base_parameters"], cli["base_parameters"]):
+    for ours, theirs in zip(report["base_parameters"], cli["base_parameters"], strict=True):
         assert ours["value"] == pytest.approx(theirs["value"], rel=1e-9, abs=1e-12)
     with pytest.raises(ident.InputError, match="expected ols, wls"):
         ident.identify(puma, log, method="lasso")
@@ -189,7 +189,7 @@ def test_identify_reads_a_log_format(puma):
                     "acceleration: ddq{i}\ntorque: tau_J{i}\n")
         ours = ident.identify(puma, renamed, log_format=fmt)
     plain = ident.identify(puma, log)
-    for a, b in zip(ours["base_parameters"], plain["base_parameters"]):
+    for a, b in zip(ours["base_parameters"], plain["base_parameters"], strict=True):
         assert a["value"] == pytest.approx(b["value"], rel=1e-12, abs=1e-12)
 
 
