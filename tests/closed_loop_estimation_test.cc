@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "ident/estimation/identification.h"
@@ -73,11 +74,42 @@ TEST_P(NoiseFreeClosedLoop, EveryMethodReturnsTheTruth) {
           << int(method) << " " << r.base.combinations[k];
     }
   }
+  // And the open-loop estimators on the same log (its exact rates).
+  for (const EstimationMethod method :
+       {EstimationMethod::kOls, EstimationMethod::kWls}) {
+    IdentificationOptions options;
+    options.method = method;
+    const IdentificationResult r = Identify(c.model, c.sim.log, options);
+    ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
+    const Eigen::VectorXd truth = TrueBase(c.model, r.base);
+    for (int k = 0; k < r.base.rank; ++k) {
+      ASSERT_NEAR(r.beta(k), truth(k), 1e-6 * std::max(1.0, std::abs(truth(k))))
+          << int(method) << " " << r.base.combinations[k];
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Models,
                          NoiseFreeClosedLoop,
                          ::testing::Values("puma560", "panda"));
+
+// The noisy closed-loop logs of both tests below: the same seeds.
+constexpr int kNoisySeeds = 12;
+ClosedLoopCase NoisyCase(std::uint32_t seed) {
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.5);
+  noise.position_sigma = Eigen::VectorXd::Constant(6, 2e-4);
+  return Simulate("puma560", noise, seed);
+}
+PreparationOptions NoisyPreparation() {
+  PreparationOptions p;
+  p.cutoff_hz = 10.0;
+  p.derive_rates = true;
+  p.margin = 20;
+  // sign(qd) is ill-defined at reversals, where derived rates also jump.
+  p.min_speed = 0.05;
+  return p;
+}
 
 // Positions with noise, rates derived through a low-pass: OLS is biased by
 // the noise in W_b; IV and DIDIM are not, and their errors over the
@@ -85,23 +117,15 @@ INSTANTIATE_TEST_SUITE_P(Models,
 class NoisyClosedLoop : public ::testing::TestWithParam<ClosedLoopMethod> {};
 
 TEST_P(NoisyClosedLoop, ErrorsAreWithinTheReportedUncertainty) {
-  const std::string name = "puma560";
-  MeasurementNoise noise;
-  noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.5);
-  noise.position_sigma = Eigen::VectorXd::Constant(6, 2e-4);
-  constexpr int kSeeds = 12;
-  std::vector<double> z;
+  constexpr int kSeeds = kNoisySeeds;
+  std::vector<double> z, per_seed;
   Eigen::MatrixXd errors, stds;
   for (std::uint32_t seed = 1; seed <= kSeeds; ++seed) {
-    ClosedLoopCase c = Simulate(name, noise, seed);
+    ClosedLoopCase c = NoisyCase(seed);
     ClosedLoopOptions options;
     options.method = GetParam();
     options.controller = c.controller;
-    options.preparation.cutoff_hz = 10.0;
-    options.preparation.derive_rates = true;
-    options.preparation.margin = 20;
-    // sign(qd) is ill-defined at reversals, where derived rates also jump.
-    options.preparation.min_speed = 0.05;
+    options.preparation = NoisyPreparation();
     const ClosedLoopResult r = IdentifyClosedLoop(c.model, c.sim.log, options);
     ASSERT_TRUE(r.converged) << r.message;
     const Eigen::VectorXd e = r.beta - TrueBase(c.model, r.base);
@@ -111,8 +135,16 @@ TEST_P(NoisyClosedLoop, ErrorsAreWithinTheReportedUncertainty) {
     }
     errors.row(seed - 1) = e.transpose();
     stds.row(seed - 1) = r.beta_std.transpose();
-    for (int k = 0; k < e.size(); ++k) z.push_back(e(k) / r.beta_std(k));
+    double seed_z2 = 0;
+    for (int k = 0; k < e.size(); ++k) {
+      z.push_back(e(k) / r.beta_std(k));
+      seed_z2 += z.back() * z.back() / e.size();
+    }
+    per_seed.push_back(seed_z2);
   }
+  const testing::MeanZSquared test = testing::TestMeanZSquared(per_seed);
+  EXPECT_TRUE(test.Holds()) << "mean z^2 " << test.mean << " +- "
+                            << test.standard_error << ", t " << test.t;
   int inside = 0;
   double mean_z2 = 0.0;
   for (double v : z) {
@@ -120,8 +152,6 @@ TEST_P(NoisyClosedLoop, ErrorsAreWithinTheReportedUncertainty) {
     mean_z2 += v * v / z.size();
   }
   EXPECT_GE(inside, 0.9 * z.size());
-  EXPECT_GT(mean_z2, 0.5);
-  EXPECT_LT(mean_z2, 2.0);
   std::vector<double> ratios;
   for (int k = 0; k < errors.cols(); ++k) {
     ratios.push_back(std::sqrt(errors.col(k).squaredNorm() / kSeeds) /
@@ -130,11 +160,42 @@ TEST_P(NoisyClosedLoop, ErrorsAreWithinTheReportedUncertainty) {
   std::nth_element(
       ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
   EXPECT_NEAR(ratios[ratios.size() / 2], 1.0, 0.3);
-  std::printf("%d of %zu |z| < 2.5, mean z^2 %.3f, median spread/sigma %.3f\n",
+  std::printf("%d of %zu |z| < 2.5, mean z^2 %.3f (+- %.3f, t %.2f), median "
+              "spread/sigma %.3f\n",
               inside,
               z.size(),
               mean_z2,
+              test.standard_error,
+              test.t,
               ratios[ratios.size() / 2]);
+}
+
+// The negative control: on the same logs, OLS and WLS (noise in the
+// derived rates inside W_b, which least squares takes as exact) fail the
+// same test: their errors exceed their sigma (measured: mean z^2 1.94 and
+// 1.38, t 5.5 and 4.4).
+TEST(NoisyClosedLoop, OlsAndWlsFailWhereIvAndDidimPass) {
+  for (const EstimationMethod method :
+       {EstimationMethod::kOls, EstimationMethod::kWls}) {
+    std::vector<double> per_seed;
+    for (std::uint32_t seed = 1; seed <= kNoisySeeds; ++seed) {
+      ClosedLoopCase c = NoisyCase(seed);
+      IdentificationOptions options;
+      options.method = method;
+      options.preparation = NoisyPreparation();
+      const IdentificationResult r = Identify(c.model, c.sim.log, options);
+      ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
+      const Eigen::VectorXd z =
+          (r.beta - TrueBase(c.model, r.base)).cwiseQuotient(r.beta_std);
+      per_seed.push_back(z.squaredNorm() / z.size());
+    }
+    const testing::MeanZSquared test = testing::TestMeanZSquared(per_seed);
+    EXPECT_GT(test.t, test.critical)
+        << int(method) << ": mean z^2 " << test.mean;
+    std::printf("%s: mean z^2 %.2f (+- %.2f, t %.1f)\n",
+                method == EstimationMethod::kOls ? "ols" : "wls", test.mean,
+                test.standard_error, test.t);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods,

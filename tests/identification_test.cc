@@ -89,7 +89,7 @@ TEST(NoisyLogs, ErrorsAreWithinTheReportedUncertainty) {
     MeasurementNoise noise;
     noise.torque_sigma = Eigen::VectorXd::Constant(
         model.num_joints(), name == "uarm2" ? 0.002 : 0.5);
-    std::vector<double> z;
+    std::vector<double> z, per_seed;
     Eigen::MatrixXd errors, stds;
     for (std::uint32_t seed = 1; seed <= 20; ++seed) {
       const SimulatedLog sim = Simulate(model, noise, seed);
@@ -102,8 +102,16 @@ TEST(NoisyLogs, ErrorsAreWithinTheReportedUncertainty) {
       }
       errors.row(seed - 1) = e.transpose();
       stds.row(seed - 1) = r.beta_std.transpose();
-      for (int k = 0; k < e.size(); ++k) z.push_back(e(k) / r.beta_std(k));
+      double seed_z2 = 0;
+      for (int k = 0; k < e.size(); ++k) {
+        z.push_back(e(k) / r.beta_std(k));
+        seed_z2 += z.back() * z.back() / e.size();
+      }
+      per_seed.push_back(seed_z2);
     }
+    const testing::MeanZSquared test = testing::TestMeanZSquared(per_seed);
+    EXPECT_TRUE(test.Holds()) << name << ": mean z^2 " << test.mean << " +- "
+                              << test.standard_error << ", t " << test.t;
     int inside = 0;
     double mean_z2 = 0.0;
     for (double v : z) {
@@ -111,8 +119,6 @@ TEST(NoisyLogs, ErrorsAreWithinTheReportedUncertainty) {
       mean_z2 += v * v / z.size();
     }
     EXPECT_GE(inside, 0.9 * z.size()) << name;
-    EXPECT_GT(mean_z2, 0.5) << name;
-    EXPECT_LT(mean_z2, 2.0) << name;
     // Spread over seeds against the mean reported sigma (median ratio over
     // the base parameters, within 25 %).
     std::vector<double> ratios;

@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include <random>
 #include <utility>
 
@@ -79,6 +82,15 @@ TEST(Resampling, TakesAUniformLogPassedAsAnRvalueWithoutACopy) {
   EXPECT_EQ(p.segments[0].log.tau.data(), tau);
 }
 
+// The median of the steps by sorting them all.
+double SortedMedianStep(const Eigen::VectorXd& t) {
+  std::vector<double> steps;
+  for (Eigen::Index k = 1; k < t.size(); ++k) steps.push_back(t(k) - t(k - 1));
+  std::sort(steps.begin(), steps.end());
+  const size_t m = steps.size() / 2;
+  return steps.size() % 2 == 1 ? steps[m] : 0.5 * (steps[m - 1] + steps[m]);
+}
+
 TEST(Resampling, IsExactForCubicPositionsAndLinearTorques) {
   const JointLog log = CubicLog(JitteredTimes(200, 3), 3);
   const UniformSegments u = ResampleUniformly(log, {});
@@ -93,9 +105,23 @@ TEST(Resampling, IsExactForCubicPositionsAndLinearTorques) {
   EXPECT_TRUE(testing::MatricesNear(r.qd, exact.qd, kRoundOff));
   EXPECT_TRUE(testing::MatricesNear(r.qdd, exact.qdd, kRoundOff));
   EXPECT_TRUE(testing::MatricesNear(r.tau, exact.tau, kRoundOff));
-  // The grid is the median step from the first sample.
+  // The grid is the median step from the first sample (the median found
+  // here by sorting, not by the library's selection).
   EXPECT_NEAR(r.t(1) - r.t(0), u.clock.sample_period, 1e-15);
-  EXPECT_NEAR(u.clock.sample_period, MedianStep(log.t), 0.0);
+  EXPECT_NEAR(u.clock.sample_period, SortedMedianStep(log.t), 0.0);
+}
+
+// The median of the steps, odd and even counts (the mean of the two middle
+// steps), against a sort and against small cases worked by hand.
+TEST(Resampling, MedianStepIsTheMedianForOddAndEvenCounts) {
+  EXPECT_EQ(MedianStep((Eigen::VectorXd(4) << 0, 1, 3, 6).finished()), 2.0);
+  EXPECT_EQ(MedianStep((Eigen::VectorXd(5) << 0, 1, 3, 6, 10).finished()), 2.5);
+  EXPECT_EQ(MedianStep((Eigen::VectorXd(5) << 0, 4, 5, 7, 10).finished()), 2.5);
+  EXPECT_EQ(MedianStep((Eigen::VectorXd(2) << 1, 1.5).finished()), 0.5);
+  for (const int count : {200, 201}) {
+    const Eigen::VectorXd t = JitteredTimes(count, count);
+    EXPECT_EQ(MedianStep(t), SortedMedianStep(t)) << count;
+  }
 }
 
 TEST(Resampling, WithoutRatesThePositionsComeBackToSecondOrder) {

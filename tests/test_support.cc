@@ -116,6 +116,27 @@ std::vector<std::string> ListFolder(const std::string& dir) {
   return names;
 }
 
+MeanZSquared TestMeanZSquared(const std::vector<double>& per_seed) {
+  // Student's t, two-sided 1 %, by degrees of freedom 1..30.
+  static const double kT99[] = {63.657, 9.925, 5.841, 4.604, 4.032, 3.707,
+                                3.499,  3.355, 3.250, 3.169, 3.106, 3.055,
+                                3.012,  2.977, 2.947, 2.921, 2.898, 2.878,
+                                2.861,  2.845, 2.831, 2.819, 2.807, 2.797,
+                                2.787,  2.779, 2.771, 2.763, 2.756, 2.750};
+  const std::size_t n = per_seed.size();
+  IDENT_DEMAND(n >= 2 && n <= 31);
+  MeanZSquared out;
+  for (const double m : per_seed) out.mean += m / n;
+  double variance = 0;
+  for (const double m : per_seed) {
+    variance += (m - out.mean) * (m - out.mean) / (n - 1);
+  }
+  out.standard_error = std::sqrt(variance / n);
+  out.t = (out.mean - 1.0) / out.standard_error;
+  out.critical = kT99[n - 2];
+  return out;
+}
+
 ProgramRun RunProgram(const std::string& program, const std::string& args) {
   // One stderr file per process and call: ctest runs cases in parallel.
   static int calls = 0;

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <random>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,18 @@ std::string FileContents(const std::string& path);
 std::vector<std::string> ListFolder(const std::string& dir);
 
 /// Result of running one of the toolkit's executables.
+/// Whether errors over their reported sigma have E[z^2] = 1, from the
+/// per-seed means of z^2 (the z of one seed are correlated through the
+/// estimate, the seeds are not): the t statistic of mean - 1 over its
+/// standard error against the two-sided 1 % point of Student's t with
+/// seeds - 1 degrees of freedom. With a dozen seeds a sigma 20 % off
+/// (E z^2 0.69 or 1.44) fails it.
+struct MeanZSquared {
+  double mean = 0, standard_error = 0, t = 0, critical = 0;
+  bool Holds() const { return std::abs(t) < critical; }
+};
+MeanZSquared TestMeanZSquared(const std::vector<double>& per_seed);
+
 struct ProgramRun {
   int exit_code = -1;  // 128 + the signal for a program killed by one
   bool signaled = false;
