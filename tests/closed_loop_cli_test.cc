@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "ident/estimation/base_parameters.h"
@@ -95,10 +96,33 @@ TEST_F(ClosedLoopCli, IvAndDidimReportTheirIterationsAndLandWithinSigma) {
   }
 }
 
-TEST_F(ClosedLoopCli, TlsNeedsNoController) {
-  const testing::ProgramRun r = Identify("tls", "");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out)["method"], "tls");
+// TLS runs without the controller, and on this log (rates derived from
+// noisy positions) it is biased as docs/validation.md says, like OLS: its
+// errors far exceed its sigma (measured: mean z^2 9.9, OLS 4.0), and it is
+// its own estimate, not OLS's under another name.
+TEST_F(ClosedLoopCli, TlsNeedsNoControllerAndIsBiasedOnDerivedRates) {
+  const RobotModel model = LoadRobotModel(model_);
+  const BaseParameters base = ComputeBaseParameters(model);
+  const Eigen::VectorXd truth = base.K * model.ToVector(*model.parameters());
+  std::map<std::string, Eigen::VectorXd> estimates;
+  for (const std::string method : {"tls", "ols"}) {
+    const testing::ProgramRun r = Identify(method, "");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["method"], method);
+    double mean_z2 = 0;
+    Eigen::VectorXd beta(base.rank);
+    for (int k = 0; k < base.rank; ++k) {
+      const nlohmann::json& b = j["base_parameters"][k];
+      beta(k) = b["value"].get<double>();
+      const double z = (beta(k) - truth(k)) / b["std"].get<double>();
+      mean_z2 += z * z / base.rank;
+    }
+    EXPECT_GT(mean_z2, 3.0) << method;
+    estimates[method] = beta;
+  }
+  EXPECT_GT((estimates["tls"] - estimates["ols"]).cwiseAbs().maxCoeff(),
+            1e-6 * estimates["ols"].cwiseAbs().maxCoeff());
 }
 
 TEST_F(ClosedLoopCli, ControllerOptionsAreRefusedWhereTheyDoNothing) {

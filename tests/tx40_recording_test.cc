@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -70,6 +71,7 @@ TEST(Tx40Recording, MostBaseValuesAgreeWithThePublishedIdentification) {
   std::ifstream published(dir + "TX40_bp_5.csv");
   std::string line;
   int matched = 0, within = 0;
+  std::set<std::string> disagreeing;  // our names of the base parameters
   while (std::getline(published, line)) {
     // expression, OLS value, OLS %sigma, WLS value, WLS %sigma
     const size_t c4 = line.rfind(','), c3 = line.rfind(',', c4 - 1),
@@ -83,18 +85,28 @@ TEST(Tx40Recording, MostBaseValuesAgreeWithThePublishedIdentification) {
       }
       if (!Same(ours, theirs)) continue;
       ++matched;
-      within += std::abs(b["value"].get<double>() - wls) <=
-                3 * b["std"].get<double>();
+      const bool agrees = std::abs(b["value"].get<double>() - wls) <=
+                          3 * b["std"].get<double>();
+      within += agrees;
+      if (!agrees) disagreeing.insert(b["name"].get<std::string>());
     }
   }
   // 57 of their 60 combinations are ours too (their three motor-6 coupling
   // terms are our motor-6 drive parameters); 55 agree within 3 sigma, the
-  // other two being fv5 and fc6, which their coupling terms share.
+  // other two being fv5 and fc6, which their coupling terms share: named.
   EXPECT_EQ(matched, 57);
-  EXPECT_GE(within, 54);
+  EXPECT_EQ(within, 55);
+  EXPECT_EQ(disagreeing, (std::set<std::string>{"fc6R", "fv5R"}));
   RecordProperty("within_3_sigma", within);
-  for (const auto& rms : report["residual_rms"])
-    EXPECT_LT(rms.get<double>(), 2.0);
+  // Per joint, the residual RMS as measured (2026-12-23: 1.540, 1.501,
+  // 1.046, 0.450, 1.030, 0.520 N m) with 5 % room: a fit that explains the
+  // recording less well on any joint fails.
+  const double kMeasuredRms[] = {1.540, 1.501, 1.046, 0.450, 1.030, 0.520};
+  ASSERT_EQ(report["residual_rms"].size(), 6u);
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_LT(report["residual_rms"][j].get<double>(), 1.05 * kMeasuredRms[j])
+        << "joint " << j + 1;
+  }
 }
 
 }  // namespace
