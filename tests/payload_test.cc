@@ -3,11 +3,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "ident/dynamics/dynamics.h"
 #include "ident/dynamics/regressor.h"
 #include "ident/logs/measurement_simulation.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {
@@ -93,6 +96,85 @@ TEST(PayloadToLastLink, GivesTheTorqueTheLoadAddsByNewtonEuler) {
     EXPECT_TRUE(testing::MatricesNear(
         Y.middleCols(10 * (n - 1), 10) * T * payload, added, 1e-11));
   }
+}
+
+// An independent reference for the payload map: the load written into a
+// URDF as a fixed link after a tool joint that is not the identity (turned
+// and shifted), lumped by the URDF reader's own code. The torques the
+// loaded URDF gives exceed the unloaded one's by the regressor's last link
+// times PayloadToLastLink times the payload (built here from its mass,
+// centre of mass and box inertia in the flange frame), and identify's
+// payload fit returns that payload from the loaded URDF's log.
+TEST(PayloadToLastLink, AgreesWithALoadLumpedByTheUrdfReader) {
+  const std::string arm = R"(<robot name="arm">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0 0 0.1"/><mass value="3"/>
+    <inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.15 0 0" rpy="0.1 0 0"/><mass value="2"/>
+    <inertia ixx="0.005" iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l3"><inertial><origin xyz="0.1 0.01 0"/><mass value="1"/>
+    <inertia ixx="0.002" iyy="0.006" izz="0.006" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="flange"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="100" velocity="2"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.2" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="100" velocity="2"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="100" velocity="2"/></joint>
+  <joint name="tool" type="fixed"><parent link="l3"/><child link="flange"/>
+    <origin xyz="0.21 -0.02 0.015" rpy="0.3 -0.2 -0.785"/></joint>
+)";
+  // The load: 1.2 kg, its centre of mass and principal axes placed in the
+  // flange frame by the joint below, box inertia about them.
+  const double m = 1.2;
+  const Eigen::Vector3d c(0.02, -0.03, 0.07), rpy(0.4, 0.1, -0.6);
+  const Eigen::Vector3d inertia(0.004, 0.003, 0.002);
+  std::ostringstream load;
+  load << "  <link name=\"load\"><inertial><mass value=\"" << m
+       << "\"/><inertia ixx=\"" << inertia.x() << "\" iyy=\"" << inertia.y()
+       << "\" izz=\"" << inertia.z()
+       << "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n"
+       << "  <joint name=\"mount\" type=\"fixed\"><parent link=\"flange\"/>"
+       << "<child link=\"load\"/><origin xyz=\"" << c.x() << " " << c.y() << " "
+       << c.z() << "\" rpy=\"" << rpy.x() << " " << rpy.y() << " " << rpy.z()
+       << "\"/></joint>\n";
+  const std::string unloaded_path = testing::UniqueTempPath("arm.urdf");
+  const std::string loaded_path = testing::UniqueTempPath("arm_loaded.urdf");
+  std::ofstream(unloaded_path) << arm << "</robot>\n";
+  std::ofstream(loaded_path) << arm << load.str() << "</robot>\n";
+  ModelLoadOptions at_flange;
+  at_flange.tip_link = "flange";
+  const RobotModel unloaded = LoadRobotModel(unloaded_path, at_flange);
+  const RobotModel loaded = LoadRobotModel(loaded_path, at_flange);
+  // URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll), written out.
+  const Eigen::Matrix3d R =
+      (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  const Vector10d payload = LinkParametersFromCom(
+      m, c, R * inertia.asDiagonal() * R.transpose());
+  const Matrix10d T = PayloadToLastLink(unloaded);
+  ASSERT_FALSE(T.isIdentity(1e-6));  // the tool frame is not the identity
+  std::mt19937 rng(5);
+  Eigen::VectorXd q, qd, qdd;
+  const int n = unloaded.num_joints();
+  for (int trial = 0; trial < 50; ++trial) {
+    testing::RandomState(unloaded, &rng, &q, &qd, &qdd);
+    const Eigen::VectorXd added =
+        InverseDynamics(loaded, *loaded.parameters(), q, qd, qdd) -
+        InverseDynamics(unloaded, *unloaded.parameters(), q, qd, qdd);
+    const Eigen::MatrixXd Y = Regressor(unloaded, q, qd, qdd);
+    ASSERT_TRUE(testing::MatricesNear(
+        Y.middleCols(10 * (n - 1), 10) * T * payload, added, 1e-11))
+        << "trial " << trial;
+  }
+  // And the payload fit finds it in the loaded URDF's log.
+  const JointLog log = Simulate(loaded, *loaded.parameters(), 0.0, 1);
+  const PayloadResult r = IdentifyPayload(unloaded, log, nullptr, {});
+  EXPECT_TRUE(testing::MatricesNear(r.parameters, payload, 1e-8));
 }
 
 class NoiseFreePayload : public ::testing::TestWithParam<std::string> {};
