@@ -79,6 +79,9 @@ LogChecks::LogChecks(const RobotModel& model, std::string name)
   for (Eigen::VectorXd& tau : tau_) tau.setZero(n);
 }
 
+// Above this a torque's square overflows a double.
+constexpr double kLargestTorque = 1e150;
+
 void LogChecks::CheckPositions(const JointLog& block) const {
   for (int j = 0; j < model_.num_joints(); ++j) {
     const Joint& joint = model_.joint(j);
@@ -130,6 +133,17 @@ void LogChecks::Add(const JointLog& block) {
       if (has_velocity_) last_qd_(j) = block.qd(k, j);
       if (block.has_torque) {
         const double tau = block.tau(k, j);
+        // A torque whose square overflows (a corrupt cell, a wrong scale)
+        // would weigh its joint out of the fit: refused, not reported as
+        // a lack of excitation.
+        if (!(std::abs(tau) < kLargestTorque)) {
+          std::ostringstream message;
+          message << std::setprecision(6) << name_ << ": joint '"
+                  << model_.joint(j).name << "' at t = " << block.t(k)
+                  << " s: expected a torque below " << kLargestTorque
+                  << " in magnitude (its square a double holds), got " << tau;
+          throw InputError(message.str());
+        }
         HashWord(tau, &hash_);
         if (carried_ >= 4) {
           // Fourth difference: blind to the smooth signal up to its cubic
