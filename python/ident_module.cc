@@ -7,6 +7,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <unistd.h>
+
 #include <string>
 #include <utility>
 #include <vector>
@@ -79,6 +81,18 @@ struct States3 {
   bool one_state;
 };
 
+// Refuses, before anything is copied or allocated, a call whose arrays
+// would not fit in the machine's memory (a bare MemoryError after many GB
+// of copies otherwise).
+void RequireMemory(double bytes, const char* what) {
+  const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
+                          static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+  IDENT_THROW_UNLESS(!(physical > 0) || bytes <= 0.8 * physical, what,
+                     ": expected arrays that fit in memory (", physical / 1e9,
+                     " GB here), got ", bytes / 1e9,
+                     " GB; give fewer states at a time");
+}
+
 States3 ReadStates(const RobotModel& model,
                    const py::array_t<double>& a,
                    const py::array_t<double>& b,
@@ -98,6 +112,14 @@ py::object RegressorOf(const RobotModel& model,
                        const py::array_t<double>& qd,
                        const py::array_t<double>& qdd,
                        const py::object& out) {
+  {
+    // The states copied (three arrays) and, without `out`, the matrix.
+    const double states = q.ndim() == 2 ? static_cast<double>(q.shape(0)) : 1.0;
+    const int n = model.num_joints();
+    RequireMemory(8.0 * states * n *
+                      (3.0 + (out.is_none() ? model.num_parameters() : 0.0)),
+                  "regressor");
+  }
   const States3 s = ReadStates(model, q, qd, qdd, "qdd");
   const Eigen::Index rows = s.a.rows() * model.num_joints(),
                      cols = model.num_parameters();

@@ -359,7 +359,8 @@ RobotDescription ReadUrdf(const std::string& path,
                      tip,
                      "': expected at least one moving joint, got none");
   // A joint to hold that is not held: on the chain, or not in the URDF.
-  for (const auto& [name, value] : options.hold) {
+  for (const auto& asked : options.hold) {
+    const std::string& name = asked.first;  // a lambda cannot capture a binding
     std::vector<std::string> held;
     for (const auto& [h, q] : d.held_joints) held.push_back(h);
     if (std::find(held.begin(), held.end(), name) != held.end()) continue;

@@ -331,3 +331,11 @@ def test_simulate_without_output_returns_the_log_and_writes_nothing(
     assert os.path.normpath(os.path.join(tmp_path, log["sidecar"]["model"])) == \
         os.path.normpath(dataset("uarm2", "model.yaml"))
     assert os.listdir(tmp_path) == []
+
+
+def test_a_regressor_too_large_for_memory_is_refused_before_any_copy(puma):
+    # 1e8 states: 389 GB with the matrix; a view, so nothing is allocated
+    # here, and the call must not allocate either.
+    states = np.broadcast_to(np.zeros(6), (10**8, 6))
+    with pytest.raises(ident.InputError, match="expected arrays that fit in memory"):
+        puma.regressor(states, states, states)
