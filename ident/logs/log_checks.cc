@@ -37,8 +37,10 @@ double BinValue(double bin) {
   return std::ldexp(mantissa, static_cast<int>(octave) + kLowestOctave);
 }
 
-// A mean time step above this is a clock in other units than seconds.
+// A mean time step outside these is a clock in other units than seconds
+// (no robot's log samples slower than every 10 s or faster than 1 MHz).
 constexpr double kLongestMeanStep = 10.0;
+constexpr double kShortestMeanStep = 1e-6;
 
 // Velocities this many times the positions' rate are in other units.
 struct UnitFactor {
@@ -166,7 +168,8 @@ void LogChecks::Add(const JointLog& block) {
 }
 
 void LogChecks::Finish(bool velocities_used) const {
-  // Time in other units: a robot's log samples far faster than every 10 s.
+  // Time in other units: a robot's log samples faster than every 10 s and
+  // slower than 1 MHz.
   if (samples_ >= 3) {
     const double step =
         (last_t_ - first_t_) / static_cast<double>(samples_ - 1);
@@ -177,6 +180,15 @@ void LogChecks::Finish(bool velocities_used) const {
               << step << " s over " << samples_
               << " samples (nanoseconds, microseconds or milliseconds? "
                  "give the time in seconds)";
+      throw InputError(message.str());
+    }
+    if (step < kShortestMeanStep) {
+      std::ostringstream message;
+      message << std::setprecision(4) << name_
+              << ": t: expected time stamps in seconds, got a mean step of "
+              << step << " s over " << samples_
+              << " samples (seconds read as nanoseconds? a preset or "
+                 "format's time_scale scales the time column)";
       throw InputError(message.str());
     }
   }

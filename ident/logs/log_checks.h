@@ -17,7 +17,7 @@ namespace ident {
 ///   (joints whose model gives no position limits are not checked);
 /// - logged velocities equal to the positions' rate of change, not that
 ///   rate times 180/pi, pi/180, 1000 or 1/1000 (other units);
-/// - time in seconds: a mean step of at most 10 s;
+/// - time in seconds: a mean step between 1 us and 10 s;
 /// and what it shows of itself: the noise of its own torques, and a
 /// fingerprint of its samples (the same log given twice).
 class LogChecks {
