@@ -2,6 +2,10 @@
 
 #include <cctype>
 #include <set>
+#include <sstream>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 
 #include "ident/support/internal/input_file.h"
 
@@ -80,14 +84,85 @@ void RefuseDeepNesting(const std::string& path, const std::string& text) {
   }
 }
 
+// The parser's events, only to tell an empty document (a lone null) from
+// one with content.
+class ContentEvents : public YAML::EventHandler {
+ public:
+  bool content = false;
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override { content = true; }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    content = true;
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    content = true;
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    content = true;
+  }
+  void OnMapEnd() override {}
+};
+
+// Whether the text holds anything but blanks, comments, document markers
+// and an explicit null.
+bool HasContent(const std::string& text) {
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos &&
+        (hash == 0 || std::isspace(static_cast<unsigned char>(line[hash - 1])))) {
+      line.resize(hash);
+    }
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    const std::string word =
+        line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+    if (word != "---" && word != "..." && word != "null" && word != "~") {
+      return true;
+    }
+  }
+  return false;
+}
+
+// How many documents with content the text holds, at most 2. Not
+// YAML::LoadAll: on a document it cannot read (a lone ',') yaml-cpp 0.7's
+// LoadAll returns an empty document for ever, filling the memory (fixed
+// upstream after 0.7); here the count stops at the first empty one.
+int DocumentsWithContent(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  int documents = 0;
+  for (;;) {
+    ContentEvents events;
+    if (!parser.HandleNextDocument(events) || !events.content) break;
+    if (++documents == 2) break;
+  }
+  return documents;
+}
+
 }  // namespace
 
 YAML::Node LoadYamlFile(const std::string& path) {
   const std::string text = ReadSmallFile(path);
   RefuseDeepNesting(path, text);
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
   try {
-    documents = YAML::LoadAll(text);
+    IDENT_THROW_UNLESS(DocumentsWithContent(text) <= 1,
+                       path,
+                       ": expected one YAML document, got more (separated by "
+                       "---)");
+    root = YAML::Load(text);
+    // yaml-cpp 0.7 reads some invalid text (a lone ',') as an empty
+    // document instead of refusing it.
+    IDENT_THROW_UNLESS(!root.IsNull() || !HasContent(text), path,
+                       ": expected valid YAML, got text that yaml-cpp reads as "
+                       "an empty document (a stray ',' or ':'?)");
   } catch (const YAML::Exception& e) {
     internal::ThrowInputError(
         internal::StrCat(path,
@@ -97,12 +172,6 @@ YAML::Node LoadYamlFile(const std::string& path) {
                          e.msg,
                          ")"));
   }
-  IDENT_THROW_UNLESS(documents.size() <= 1,
-                     path,
-                     ": expected one YAML document, got ",
-                     documents.size(),
-                     " (separated by ---)");
-  const YAML::Node root = documents.empty() ? YAML::Node() : documents[0];
   long budget = kMostNodes;
   RefuseDuplicateKeys(path, root, &budget);
   return root;
