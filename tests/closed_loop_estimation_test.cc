@@ -135,12 +135,7 @@ TEST_P(NoisyClosedLoop, ErrorsAreWithinTheReportedUncertainty) {
     }
     errors.row(seed - 1) = e.transpose();
     stds.row(seed - 1) = r.beta_std.transpose();
-    double seed_z2 = 0;
-    for (int k = 0; k < e.size(); ++k) {
-      z.push_back(e(k) / r.beta_std(k));
-      seed_z2 += z.back() * z.back() / e.size();
-    }
-    per_seed.push_back(seed_z2);
+    per_seed.push_back(testing::SeedZSquared(e, r.beta_std, &z));
   }
   const testing::MeanZSquared test = testing::TestMeanZSquared(per_seed);
   EXPECT_TRUE(test.Holds()) << "mean z^2 " << test.mean << " +- "
@@ -185,9 +180,8 @@ TEST(NoisyClosedLoop, OlsAndWlsFailWhereIvAndDidimPass) {
       options.preparation = NoisyPreparation();
       const IdentificationResult r = Identify(c.model, c.sim.log, options);
       ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
-      const Eigen::VectorXd z =
-          (r.beta - TrueBase(c.model, r.base)).cwiseQuotient(r.beta_std);
-      per_seed.push_back(z.squaredNorm() / z.size());
+      per_seed.push_back(testing::SeedZSquared(
+          r.beta - TrueBase(c.model, r.base), r.beta_std));
     }
     const testing::MeanZSquared test = testing::TestMeanZSquared(per_seed);
     EXPECT_GT(test.t, test.critical)

@@ -102,12 +102,7 @@ TEST(NoisyLogs, ErrorsAreWithinTheReportedUncertainty) {
       }
       errors.row(seed - 1) = e.transpose();
       stds.row(seed - 1) = r.beta_std.transpose();
-      double seed_z2 = 0;
-      for (int k = 0; k < e.size(); ++k) {
-        z.push_back(e(k) / r.beta_std(k));
-        seed_z2 += z.back() * z.back() / e.size();
-      }
-      per_seed.push_back(seed_z2);
+      per_seed.push_back(testing::SeedZSquared(e, r.beta_std, &z));
     }
     const testing::MeanZSquared test = testing::TestMeanZSquared(per_seed);
     EXPECT_TRUE(test.Holds()) << name << ": mean z^2 " << test.mean << " +- "

@@ -116,6 +116,13 @@ std::vector<std::string> ListFolder(const std::string& dir) {
   return names;
 }
 
+double SeedZSquared(const Eigen::VectorXd& error, const Eigen::VectorXd& std,
+                    std::vector<double>* z) {
+  const Eigen::VectorXd seed = error.cwiseQuotient(std);
+  if (z != nullptr) z->insert(z->end(), seed.data(), seed.data() + seed.size());
+  return seed.squaredNorm() / static_cast<double>(seed.size());
+}
+
 MeanZSquared TestMeanZSquared(const std::vector<double>& per_seed) {
   // Student's t, two-sided 1 %, by degrees of freedom 1..30.
   static const double kT99[] = {63.657, 9.925, 5.841, 4.604, 4.032, 3.707,

@@ -61,6 +61,11 @@ struct MeanZSquared {
 };
 MeanZSquared TestMeanZSquared(const std::vector<double>& per_seed);
 
+/// One seed's z = error / std: appended to `z` (when given), and their
+/// mean square returned (the seed's entry for TestMeanZSquared).
+double SeedZSquared(const Eigen::VectorXd& error, const Eigen::VectorXd& std,
+                    std::vector<double>* z = nullptr);
+
 struct ProgramRun {
   int exit_code = -1;  // 128 + the signal for a program killed by one
   bool signaled = false;

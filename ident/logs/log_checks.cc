@@ -173,22 +173,17 @@ void LogChecks::Finish(bool velocities_used) const {
   if (samples_ >= 3) {
     const double step =
         (last_t_ - first_t_) / static_cast<double>(samples_ - 1);
-    if (step > kLongestMeanStep) {
+    if (step > kLongestMeanStep || step < kShortestMeanStep) {
       std::ostringstream message;
       message << std::setprecision(4) << name_
               << ": t: expected time stamps in seconds, got a mean step of "
-              << step << " s over " << samples_
-              << " samples (nanoseconds, microseconds or milliseconds? "
-                 "give the time in seconds)";
-      throw InputError(message.str());
-    }
-    if (step < kShortestMeanStep) {
-      std::ostringstream message;
-      message << std::setprecision(4) << name_
-              << ": t: expected time stamps in seconds, got a mean step of "
-              << step << " s over " << samples_
-              << " samples (seconds read as nanoseconds? a preset or "
-                 "format's time_scale scales the time column)";
+              << step << " s over " << samples_ << " samples ("
+              << (step > kLongestMeanStep
+                      ? "nanoseconds, microseconds or milliseconds? give the "
+                        "time in seconds"
+                      : "seconds read as nanoseconds? a preset or format's "
+                        "time_scale scales the time column")
+              << ")";
       throw InputError(message.str());
     }
   }
