@@ -28,7 +28,7 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # stays), the Stribeck friction curve (the sigmoid one stays), the design's
 # same-seed check and the self-collision design study: 340 CPU seconds
 # more.
-statistical='ThreeTimesBetterThanRandom|BootstrapStdMatchesTheLeastSquaresOne'
+statistical='ThreeTimesBetterThanRandom|BootstrapStdCoversTheErrors'
 statistical+='|Consistent\.OnNoisyDataItCostsUnderOnePercent'
 statistical+='|NoisyPayload\.|DriveGains\.|TwoLogPayload\.|NoisyClosedLoop\.'
 statistical+='|ClosedLoopCli\.IvAndDidim|NoiseFreeClosedLoop\..*puma560'

@@ -143,31 +143,80 @@ TEST_P(Consistent, OnNoisyDataItCostsUnderOnePercentOfRelativeError) {
   }
 }
 
-// The block bootstrap's std of the consistent base parameters is near the
-// least-squares std (narrower where consistency bounds a parameter: the
-// wrist's Ixz4 and Ixy5 come out at about half of it), and covers the
-// errors.
-TEST(ConsistentFit, BootstrapStdMatchesTheLeastSquaresOne) {
+// The standard normal's p-quantile, by bisection of its distribution
+// function (std::erfc): accurate to 1e-12, enough for a test bound.
+double NormalQuantile(double p) {
+  double lo = -10, hi = 10;
+  while (hi - lo > 1e-12) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Wilson and Hilferty's cube-root normal approximation of the p-quantile of
+// chi^2 with nu degrees of freedom, from the standard normal quantile z_p
+// (within 0.1 % of the exact value for nu above 100).
+double ChiSquaredQuantile(double nu, double z_p) {
+  const double h = 2.0 / (9.0 * nu);
+  return nu * std::pow(1.0 - h + z_p * std::sqrt(h), 3);
+}
+
+// The block bootstrap's std of the consistent base parameters, over 20 seeds
+// of a simulated PUMA log with white torque noise:
+// - it covers the consistent estimate's errors: per seed the mean of
+//   z^2 = (error / bootstrap std)^2, times (B - 3) / (B - 1) since a std from
+//   B resamples makes z Student-t with B - 1 degrees of freedom, has
+//   E = 1 (TestMeanZSquared: a std 20 % off fails it);
+// - it is no wider than the least-squares std, which the consistency bounds
+//   can only narrow: per parameter, sum over seeds of (B - 1) ratio^2 below
+//   chi^2 with S (B - 1) degrees of freedom at 1 % over all parameters.
+//   (Measured: the geometric-mean ratio is 0.79, the consistent estimate's
+//   errors over the least-squares std have mean z^2 0.75.)
+TEST(ConsistentFit, BootstrapStdCoversTheErrorsAndIsNoWiderThanLeastSquares) {
   const RobotModel truth = testing::LoadDataset("puma560");
   const RobotModel model = WithoutParameters(truth);
-  const SimulatedLog sim = SimulatedTestLog(truth, 0.2);
-  IdentificationOptions options;
-  options.method = EstimationMethod::kOls;
-  options.physically_consistent = true;
-  options.consistent.bootstrap = 25;
-  const IdentificationResult r = Identify(model, sim.log, options);
-  ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
-  const ConsistentSummary& c = *r.consistent;
-  ASSERT_EQ(c.bootstrap, 25);
-  ASSERT_EQ(c.beta_std.size(), r.base.rank);
-  const Eigen::VectorXd expected =
-      r.base.K * truth.ToVector(*truth.parameters());
-  for (int k = 0; k < r.base.rank; ++k) {
-    const double ratio = c.beta_std(k) / r.beta_std(k);
-    EXPECT_GT(ratio, 0.3) << r.base.combinations[k];
-    EXPECT_LT(ratio, 2.0) << r.base.combinations[k];
-    EXPECT_NEAR(c.beta(k), expected(k), 4 * c.beta_std(k))
-        << r.base.combinations[k];
+  const JointLog trajectory =
+      testing::FourierTrajectory(truth, 20.0, 100.0, 5, 11);
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(truth.num_joints(), 0.2);
+  constexpr int kSeeds = 20;
+  constexpr int kResamples = 25;
+  std::vector<double> per_seed;
+  Eigen::VectorXd ratio_chi2;
+  for (std::uint32_t seed = 1; seed <= kSeeds; ++seed) {
+    SimulationOptions simulation;
+    simulation.seed = seed;
+    const SimulatedLog sim = SimulateMeasurements(
+        truth, *truth.parameters(), trajectory, simulation, noise);
+    IdentificationOptions options;
+    options.method = EstimationMethod::kOls;
+    options.physically_consistent = true;
+    options.consistent.bootstrap = kResamples;
+    options.consistent.bootstrap_seed = seed;
+    const IdentificationResult r = Identify(model, sim.log, options);
+    ASSERT_EQ(r.termination_type, TerminationType::kConverged) << r.message;
+    const ConsistentSummary& c = *r.consistent;
+    ASSERT_EQ(c.bootstrap, kResamples);
+    ASSERT_EQ(c.beta_std.size(), r.base.rank);
+    const Eigen::VectorXd expected =
+        r.base.K * truth.ToVector(*truth.parameters());
+    per_seed.push_back(testing::SeedZSquared(c.beta - expected, c.beta_std) *
+                       (kResamples - 3.0) / (kResamples - 1.0));
+    if (ratio_chi2.size() == 0) ratio_chi2.setZero(r.base.rank);
+    ratio_chi2 +=
+        (kResamples - 1.0) * (c.beta_std.array() / r.beta_std.array()).square()
+                                 .matrix();
+  }
+  const testing::MeanZSquared z2 = testing::TestMeanZSquared(per_seed);
+  EXPECT_TRUE(z2.Holds()) << "mean z^2 " << z2.mean << " +- "
+                          << z2.standard_error << ", t " << z2.t;
+  // One-sided 1 % over all parameters: z of 1 - 0.01 / rank.
+  const int rank = static_cast<int>(ratio_chi2.size());
+  const double upper = ChiSquaredQuantile(kSeeds * (kResamples - 1.0),
+                                          NormalQuantile(1.0 - 0.01 / rank));
+  for (int k = 0; k < rank; ++k) {
+    EXPECT_LT(ratio_chi2(k), upper) << "parameter " << k;
   }
 }
 
