@@ -5,7 +5,9 @@
 # real one) and ../shared/ beside it. The executables of build/ident are on
 # PATH and the Python module on PYTHONPATH; every command of identify,
 # excite, simulate and robot also runs through the module, which must give
-# what the CLI gave. Blocks that call ./scripts/
+# what the CLI gave. A ```output block after a block lists lines its output
+# must hold, each number to half a unit of its last printed digit
+# (scripts/doc_output_check.py). Blocks that call ./scripts/
 # (the two set-up commands) are left out: CI runs them itself.
 # Usage: scripts/check_docs.sh [BUILD]
 set -euo pipefail
@@ -47,13 +49,16 @@ for doc in "$root/README.md" "$root"/docs/*.md; do
     /^```(sh|python)[[:space:]]*$/ && !inside {
       inside = 1; n++; ext = ($0 ~ /python/) ? "py" : "sh";
       file = sprintf("%s/%s_%02d.%s", dir, base, n, ext);
-      printf "" > file; print NR > (file ".line"); next
+      printf "" > file; print NR > (file ".line"); last = file; next
+    }
+    /^```output[[:space:]]*$/ && !inside && last != "" {
+      inside = 1; file = last ".out"; printf "" > file; next
     }
     /^```/ && inside { inside = 0; close(file); next }
     inside { print >> file }
   ' "$doc"
   for block in $(ls "$work/blocks/$(basename "$doc" .md)"_[0-9][0-9].* \
-                   2>/dev/null | grep -v '\.line$' | sort); do
+                   2>/dev/null | grep -v '\.line$\|\.out$' | sort); do
     line="$(cat "$block.line")"
     if grep -q '\./scripts/' "$block"; then continue; fi
     echo "check_docs: $name:$line" >&2
@@ -67,6 +72,13 @@ for doc in "$root/README.md" "$root"/docs/*.md; do
           "${run[@]}" >"$work/out.txt" 2>&1); then
       echo "check_docs: $name:$line: the block failed; its last output:" >&2
       tail -n 15 "$work/out.txt" >&2
+      failures=$((failures + 1))
+    elif [ -f "$block.out" ] &&
+         ! "$python" "$root/scripts/doc_output_check.py" "$block.out" \
+           "$work/out.txt" >"$work/check.txt"; then
+      echo "check_docs: $name:$line: the block's \`\`\`output is not what" \
+        "it printed:" >&2
+      cat "$work/check.txt" >&2
       failures=$((failures + 1))
     fi
   done

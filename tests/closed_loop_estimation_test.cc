@@ -197,6 +197,95 @@ INSTANTIATE_TEST_SUITE_P(Methods,
                          ::testing::Values(ClosedLoopMethod::kIv,
                                            ClosedLoopMethod::kDidim));
 
+// The log at the controller's own rate, as the issue that found IV biased
+// ran it: a 100 Hz loop (RK4, 4 steps per cycle) whose model is 20 % heavy,
+// positions only, rates derived through a 10 Hz low-pass. Two things bias
+// IV there, both deterministic: the torque logged at t_k is held over
+// [t_k, t_k + 10 ms) while the derived rates are centred on t_k (half a
+// cycle; IV pairs them with the torque 5 ms earlier), and Coulomb friction
+// steps the acceleration at each velocity reversal, which the filter
+// smears (IV refuses such logs without --min-speed).
+ClosedLoopCase ControllerRateCase(std::uint32_t seed, double noise_scale) {
+  ClosedLoopCase c{testing::LoadDataset("puma560"), {}, {}};
+  c.controller.reference =
+      testing::FourierTrajectory(c.model, 10.0, 100.0, 5, 11);
+  c.controller.substeps = 4;
+  c.controller.nominal = *c.model.parameters();
+  c.controller.nominal.links *= 1.2;
+  SimulationOptions options;
+  options.closed_loop = true;
+  options.nominal = c.controller.nominal;
+  options.substeps = 4;
+  options.positions_only = true;
+  options.seed = seed;
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(6, 0.5 * noise_scale);
+  noise.position_sigma = Eigen::VectorXd::Constant(6, 2e-4 * noise_scale);
+  c.sim = SimulateMeasurements(c.model, *c.model.parameters(),
+                               c.controller.reference, options, noise);
+  return c;
+}
+
+ClosedLoopOptions ControllerRateIv(const ClosedLoopCase& c) {
+  ClosedLoopOptions options;
+  options.method = ClosedLoopMethod::kIv;
+  options.controller = c.controller;
+  options.preparation.cutoff_hz = 10.0;
+  options.preparation.derive_rates = true;
+  options.preparation.min_speed = 0.1;
+  return options;
+}
+
+// Noise-free, the torque paired half a cycle early: median relative error
+// of the base parameters 0.83 % (paired as logged: 2.9 %).
+TEST(ControllerRateIv, NoiseFreeLogGivesTheTruthToTheFiltersError) {
+  const ClosedLoopCase c = ControllerRateCase(1, 0.0);
+  const ClosedLoopResult r =
+      IdentifyClosedLoop(c.model, c.sim.log, ControllerRateIv(c));
+  ASSERT_TRUE(r.converged) << r.message;
+  const Eigen::VectorXd truth = TrueBase(c.model, r.base);
+  std::vector<double> relative;
+  for (int k = 0; k < r.base.rank; ++k) {
+    relative.push_back(std::abs(r.beta(k) - truth(k)) /
+                       std::max(std::abs(truth(k)), 1e-3));
+  }
+  std::nth_element(relative.begin(), relative.begin() + relative.size() / 2,
+                   relative.end());
+  EXPECT_LT(relative[relative.size() / 2], 0.015);
+}
+
+// Five noisy seeds: the mean z of each base parameter over the seeds within
+// 3 / sqrt(5) for at least 95 % of them (measured: 2 of 52 outside; with
+// the torque paired as logged 12; with --min-speed 0.05, 3, and 0.02, 8:
+// the reversals' neighbourhoods must go).
+TEST(ControllerRateIv, FiveNoisySeedsAreUnbiased) {
+  constexpr int kSeeds = 5;
+  Eigen::VectorXd mean_z;
+  for (std::uint32_t seed = 1; seed <= kSeeds; ++seed) {
+    const ClosedLoopCase c = ControllerRateCase(seed, 1.0);
+    const ClosedLoopResult r =
+        IdentifyClosedLoop(c.model, c.sim.log, ControllerRateIv(c));
+    ASSERT_TRUE(r.converged) << r.message;
+    const Eigen::VectorXd z =
+        (r.beta - TrueBase(c.model, r.base)).cwiseQuotient(r.beta_std);
+    mean_z = mean_z.size() == 0 ? Eigen::VectorXd(z / kSeeds)
+                                : Eigen::VectorXd(mean_z + z / kSeeds);
+  }
+  const int outside =
+      (mean_z.array().abs() > 3.0 / std::sqrt(double(kSeeds))).count();
+  EXPECT_LE(outside, 0.05 * mean_z.size()) << mean_z.transpose();
+}
+
+// Without --min-speed such a log is refused, saying why.
+TEST(ControllerRateIv, DerivedRatesWithCoulombFrictionNeedAMinimumSpeed) {
+  const ClosedLoopCase c = ControllerRateCase(1, 1.0);
+  ClosedLoopOptions options = ControllerRateIv(c);
+  options.preparation.min_speed = 0.0;
+  EXPECT_THAT([&] { IdentifyClosedLoop(c.model, c.sim.log, options); },
+              ::testing::ThrowsMessage<InputError>(
+                  HasSubstr("expected --min-speed")));
+}
+
 TEST(ClosedLoop, IvAndDidimNeedTheController) {
   const ClosedLoopCase c = Simulate("puma560", {}, 1, 2.0);
   ClosedLoopOptions options;

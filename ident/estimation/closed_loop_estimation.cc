@@ -18,6 +18,36 @@ namespace {
 
 using internal::CorrelatedResidualStd;
 
+// A controller's command is held over its period T: the torque logged at
+// t_k acts on [t_k, t_k + T), while rates derived by symmetric filters and
+// differences describe the motion centred on t_k (logged rates are those
+// at t_k, under the torque logged there: no lag). The torque that motion
+// felt is the logged one T / 2 earlier, by linear interpolation: on a
+// PUMA loop logged at its 100 Hz rate, fitting the torque as logged
+// biased a noise-free IV estimate (median error 3.3 % against 0.4 %).
+double HeldTorqueLag(const ClosedLoopController& controller) {
+  const JointLog& ref = controller.reference;
+  return ref.num_samples() >= 2 ? 0.5 * (ref.t(1) - ref.t(0)) : 0.0;
+}
+
+// The logged torque `lag` seconds before sample s of a uniform segment,
+// linear between its samples (the first sample's before the start).
+Eigen::VectorXd TorqueBefore(const PreparedLog& segment, Eigen::Index s,
+                             double lag) {
+  const JointLog& log = segment.log;
+  const Eigen::Index count = log.num_samples();
+  if (!(lag > 0.0 && segment.sample_period > 0.0) || count < 2) {
+    return log.tau.row(s).transpose();
+  }
+  const double at = static_cast<double>(s) - lag / segment.sample_period;
+  if (at <= 0.0) return log.tau.row(0).transpose();
+  const Eigen::Index below = static_cast<Eigen::Index>(std::floor(at));
+  const double w = at - static_cast<double>(below);
+  return ((1.0 - w) * log.tau.row(below) +
+          w * log.tau.row(std::min(below + 1, count - 1)))
+      .transpose();
+}
+
 // The state of full-rate sample s of a prepared segment.
 using StateAt = std::function<void(const PreparedLog& segment,
                                    Eigen::Index s,
@@ -27,13 +57,15 @@ using StateAt = std::function<void(const PreparedLog& segment,
 
 // W_b at every kept sample of the prepared log (segment after segment,
 // sample-major), at the states `state` gives, with tau as a last column
-// when `with_tau`. A segment with a parallel filter is low-passed over all
+// when `with_tau`, read `torque_lag` seconds before each sample (see
+// HeldTorqueLag). A segment with a parallel filter is low-passed over all
 // its samples before the kept ones are taken, as the base estimate does.
 Eigen::MatrixXd KeptBaseRows(const RobotModel& model,
                              const BaseParameters& base,
                              const PreparedSegments& prepared,
                              const StateAt& state,
-                             bool with_tau) {
+                             bool with_tau,
+                             double torque_lag = 0.0) {
   const int n = model.num_joints(), r = base.rank;
   const int cols = r + (with_tau ? 1 : 0);
   // Scratch memory for each of the two threads that write samples.
@@ -62,7 +94,7 @@ Eigen::MatrixXd KeptBaseRows(const RobotModel& model,
                              " s: expected states whose regressor is finite, "
                              "got an overflow");
           for (int k = 0; k < r; ++k) rows.col(k) = Y[t].col(base.independent[k]);
-          if (with_tau) rows.col(r) = segment.log.tau.row(s).transpose();
+          if (with_tau) rows.col(r) = TorqueBefore(segment, s, torque_lag);
         });
     next += kept;
   }
@@ -234,6 +266,24 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
                      ": expected the controller the log was recorded under: "
                      "--reference TRAJ.csv (and --nominal, --kp, --kd as for "
                      "simulate --closed-loop), got no --reference");
+  const bool derived = options.preparation.derive_rates ||
+                       !log.has_velocity || !log.has_acceleration;
+  // At a velocity reversal Coulomb friction steps the closed loop's
+  // acceleration; a derivative filter smears the step over its transient,
+  // where W_b then errs by up to the friction itself, in time with the
+  // instruments: IV is biased there (PUMA logs at the controller's rate:
+  // no convergence, mean z^2 2.4; with --min-speed 0.1, 1.0). DIDIM's
+  // simulated states miss the smear, but not the timing of the log's
+  // reversals: on those logs it too does better with --min-speed (9 of
+  // 52 parameters biased without, 1 with 0.1), not refused here.
+  IDENT_THROW_UNLESS(options.method != ClosedLoopMethod::kIv || !derived ||
+                         !model.drive().coulomb ||
+                         options.preparation.min_speed > 0.0,
+                     "--method iv: expected --min-speed (such as 0.1 rad/s) "
+                     "with rates derived from positions and Coulomb friction "
+                     "in the model, got none: at velocity reversals the "
+                     "filtered accelerations miss the friction's step and "
+                     "bias IV (docs/validation.md#closed-loop-estimators)");
   const PreparedSegments prepared = PrepareSegments(log, options.preparation);
   const double t0 = log.t(0);
   if (simulated) {
@@ -268,7 +318,10 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
         *qd = segment.log.qd.row(s).transpose();
         *qdd = segment.log.qdd.row(s).transpose();
       },
-      true);
+      true,
+      options.method == ClosedLoopMethod::kIv && derived
+          ? HeldTorqueLag(*options.controller)
+          : 0.0);
   const Eigen::MatrixXd W = rows.leftCols(r);
   const Eigen::VectorXd tau = rows.col(r);
   const Eigen::Index N = W.rows() / n;
