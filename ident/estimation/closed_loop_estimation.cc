@@ -24,7 +24,8 @@ using internal::CorrelatedResidualStd;
 // at t_k, under the torque logged there: no lag). The torque that motion
 // felt is the logged one T / 2 earlier, by linear interpolation: on a
 // PUMA loop logged at its 100 Hz rate, fitting the torque as logged
-// biased a noise-free IV estimate (median error 3.3 % against 0.4 %).
+// biased a noise-free IV estimate (median error 2.9 % against 0.83 %,
+// ControllerRateIv in tests/closed_loop_estimation_test.cc).
 double HeldTorqueLag(const ClosedLoopController& controller) {
   const JointLog& ref = controller.reference;
   return ref.num_samples() >= 2 ? 0.5 * (ref.t(1) - ref.t(0)) : 0.0;
@@ -266,8 +267,7 @@ ClosedLoopResult IdentifyClosedLoop(const RobotModel& model,
                      ": expected the controller the log was recorded under: "
                      "--reference TRAJ.csv (and --nominal, --kp, --kd as for "
                      "simulate --closed-loop), got no --reference");
-  const bool derived = options.preparation.derive_rates ||
-                       !log.has_velocity || !log.has_acceleration;
+  const bool derived = DerivesRates(options.preparation, log);
   // At a velocity reversal Coulomb friction steps the closed loop's
   // acceleration; a derivative filter smears the step over its transient,
   // where W_b then errs by up to the friction itself, in time with the

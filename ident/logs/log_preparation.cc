@@ -21,11 +21,11 @@ bool NeedsUniformGrid(const PreparationOptions& options, const JointLog& log) {
          !log.has_acceleration;
 }
 
-namespace {
-
 bool DerivesRates(const PreparationOptions& options, const JointLog& log) {
   return options.derive_rates || !log.has_velocity || !log.has_acceleration;
 }
+
+namespace {
 
 // One low-pass for tau and W: the decimation's anti-alias (80 % of the
 // decimated Nyquist frequency) or the torque cut-off, the lower one (0:

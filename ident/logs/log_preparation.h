@@ -108,6 +108,10 @@ double NoiseVarianceFactor(const std::optional<LowPassFilter>& filter, int k);
 /// with or without the robust or consistent fit) fits the same samples.
 bool NeedsUniformGrid(const PreparationOptions& options, const JointLog& log);
 
+/// Whether q-dot and q-ddot come from the positions (by the options or for
+/// want of logged ones) rather than from the log.
+bool DerivesRates(const PreparationOptions& options, const JointLog& log);
+
 /// Filters, differentiates and selects one segment. The time step must be
 /// uniform (to 1e-6 relative) where NeedsUniformGrid. The filters'
 /// transients must leave at least half the segment, whatever the margin.
