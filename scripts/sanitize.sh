@@ -27,7 +27,7 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # left. Also three of the four robust-loss cases (the PUMA's one-sided
 # stays), the Stribeck friction curve (the sigmoid one stays), the design's
 # same-seed check and the self-collision design study: 340 CPU seconds
-# more.
+# more. And the documented commands over 20 seeds (140 runs of the CLI).
 statistical='ThreeTimesBetterThanRandom|BootstrapStdCoversTheErrors'
 statistical+='|Consistent\.OnNoisyDataItCostsUnderOnePercent'
 statistical+='|NoisyPayload\.|DriveGains\.|TwoLogPayload\.|NoisyClosedLoop\.'
@@ -37,5 +37,6 @@ statistical+='|ExcitationDesign\.AFloorTheUnconstrainedDesignBreaks'
 statistical+='|ExciteCli\.EndsExactlyAtRestAtAnyRate|SelfCollisionDesign\.'
 statistical+='|Outliers\..*/panda|Outliers\..*/puma560EitherSign'
 statistical+='|FrictionCurves\..*/stribeck|ExcitationDesign\.TheSameSeedGives'
+statistical+='|DocumentedCommands\.'
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" \
   --timeout 900 -E "$statistical"

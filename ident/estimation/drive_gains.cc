@@ -204,9 +204,11 @@ DriveGainResult IdentifyDriveGains(const RobotModel& model,
       break;
     }
   }
+  const double variance =
+      step.residual_sum_of_squares /
+      CorrelatedResidualDof(samples_total * n, P, factor);
   const Eigen::VectorXd std =
-      (factor * step.residual_variance *
-       step.inverse_normal_matrix.diagonal().cwiseMax(0.0))
+      (factor * variance * step.inverse_normal_matrix.diagonal().cwiseMax(0.0))
           .cwiseSqrt();
   result.beta = x.head(r);
   result.beta_std = std.head(r);

@@ -147,8 +147,11 @@ IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
   LeastSquaresSolution solution = SolveFactors(
       logs, r, Eigen::VectorXd::Ones(n), options.rank_tolerance);
   if (!usable(solution)) return result;
-  // Per-joint noise from the OLS residuals: sigma_j^2 = |rho_j|^2 / (N - r/n).
-  const double dof = std::max(1.0, result.samples - static_cast<double>(r) / n);
+  // Per-joint noise from the OLS residuals: sigma_j^2 = |rho_j|^2 / (N - r/n)
+  // for white noise; filtered noise loses more (CorrelatedResidualDof).
+  const double factor = result.noise_variance_factor;
+  const double dof = CorrelatedResidualDof(
+      static_cast<double>(result.samples), static_cast<double>(r) / n, factor);
   result.joint_sigma = (residual_squares(solution.x) / dof).cwiseSqrt();
   Eigen::VectorXd weight = Eigen::VectorXd::Ones(n);
   if (options.method == EstimationMethod::kWls) {
@@ -165,7 +168,10 @@ IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
   result.beta = solution.x;
   // Covariance sigma^2 (W^T W)^-1 of the (weighted) problem, scaled for
   // the correlation that filtering or interpolation put between rows.
-  result.beta_std = (result.noise_variance_factor * solution.residual_variance *
+  const double residual_variance =
+      solution.residual_sum_of_squares /
+      CorrelatedResidualDof(static_cast<double>(result.samples) * n, r, factor);
+  result.beta_std = (factor * residual_variance *
                      solution.inverse_normal_matrix.diagonal())
                         .cwiseSqrt();
   if (options.std_source != StdSource::kWhite && rows_again) {

@@ -125,8 +125,9 @@ JointWeightedSolution JointWeightedFit::Solve(bool weighted,
     out.message = "the solution is not finite";
     return out;
   }
-  const double dof =
-      std::max(1.0, samples_ - static_cast<double>(s.rank) / n_);
+  const double dof = CorrelatedResidualDof(
+      static_cast<double>(samples_), static_cast<double>(s.rank) / n_,
+      variance_factor);
   out.joint_sigma = (residual_squares(s.x) / dof).cwiseSqrt();
   Eigen::VectorXd weight = Eigen::VectorXd::Ones(n_);
   if (weighted) {
@@ -140,7 +141,9 @@ JointWeightedSolution JointWeightedFit::Solve(bool weighted,
   const double rows = static_cast<double>(samples_ * n_);
   const double weighted_rss = F(P_, P_) * F(P_, P_);
   const double variance =
-      rows > s.rank ? weighted_rss / (rows - s.rank) : 0.0;
+      rows > s.rank
+          ? weighted_rss / CorrelatedResidualDof(rows, s.rank, variance_factor)
+          : 0.0;
   out.x = s.x;
   out.covariance = variance_factor * variance * s.inverse_normal;
   out.determined = s.determined;

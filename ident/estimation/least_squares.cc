@@ -322,4 +322,8 @@ ResidualFigures FiguresFromResidualSquares(
   return f;
 }
 
+double CorrelatedResidualDof(double rows, double unknowns, double factor) {
+  return std::max(1.0, rows - std::max(1.0, factor) * unknowns);
+}
+
 }  // namespace ident

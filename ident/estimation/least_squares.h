@@ -90,4 +90,14 @@ ResidualFigures FiguresFromResidualSquares(
     double tau_squared,
     Eigen::Index samples);
 
+/// The degrees of freedom of residuals whose noise is correlated between
+/// rows (filtered or interpolated torques), `factor` its long-run over its
+/// pointwise variance (1 for white noise): E|e|^2 = sigma^2 (rows -
+/// factor * unknowns). The fit's columns, low-passed like the noise, take
+/// out `unknowns` of its independent components, each worth `factor` rows
+/// of pointwise variance; rows - unknowns would understate sigma^2 by up to
+/// 1.8x for a 2 Hz torque filter on a 10 s, 100 Hz log of 62 parameters.
+/// At least 1 (the caller refuses logs that leave too few).
+double CorrelatedResidualDof(double rows, double unknowns, double factor);
+
 }  // namespace ident
