@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(test_support STATIC test_support.cc)
-target_link_libraries(test_support PUBLIC ident GTest::gmock)
+target_link_libraries(test_support PUBLIC ident GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(test_support PUBLIC
   IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
   IDENT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

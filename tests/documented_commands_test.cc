@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -16,26 +15,12 @@
 namespace ident {
 namespace {
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
 // Mean z^2 of one report against the truth its log's sidecar holds.
 double MeanZSquared(const nlohmann::json& report, const nlohmann::json& truth) {
+  const std::vector<double> z = testing::ReportZ(report, truth);
   double sum = 0.0;
-  int count = 0;
-  for (const auto& b : report["base_parameters"]) {
-    double expected = 0.0;
-    for (const auto& [name, coefficient] : b["combination"].items()) {
-      expected += coefficient.get<double>() * truth[name].get<double>();
-    }
-    const double z =
-        (b["value"].get<double>() - expected) / b["std"].get<double>();
-    sum += z * z;
-    ++count;
-  }
-  return count > 0 ? sum / count : 0.0;
+  for (const double v : z) sum += v * v;
+  return z.empty() ? 0.0 : sum / static_cast<double>(z.size());
 }
 
 struct DocumentedCommand {
@@ -67,7 +52,7 @@ TEST(DocumentedCommands, ErrorsOverTheirSigmaHaveMeanZSquaredNearOne) {
             log);
     ASSERT_EQ(sim.exit_code, 0) << sim.err;
     const nlohmann::json truth =
-        ReadJson(log.substr(0, log.size() - 4) + ".json")["true_parameters"];
+        testing::ReadJson(log.substr(0, log.size() - 4) + ".json")["true_parameters"];
     for (std::size_t c = 0; c < std::size(commands); ++c) {
       const std::string out = testing::UniqueTempPath(
           "documented_" + std::to_string(seed) + "_" + std::to_string(c));
@@ -76,7 +61,7 @@ TEST(DocumentedCommands, ErrorsOverTheirSigmaHaveMeanZSquaredNearOne) {
                           " -o " + out);
       ASSERT_EQ(r.exit_code, 0) << commands[c].options << ": " << r.err;
       per_seed[c].push_back(
-          MeanZSquared(ReadJson(out + "/report.json"), truth));
+          MeanZSquared(testing::ReadJson(out + "/report.json"), truth));
     }
   }
   for (std::size_t c = 0; c < std::size(commands); ++c) {

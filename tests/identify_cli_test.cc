@@ -21,10 +21,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+using testing::ReadJson;
 
 class ShippedLog : public ::testing::TestWithParam<std::string> {};
 
@@ -54,13 +51,7 @@ TEST_P(ShippedLog, IdentifiesWithinTheReportedUncertainty) {
       ReadJson(testing::DatasetPath(GetParam() + "/log.json"));
   const auto& truth = sidecar["true_parameters"];
   int within = 0, total = 0;
-  for (const auto& b : report["base_parameters"]) {
-    double expected = 0.0;
-    for (const auto& [name, coefficient] : b["combination"].items()) {
-      expected += coefficient.get<double>() * truth[name].get<double>();
-    }
-    const double z =
-        (b["value"].get<double>() - expected) / b["std"].get<double>();
+  for (const double z : testing::ReportZ(report, truth)) {
     within += std::abs(z) < 3.5;
     ++total;
   }

@@ -123,6 +123,25 @@ double SeedZSquared(const Eigen::VectorXd& error, const Eigen::VectorXd& std,
   return seed.squaredNorm() / static_cast<double>(seed.size());
 }
 
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::vector<double> ReportZ(const nlohmann::json& report,
+                            const nlohmann::json& truth) {
+  std::vector<double> z;
+  for (const auto& b : report["base_parameters"]) {
+    double expected = 0.0;
+    for (const auto& [name, coefficient] : b["combination"].items()) {
+      expected += coefficient.get<double>() * truth[name].get<double>();
+    }
+    z.push_back((b["value"].get<double>() - expected) /
+                b["std"].get<double>());
+  }
+  return z;
+}
+
 MeanZSquared TestMeanZSquared(const std::vector<double>& per_seed) {
   // Student's t, two-sided 1 %, by degrees of freedom 1..30.
   static const double kT99[] = {63.657, 9.925, 5.841, 4.604, 4.032, 3.707,

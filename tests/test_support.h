@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <random>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,15 @@ std::string FileContents(const std::string& path);
 
 /// Paths under `dir` (recursively), relative to it, sorted.
 std::vector<std::string> ListFolder(const std::string& dir);
+
+/// A JSON file parsed (a report, a sidecar).
+nlohmann::json ReadJson(const std::string& path);
+
+/// Per base parameter of a report (its `base_parameters`), the error over
+/// the reported std, (value - combination . truth) / std, with the truth
+/// by standard parameter name (a simulated log's `true_parameters`).
+std::vector<double> ReportZ(const nlohmann::json& report,
+                            const nlohmann::json& truth);
 
 /// Result of running one of the toolkit's executables.
 /// Whether errors over their reported sigma have E[z^2] = 1, from the
