@@ -64,6 +64,10 @@ find_package(nlohmann_json 3 REQUIRED)
 # self-collision capsules are fitted and against which a design is checked.
 find_package(assimp REQUIRED)
 find_package(Qhull REQUIRED)
+# MJCF models are read through MuJoCo's own compiler (defaults, classes,
+# meshes, inertias from geoms mean what they mean in MuJoCo), and the
+# MJCF the toolkit writes is checked against MuJoCo's dynamics in tests.
+find_package(mujoco 2.2 REQUIRED)
 # Streaming identification parses the next block on another thread.
 find_package(Threads REQUIRED)
 # Ceres: excitation design, robust and physically consistent fits (in few

@@ -168,6 +168,11 @@ int main(int argc, char** argv) {
                  task.export_urdf,
                  "write the model's URDF with the physically consistent "
                  "inertials (implies --physically-consistent)");
+  app.add_option("--export-mjcf",
+                 task.export_mjcf,
+                 "write the model as MJCF (MuJoCo) with the physically "
+                 "consistent inertials, armature, damping and frictionloss "
+                 "(implies --physically-consistent)");
   app.add_option("--robust-scale",
                  task.robust_scale,
                  "noise scale of the robust loss, one or per joint [N m] "

@@ -14,6 +14,8 @@ add_library(ident
   model/convex_hull.cc
   model/convex_shape.cc
   model/dh.cc
+  model/mjcf_reader.cc
+  model/mjcf_writer.cc
   model/model_file.cc
   model/robot_model.cc
   model/rotations.cc
@@ -21,6 +23,7 @@ add_library(ident
   model/urdf_reader.cc
   model/urdf_writer.cc
   model/internal/mesh_file.cc
+  model/internal/mjcf_document.cc
   model/internal/urdf_document.cc
   model/internal/yaml_field_reader.cc
   # dynamics/
@@ -71,6 +74,6 @@ target_include_directories(ident SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS}
 target_link_libraries(ident
   PUBLIC Eigen3::Eigen
   PRIVATE Threads::Threads Ceres::ceres yaml-cpp ${urdfdom_LIBRARIES} ${IDENT_CONSOLE_BRIDGE_LIBRARY}
-          ${IDENT_TINYXML_LIBRARY} assimp::assimp Qhull::qhull_r
+          ${IDENT_TINYXML_LIBRARY} assimp::assimp Qhull::qhull_r mujoco::mujoco
           ${IDENT_SPQR_LIBRARY} ${IDENT_CHOLMOD_LIBRARY}
           ${IDENT_SUITESPARSECONFIG_LIBRARY})

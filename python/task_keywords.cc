@@ -70,6 +70,7 @@ const KeywordTable<IdentifyTaskOptions>& IdentifyKeywords() {
       {"export_model", Keyword(IDENT_ID(export_model))},
       {"friction", Word(IDENT_ID(friction), {"linear", "stribeck", "sigmoid"})},
       {"export_urdf", Keyword(IDENT_ID(export_urdf))},
+      {"export_mjcf", Keyword(IDENT_ID(export_mjcf))},
       {"robust_scale", Keyword(IDENT_ID(robust_scale))},
       {"ignore_unknown_columns",
        Keyword(IDENT_ID(format.ignore_unknown_columns))},

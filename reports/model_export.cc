@@ -73,9 +73,10 @@ std::string ModelYamlWithParameters(const std::string& model_path,
 }
 
 std::string UrdfWithParameters(const std::string& model_path,
-                               const DynamicParameters& parameters) {
+                               const DynamicParameters& parameters,
+                               const DriveModel& drive) {
   if (IsUrdfPath(model_path)) {
-    return UrdfWithInertials(model_path, "", "", parameters.links);
+    return UrdfWithDynamics(model_path, "", "", parameters, drive);
   }
   YAML::Node root = ReadModelYaml(model_path);
   IDENT_THROW_UNLESS(root.IsMap() && root["urdf"] && root["urdf"].IsScalar(),
@@ -86,10 +87,11 @@ std::string UrdfWithParameters(const std::string& model_path,
     return root[key] && root[key].IsScalar() ? root[key].as<std::string>()
                                              : std::string();
   };
-  return UrdfWithInertials(UrdfNamedBy(root, model_path).string(),
-                           text("root"),
-                           text("tip"),
-                           parameters.links);
+  return UrdfWithDynamics(UrdfNamedBy(root, model_path).string(),
+                          text("root"),
+                          text("tip"),
+                          parameters,
+                          drive);
 }
 
 }  // namespace ident

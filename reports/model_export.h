@@ -16,10 +16,11 @@ std::string ModelYamlWithParameters(const std::string& model_path,
 
 /// The URDF behind a model (the file itself, or the `urdf:` a model YAML
 /// names, with its `root:` and `tip:`) with the chain's inertials replaced
-/// by `parameters.links` (see UrdfWithInertials); drive parameters have no
-/// place in a URDF.
-/// @throws InputError if the model is a DH table, or as UrdfWithInertials.
+/// by `parameters.links` and the joints' damping and friction by the
+/// viscous and Coulomb terms `drive` has (see UrdfWithDynamics).
+/// @throws InputError if the model is a DH table, or as UrdfWithDynamics.
 std::string UrdfWithParameters(const std::string& model_path,
-                               const DynamicParameters& parameters);
+                               const DynamicParameters& parameters,
+                               const DriveModel& drive);
 
 }  // namespace ident

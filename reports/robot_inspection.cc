@@ -118,6 +118,9 @@ nlohmann::json InspectRobot(const RobotModel& model, const RobotState& s) {
   const int n = model.num_joints();
   nlohmann::json r;
   r["model"] = model.name();
+  r["model_format"] = !model.mjcf().empty()   ? "MJCF"
+                      : !model.urdf().empty() ? "URDF"
+                                              : "DH";
   r["num_joints"] = n;
   if (!model.root_link().empty()) r["chain"] = ChainJson(model);
   r["state"] = {
@@ -243,9 +246,10 @@ std::string FormatRobotInspection(const nlohmann::json& r) {
     } else {
       std::snprintf(buf,
                     sizeof buf,
-                    "  %-10s  %-9s (from URDF)\n",
+                    "  %-10s  %-9s (from %s)\n",
                     row["name"].get<std::string>().c_str(),
-                    row["type"].get<std::string>().c_str());
+                    row["type"].get<std::string>().c_str(),
+                    r.value("model_format", "URDF").c_str());
     }
     out << buf;
   }

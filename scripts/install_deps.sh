@@ -9,6 +9,7 @@ packages=(
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev
   libassimp-dev  # collision meshes in every format description packages use (STL, OBJ, DAE)
   libqhull-dev   # their convex hulls, which the capsules are fitted to
+  libmujoco-dev  # MJCF models read through MuJoCo's compiler; its dynamics check ours
   python3-dev pybind11-dev python3-numpy python3-pytest
   chromium  # the excitation preview test renders its page headless
 )

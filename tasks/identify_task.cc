@@ -7,6 +7,7 @@
 #include "ident/logs/log_reader.h"
 #include "ident/support/internal/atomic_file.h"
 #include "reports/identification_report.h"
+#include "ident/model/mjcf_writer.h"
 #include "reports/model_export.h"
 #include "tasks/internal/identify_setup.h"
 
@@ -59,9 +60,10 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
       options.robust_scale.data(), options.robust_scale.size());
   const std::string& export_model = options.export_model;
   const std::string& export_urdf = options.export_urdf;
-  if (!export_model.empty() || !export_urdf.empty()) {
-    estimation.physically_consistent = true;
-  }
+  const std::string& export_mjcf = options.export_mjcf;
+  const bool exports =
+      !export_model.empty() || !export_urdf.empty() || !export_mjcf.empty();
+  if (exports) estimation.physically_consistent = true;
   estimation.friction = options.friction == "stribeck"
                             ? FrictionModel::kStribeck
                         : options.friction == "sigmoid"
@@ -75,14 +77,24 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
     inputs.push_back(in);
   }
   // Refused before the fit, not after it.
-  internal::CheckOutputs(out_dir, {export_model, export_urdf}, inputs);
-  for (const std::string& out : {export_model, export_urdf}) {
+  internal::CheckOutputs(out_dir, {export_model, export_urdf, export_mjcf},
+                         inputs);
+  for (const std::string& out : {export_model, export_urdf, export_mjcf}) {
     if (!out.empty()) CheckOutputPath(out);
   }
-  IDENT_THROW_UNLESS(export_model.empty() || export_model != export_urdf,
-                     export_model,
-                     ": expected different paths for --export-model and ",
-                     "--export-urdf, got the same");
+  const std::pair<const std::string*, const char*> named[] = {
+      {&export_model, "--export-model"},
+      {&export_urdf, "--export-urdf"},
+      {&export_mjcf, "--export-mjcf"}};
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a + 1; b < 3; ++b) {
+      IDENT_THROW_UNLESS(named[a].first->empty() ||
+                             *named[a].first != *named[b].first,
+                         *named[a].first, ": expected different paths for ",
+                         named[a].second, " and ", named[b].second,
+                         ", got the same");
+    }
+  }
   const bool stream =
       CanStream(estimation) && !options.Given("--max-gap") &&
       options.array_logs.empty() && [&] {
@@ -150,13 +162,13 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
   out.output = out_dir;
   out.report = IdentificationReport(
       model, options.logs, result, validation, estimation.preparation);
-  std::string exported, exported_urdf;
-  if (!export_model.empty() || !export_urdf.empty()) {
+  std::string exported, exported_urdf, exported_mjcf;
+  if (exports) {
     IDENT_THROW_UNLESS(
         result.consistent && result.consistent->converged &&
             result.consistent->all_links_valid,
-        "--export-model/--export-urdf: the physically consistent fit did "
-        "not converge (",
+        "--export-model/--export-urdf/--export-mjcf: the physically "
+        "consistent fit did not converge (",
         result.consistent ? result.consistent->message : "",
         "); nothing written");
     if (!export_model.empty()) {
@@ -165,11 +177,16 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
     }
     if (!export_urdf.empty()) {
       exported_urdf =
-          UrdfWithParameters(setup.model_path, result.consistent->parameters);
+          UrdfWithParameters(setup.model_path, result.consistent->parameters,
+                             model.drive());
+    }
+    if (!export_mjcf.empty()) {
+      exported_mjcf =
+          MjcfWithParameters(model, result.consistent->parameters);
     }
   }
   // The report folder and the exports are committed as one unit.
-  std::optional<AtomicFileWriter> model_file, urdf_file;
+  std::optional<AtomicFileWriter> model_file, urdf_file, mjcf_file;
   std::vector<AtomicFileWriter*> files;
   if (!export_model.empty()) {
     model_file.emplace(export_model);
@@ -180,6 +197,11 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
     urdf_file.emplace(export_urdf);
     urdf_file->stream() << exported_urdf;
     files.push_back(&*urdf_file);
+  }
+  if (!export_mjcf.empty()) {
+    mjcf_file.emplace(export_mjcf);
+    mjcf_file->stream() << exported_mjcf;
+    files.push_back(&*mjcf_file);
   }
   internal::CommitReport(
       out_dir, out.report, IdentificationHtml(out.report), files);
@@ -193,7 +215,7 @@ std::string UsageProblem(const IdentifyTaskOptions& o) {
   const std::string& method = o.method;
   const bool consistent = o.Given("--physically-consistent") ||
                           o.Given("--export-model") ||
-                          o.Given("--export-urdf");
+                          o.Given("--export-urdf") || o.Given("--export-mjcf");
   const bool robust = IsRobust(method);
   std::string why = FirstOf({
       {o.Given("--order") && !o.Given("--cutoff") &&
@@ -244,7 +266,8 @@ std::string UsageProblem(const IdentifyTaskOptions& o) {
            (consistent || o.Given("--friction") || o.payload || gains),
        "--method " + method +
            ": expected none of --physically-consistent, --export-model, "
-           "--export-urdf, --friction, --payload, --known-payload-mass"},
+           "--export-urdf, --export-mjcf, --friction, --payload, "
+           "--known-payload-mass"},
   });
   if (!why.empty() || closed_loop) return why;
   if (o.payload || gains) {
@@ -260,11 +283,12 @@ std::string UsageProblem(const IdentifyTaskOptions& o) {
          "robot without the payload)"},
         {robust || o.Given("--friction") || o.Given("--validate") ||
              o.Given("--bootstrap") || o.Given("--prior-weight") ||
-             o.Given("--export-model") || o.Given("--export-urdf"),
+             o.Given("--export-model") || o.Given("--export-urdf") ||
+             o.Given("--export-mjcf"),
          mode +
              ": expected --method ols or wls and none of --friction, "
              "--validate, --bootstrap, --prior-weight, --export-model, "
-             "--export-urdf"},
+             "--export-urdf, --export-mjcf"},
         {gains && o.Given("--physically-consistent"),
          "--physically-consistent: has no effect with --known-payload-mass"},
     });

@@ -46,7 +46,7 @@ struct IdentifyTaskOptions {
   /// --torque-constants, --ignore-unknown-columns).
   LogFormat format;
   std::string log_format;  // a preset or a log-format YAML
-  std::string export_model, export_urdf;
+  std::string export_model, export_urdf, export_mjcf;
   // Closed loop (iv, didim): the controller.
   std::string reference, nominal;
   std::vector<double> kp, kd;

@@ -12,6 +12,7 @@
 
 #include "ident/model/dh.h"
 #include "ident/model/internal/yaml_field_reader.h"
+#include "ident/model/mjcf_reader.h"
 #include "ident/model/rotations.h"
 #include "ident/model/urdf_reader.h"
 #include "ident/support/error.h"
@@ -31,6 +32,37 @@ UrdfReadOptions UrdfOptions(const ModelLoadOptions& options,
   read.collision_meshes = options.collision_meshes;
   read.package_paths = options.package_paths;
   return read;
+}
+
+MjcfReadOptions MjcfOptions(const ModelLoadOptions& options,
+                            const std::string& root_body,
+                            const std::string& tip_body) {
+  MjcfReadOptions read;
+  read.root_body = root_body;
+  read.tip_body = tip_body;
+  read.hold = options.hold;
+  return read;
+}
+
+// The drive terms of a model read from a URDF or an MJCF: those the YAML's
+// `drive:` names (`asked`), the others' nominal values dropped, so that the
+// model simulates what its regressor can fit; without `drive:`, every term
+// the file gives a non-zero value (damping, friction, armature).
+void ChooseDrive(const DriveModel* asked, RobotDescription* d) {
+  if (!d->parameters) return;
+  Eigen::Matrix<double, 4, Eigen::Dynamic>& drive = d->parameters->drive;
+  if (asked == nullptr) {
+    d->drive.rotor_inertia = (drive.row(0).array() != 0).any();
+    d->drive.viscous = (drive.row(1).array() != 0).any();
+    d->drive.coulomb = (drive.row(2).array() != 0).any();
+    d->drive.offset = (drive.row(3).array() != 0).any();
+    return;
+  }
+  d->drive = *asked;
+  if (!asked->rotor_inertia) drive.row(0).setZero();
+  if (!asked->viscous) drive.row(1).setZero();
+  if (!asked->coulomb) drive.row(2).setZero();
+  if (!asked->offset) drive.row(3).setZero();
 }
 
 // `node`'s limits over `limits`: the fields it gives replace theirs.
@@ -408,6 +440,7 @@ RobotModel LoadYamlModel(const std::string& path,
                   {"name",
                    "dh",
                    "urdf",
+                   "mjcf",
                    "root",
                    "tip",
                    "gravity",
@@ -422,10 +455,14 @@ RobotModel LoadYamlModel(const std::string& path,
                    "parameters"});
 
   RobotDescription d;
-  if (root["urdf"]) {
-    const std::filesystem::path urdf_path =
-        std::filesystem::path(path).parent_path() /
-        r.String(root["urdf"], "urdf");
+  const bool from_file = root["urdf"] || root["mjcf"];
+  if (from_file) {
+    const char* key = root["urdf"] ? "urdf" : "mjcf";
+    if (root["urdf"] && root["mjcf"]) {
+      r.Fail(root["mjcf"], "mjcf", "expected either urdf or mjcf, got both");
+    }
+    const std::filesystem::path file =
+        std::filesystem::path(path).parent_path() / r.String(root[key], key);
     const std::string root_link =
         !options.root_link.empty()
             ? options.root_link
@@ -437,9 +474,13 @@ RobotModel LoadYamlModel(const std::string& path,
     if (root["joints"]) {
       r.Fail(root["joints"],
              "joints",
-             "expected either urdf or a DH joint list, got both");
+             std::string("expected either ") + key +
+                 " or a DH joint list, got both");
     }
-    d = ReadUrdf(urdf_path.string(), UrdfOptions(options, root_link, tip_link));
+    d = root["urdf"] ? ReadUrdf(file.string(),
+                                UrdfOptions(options, root_link, tip_link))
+                     : ReadMjcf(file.string(),
+                                MjcfOptions(options, root_link, tip_link));
   } else {
     const std::string dh = r.String(r.Required(root, "dh", "dh"), "dh");
     DhConvention convention;
@@ -471,9 +512,12 @@ RobotModel LoadYamlModel(const std::string& path,
     }
   }
   d.name = r.String(r.Required(root, "name", "name"), "name");
-  const std::vector<double> g =
-      r.Numbers(r.Required(root, "gravity", "gravity"), "gravity", 3);
-  d.gravity << g[0], g[1], g[2];
+  // An MJCF says its gravity (the YAML may override it); a URDF does not.
+  if (!root["mjcf"] || root["gravity"]) {
+    const std::vector<double> g =
+        r.Numbers(r.Required(root, "gravity", "gravity"), "gravity", 3);
+    d.gravity << g[0], g[1], g[2];
+  }
   if (root["base"]) {
     d.base = ReadPlacement(r, root["base"], "base");
     ReadCapsules(r, root["base"]["collision"], "base.collision", 0,
@@ -483,6 +527,9 @@ RobotModel LoadYamlModel(const std::string& path,
   if (root["tool"]) d.tool = d.tool * ReadPlacement(r, root["tool"], "tool");
   const int n = static_cast<int>(d.joints.size());
   d.drive = ReadDrive(r, root["drive"]);
+  if (from_file) {
+    ChooseDrive(root["drive"] ? &d.drive : nullptr, &d);
+  }
   d.motor_from_joint = ReadTransmission(r, root["transmission"], n);
   if (root["torque_constants"]) {
     d.torque_constants =
@@ -564,10 +611,15 @@ Eigen::Matrix<double, 10, 1> LoadPayloadFile(const std::string& path) {
 RobotModel LoadRobotModel(const std::string& path,
                           const ModelLoadOptions& options) {
   const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext == ".urdf") {
+  if (ext == ".urdf" || ext == ".xml") {
     try {
-      RobotDescription description = ReadUrdf(
-          path, UrdfOptions(options, options.root_link, options.tip_link));
+      RobotDescription description =
+          ext == ".urdf"
+              ? ReadUrdf(path, UrdfOptions(options, options.root_link,
+                                           options.tip_link))
+              : ReadMjcf(path, MjcfOptions(options, options.root_link,
+                                           options.tip_link));
+      ChooseDrive(nullptr, &description);
       description.source = path;
       return RobotModel(std::move(description));
     } catch (const InputError& e) {

@@ -23,8 +23,12 @@ struct ModelLoadOptions {
   std::vector<std::string> package_paths;
 };
 
-/// Reads a robot model: a YAML model file (DH table or `urdf:` plus what
-/// URDF cannot say) or a URDF file (by its .urdf extension).
+/// Reads a robot model: a YAML model file (DH table, or `urdf:` / `mjcf:`
+/// plus what those cannot say), a URDF file (by its .urdf extension) or an
+/// MJCF file (.xml). For a URDF or MJCF the drive terms are those the
+/// YAML's `drive:` names, else those the file gives a non-zero value
+/// (damping, friction, armature); root_link and tip_link are MJCF body
+/// names for an MJCF.
 /// @throws InputError with one line "file:line: field: expected ..., got ...".
 RobotModel LoadRobotModel(const std::string& path,
                           const ModelLoadOptions& options = {});

@@ -88,10 +88,12 @@ struct RobotDescription {
   std::string name;
   /// The file it was loaded from (LoadRobotModel), "" when built in code.
   std::string source;
-  /// For a URDF: the links the chain runs from and to (empty otherwise),
-  /// and per body (0 the base) the URDF links merged into it.
+  /// For a URDF (an MJCF): the links (bodies) the chain runs from and to
+  /// (empty otherwise), and per body (0 the base) the URDF links (MJCF
+  /// bodies) merged into it.
   std::string root_link, tip_link;
   std::string urdf;  // the URDF file read, "" for a DH model
+  std::string mjcf;  // the MJCF file read, "" unless the model is one
   std::vector<std::vector<std::string>> body_links;
   /// The URDF's links that are in no body: above the chosen root.
   std::vector<std::string> links_outside;
@@ -155,6 +157,7 @@ class RobotModel {
   const std::string& root_link() const { return d_.root_link; }
   const std::string& tip_link() const { return d_.tip_link; }
   const std::string& urdf() const { return d_.urdf; }
+  const std::string& mjcf() const { return d_.mjcf; }
   const std::vector<std::pair<std::string, double>>& held_joints() const {
     return d_.held_joints;
   }

@@ -294,6 +294,7 @@ RobotDescription ReadUrdf(const std::string& path,
   RobotDescription d;
   d.name = urdf->getName();
   std::vector<Eigen::Matrix<double, 10, 1>> links;
+  std::vector<Eigen::Vector2d> friction;  // damping, friction per joint
   // Placement accumulated since the last moving link (or the base).
   Eigen::Isometry3d X_acc = Eigen::Isometry3d::Identity();
   // The base (body 0) is the root and what is fixed to it: its inertia
@@ -345,6 +346,12 @@ RobotDescription ReadUrdf(const std::string& path,
       if (uj.limits->velocity > 0) j.limits.qd_max = uj.limits->velocity;
       if (uj.limits->effort > 0) j.limits.tau_max = uj.limits->effort;
     }
+    Eigen::Vector2d f = Eigen::Vector2d::Zero();
+    if (uj.dynamics) f << uj.dynamics->damping, uj.dynamics->friction;
+    IDENT_THROW_UNLESS(f.allFinite() && f.minCoeff() >= 0.0, path, ": joint '",
+                       uj.name, "' dynamics: expected a non-negative damping "
+                       "and friction, got ", f(0), " and ", f(1));
+    friction.push_back(f);
     d.joints.push_back(j);
     X_acc = Eigen::Isometry3d::Identity();
     links.push_back(Eigen::Matrix<double, 10, 1>::Zero());
@@ -390,7 +397,11 @@ RobotDescription ReadUrdf(const std::string& path,
   DynamicParameters p;
   p.links.resize(10, static_cast<Eigen::Index>(links.size()));
   for (size_t i = 0; i < links.size(); ++i) p.links.col(i) = links[i];
+  // URDF's damping and friction: the drive's viscous and Coulomb terms.
   p.drive.setZero(4, p.links.cols());
+  for (size_t i = 0; i < friction.size(); ++i) {
+    p.drive.block<2, 1>(1, static_cast<Eigen::Index>(i)) = friction[i];
+  }
   d.parameters = p;
   return d;
 }

@@ -28,7 +28,9 @@ struct UrdfReadOptions {
 /// the tool frame past the last one), their links' inertia and geometry
 /// into the moving link they hang from; so are moving joints off the chain,
 /// at their held position. Each moving link's inertial becomes its nominal
-/// parameters. Gravity defaults to (0, 0, -9.81); no drive parameters.
+/// parameters, each joint's <dynamics damping friction> its nominal viscous
+/// and Coulomb friction. Gravity defaults to (0, 0, -9.81); no drive
+/// parameters are switched on here (the model file decides).
 /// @throws InputError naming the file and the element that is wrong (a
 /// held joint that is not off the chain among them).
 RobotDescription ReadUrdf(const std::string& path,

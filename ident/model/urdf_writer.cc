@@ -3,6 +3,7 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -50,11 +51,15 @@ std::string Digits17(double x) {
 
 }  // namespace
 
-std::string UrdfWithInertials(
-    const std::string& path,
-    const std::string& root_link,
-    const std::string& tip_link,
-    const Eigen::Matrix<double, 10, Eigen::Dynamic>& links) {
+namespace {
+
+// The URDF with new inertials and, given `drive`, new joint dynamics.
+std::string EditedUrdf(const std::string& path,
+                       const std::string& root_link,
+                       const std::string& tip_link,
+                       const Eigen::Matrix<double, 10, Eigen::Dynamic>& links,
+                       const DynamicParameters* parameters,
+                       const DriveModel* drive) {
   const urdf::ModelInterfaceSharedPtr urdf = ParseUrdfFile(path);
   const std::vector<urdf::JointConstSharedPtr> chain =
       ChainJoints(*urdf, root_link, tip_link, path);
@@ -138,10 +143,74 @@ std::string UrdfWithInertials(
     inertial.InsertEndChild(inertia);
     link->InsertEndChild(inertial);
   }
+  if (drive != nullptr) {
+    std::vector<std::string> moving;
+    for (const auto& joint : chain) {
+      if (joint->type != urdf::Joint::FIXED) moving.push_back(joint->name);
+    }
+    std::string unheld;
+    for (TiXmlElement* joint = robot->FirstChildElement("joint");
+         joint != nullptr; joint = joint->NextSiblingElement("joint")) {
+      const char* name = joint->Attribute("name");
+      if (name == nullptr) continue;
+      const auto at = std::find(moving.begin(), moving.end(), name);
+      if (at == moving.end()) continue;
+      const Eigen::Index k = at - moving.begin();
+      const double fv = parameters->drive(1, k), fc = parameters->drive(2, k);
+      IDENT_THROW_UNLESS((!drive->viscous || fv >= 0) &&
+                             (!drive->coulomb || fc >= 0),
+                         path, ": joint '", name, "': expected a non-negative "
+                         "damping and friction to export, got ", fv, " and ",
+                         fc);
+      if (drive->viscous || drive->coulomb) {
+        TiXmlElement* dynamics = joint->FirstChildElement("dynamics");
+        if (dynamics == nullptr) {
+          joint->InsertEndChild(TiXmlElement("dynamics"));
+          dynamics = joint->FirstChildElement("dynamics");
+        }
+        if (drive->viscous) dynamics->SetAttribute("damping", Digits17(fv));
+        if (drive->coulomb) dynamics->SetAttribute("friction", Digits17(fc));
+      }
+      if (drive->rotor_inertia) {
+        unheld += " " + std::string(name) + " Ia " +
+                  Digits17(parameters->drive(0, k));
+      }
+      if (drive->offset) {
+        unheld += " " + std::string(name) + " fo " +
+                  Digits17(parameters->drive(3, k));
+      }
+    }
+    if (!unheld.empty()) {
+      const std::string text =
+          " ident: rotor inertias Ia [kg m^2] and torque offsets fo [N m], "
+          "which URDF cannot hold (the model YAML of --export-model does):" +
+          unheld + " ";
+      robot->InsertBeforeChild(robot->FirstChild(), TiXmlComment(text.c_str()));
+    }
+  }
   TiXmlPrinter printer;
   printer.SetIndent("  ");
   doc.Accept(&printer);
   return printer.CStr();
+}
+
+}  // namespace
+
+std::string UrdfWithInertials(
+    const std::string& path,
+    const std::string& root_link,
+    const std::string& tip_link,
+    const Eigen::Matrix<double, 10, Eigen::Dynamic>& links) {
+  return EditedUrdf(path, root_link, tip_link, links, nullptr, nullptr);
+}
+
+std::string UrdfWithDynamics(const std::string& path,
+                             const std::string& root_link,
+                             const std::string& tip_link,
+                             const DynamicParameters& parameters,
+                             const DriveModel& drive) {
+  return EditedUrdf(path, root_link, tip_link, parameters.links, &parameters,
+                    &drive);
 }
 
 }  // namespace ident

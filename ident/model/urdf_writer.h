@@ -3,6 +3,8 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "ident/model/robot_model.h"
+
 namespace ident {
 
 /// The URDF at `path` with the inertials of its chain from `root_link` to
@@ -18,5 +20,17 @@ std::string UrdfWithInertials(
     const std::string& root_link,
     const std::string& tip_link,
     const Eigen::Matrix<double, 10, Eigen::Dynamic>& links);
+
+/// As UrdfWithInertials, and each chain joint's <dynamics> damping and
+/// friction set to the viscous and Coulomb terms of `parameters` that
+/// `drive` has (the others as the file gives them); rotor inertias and
+/// offsets, which URDF cannot hold, are listed in a comment.
+/// @throws InputError as UrdfWithInertials, or for a negative damping or
+/// friction.
+std::string UrdfWithDynamics(const std::string& path,
+                             const std::string& root_link,
+                             const std::string& tip_link,
+                             const DynamicParameters& parameters,
+                             const DriveModel& drive);
 
 }  // namespace ident

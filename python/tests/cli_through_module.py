@@ -123,7 +123,7 @@ def output_variants(keywords, folder):
     if (keywords.get("method", "wls") not in ("ols", "wls") or
             any(k in keywords for k in ("payload", "known_payload_mass",
                                         "friction", "export_model",
-                                        "export_urdf",
+                                        "export_urdf", "export_mjcf",
                                         "physically_consistent"))):
         return []
     return [{"output": os.path.join(folder, "report")},
