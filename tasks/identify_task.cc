@@ -95,6 +95,7 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
                          ", got the same");
     }
   }
+  if (!export_mjcf.empty()) CheckMjcfExport(model);
   const bool stream =
       CanStream(estimation) && !options.Given("--max-gap") &&
       options.array_logs.empty() && [&] {

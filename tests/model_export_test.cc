@@ -83,6 +83,58 @@ TEST(ModelExport, AModelYamlWithNewParametersReadsBackToThem) {
   EXPECT_EQ(back.num_joints(), model.num_joints());
 }
 
+// URDF's joint dynamics both ways: damping and friction read as the
+// nominal viscous and Coulomb friction, written back from the parameters;
+// rotor inertia and offsets, which URDF cannot hold, in a comment.
+TEST(ModelExport, AUrdfWithNewFrictionReadsBackToItsTorques) {
+  std::string urdf = kUrdf;
+  urdf.replace(urdf.find("<axis xyz=\"0 0 1\"/>"), 0,
+               "<dynamics damping=\"0.5\" friction=\"0.2\"/>");
+  const std::string path = testing::UniqueTempPath("friction_in.urdf");
+  std::ofstream(path) << urdf;
+  ModelLoadOptions chain;
+  chain.tip_link = "flange";
+  const RobotModel model = LoadRobotModel(path, chain);
+  // The terms the file gives are the model's, at the file's values.
+  EXPECT_TRUE(model.drive().viscous && model.drive().coulomb);
+  EXPECT_FALSE(model.drive().rotor_inertia || model.drive().offset);
+  EXPECT_EQ(model.parameters()->drive(1, 0), 0.5);
+  EXPECT_EQ(model.parameters()->drive(2, 0), 0.2);
+  EXPECT_EQ(model.parameters()->drive(1, 1), 0.0);
+  std::mt19937 rng(29);
+  DynamicParameters p = testing::RandomParameters(model, &rng);
+  p.drive = p.drive.cwiseAbs();
+  DriveModel all;
+  all.rotor_inertia = all.viscous = all.coulomb = all.offset = true;
+  const std::string exported = testing::UniqueTempPath("friction_out.urdf");
+  std::ofstream(exported) << UrdfWithDynamics(path, "", "flange", p, all);
+  const std::string text = testing::FileContents(exported);
+  EXPECT_NE(text.find("j2 Ia "), std::string::npos) << text;
+  EXPECT_NE(text.find("j1 fo "), std::string::npos) << text;
+  const RobotModel back = LoadRobotModel(exported, chain);
+  EXPECT_TRUE(back.drive().viscous && back.drive().coulomb);
+  DynamicParameters held = p;  // what URDF holds
+  held.drive.row(0).setZero();
+  held.drive.row(3).setZero();
+  EXPECT_TRUE(testing::MatricesNear(back.parameters()->drive, held.drive, 1e-15));
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q, qd, qdd;
+    testing::RandomState(model, &rng, &q, &qd, &qdd);
+    EXPECT_TRUE(testing::MatricesNear(
+        InverseDynamics(back, *back.parameters(), q, qd, qdd),
+        InverseDynamics(model, held, q, qd, qdd), 1e-12));
+  }
+  // A YAML's drive: decides; terms it leaves out are not simulated.
+  const std::string yaml = testing::UniqueTempPath("friction_in.yaml");
+  std::ofstream(yaml) << "name: f\nurdf: " << path
+                      << "\ntip: flange\ngravity: [0, 0, -9.81]\n"
+                         "drive: [viscous]\n";
+  const RobotModel viscous_only = LoadRobotModel(yaml);
+  EXPECT_TRUE(viscous_only.drive().viscous && !viscous_only.drive().coulomb);
+  EXPECT_EQ(viscous_only.parameters()->drive(1, 0), 0.5);
+  EXPECT_EQ(viscous_only.parameters()->drive(2, 0), 0.0);
+}
+
 // identify --export-urdf on a log of the URDF arm: the URDF read back gives
 // the consistent estimate's torques, and so fits the log as well as it.
 TEST(ModelExport, IdentifyWritesAUrdfOfTheConsistentEstimate) {

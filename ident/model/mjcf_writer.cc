@@ -71,13 +71,20 @@ void SetInertialAttributes(const Inertial& in, TiXmlElement* e) {
   e->SetAttribute("diaginertia", Vec(eigen.eigenvalues()));
 }
 
-void CheckDrive(const RobotModel& model, const DynamicParameters& p) {
+void CheckTransmission(const RobotModel& model) {
   for (int k = 0; k < model.num_joints(); ++k) {
     IDENT_THROW_UNLESS(model.drive_direction_entries(k).size() == 1,
-                       "model '", model.name(), "': expected a transmission "
-                       "without couplings to export an MJCF (armature and "
-                       "damping act on one joint each), got joint ", k + 1,
-                       " coupled");
+                       model.source().empty() ? "model '" + model.name() + "'"
+                                              : model.source(),
+                       ": transmission: expected no couplings to export an "
+                       "MJCF (armature and damping act on one joint each), "
+                       "got joint ", k + 1, " coupled");
+  }
+}
+
+void CheckDrive(const RobotModel& model, const DynamicParameters& p) {
+  CheckTransmission(model);
+  for (int k = 0; k < model.num_joints(); ++k) {
     for (int t = 0; t < 3; ++t) {
       static const char* kNames[] = {"armature", "damping", "frictionloss"};
       IDENT_THROW_UNLESS(p.drive(t, k) >= 0.0, "joint '",
@@ -221,6 +228,17 @@ bool HasAssetFile(TiXmlElement* e) {
   return false;
 }
 
+void CheckNoInclude(const std::string& path, TiXmlElement* root) {
+  std::vector<TiXmlElement*> includes;
+  Collect(root, "include", &includes);
+  IDENT_THROW_UNLESS(includes.empty(), path, ": <include file=\"",
+                     includes.empty() || !includes[0]->Attribute("file")
+                         ? ""
+                         : includes[0]->Attribute("file"),
+                     "\">: expected one file to edit the inertials of, got "
+                     "an include (export from a model without includes)");
+}
+
 std::string EditedMjcf(const RobotModel& model, const DynamicParameters& p) {
   namespace fs = std::filesystem;
   const std::string& path = model.mjcf();
@@ -239,14 +257,8 @@ std::string EditedMjcf(const RobotModel& model, const DynamicParameters& p) {
   IDENT_THROW_UNLESS(doc.LoadFile(), path, ": cannot read it as XML: ",
                      doc.ErrorDesc());
   TiXmlElement* root = doc.RootElement();
-  std::vector<TiXmlElement*> includes, worldbodies, compilers;
-  Collect(root, "include", &includes);
-  IDENT_THROW_UNLESS(includes.empty(), path, ": <include file=\"",
-                     includes.empty() || !includes[0]->Attribute("file")
-                         ? ""
-                         : includes[0]->Attribute("file"),
-                     "\">: expected one file to edit the inertials of, got "
-                     "an include (export from a model without includes)");
+  CheckNoInclude(path, root);
+  std::vector<TiXmlElement*> compilers;
   // MuJoCo numbers bodies in document order (depth first), and the joints
   // body by body in the order each body lists them.
   std::vector<TiXmlElement*> bodies = {nullptr}, joints;
@@ -382,6 +394,15 @@ std::string EditedMjcf(const RobotModel& model, const DynamicParameters& p) {
 }
 
 }  // namespace
+
+void CheckMjcfExport(const RobotModel& model) {
+  CheckTransmission(model);
+  if (model.mjcf().empty()) return;
+  TiXmlDocument doc(model.mjcf());
+  IDENT_THROW_UNLESS(doc.LoadFile(), model.mjcf(), ": cannot read it as XML: ",
+                     doc.ErrorDesc());
+  CheckNoInclude(model.mjcf(), doc.RootElement());
+}
 
 std::string MjcfWithParameters(const RobotModel& model,
                                const DynamicParameters& parameters) {

@@ -28,4 +28,10 @@ namespace ident {
 std::string MjcfWithParameters(const RobotModel& model,
                                const DynamicParameters& parameters);
 
+/// What MjcfWithParameters can refuse before any parameters exist (a
+/// coupled transmission, an MJCF with <include>), so that a fit is not run
+/// for an export that cannot be written.
+/// @throws InputError as MjcfWithParameters.
+void CheckMjcfExport(const RobotModel& model);
+
 }  // namespace ident

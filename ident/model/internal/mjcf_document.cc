@@ -225,6 +225,16 @@ MjcfChain ReadMjcfChain(const std::string& path,
       if (children[b].empty() && b != root) leaves.push_back(b);
       for (int c : children[b]) stack.push_back(c);
     }
+    std::sort(leaves.begin(), leaves.end());
+    if (leaves.empty()) {
+      // Nothing below the root but bodies that float: a robot on a free
+      // joint.
+      for (int b : children[root]) {
+        IDENT_THROW_UNLESS(!floating(b), path, ": body '", MjBodyName(m, b),
+                           "': expected a fixed base (hinge and slide joints "
+                           "on the chain), got a free joint");
+      }
+    }
     std::string names;
     for (int b : leaves) names += (names.empty() ? "'" : ", '") + MjBodyName(m, b) + "'";
     IDENT_THROW_UNLESS(leaves.size() == 1, path, ": expected one leaf body "

@@ -1,0 +1,3 @@
+name: two
+mjcf: arm.xml
+tip: lowr
