@@ -12,6 +12,7 @@
 
 #include "ident/dynamics/dynamics.h"
 #include "ident/dynamics/kinematics.h"
+#include "ident/estimation/identification.h"
 #include "ident/logs/measurement_simulation.h"
 #include "ident/model/mjcf_writer.h"
 #include "ident/model/model_file.h"
@@ -325,6 +326,50 @@ TEST(MjcfWriter, IdentifyExportsAnMjcfThatGivesTheTrueTorquesInMujoco) {
   std::printf("identified PUMA as MJCF: worst relative torque error in "
               "MuJoCo %.2e\n", worst);
   EXPECT_LT(worst, 1e-6);
+}
+
+// The same round trip on noisy logs: the exported MJCF's base parameters,
+// which give its torques in MuJoCo (above), err from the truth no more
+// than the identification's sigma says.
+TEST(MjcfWriter, TheExportedEstimateIsWithinTheIdentificationsSigma) {
+  std::mt19937 rng(19);
+  const RobotModel dh = testing::LoadDataset("puma560");
+  const DynamicParameters source_truth = RandomMujocoParameters(dh, &rng);
+  const std::string source = testing::UniqueTempPath("puma_noisy_source.xml");
+  std::ofstream(source) << MjcfWithParameters(dh, source_truth);
+  const RobotModel model = LoadRobotModel(source);
+  const DynamicParameters truth = *model.parameters();
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 20.0, 100.0, 5, 23);
+  const int n = model.num_joints();
+  std::vector<double> per_seed;
+  for (int seed = 1; seed <= 10; ++seed) {
+    SimulationOptions simulation;
+    simulation.seed = seed;
+    MeasurementNoise noise;
+    noise.torque_sigma = Eigen::VectorXd::Constant(n, 0.5);
+    const SimulatedLog sim =
+        SimulateMeasurements(model, truth, trajectory, simulation, noise);
+    IdentificationOptions options;
+    options.method = EstimationMethod::kOls;
+    options.physically_consistent = true;
+    const IdentificationResult result = Identify(model, sim.log, options);
+    ASSERT_TRUE(result.consistent && result.consistent->converged);
+    const std::string exported =
+        testing::UniqueTempPath("puma_noisy_" + std::to_string(seed) + ".xml");
+    std::ofstream(exported)
+        << MjcfWithParameters(model, result.consistent->parameters);
+    const RobotModel back = LoadRobotModel(exported);
+    const Eigen::MatrixXd& K = result.base.K;
+    const Eigen::VectorXd error = K * model.ToVector(*back.parameters()) -
+                                  K * model.ToVector(truth);
+    per_seed.push_back(testing::SeedZSquared(error, result.beta_std));
+  }
+  const testing::MeanZSquared z = testing::TestMeanZSquared(per_seed);
+  std::printf("exported MJCF against the truth: mean z^2 %.3f +- %.3f\n",
+              z.mean, z.standard_error);
+  // The consistency bounds may narrow the errors; they must not widen them.
+  EXPECT_LT(z.t, z.critical);
 }
 
 TEST(MjcfWriter, RefusesWhatMjcfCannotHold) {

@@ -16,6 +16,8 @@ namespace ident {
 namespace {
 
 std::string Num(double x) {
+  // Rounding left in rotations (6e-17 for cos(pi/2)) and -0 read as 0.
+  if (std::abs(x) < 1e-15) x = 0.0;
   std::ostringstream out;
   out.precision(17);
   out << x;
