@@ -7,6 +7,7 @@
 #include "ident/logs/log_reader.h"
 #include "ident/support/internal/atomic_file.h"
 #include "reports/identification_report.h"
+#include "ident/estimation/consistent_fit.h"
 #include "ident/model/mjcf_writer.h"
 #include "reports/model_export.h"
 #include "tasks/internal/identify_setup.h"
@@ -182,8 +183,20 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
                              model.drive());
     }
     if (!export_mjcf.empty()) {
-      exported_mjcf =
-          MjcfWithParameters(model, result.consistent->parameters);
+      // The file keeps the inertials of the bodies merged into a link: the
+      // same estimate, its links split so that the rest is a body too.
+      // Within a thousandth of each base parameter's std: the same estimate.
+      const std::optional<DynamicParameters> split =
+          EquivalentAboveKnownParts(model, result.base,
+                                    result.consistent->parameters,
+                                    MjcfMergedBodies(model),
+                                    1e-3 * result.beta_std);
+      IDENT_THROW_UNLESS(split, export_mjcf, ": expected the estimate to "
+                         "hold the inertials the MJCF keeps for the bodies "
+                         "merged into its links (welded bodies, held "
+                         "branches), got links lighter than them; nothing "
+                         "written");
+      exported_mjcf = MjcfWithParameters(model, *split);
     }
   }
   // The report folder and the exports are committed as one unit.

@@ -157,6 +157,10 @@ TEST(MjcfReader, TheArmsFramesLimitsAndDrivesAreMujocos) {
   // One hull per collision geom: pedestal, shoulder, upper arm, forearm,
   // sensor, wrist mesh and ellipsoid, finger (not the floor or the box).
   EXPECT_EQ(model.collision_hulls().size(), 8u);
+  // Neighbours across the frame between the forearm's two joints.
+  EXPECT_EQ(model.collision_exclude(),
+            (std::vector<std::pair<std::string, std::string>>{
+                {"upper_arm", "forearm"}}));
   EXPECT_TRUE(model.collision_error().empty());
 }
 
@@ -209,8 +213,7 @@ TEST(MjcfWriter, TheEditedArmKeepsItsBodiesAndGivesTheNewTorques) {
   // What the merged bodies (sensor, finger) weigh stays; the chain bodies
   // get new inertials on top.
   DynamicParameters p = RandomMujocoParameters(model, &rng);
-  p.links += model.parameters()->links;
-  p.links.col(2).setZero();  // j3's frame inside the forearm: no mass
+  p.links += model.parameters()->links;  // j3's frame gets a mass too
   p.drive.row(3).setZero();
   const std::string path = testing::UniqueTempPath("arm_edited.xml");
   std::ofstream(path) << MjcfWithParameters(model, p);
@@ -219,6 +222,8 @@ TEST(MjcfWriter, TheEditedArmKeepsItsBodiesAndGivesTheNewTorques) {
   EXPECT_NE(text.find("written by hand"), std::string::npos);
   EXPECT_NE(text.find("class=\"wrist\""), std::string::npos);
   EXPECT_NE(text.find("loose_box"), std::string::npos);
+  // The forearm's two joints in two bodies, j3's frame holding its link.
+  EXPECT_NE(text.find("name=\"forearm_j3\""), std::string::npos);
   Mujoco mujoco(path, model);
   EXPECT_LT(WorstRelativeDifference(model, WithoutCoulomb(p), &mujoco, &rng),
             1e-9);
@@ -370,6 +375,57 @@ TEST(MjcfWriter, TheExportedEstimateIsWithinTheIdentificationsSigma) {
               z.mean, z.standard_error);
   // The consistency bounds may narrow the errors; they must not widen them.
   EXPECT_LT(z.t, z.critical);
+}
+
+// The hand-written arm through identify --export-mjcf on a noisy log: the
+// file MuJoCo loads gives the consistent estimate's torques, keeps the
+// sensor's and the finger's inertials, and splits the forearm's two joints
+// into two bodies. On this log the estimate's forearm is lighter in inertia
+// than the sensor the file keeps on it: the export writes an equivalent
+// estimate (the same base parameters) whose forearm is the sensor plus a
+// body.
+TEST(MjcfWriter, TheArmsExportKeepsItsMergedBodiesAndGivesTheEstimate) {
+  const std::string yaml = testing::DatasetPath("mjcf_arm/model.yaml");
+  const RobotModel model = LoadRobotModel(yaml);
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 10.0, 100.0, 5, 31);
+  MeasurementNoise noise;
+  noise.torque_sigma = Eigen::VectorXd::Constant(model.num_joints(), 0.05);
+  const SimulatedLog sim = SimulateMeasurements(
+      model, *model.parameters(), trajectory, {}, noise);
+  const std::string log = testing::UniqueTempPath("arm_mjcf_log.csv");
+  WriteLogCsv(log, sim.log);
+  const std::string out = testing::UniqueTempPath("arm_mjcf_out");
+  const std::string exported = testing::UniqueTempPath("arm_identified.xml");
+  const testing::ProgramRun run = testing::RunProgram(
+      "identify", log + " --model " + yaml + " -o " + out +
+                      " --export-mjcf " + exported);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json consistent =
+      testing::ReadJson(out + "/report.json")["physically_consistent"];
+  DynamicParameters estimate = model.ZeroParameters();
+  for (int i = 0; i < model.num_joints(); ++i) {
+    for (int k = 0; k < 10; ++k) estimate.links(k, i) = consistent["links"][i][k];
+    for (int k = 0; k < 4; ++k) estimate.drive(k, i) = consistent["drive"][i][k];
+  }
+  const Eigen::Matrix<double, 10, Eigen::Dynamic> merged =
+      MjcfMergedBodies(model);
+  int lighter = 0;
+  for (int i = 0; i < model.num_joints(); ++i) {
+    lighter += !IsPhysicallyValid(estimate.links.col(i) - merged.col(i), 1e-9);
+  }
+  EXPECT_GT(lighter, 0) << "no link needs the split any more: another seed";
+  Mujoco mujoco(exported, model);
+  std::mt19937 rng(37);
+  // The equivalent's base parameters are the estimate's within 1e-3 of
+  // their std (measured here: torques within 1.5e-6 relative).
+  EXPECT_LT(WorstRelativeDifference(model, WithoutCoulomb(estimate), &mujoco,
+                                    &rng),
+            1e-5);
+  const mjModel* m = mujoco.m.get();
+  EXPECT_EQ(m->body_mass[mj_name2id(m, mjOBJ_BODY, "finger")], 0.05);
+  EXPECT_EQ(m->body_mass[mj_name2id(m, mjOBJ_BODY, "sensor")], 0.15);
+  EXPECT_GE(mj_name2id(m, mjOBJ_BODY, "forearm_j3"), 0);
 }
 
 TEST(MjcfWriter, RefusesWhatMjcfCannotHold) {

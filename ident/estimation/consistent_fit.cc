@@ -388,6 +388,49 @@ ConsistentFit FitConsistently(const RobotModel& model,
   return fit;
 }
 
+std::optional<DynamicParameters> EquivalentAboveKnownParts(
+    const RobotModel& model,
+    const BaseParameters& base,
+    const DynamicParameters& parameters,
+    const Eigen::Matrix<double, 10, Eigen::Dynamic>& known,
+    const Eigen::VectorXd& tolerance) {
+  const int n = model.num_joints();
+  DynamicParameters own = parameters;
+  own.links -= known;
+  bool valid = true;
+  for (int i = 0; i < n; ++i) {
+    valid &= IsPhysicallyValid(own.links.col(i), 1e-9) && own.links(0, i) > 0;
+  }
+  if (valid) return parameters;
+  // K (own + known + drive) = beta: the own bodies fitted to
+  // beta - K (known + drive), the drive parameters kept as they are (a
+  // Coulomb term at its bound of 0 stays there).
+  const Eigen::VectorXd beta = base.K * model.ToVector(parameters);
+  DynamicParameters fixed = parameters;
+  fixed.links = known;
+  const Eigen::VectorXd z = beta - base.K * model.ToVector(fixed);
+  RobotDescription links_only = model.description();
+  links_only.drive = DriveModel();
+  const RobotModel bodies(links_only);
+  BaseParameters link_base = base;
+  link_base.K = base.K.leftCols(10 * n);
+  link_base.num_standard_parameters = 10 * n;
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Identity(z.size(), z.size());
+  DynamicParameters start = bodies.ZeroParameters();
+  start.links = own.links;
+  const ConsistentFit fit =
+      FitConsistently(bodies, link_base, R, z, start, std::nullopt, {});
+  // Where the estimate's own bodies lie on the boundary (a link as light
+  // as what the file keeps of it) the fit only approaches it.
+  const Eigen::ArrayXd miss = (fit.beta - z).cwiseAbs().array();
+  if ((miss > tolerance.array().max(1e-9 * beta.norm())).any()) {
+    return std::nullopt;
+  }
+  DynamicParameters out = parameters;
+  out.links = fit.parameters.links + known;
+  return out;
+}
+
 ConsistentBodyFit FitConsistentBody(const Eigen::MatrixXd& R,
                                     const Eigen::VectorXd& z,
                                     const Eigen::Matrix<double, 10, 1>& start) {

@@ -66,6 +66,23 @@ ConsistentFit FitConsistently(const RobotModel& model,
                               const std::optional<DynamicParameters>& nominal,
                               const ConsistentFitOptions& options);
 
+/// An equivalent of `parameters` (the same base parameters, so the same
+/// torques at every state) in which every link i is `known.col(i)` plus a
+/// physically valid body with a positive mass: what a model file that keeps
+/// the inertials of the bodies merged into a link (`known`: a sensor, a
+/// held finger) must write for the link's own body. `parameters` itself
+/// when its links already are; else a consistent fit of its base
+/// parameters with each link's own body parametrised from `known` up.
+/// Empty when there is none: the fit misses a base parameter by more than
+/// its `tolerance` (and 1e-9 of their norm), e.g. a small fraction of its
+/// std, so that the equivalent cannot be told from the estimate.
+std::optional<DynamicParameters> EquivalentAboveKnownParts(
+    const RobotModel& model,
+    const BaseParameters& base,
+    const DynamicParameters& parameters,
+    const Eigen::Matrix<double, 10, Eigen::Dynamic>& known,
+    const Eigen::VectorXd& tolerance);
+
 struct ConsistentBodyFit {
   bool converged = false;
   std::string message;

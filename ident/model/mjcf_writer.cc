@@ -212,6 +212,15 @@ std::string NewMjcf(const RobotModel& model, const DynamicParameters& p) {
 
 // ---- The input MJCF, edited ------------------------------------------
 
+// The chain the model was read with.
+MjcfReadOptions ChainOf(const RobotModel& model) {
+  MjcfReadOptions options;
+  options.root_body = model.root_link();
+  options.tip_body = model.tip_link();
+  for (const auto& [name, q] : model.held_joints()) options.hold[name] = q;
+  return options;
+}
+
 // Elements named `name` under `e`, in document order.
 void Collect(TiXmlElement* e, const char* name,
              std::vector<TiXmlElement*>* found) {
@@ -230,6 +239,63 @@ bool HasAssetFile(TiXmlElement* e) {
   return false;
 }
 
+// Body `b` with k joints as k nested bodies, one joint each: the outer
+// ones at the frames between the joints, holding the identified links
+// (`links`, k - 1 columns) that one body's one inertial cannot; the last is
+// the body itself, at the frame of its last joint.
+void SplitBody(const mjModel& m, int b, TiXmlElement* body,
+               const Eigen::Matrix<double, 10, Eigen::Dynamic>& links,
+               const std::string& path,
+               std::vector<Joint>::const_iterator joint) {
+  static const char* kPlacement[] = {"pos",   "quat",   "euler",
+                                     "axisangle", "xyaxes", "zaxes"};
+  const int k = static_cast<int>(links.cols()) + 1;
+  TiXmlElement inner = *body;
+  std::vector<const TiXmlElement*> joints;
+  for (const TiXmlElement* c = body->FirstChildElement(); c != nullptr;
+       c = c->NextSiblingElement()) {
+    if (c->ValueStr() == "joint") joints.push_back(c);
+  }
+  IDENT_DEMAND(static_cast<int>(joints.size()) == k);
+  for (int t = 0; t < k - 1; ++t) {
+    inner.RemoveChild(inner.FirstChildElement("joint"));
+  }
+  for (const char* key : kPlacement) inner.RemoveAttribute(key);
+  const std::string name = internal::MjBodyName(m, b);
+  for (int t = k - 2; t >= 0; --t) {
+    TiXmlElement outer("body");
+    std::string outer_name = name + "_" + joint[t].name;
+    while (mj_name2id(&m, mjOBJ_BODY, outer_name.c_str()) >= 0) {
+      outer_name += "_";
+    }
+    outer.SetAttribute("name", outer_name);
+    if (t == 0) {
+      for (const char* key : kPlacement) {
+        if (const char* value = body->Attribute(key)) {
+          outer.SetAttribute(key, value);
+        }
+      }
+    }
+    if (const char* value = body->Attribute("childclass")) {
+      outer.SetAttribute("childclass", value);
+    }
+    outer.InsertEndChild(*joints[t]);
+    const Eigen::Matrix<double, 10, 1> link = links.col(t);
+    if (link.norm() > 0) {
+      TiXmlElement inertial("inertial");
+      SetInertialAttributes(
+          InertialOf(link, path + ": joint '" + joint[t].name +
+                               "' (the frame between two joints of body '" +
+                               name + "')"),
+          &inertial);
+      outer.InsertEndChild(inertial);
+    }
+    outer.InsertEndChild(inner);
+    inner = outer;
+  }
+  body->Parent()->ReplaceChild(body, inner);
+}
+
 void CheckNoInclude(const std::string& path, TiXmlElement* root) {
   std::vector<TiXmlElement*> includes;
   Collect(root, "include", &includes);
@@ -244,11 +310,7 @@ void CheckNoInclude(const std::string& path, TiXmlElement* root) {
 std::string EditedMjcf(const RobotModel& model, const DynamicParameters& p) {
   namespace fs = std::filesystem;
   const std::string& path = model.mjcf();
-  MjcfReadOptions options;
-  options.root_body = model.root_link();
-  options.tip_body = model.tip_link();
-  for (const auto& [name, q] : model.held_joints()) options.hold[name] = q;
-  const internal::MjcfChain chain = internal::ReadMjcfChain(path, options);
+  const internal::MjcfChain chain = internal::ReadMjcfChain(path, ChainOf(model));
   const mjModel& m = *chain.model;
   const int n = model.num_joints();
   IDENT_DEMAND(static_cast<int>(chain.joint_ids.size()) == n);
@@ -317,15 +379,7 @@ std::string EditedMjcf(const RobotModel& model, const DynamicParameters& p) {
   for (int i = 0; i < n; ++i) {
     const int b = chain.link_bodies[i];
     const std::string joint = model.joint(i).name;
-    if (b < 0) {
-      // A frame between two joints of one body: MJCF gives it no mass.
-      IDENT_THROW_UNLESS(
-          p.links.col(i).norm() <= 1e-9 * std::max(1.0, p.links.norm()), path,
-          ": joint '", joint, "': expected no mass on the frame between two "
-          "joints of one body (MJCF holds one inertial per body), got mass ",
-          p.links(0, i));
-      continue;
-    }
+    if (b < 0) continue;  // a frame between two joints: SplitBody
     set_inertial(b, InertialOf(p.links.col(i) - merged.col(i),
                                path + ": body '" + internal::MjBodyName(m, b) +
                                    "' (the identified link less the bodies "
@@ -355,6 +409,19 @@ std::string EditedMjcf(const RobotModel& model, const DynamicParameters& p) {
     if (drive.rotor_inertia) j->SetAttribute("armature", Num(p.drive(0, i)));
     if (drive.viscous) j->SetAttribute("damping", Num(p.drive(1, i)));
     if (drive.coulomb) j->SetAttribute("frictionloss", Num(p.drive(2, i)));
+  }
+  // Last, as it replaces elements: bodies with several joints split.
+  for (int i = 0; i < n;) {
+    if (chain.link_bodies[i] >= 0) {
+      ++i;
+      continue;
+    }
+    const int b = m.jnt_bodyid[chain.joint_ids[i]];
+    int count = 1;
+    while (chain.link_bodies[i + count - 1] < 0) ++count;
+    SplitBody(m, b, bodies[b], p.links.middleCols(i, count - 1), path,
+              model.joints().begin() + i);
+    i += count;
   }
   // Asset files found from the input's folder wherever the output goes.
   if (HasAssetFile(root)) {
@@ -396,6 +463,17 @@ std::string EditedMjcf(const RobotModel& model, const DynamicParameters& p) {
 }
 
 }  // namespace
+
+Eigen::Matrix<double, 10, Eigen::Dynamic> MjcfMergedBodies(
+    const RobotModel& model) {
+  if (model.mjcf().empty()) {
+    return Eigen::Matrix<double, 10, Eigen::Dynamic>::Zero(
+        10, model.num_joints());
+  }
+  const internal::MjcfChain chain =
+      internal::ReadMjcfChain(model.mjcf(), ChainOf(model));
+  return chain.description.parameters->links - chain.own;
+}
 
 void CheckMjcfExport(const RobotModel& model) {
   CheckTransmission(model);

@@ -428,12 +428,25 @@ MjcfChain ReadMjcfChain(const std::string& path,
       frame = b;
       own.back() = BodyInertiaIn(m, b, Eigen::Isometry3d::Identity());
     }
+    if (count > 1) {
+      // The link before this body's joints and the body are neighbours,
+      // as in MuJoCo, across the massless frames between its joints.
+      const size_t before = links.size() - count;
+      d.collision_exclude.emplace_back(d.body_links[before].front(),
+                                       MjBodyName(m, b));
+    }
     merge(merge, b, next, static_cast<int>(links.size()), frame);
   }
   IDENT_THROW_UNLESS(!d.joints.empty(), path, ": chain '", d.root_link,
                      "' to '", d.tip_link,
                      "': expected at least one moving joint, got none");
   d.tool = world(frame).inverse() * world(tip);
+  // The file's own <contact><exclude>: bodies MuJoCo never lets touch.
+  for (int e = 0; e < m.nexclude; ++e) {
+    const int signature = m.exclude_signature[e];
+    d.collision_exclude.emplace_back(MjBodyName(m, (signature >> 16) - 1),
+                                     MjBodyName(m, (signature & 0xFFFF) - 1));
+  }
   for (int b = 0; b < m.nbody; ++b) {
     if (!on_chain[b] && !in_branch[b] && b != 0) {
       d.links_outside.push_back(MjBodyName(m, b));
