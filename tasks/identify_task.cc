@@ -177,27 +177,29 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
       exported = ModelYamlWithParameters(setup.model_path,
                                          result.consistent->parameters);
     }
+    // The model file keeps the inertials of bodies merged into a link (an
+    // MJCF's welded bodies, held branches): the same estimate, within a
+    // thousandth of each base parameter's std, with links that are those
+    // bodies plus a body of their own.
+    std::optional<DynamicParameters> split;
+    if (!export_urdf.empty() || !export_mjcf.empty()) {
+      split = EquivalentAboveKnownParts(model, result.base,
+                                        result.consistent->parameters,
+                                        model.kept_in_file(),
+                                        1e-3 * result.beta_std);
+      IDENT_THROW_UNLESS(split, !export_mjcf.empty() ? export_mjcf : export_urdf,
+                         ": expected the estimate to hold the inertials the "
+                         "model file keeps for the bodies merged into its "
+                         "links (held branches, an MJCF's welded bodies), got "
+                         "links lighter than them; nothing written");
+    }
     if (!export_urdf.empty()) {
+      DynamicParameters own = *split;
+      own.links -= model.kept_in_file();  // the held branches keep theirs
       exported_urdf =
-          UrdfWithParameters(setup.model_path, result.consistent->parameters,
-                             model.drive());
+          UrdfWithParameters(setup.model_path, own, model.drive());
     }
-    if (!export_mjcf.empty()) {
-      // The file keeps the inertials of the bodies merged into a link: the
-      // same estimate, its links split so that the rest is a body too.
-      // Within a thousandth of each base parameter's std: the same estimate.
-      const std::optional<DynamicParameters> split =
-          EquivalentAboveKnownParts(model, result.base,
-                                    result.consistent->parameters,
-                                    MjcfMergedBodies(model),
-                                    1e-3 * result.beta_std);
-      IDENT_THROW_UNLESS(split, export_mjcf, ": expected the estimate to "
-                         "hold the inertials the MJCF keeps for the bodies "
-                         "merged into its links (welded bodies, held "
-                         "branches), got links lighter than them; nothing "
-                         "written");
-      exported_mjcf = MjcfWithParameters(model, *split);
-    }
+    if (!export_mjcf.empty()) exported_mjcf = MjcfWithParameters(model, *split);
   }
   // The report folder and the exports are committed as one unit.
   std::optional<AtomicFileWriter> model_file, urdf_file, mjcf_file;

@@ -409,7 +409,7 @@ TEST(MjcfWriter, TheArmsExportKeepsItsMergedBodiesAndGivesTheEstimate) {
     for (int k = 0; k < 4; ++k) estimate.drive(k, i) = consistent["drive"][i][k];
   }
   const Eigen::Matrix<double, 10, Eigen::Dynamic> merged =
-      MjcfMergedBodies(model);
+      model.kept_in_file();
   int lighter = 0;
   for (int i = 0; i < model.num_joints(); ++i) {
     lighter += !IsPhysicallyValid(estimate.links.col(i) - merged.col(i), 1e-9);

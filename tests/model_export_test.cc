@@ -174,5 +174,56 @@ TEST(ModelExport, IdentifyWritesAUrdfOfTheConsistentEstimate) {
   }
 }
 
+// A held finger keeps its inertial in the exported URDF: the hand gets the
+// estimate less the finger (an equivalent estimate where it is lighter),
+// and the file read back gives the estimate's torques.
+TEST(ModelExport, IdentifyKeepsAHeldFingerInTheUrdf) {
+  std::string text = kUrdf;
+  text.replace(text.find("</robot>"), 0,
+               R"(<link name="finger"><inertial><origin xyz="0 0.02 0"/><mass value="0.3"/>
+    <inertia ixx="0.0004" ixy="0" ixz="0" iyy="0.0002" iyz="0" izz="0.0004"/></inertial></link>
+  <joint name="slide" type="prismatic"><parent link="c"/><child link="finger"/>
+    <origin xyz="0.15 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="0" upper="0.04" effort="5" velocity="0.1"/></joint>
+)");
+  const std::string urdf = testing::UniqueTempPath("finger.urdf");
+  std::ofstream(urdf) << text;
+  const std::string yaml = testing::UniqueTempPath("finger.yaml");
+  std::ofstream(yaml) << "name: finger\nurdf: " << urdf
+                      << "\ntip: flange\ngravity: [0, 0, -9.81]\n";
+  const RobotModel model = LoadRobotModel(yaml);
+  EXPECT_DOUBLE_EQ(model.kept_in_file()(0, 1), 0.3);  // on link c
+  std::mt19937 rng(41);
+  DynamicParameters truth = testing::RandomParameters(model, &rng);
+  truth.links += model.kept_in_file();  // the hand carries the finger
+  truth.drive.setZero();
+  const JointLog trajectory =
+      testing::FourierTrajectory(model, 20.0, 100.0, 5, 43);
+  const SimulatedLog sim =
+      SimulateMeasurements(model, truth, trajectory, {}, {});
+  const std::string log = testing::UniqueTempPath("finger_log.csv");
+  WriteLogCsv(log, sim.log);
+  const std::string out = testing::UniqueTempPath("finger_out");
+  const std::string exported = testing::UniqueTempPath("finger_identified.urdf");
+  const testing::ProgramRun run = testing::RunProgram(
+      "identify", log + " --model " + yaml + " --method ols -o " + out +
+                      " --export-urdf " + exported);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(testing::FileContents(exported).find("<mass value=\"0.3\""),
+            std::string::npos);  // the finger as it was
+  ModelLoadOptions chain;
+  chain.tip_link = "flange";
+  const RobotModel back = LoadRobotModel(exported, chain);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q, qd, qdd;
+    testing::RandomState(model, &rng, &q, &qd, &qdd);
+    // The consistent fit stops at a relative error of 4.6e-7 on this
+    // noise-free log (a thin random link near the consistency bound).
+    EXPECT_TRUE(testing::MatricesNear(
+        InverseDynamics(back, *back.parameters(), q, qd, qdd),
+        InverseDynamics(model, truth, q, qd, qdd), 1e-5));
+  }
+}
+
 }  // namespace
 }  // namespace ident

@@ -464,17 +464,6 @@ std::string EditedMjcf(const RobotModel& model, const DynamicParameters& p) {
 
 }  // namespace
 
-Eigen::Matrix<double, 10, Eigen::Dynamic> MjcfMergedBodies(
-    const RobotModel& model) {
-  if (model.mjcf().empty()) {
-    return Eigen::Matrix<double, 10, Eigen::Dynamic>::Zero(
-        10, model.num_joints());
-  }
-  const internal::MjcfChain chain =
-      internal::ReadMjcfChain(model.mjcf(), ChainOf(model));
-  return chain.description.parameters->links - chain.own;
-}
-
 void CheckMjcfExport(const RobotModel& model) {
   CheckTransmission(model);
   if (model.mjcf().empty()) return;

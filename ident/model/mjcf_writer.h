@@ -28,13 +28,6 @@ namespace ident {
 std::string MjcfWithParameters(const RobotModel& model,
                                const DynamicParameters& parameters);
 
-/// Per link, the parameters of the bodies an MJCF model merged into it
-/// (welded bodies, held branches), which MjcfWithParameters leaves as the
-/// file gives them: zero for a model not read from an MJCF.
-/// @throws InputError as ReadMjcf.
-Eigen::Matrix<double, 10, Eigen::Dynamic> MjcfMergedBodies(
-    const RobotModel& model);
-
 /// What MjcfWithParameters can refuse before any parameters exist (a
 /// coupled transmission, an MJCF with <include>), so that a fit is not run
 /// for an export that cannot be written.

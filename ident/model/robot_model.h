@@ -131,6 +131,11 @@ struct RobotDescription {
   /// logs that record currents.
   std::vector<double> torque_constants;
   std::optional<DynamicParameters> parameters;
+  /// Per link (10 x n; empty: none), the part of its nominal parameters
+  /// that belongs to bodies a model file keeps as they are when the model
+  /// is exported into it: a URDF's held branches (fingers), an MJCF's
+  /// merged bodies (welded ones too). An export writes the rest.
+  Eigen::Matrix<double, 10, Eigen::Dynamic> kept_in_file;
 };
 
 /// X_{i-1,i}(q) written as E = E0 + cos(q') Ec + sin(q') Es and
@@ -158,6 +163,11 @@ class RobotModel {
   const std::string& tip_link() const { return d_.tip_link; }
   const std::string& urdf() const { return d_.urdf; }
   const std::string& mjcf() const { return d_.mjcf; }
+  /// RobotDescription::kept_in_file, zero (10 x n) when it was empty.
+  Eigen::Matrix<double, 10, Eigen::Dynamic> kept_in_file() const {
+    if (d_.kept_in_file.cols() == num_joints()) return d_.kept_in_file;
+    return Eigen::Matrix<double, 10, Eigen::Dynamic>::Zero(10, num_joints());
+  }
   const std::vector<std::pair<std::string, double>>& held_joints() const {
     return d_.held_joints;
   }

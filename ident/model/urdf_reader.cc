@@ -257,8 +257,16 @@ void MergeSubtree(const urdf::Link& link,
                   const UrdfReadOptions& options,
                   Eigen::Matrix<double, 10, 1>* acc,
                   int body,
-                  RobotDescription* d) {
-  if (acc != nullptr) *acc += InertialInFrame(link, X_F_link, path);
+                  RobotDescription* d,
+                  Eigen::Matrix<double, 10, 1>* held = nullptr,
+                  bool in_held_branch = false) {
+  if (acc != nullptr) {
+    const Eigen::Matrix<double, 10, 1> inertia =
+        InertialInFrame(link, X_F_link, path);
+    *acc += inertia;
+    // A held branch keeps its inertials when the URDF is exported into.
+    if (in_held_branch && held != nullptr) *held += inertia;
+  }
   if (static_cast<int>(d->body_links.size()) <= body) {
     d->body_links.resize(body + 1);
   }
@@ -269,13 +277,14 @@ void MergeSubtree(const urdf::Link& link,
     if (child_link->name == skip) continue;
     Eigen::Isometry3d X_child =
         ToIsometry(j->parent_to_joint_origin_transform);
-    if (j->type != urdf::Joint::FIXED) {
+    const bool moving = j->type != urdf::Joint::FIXED;
+    if (moving) {
       const double q = HeldPosition(*j, options, path);
       d->held_joints.emplace_back(j->name, q);
       X_child = HeldPlacement(*j, q);
     }
     MergeSubtree(*child_link, X_F_link * X_child, "", path, options, acc,
-                 body, d);
+                 body, d, held, in_held_branch || moving);
   }
 }
 
@@ -293,7 +302,7 @@ RobotDescription ReadUrdf(const std::string& path,
   const std::string tip = chain.empty() ? root : chain.back()->child_link_name;
   RobotDescription d;
   d.name = urdf->getName();
-  std::vector<Eigen::Matrix<double, 10, 1>> links;
+  std::vector<Eigen::Matrix<double, 10, 1>> links, held;
   std::vector<Eigen::Vector2d> friction;  // damping, friction per joint
   // Placement accumulated since the last moving link (or the base).
   Eigen::Isometry3d X_acc = Eigen::Isometry3d::Identity();
@@ -313,7 +322,8 @@ RobotDescription ReadUrdf(const std::string& path,
       X_acc = X_acc * origin;
       MergeSubtree(*child, X_acc, next, path, options,
                    links.empty() ? nullptr : &links.back(),
-                   static_cast<int>(links.size()), &d);
+                   static_cast<int>(links.size()), &d,
+                   held.empty() ? nullptr : &held.back());
       continue;
     }
     IDENT_THROW_UNLESS(uj.type == urdf::Joint::REVOLUTE ||
@@ -355,8 +365,9 @@ RobotDescription ReadUrdf(const std::string& path,
     d.joints.push_back(j);
     X_acc = Eigen::Isometry3d::Identity();
     links.push_back(Eigen::Matrix<double, 10, 1>::Zero());
+    held.push_back(Eigen::Matrix<double, 10, 1>::Zero());
     MergeSubtree(*child, X_acc, next, path, options, &links.back(),
-                 static_cast<int>(links.size()), &d);
+                 static_cast<int>(links.size()), &d, &held.back());
   }
   IDENT_THROW_UNLESS(!d.joints.empty(),
                      path,
@@ -396,7 +407,11 @@ RobotDescription ReadUrdf(const std::string& path,
 
   DynamicParameters p;
   p.links.resize(10, static_cast<Eigen::Index>(links.size()));
-  for (size_t i = 0; i < links.size(); ++i) p.links.col(i) = links[i];
+  d.kept_in_file.resize(10, p.links.cols());
+  for (size_t i = 0; i < links.size(); ++i) {
+    p.links.col(i) = links[i];
+    d.kept_in_file.col(i) = held[i];
+  }
   // URDF's damping and friction: the drive's viscous and Coulomb terms.
   p.drive.setZero(4, p.links.cols());
   for (size_t i = 0; i < friction.size(); ++i) {

@@ -12,7 +12,9 @@ namespace ident {
 /// joint gets the inertial of `links` (column i, in that link's frame, as
 /// ReadUrdf returns them), and the links merged into it (fixed children and
 /// fixed chain links up to the next moving joint) lose theirs, so that the
-/// file read back gives `links`. Everything else is as urdfdom writes it.
+/// file read back gives `links`, plus the held branches off the chain
+/// (fingers), which keep theirs (RobotDescription::kept_in_file).
+/// Everything else is as urdfdom writes it.
 /// @throws InputError as ReadUrdf, or for a column count that differs from
 /// the moving joints or a link that is not physically valid.
 std::string UrdfWithInertials(

@@ -465,6 +465,7 @@ MjcfChain ReadMjcfChain(const std::string& path,
     chain.own.col(i) = own[i];
   }
   d.parameters = p;
+  d.kept_in_file = p.links - chain.own;
   chain.root_body = root;
   chain.tip_body = tip;
   return chain;
