@@ -97,6 +97,20 @@ int main(int argc, char** argv) {
                  design.torque_margin,
                  "keep |tau| <= tau_max / F under the nominal parameters "
                  "(F >= 1 leaves room for their uncertainty)");
+  app.add_option("--export",
+                 task.exports,
+                 "also write the trajectory for a controller beside the CSV: "
+                 "ros2 (TRAJ.ros2.yaml, a FollowJointTrajectory goal for ros2 "
+                 "action send_goal), urscript (TRAJ.script: movej to the "
+                 "start, servoj at --rate); csv is the CSV itself "
+                 "(repeatable)")
+      ->check(CLI::IsMember({"csv", "ros2", "urscript"}));
+  app.add_option("--lookahead-time",
+                 task.lookahead_time,
+                 "urscript: servoj's lookahead_time [s]")
+      ->check(CLI::Range(0.03, 0.2));
+  app.add_option("--servo-gain", task.servo_gain, "urscript: servoj's gain")
+      ->check(CLI::Range(100.0, 2000.0));
   app.add_flag("--html",
                task.html,
                "also write TRAJ.html beside the CSV: a page to look at the "
@@ -134,9 +148,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     const std::vector<std::string>& w = result.written;
-    std::cerr << "excite: wrote " << w[0] << (w.size() > 2 ? ", " : " and ")
-              << w[1] << (w.size() > 2 ? " and " + w[2] : std::string())
-              << " (margins " << result.margins << ")\n";
+    std::cerr << "excite: wrote ";
+    for (size_t k = 0; k < w.size(); ++k) {
+      std::cerr << (k == 0 ? "" : k + 1 == w.size() ? " and " : ", ") << w[k];
+    }
+    std::cerr << " (margins " << result.margins << ")\n";
     return 0;
   });
 }

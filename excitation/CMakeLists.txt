@@ -1,6 +1,7 @@
 add_library(excitation
   coefficients_file.cc
   constraints_alone.cc
+  controller_export.cc
   excitation_design.cc
   fourier_trajectory.cc
   rest_to_rest_move.cc

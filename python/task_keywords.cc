@@ -117,6 +117,9 @@ const KeywordTable<ExciteTaskOptions>& ExciteKeywords() {
       {"link_distance", Keyword(IDENT_EX(link_distance))},
       {"torque_margin", Keyword(IDENT_EX(design.torque_margin))},
       {"html", Keyword(IDENT_EX(html))},
+      {"export", Keyword(IDENT_EX(exports))},
+      {"lookahead_time", Keyword(IDENT_EX(lookahead_time))},
+      {"servo_gain", Keyword(IDENT_EX(servo_gain))},
       {"ignore_torque_limits", Keyword(IDENT_EX(ignore_torque_limits))},
   };
   return keywords;

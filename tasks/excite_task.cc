@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <set>
 
 #include "excitation/constraints_alone.h"
+#include "excitation/controller_export.h"
 #include "excitation/coefficients_file.h"
 #include "excitation/self_collision.h"
 #include "ident/estimation/base_parameters.h"
@@ -346,6 +348,18 @@ ExciteTaskResult Run(const ExciteTaskOptions& options,
       unscaled, options.velocity_scale, options.acceleration_scale);
   if (!options.evaluate.empty()) return Evaluate(options, model);
   RequireAccelerationLimits(model, options.model);
+  UrScriptOptions servo;
+  servo.lookahead_time = options.lookahead_time;
+  servo.gain = options.servo_gain;
+  for (const std::string& format : options.exports) {
+    IDENT_THROW_UNLESS(format == "csv" || format == "ros2" ||
+                           format == "urscript",
+                       "--export: expected csv, ros2 or urscript, got '",
+                       format, "'");
+    if (format == "urscript") {
+      CheckUrScriptExport(model.num_joints(), options.rate, servo);
+    }
+  }
   const BaseParameters base = ComputeBaseParameters(model);
   const ExcitationRequest request = Request(options, model, progress);
   const std::string& output = options.output;
@@ -387,9 +401,28 @@ ExciteTaskResult Run(const ExciteTaskOptions& options,
                      output,
                      ": expected a CSV path (the preview goes beside it as "
                      ".html), got a .html path");
+  // Controller files beside the CSV, from the same samples.
+  std::vector<std::pair<std::string, std::string>> exported;
+  for (const std::string& format : options.exports) {
+    if (format == "csv") continue;  // the CSV itself
+    const std::string path =
+        JsonPathOf(output, format == "ros2" ? ".ros2.yaml" : ".script");
+    if (std::any_of(exported.begin(), exported.end(),
+                    [&](const auto& e) { return e.first == path; })) {
+      continue;  // named twice
+    }
+    std::vector<std::string> names;
+    for (const Joint& j : model.joints()) names.push_back(j.name);
+    exported.emplace_back(
+        path, format == "ros2"
+                  ? FollowJointTrajectoryGoalYaml(names, run.samples,
+                                                  options.rate)
+                  : UrScriptProgram(run.samples, options.rate, servo));
+  }
   for (const std::string& out : {output, json_path, html_path}) {
     if (!out.empty()) CheckNotAnInput(out, {options.model});
   }
+  for (const auto& e : exported) CheckNotAnInput(e.first, {options.model});
   AtomicFileWriter json_file(json_path);
   json_file.stream() << run.json.dump(2) << "\n";
   AtomicFileWriter csv_file(output);
@@ -402,9 +435,16 @@ ExciteTaskResult Run(const ExciteTaskOptions& options,
         model, request.design, run.samples, run.json);
     files.push_back(&*html_file);
   }
+  std::vector<std::unique_ptr<AtomicFileWriter>> export_files;
+  for (const auto& [path, text] : exported) {
+    export_files.push_back(std::make_unique<AtomicFileWriter>(path));
+    export_files.back()->stream() << text;
+    files.push_back(export_files.back().get());
+  }
   CommitTogether(files);
   result.written = {output, json_path};
   if (options.html) result.written.push_back(html_path);
+  for (const auto& e : exported) result.written.push_back(e.first);
   return result;
 }
 

@@ -46,6 +46,12 @@ struct ExciteTaskOptions {
   bool no_floor = false;
   double link_distance = 0.0;
   bool html = false;
+  /// Files for a controller beside the CSV (--export, repeatable): "ros2"
+  /// (TRAJ.ros2.yaml, a FollowJointTrajectory goal), "urscript"
+  /// (TRAJ.script); "csv" is the CSV itself, always written at --rate.
+  std::vector<std::string> exports;
+  double lookahead_time = 0.1;  // servoj's, for urscript [s]
+  double servo_gain = 300.0;    // servoj's, for urscript
   bool ignore_torque_limits = false;
   /// MoveIt's scaling factors [kSmallestLimitScale, 1] on every joint's
   /// velocity and acceleration limits.
