@@ -68,6 +68,12 @@ find_package(Qhull REQUIRED)
 # meshes, inertias from geoms mean what they mean in MuJoCo), and the
 # MJCF the toolkit writes is checked against MuJoCo's dynamics in tests.
 find_package(mujoco 2.2 REQUIRED)
+# ROS 2 bags: rosbag2's SQLite 3 storage (libsqlite3-dev), and MCAP files,
+# whose chunks rosbag2 compresses with zstd or lz4 (libzstd-dev,
+# liblz4-dev: the LZ4 frame format).
+find_package(SQLite3 REQUIRED)
+find_library(IDENT_ZSTD_LIBRARY zstd REQUIRED)
+find_library(IDENT_LZ4_LIBRARY lz4 REQUIRED)
 # Streaming identification parses the next block on another thread.
 find_package(Threads REQUIRED)
 # Ceres: excitation design, robust and physically consistent fits (in few

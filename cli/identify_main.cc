@@ -19,10 +19,15 @@ int main(int argc, char** argv) {
   bool json = false;
   app.add_option("log",
                  task.logs,
-                 "log CSV(s): several logs (experiments) are prepared each "
-                 "on its own and identified together")
+                 "log CSV(s) or ROS 2 bags (a bag folder, .db3 or .mcap): "
+                 "several logs (experiments) are prepared each on its own "
+                 "and identified together")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingPath);
+  app.add_option("--topic",
+                 format.topic,
+                 "for a ROS 2 bag: the sensor_msgs/msg/JointState topic "
+                 "(default: the bag's one topic of that type)");
   app.add_option("--model", task.model, "model YAML or URDF")
       ->check(CLI::ExistingFile);
   app.add_option("-o,--output",

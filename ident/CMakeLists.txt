@@ -44,6 +44,11 @@ add_library(ident
   logs/log_resampling.cc
   logs/measurement_simulation.cc
   logs/signal_processing.cc
+  logs/ros2_bag.cc
+  logs/joint_state_log.cc
+  logs/internal/cdr_joint_state.cc
+  logs/internal/mcap_file.cc
+  logs/internal/sqlite_bag_file.cc
   logs/internal/computed_signal_filter.cc
   logs/internal/line_reader.cc
   logs/internal/log_cells.cc
@@ -74,6 +79,6 @@ target_include_directories(ident SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS}
 target_link_libraries(ident
   PUBLIC Eigen3::Eigen
   PRIVATE Threads::Threads Ceres::ceres yaml-cpp ${urdfdom_LIBRARIES} ${IDENT_CONSOLE_BRIDGE_LIBRARY}
-          ${IDENT_TINYXML_LIBRARY} assimp::assimp Qhull::qhull_r mujoco::mujoco
+          ${IDENT_TINYXML_LIBRARY} assimp::assimp Qhull::qhull_r mujoco::mujoco SQLite::SQLite3 ${IDENT_ZSTD_LIBRARY} ${IDENT_LZ4_LIBRARY}
           ${IDENT_SPQR_LIBRARY} ${IDENT_CHOLMOD_LIBRARY}
           ${IDENT_SUITESPARSECONFIG_LIBRARY})

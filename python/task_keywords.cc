@@ -39,6 +39,7 @@ const KeywordTable<IdentifyTaskOptions>& IdentifyKeywords() {
                          Bound::kAtLeastZero)},
       {"min_speed", Keyword(IDENT_ID(estimation.preparation.min_speed),
                             Bound::kAtLeastZero)},
+      {"topic", Keyword(IDENT_ID(format.topic))},
       {"sample_period",
        Keyword(IDENT_ID(format.sample_period), Bound::kAboveZero)},
       {"torque_cutoff",

@@ -13,7 +13,7 @@ shift || true
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(model_yaml urdf log_csv trajectory_csv coefficients_json log_format
-    payload_yaml srdf mesh)
+    payload_yaml srdf mesh ros2_bag_mcap ros2_bag_sqlite joint_state_cdr)
 fi
 "$root/scripts/install_deps.sh"
 if ! command -v clang++ >/dev/null ||

@@ -10,6 +10,8 @@ packages=(
   libassimp-dev  # collision meshes in every format description packages use (STL, OBJ, DAE)
   libqhull-dev   # their convex hulls, which the capsules are fitted to
   libmujoco-dev  # MJCF models read through MuJoCo's compiler; its dynamics check ours
+  libsqlite3-dev # ROS 2 bags in rosbag2's SQLite storage (.db3)
+  libzstd-dev liblz4-dev  # the compressed chunks of ROS 2 bags in MCAP
   python3-dev pybind11-dev python3-numpy python3-pytest
   chromium  # the excitation preview test renders its page headless
 )

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "ident/logs/log_reader.h"
+#include "ident/logs/ros2_bag.h"
 #include "ident/support/internal/atomic_file.h"
 #include "reports/identification_report.h"
 #include "ident/estimation/consistent_fit.h"
@@ -101,6 +102,7 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
       CanStream(estimation) && !options.Given("--max-gap") &&
       options.array_logs.empty() && [&] {
         for (const std::string& path : options.logs) {
+          if (IsRos2Bag(path)) return false;  // read whole, then prepared
           const LogReader header(path, model, format);
           if (!header.has_velocity() || !header.has_acceleration()) {
             return false;
@@ -133,7 +135,9 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
           given != options.array_logs.end()) {
         logs.push_back(given->second);
       } else {
-        const bool big = fs::file_size(path) > (32u << 20);
+        std::error_code error;
+        const bool big = fs::is_regular_file(path, error) &&
+                         fs::file_size(path) > (32u << 20);
         if (big) say("reading " + path);
         large |= big;
         logs.push_back(ReadJointLog(path, model, format));

@@ -1,11 +1,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(test_support STATIC test_support.cc)
-target_link_libraries(test_support PUBLIC ident GTest::gmock nlohmann_json::nlohmann_json)
+add_library(test_support STATIC test_support.cc bag_writer.cc)
+target_link_libraries(test_support PUBLIC ident GTest::gmock nlohmann_json::nlohmann_json
+                      PRIVATE SQLite::SQLite3 ${IDENT_ZSTD_LIBRARY} ${IDENT_LZ4_LIBRARY})
 target_compile_definitions(test_support PUBLIC
   IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
   IDENT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  IDENT_SHARED_BAGS_DIR="${PROJECT_SOURCE_DIR}/../shared/ros2bags/rosbag2"
   IDENT_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 # Every test unit parses the same third-party headers, about 6 s of its
@@ -90,6 +92,8 @@ ident_test(nonlinear_friction Ceres::ceres)
 ident_test(model_export reports)
 ident_test(mjcf mujoco::mujoco)
 ident_test(controller_export yaml-cpp)
+ident_test(ros2_bag yaml-cpp)
+add_dependencies(ros2_bag_test identify)
 add_dependencies(controller_export_test excite)
 add_dependencies(mjcf_test identify)
 add_dependencies(model_export_test identify)
@@ -135,7 +139,8 @@ add_test(NAME Layers.CheckRefusesEveryWrongInclude
 # runs in every build; an input that crashes or throws anything but an
 # InputError fails it.
 foreach(target model_yaml urdf log_csv trajectory_csv coefficients_json
-        log_format payload_yaml srdf mesh)
+        log_format payload_yaml srdf mesh ros2_bag_mcap ros2_bag_sqlite
+        joint_state_cdr)
   add_executable(${target}_replay fuzz/${target}_fuzzer.cc fuzz/replay_main.cc)
   target_include_directories(${target}_replay PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(${target}_replay PRIVATE ${IDENT_WARNINGS})

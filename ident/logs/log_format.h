@@ -16,6 +16,9 @@ namespace ident {
 /// A name "#k" is the 0-based column k, for files without a header row.
 /// An empty pattern means the log has no such columns.
 struct LogFormat {
+  /// For a ROS 2 bag: the sensor_msgs/msg/JointState topic (empty: the
+  /// bag's one topic of that type).
+  std::string topic;
   /// Time column [s after scaling]; when the file has none, sample_period
   /// must be set. Integer time stamps (nanoseconds since an epoch) are read
   /// exactly and counted from the first row.

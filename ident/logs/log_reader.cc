@@ -6,6 +6,8 @@
 #include <new>
 
 #include "ident/logs/internal/log_file.h"
+#include "ident/logs/joint_state_log.h"
+#include "ident/logs/ros2_bag.h"
 #include "ident/support/error.h"
 #include "ident/support/internal/all_finite.h"
 #include "ident/support/internal/huge_pages.h"
@@ -368,6 +370,7 @@ JointLog LogReader::ReadAll(Eigen::Index capacity) {
 JointLog ReadJointLog(const std::string& path,
                       const RobotModel& model,
                       const LogFormat& format) {
+  if (IsRos2Bag(path)) return ReadRos2BagLog(path, model, format.topic);
   LogReader reader(path, model, format);
   JointLog all = reader.ReadAll();
   IDENT_THROW_UNLESS(all.num_samples() > 0,

@@ -102,7 +102,8 @@ class LogReader {
   Eigen::Index samples_read_ = 0;
 };
 
-/// Reads a whole log.
+/// Reads a whole log: a CSV, or a ROS 2 bag (IsRos2Bag: its JointState
+/// topic, format.topic, through ReadRos2BagLog).
 JointLog ReadJointLog(const std::string& path,
                       const RobotModel& model,
                       const LogFormat& format = {});

@@ -73,6 +73,12 @@ void ResolveFormat(const RobotModel& model, IdentifyTaskOptions* options) {
 
 std::string FindModel(const std::string& given, const std::string& log_path) {
   if (!given.empty()) return given;
+  // A bag folder's model may sit in it.
+  std::error_code error;
+  if (fs::is_directory(log_path, error) &&
+      fs::exists(fs::path(log_path) / "model.yaml")) {
+    return (fs::path(log_path) / "model.yaml").string();
+  }
   const fs::path dir = fs::path(log_path).parent_path();
   if (fs::exists(dir / "model.yaml")) return (dir / "model.yaml").string();
   const fs::path sidecar = fs::path(log_path).replace_extension(".json");
