@@ -28,6 +28,11 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 cmake --build "$build" --parallel "$(nproc)" \
   --target $(printf '%s_fuzzer ' "${targets[@]}")
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0"
+# The readers first look for interrupted commits beside the file they read:
+# a folder of their own keeps that scan to the fuzz input.
+TMPDIR="$(mktemp -d)"
+export TMPDIR
+trap 'rm -rf "$TMPDIR"' EXIT
 status=0
 for target in "${targets[@]}"; do
   corpus="$build/corpus/$target"

@@ -58,18 +58,18 @@ class CdrReader {
     return n;
   }
 
- private:
-  void Need(std::uint64_t n, const char* what) const {
-    if (at_ > data_.size() || n > data_.size() - at_) {
-      Fail(StrCat(what, " (", n, " bytes)"), "the message cut short");
-    }
-  }
   [[noreturn]] void Fail(const std::string& expected,
                          const std::string& got) const {
     ThrowInputError(StrCat(where_, ": byte ", at_, ": expected ", expected,
                            ", got ", got));
   }
 
+ private:
+  void Need(std::uint64_t n, const char* what) const {
+    if (at_ > data_.size() || n > data_.size() - at_) {
+      Fail(StrCat(what, " (", n, " bytes)"), "the message cut short");
+    }
+  }
   const std::string& data_;
   const std::string& where_;
   bool little_ = true;
@@ -107,6 +107,10 @@ JointStateMessage DecodeJointState(const std::string& cdr,
   JointStateMessage m;
   const auto sec = static_cast<std::int32_t>(r.Uint(4, "header.stamp.sec"));
   const auto nanosec = r.Uint(4, "header.stamp.nanosec");
+  if (nanosec >= 1000000000) {
+    r.Fail("header.stamp.nanosec below 1e9 (builtin_interfaces/Time)",
+           std::to_string(nanosec));
+  }
   m.stamp = std::int64_t(sec) * 1000000000 + std::int64_t(nanosec);
   r.String("header.frame_id");
   const std::uint64_t names = r.Count(4, "name");
