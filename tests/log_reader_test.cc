@@ -158,9 +158,15 @@ TEST_F(LogReaderTest, RefusesDevicesAndDirectories) {
               ::testing::ThrowsMessage<InputError>(HasSubstr(
                   "/dev/zero: expected a regular file, got a character "
                   "device")));
-  EXPECT_THAT([&] { ReadJointLog("/tmp", planar2_); },
-              ::testing::ThrowsMessage<InputError>(
-                  HasSubstr("/tmp: expected a regular file, got a directory")));
+  // A folder is read as a ROS 2 bag: one without bag files is refused.
+  const std::string folder = testing::UniqueTempPath("not_a_bag");
+  std::filesystem::create_directories(folder);
+  std::ofstream(folder + "/notes.txt") << "no bag here\n";
+  EXPECT_THAT([&] { ReadJointLog(folder, planar2_); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr(
+                  folder + ": expected a log file, or a ROS 2 bag folder "
+                           "(metadata.yaml, .db3 or .mcap files), got a "
+                           "folder with none of them")));
 }
 
 TEST_F(LogReaderTest, ReadsInBlocks) {

@@ -104,8 +104,9 @@ Ros2Bag::Ros2Bag(const std::string& path) : path_(path) {
     }
   }
   IDENT_THROW_UNLESS(!files_.empty(), path,
-                     ": expected a ROS 2 bag folder (metadata.yaml, .db3 or "
-                     ".mcap files), got none of them");
+                     ": expected a log file, or a ROS 2 bag folder "
+                     "(metadata.yaml, .db3 or .mcap files), got a folder with "
+                     "none of them");
   storage_ = StorageOf(files_.front());
   for (const std::string& file : files_) {
     IDENT_THROW_UNLESS(StorageOf(file) == storage_, path, ": expected one "

@@ -153,7 +153,9 @@ struct Reader {
       const std::uint64_t length = f.Uint(8, "a record length");
       const char* content = f.here();
       const size_t content_offset = f.offset();
-      f.Skip(length, "the record's content");
+      f.Skip(length, opcode == kChunk     ? "a chunk record"
+                     : opcode == kMessage ? "a message record"
+                                          : "a record");
       Fields r(path, content, length, content_offset);
       switch (opcode) {
         case kSchema: {
