@@ -126,6 +126,15 @@ int ExcludeNamedPairs(const RobotModel& model,
   return static_cast<int>(bodies.size());
 }
 
+// The CSV's rate: --rate, else for a URScript export the UR controller's
+// 500 Hz, which servoj follows sample by sample.
+double SampleRate(const ExciteTaskOptions& options) {
+  const bool urscript = std::find(options.exports.begin(),
+                                  options.exports.end(),
+                                  "urscript") != options.exports.end();
+  return urscript && !options.Given("--rate") ? 500.0 : options.rate;
+}
+
 // The request of the options: the design with its constraints.
 ExcitationRequest Request(const ExciteTaskOptions& options,
                           const RobotModel& model,
@@ -240,7 +249,7 @@ ExcitationRequest Request(const ExciteTaskOptions& options,
                        ": has no effect without --self-collision");
   }
   design.seed = options.seed;
-  request.rate = options.rate;
+  request.rate = SampleRate(options);
   request.random = options.random;
   request.home = Eigen::Map<const Eigen::VectorXd>(options.home.data(),
                                                    options.home.size());
@@ -357,7 +366,7 @@ ExciteTaskResult Run(const ExciteTaskOptions& options,
                        "--export: expected csv, ros2 or urscript, got '",
                        format, "'");
     if (format == "urscript") {
-      CheckUrScriptExport(model.num_joints(), options.rate, servo);
+      CheckUrScriptExport(model.num_joints(), SampleRate(options), servo);
     }
   }
   const BaseParameters base = ComputeBaseParameters(model);
@@ -416,8 +425,8 @@ ExciteTaskResult Run(const ExciteTaskOptions& options,
     exported.emplace_back(
         path, format == "ros2"
                   ? FollowJointTrajectoryGoalYaml(names, run.samples,
-                                                  options.rate)
-                  : UrScriptProgram(run.samples, options.rate, servo));
+                                                  SampleRate(options))
+                  : UrScriptProgram(run.samples, SampleRate(options), servo));
   }
   for (const std::string& out : {output, json_path, html_path}) {
     if (!out.empty()) CheckNotAnInput(out, {options.model});

@@ -159,5 +159,18 @@ TEST(ControllerExport, TheUrScriptServoesThroughTheCsvAt250Hz) {
   EXPECT_TRUE(end < movej && movej < loop && loop < servoj && servoj < stopj);
 }
 
+// Without --rate a URScript export samples at the UR controller's 500 Hz.
+TEST(ControllerExport, UrScriptDefaultsToTheControllersRate) {
+  const std::string csv = testing::UniqueTempPath("export_500.csv");
+  const testing::ProgramRun run = testing::RunProgram(
+      "excite", testing::DatasetPath("puma560/model.yaml") +
+                    " --random --period 2 --export urscript -o " + csv);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(CsvRows(csv).size(), 1001u);  // 2 s at 500 Hz, both ends
+  const std::string script =
+      testing::FileContents(csv.substr(0, csv.size() - 4) + ".script");
+  EXPECT_NE(script.find("servoj(q[i], t=0.002,"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace ident
