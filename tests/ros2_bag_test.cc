@@ -175,7 +175,8 @@ JointStateLog MakeLog() {
 // The estimate's base parameters and their std from a report.
 std::vector<double> Estimate(const std::string& report) {
   std::vector<double> out;
-  for (const auto& p : testing::ReadJson(report)["base_parameters"]) {
+  const nlohmann::json json = testing::ReadJson(report);  // outlives the loop
+  for (const auto& p : json["base_parameters"]) {
     out.push_back(p["value"].get<double>());
     out.push_back(p["std"].get<double>());
   }
