@@ -402,8 +402,7 @@ std::string EditedMjcf(const RobotModel& model, const DynamicParameters& p) {
       set_inertial(b, in);
     }
   }
-  const DriveModel& drive = model.drive();
-  CheckDrive(model, p);
+  const DriveModel& drive = model.drive();  // checked by the caller
   for (int i = 0; i < n; ++i) {
     TiXmlElement* j = joints[chain.joint_ids[i]];
     if (drive.rotor_inertia) j->SetAttribute("armature", Num(p.drive(0, i)));
