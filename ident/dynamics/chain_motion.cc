@@ -14,10 +14,9 @@ void ComputeChainMotion(const RobotModel& model,
                         std::vector<LinkMotion>* links) {
   const int n = model.num_joints();
   IDENT_DEMAND(static_cast<int>(links->size()) == n);
-  Eigen::Vector3d w_p = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_p = Eigen::Vector3d::Zero();
-  Eigen::Vector3d dw_p = Eigen::Vector3d::Zero();
-  Eigen::Vector3d dv_p = -gravity;
+  // The base: at rest, accelerating at -gravity.
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d base_dv = -gravity;
   // The joints' sines, a batch at a time so that SinCos vectorises without
   // scratch memory sized by the chain.
   constexpr int kBatch = 8;
@@ -36,6 +35,12 @@ void ComputeChainMotion(const RobotModel& model,
     const Vector6d& S = model.motion_subspace(i);
     const auto sw = S.head<3>();
     const auto sv = S.tail<3>();
+    // The parent's motion: the previous link's in a chain.
+    const int p = model.parent(i);
+    const Eigen::Vector3d& w_p = p < 0 ? zero : (*links)[p].w;
+    const Eigen::Vector3d& v_p = p < 0 ? zero : (*links)[p].v;
+    const Eigen::Vector3d& dw_p = p < 0 ? zero : (*links)[p].dw;
+    const Eigen::Vector3d& dv_p = p < 0 ? base_dv : (*links)[p].dv;
     // Motion transform parent -> child: w' = E^T w, v' = E^T (v + w x r).
     L.w.noalias() = L.E.transpose() * w_p;
     L.v.noalias() = L.E.transpose() * (v_p + w_p.cross(L.r));
@@ -49,10 +54,6 @@ void ComputeChainMotion(const RobotModel& model,
     L.v += sv * qd(i);
     L.dw += sw * qdd(i) + w_cross_sw * qd(i);
     L.dv += sv * qdd(i) + v_cross * qd(i);
-    w_p = L.w;
-    v_p = L.v;
-    dw_p = L.dw;
-    dv_p = L.dv;
   }
 }
 

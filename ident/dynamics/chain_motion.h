@@ -18,8 +18,8 @@ struct LinkMotion {
 };
 
 /// The forward pass shared by inverse dynamics and the regressor:
-/// placements, velocities and spatial accelerations of every link, with the
-/// base accelerating at -gravity so that gravity enters as an inertial load
+/// placements, velocities and spatial accelerations of every link (each
+/// from its parent's: a chain or a tree), with the base accelerating at -gravity so that gravity enters as an inertial load
 /// [Featherstone 2008, sec. 5.3].
 /// @pre q, qd, qdd have num_joints() entries; links has num_joints() entries.
 void ComputeChainMotion(const RobotModel& model,

@@ -61,11 +61,12 @@ void RigidBodyInverseDynamicsInto(const RobotModel& model,
   for (int i = n - 1; i >= 0; --i) {
     const Vector6d& S = model.motion_subspace(i);
     tau(i) = S.head<3>().dot(ws->n[i]) + S.tail<3>().dot(ws->f[i]);
-    if (i > 0) {
+    const int p = model.parent(i);
+    if (p >= 0) {
       const LinkMotion& L = ws->links[i];
       const Eigen::Vector3d f_parent = L.E * ws->f[i];
-      ws->f[i - 1] += f_parent;
-      ws->n[i - 1] += L.E * ws->n[i] + L.r.cross(f_parent);
+      ws->f[p] += f_parent;
+      ws->n[p] += L.E * ws->n[i] + L.r.cross(f_parent);
     }
   }
 }
@@ -195,13 +196,16 @@ void MassMatrix(const RobotModel& model,
   for (int i = 0; i < n; ++i) model.JointTransform(i, q(i), &E[i], &r[i]);
   Eigen::Matrix<double, 10, Eigen::Dynamic>& Ic = ws->Ic;
   Ic = params.links;
-  for (int i = n - 1; i > 0; --i) {
-    // Frame i-1 seen from frame i: the inverse of (E_i, r_i).
+  for (int i = n - 1; i >= 0; --i) {
+    if (model.parent(i) < 0) continue;
+    // The parent frame seen from frame i: the inverse of (E_i, r_i).
     Eigen::Isometry3d X_parent = Eigen::Isometry3d::Identity();
     X_parent.linear() = E[i].transpose();
     X_parent.translation() = -E[i].transpose() * r[i];
-    Ic.col(i - 1) += LinkParametersInFrame(Ic.col(i), X_parent);
+    Ic.col(model.parent(i)) += LinkParametersInFrame(Ic.col(i), X_parent);
   }
+  // A tree's joints on different branches do not couple.
+  if (!model.is_chain()) M.setZero();
   for (int i = 0; i < n; ++i) {
     // F = Ic S_i = [I_O w + h x v; m v - h x w] for S_i = [w; v].
     const Vector6d& S = model.motion_subspace(i);
@@ -211,13 +215,13 @@ void MassMatrix(const RobotModel& model,
     Eigen::Vector3d moment = InertiaAboutOrigin(p) * w + h.cross(v);
     Eigen::Vector3d force = p(0) * v - h.cross(w);
     M(i, i) = w.dot(moment) + v.dot(force);
-    for (int j = i; j > 0; --j) {
-      // The force carried from frame j to frame j-1.
+    for (int j = i; model.parent(j) >= 0; j = model.parent(j)) {
+      // The force carried from frame j to its parent's.
       force = E[j] * force;
       moment = E[j] * moment + r[j].cross(force);
-      const Vector6d& Sp = model.motion_subspace(j - 1);
-      M(i, j - 1) = M(j - 1, i) =
-          Sp.head<3>().dot(moment) + Sp.tail<3>().dot(force);
+      const int p = model.parent(j);
+      const Vector6d& Sp = model.motion_subspace(p);
+      M(i, p) = M(p, i) = Sp.head<3>().dot(moment) + Sp.tail<3>().dot(force);
     }
   }
   // Rotor inertias: Ia_k u_k u_k^T over the non-zeros of each drive
@@ -253,19 +257,27 @@ std::vector<Eigen::MatrixXd> MassMatrixDerivatives(
     const Matrix6d X = MotionTransformToChild(T.linear(), T.translation());
     Ic[i] = X.transpose() * SpatialInertia(params.links.col(i)) * X;
   }
-  for (int i = n - 2; i >= 0; --i) Ic[i] += Ic[i + 1];
+  for (int i = n - 1; i >= 0; --i) {
+    if (model.parent(i) >= 0) Ic[model.parent(i)] += Ic[i];
+  }
 
-  // For j <= l: moving joint k < j carries axes j, l and the bodies together
-  // (no change); j <= k < l turns axis l and its bodies but not axis j;
-  // k >= l turns only the bodies past k: dIc/dq_k = crf(S_k) Ic - Ic crm(S_k).
+  // M_jl = S_j . Ic_l S_l for j on l's support (zero off it). A strict
+  // ancestor k of j carries axes j, l and the bodies together (no change);
+  // k from j up to l's parent turns axis l and its bodies but not axis j;
+  // k in l's subtree turns only the bodies past k: dIc/dq_k = crf(S_k) Ic -
+  // Ic crm(S_k); any other joint moves none of them.
   std::vector<Eigen::MatrixXd> dM(n, Eigen::MatrixXd::Zero(n, n));
   for (int k = 0; k < n; ++k) {
     const Matrix6d crf = Crf(S[k]);
     const Matrix6d dIc_k = crf * Ic[k] - Ic[k] * Crm(S[k]);
-    for (int j = 0; j <= k; ++j) {
-      for (int l = j; l < n; ++l) {
-        const double value =
-            k < l ? S[j].dot(crf * Ic[l] * S[l]) : S[j].dot(dIc_k * S[l]);
+    for (int l = 0; l < n; ++l) {
+      for (int j : model.support(l)) {
+        double value = 0.0;
+        if (model.Supports(j, k) && k != l && model.Supports(k, l)) {
+          value = S[j].dot(crf * Ic[l] * S[l]);
+        } else if (model.Supports(l, k)) {
+          value = S[j].dot(dIc_k * S[l]);
+        }
         dM[k](j, l) = dM[k](l, j) = value;
       }
     }

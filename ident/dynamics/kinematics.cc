@@ -22,18 +22,19 @@ ForwardKinematicsResult ForwardKinematics(
   fk.link_poses.resize(n);
   fk.axes.resize(n);
   fk.axis_points.resize(n);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int i = 0; i < n; ++i) {
     const Joint& j = model.joint(i);
+    const int p = model.parent(i);
+    const Eigen::Isometry3d T =
+        p < 0 ? Eigen::Isometry3d::Identity() : fk.link_poses[p];
     // The axis does not move with its own joint: read it before the motion.
     const Eigen::Isometry3d joint_frame = T * j.placement;
     fk.axes[i] = joint_frame.linear() * j.axis;
     fk.axis_points[i] = joint_frame.translation();
     fk.joint_transforms[i] = model.JointTransform(i, q(i));
-    T = T * fk.joint_transforms[i];
-    fk.link_poses[i] = T;
+    fk.link_poses[i] = T * fk.joint_transforms[i];
   }
-  fk.end_effector = T * model.tool();
+  fk.end_effector = fk.link_poses[n - 1] * model.tool();
   return fk;
 }
 
@@ -43,7 +44,7 @@ Eigen::MatrixXd LinkJacobian(const ForwardKinematicsResult& fk,
                              const Eigen::Vector3d& point_in_base) {
   const int n = model.num_joints();
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(6, n);
-  for (int i = 0; i <= link; ++i) {
+  for (int i : model.support(link)) {
     const Eigen::Vector3d& z = fk.axes[i];
     if (model.joint(i).type == JointType::kRevolute) {
       J.block<3, 1>(0, i) = z.cross(point_in_base - fk.axis_points[i]);

@@ -12,14 +12,16 @@ namespace ident {
 
 /// Poses of all frames at a configuration.
 struct ForwardKinematicsResult {
-  /// H_{i-1}^i, i = 1..n (index i-1).
+  /// H_{i-1}^i, i = 1..n (index i-1); in a tree, link i in its parent's
+  /// frame.
   std::vector<Eigen::Isometry3d> joint_transforms;
   /// T_0^i, i = 1..n (index i-1): link frame i in the base frame.
   std::vector<Eigen::Isometry3d> link_poses;
   /// Joint axis i (unit) and a point on it, in the base frame.
   std::vector<Eigen::Vector3d> axes;
   std::vector<Eigen::Vector3d> axis_points;
-  /// Base to end effector: T_0^n * tool.
+  /// Base to end effector: T_0^n * tool (in a tree, the last joint's link
+  /// carries the tool).
   Eigen::Isometry3d end_effector = Eigen::Isometry3d::Identity();
 };
 
@@ -37,7 +39,7 @@ Eigen::MatrixXd GeometricJacobian(const RobotModel& model,
                                   const Eigen::Ref<const Eigen::VectorXd>& q);
 
 /// Geometric Jacobian of the origin of link frame `link` (0-based) in the
-/// base frame; columns past `link` are zero.
+/// base frame; columns of joints that do not carry `link` are zero.
 Eigen::MatrixXd LinkJacobian(const ForwardKinematicsResult& fk,
                              const RobotModel& model,
                              int link,

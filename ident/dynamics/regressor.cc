@@ -32,9 +32,6 @@ void WriteRegressor(const RobotModel& model,
     Y.setZero();
   }
   ComputeChainMotion(model, q, qd, qdd, model.gravity(), &ws->links);
-  // Component b of the axis of joint j is s[b][j].
-  double* s[6];
-  for (int b = 0; b < 6; ++b) s[b] = ws->axes.col(b).data();
   const Eigen::Index stride = Y.outerStride();
   for (int i = 0; i < n; ++i) {
     const LinkMotion& L = ws->links[i];
@@ -73,21 +70,34 @@ void WriteRegressor(const RobotModel& model,
         {-xy,    xx - yy,      xy,     dw.x() - yz, dw.y() + xz, dw.z()}};
     // clang-format on
 
-    // Row j <= i of the block: [s_j]^T K, with s_j the axis of joint j in
-    // frame i; rows j > i stay zero (joint j comes after link i). The axes
-    // of joints j < i are carried from frame i-1 into frame i on the way:
-    // sw' = E^T sw, sv' = E^T (sv + sw x r).
+    // Row j of the block for each joint j carrying link i: [s_j]^T K,
+    // with s_j the axis of joint j in frame i; the other rows stay zero.
+    // The axes of the joints carrying the parent are carried from the
+    // parent's frame into frame i on the way: sw' = E^T sw,
+    // sv' = E^T (sv + sw x r). Component b of the e-th axis is s[b][e],
+    // sp[b][e] in the parent's frame.
+    const std::vector<int>& rows = model.support(i);
+    const int count = static_cast<int>(rows.size());
+    double* s[6];
+    const double* sp[6];
+    const int p = model.parent(i);
+    for (int b = 0; b < 6; ++b) {
+      s[b] = ws->axes.data() + ws->axes_start[i] + b * count;
+      sp[b] = p < 0 ? nullptr
+                    : ws->axes.data() + ws->axes_start[p] + b * (count - 1);
+    }
     const Eigen::Matrix3d& E = L.E;
     const Eigen::Vector3d& r = L.r;
     const Vector6d& S = model.motion_subspace(i);
     double* y = &Y(0, 10 * i);
-    for (int j = 0; j <= i; ++j) {
+    for (int e = 0; e < count; ++e) {
+      const int j = rows[e];
       double sj[6];
-      if (j < i) {
-        const double t0 = s[3][j] + s[1][j] * r.z() - s[2][j] * r.y();
-        const double t1 = s[4][j] + s[2][j] * r.x() - s[0][j] * r.z();
-        const double t2 = s[5][j] + s[0][j] * r.y() - s[1][j] * r.x();
-        const double w0 = s[0][j], w1 = s[1][j], w2 = s[2][j];
+      if (e + 1 < count) {
+        const double t0 = sp[3][e] + sp[1][e] * r.z() - sp[2][e] * r.y();
+        const double t1 = sp[4][e] + sp[2][e] * r.x() - sp[0][e] * r.z();
+        const double t2 = sp[5][e] + sp[0][e] * r.y() - sp[1][e] * r.x();
+        const double w0 = sp[0][e], w1 = sp[1][e], w2 = sp[2][e];
         sj[0] = E(0, 0) * w0 + E(1, 0) * w1 + E(2, 0) * w2;
         sj[1] = E(0, 1) * w0 + E(1, 1) * w1 + E(2, 1) * w2;
         sj[2] = E(0, 2) * w0 + E(1, 2) * w1 + E(2, 2) * w2;
@@ -97,7 +107,7 @@ void WriteRegressor(const RobotModel& model,
       } else {
         for (int b = 0; b < 6; ++b) sj[b] = S(b);
       }
-      for (int b = 0; b < 6; ++b) s[b][j] = sj[b];
+      for (int b = 0; b < 6; ++b) s[b][e] = sj[b];
       double c[10];
       // The products with KA's structural zeros left out.
       c[0] = sj[3] * KA[3][0] + sj[4] * KA[4][0] + sj[5] * KA[5][0];
@@ -139,6 +149,16 @@ void WriteRegressor(const RobotModel& model,
 }
 
 }  // namespace
+
+RegressorWorkspace::RegressorWorkspace(const RobotModel& model)
+    : links(model.num_joints()), axes_start(model.num_joints()) {
+  int size = 0;
+  for (int i = 0; i < model.num_joints(); ++i) {
+    axes_start[i] = size;
+    size += 6 * static_cast<int>(model.support(i).size());
+  }
+  axes.resize(size);
+}
 
 void ComputeRegressor(const RobotModel& model,
                       const Eigen::Ref<const Eigen::VectorXd>& q,

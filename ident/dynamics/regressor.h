@@ -11,13 +11,14 @@ namespace ident {
 /// Scratch memory for ComputeRegressor (sized once per model).
 class RegressorWorkspace {
  public:
-  explicit RegressorWorkspace(const RobotModel& model)
-      : links(model.num_joints()), axes(model.num_joints(), 6) {}
+  explicit RegressorWorkspace(const RobotModel& model);
   std::vector<LinkMotion> links;
-  // Row j: the motion subspace (sw, sv) of joint j expressed in the current
-  // link frame, stored by component so that the work for all joints j runs
-  // down contiguous memory, as Y's columns do.
-  Eigen::Matrix<double, Eigen::Dynamic, 6> axes;
+  // For link i, the motion subspaces (sw, sv) of the joints that carry it
+  // (model.support(i), base first) expressed in frame i: 6 components of
+  // support(i).size() values each, from axes[axes_start[i]], stored by
+  // component so that the work for all joints runs down contiguous memory.
+  std::vector<double> axes;
+  std::vector<int> axes_start;
 };
 
 /// The regressor Y(q, qd, qdd), n x num_parameters(), with
@@ -25,7 +26,8 @@ class RegressorWorkspace {
 /// RobotModel::ParameterNames(): 10 inertial parameters per link, then the
 /// drive columns joint by joint.
 ///
-/// Y is block upper triangular: joint j feels link i >= j through
+/// Joint j feels link i when it carries it (j on model.support(i); in a
+/// chain j <= i, so that Y is block upper triangular) through
 /// \f$ Y_{ji} = (X_{i\leftarrow j} S_j)^T A_i(v_i, a_i) \f$, one projection of
 /// the link's 6x10 Newton-Euler map onto the axis of joint j carried into
 /// link frame i. Every entry of Y is written.

@@ -107,6 +107,26 @@ RobotModel::RobotModel(RobotDescription description)
                        "': collision shape: expected a body in 0..", n,
                        " and at least one point, got body ", s.body);
   }
+  parent_.resize(n);
+  support_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const Joint& j = d_.joints[i];
+    for (int k = 0; k < i; ++k) {
+      // Logs, limits and --hold name joints: two by one name are ambiguous.
+      IDENT_THROW_UNLESS(d_.joints[k].name != j.name, "model '", d_.name,
+                         "': joint '", j.name, "': expected each joint name "
+                         "once, got it for joints ", k + 1, " and ", i + 1);
+    }
+    parent_[i] = j.parent == Joint::kPreviousJoint ? i - 1 : j.parent;
+    // Parents first: every recursion runs in joint order.
+    IDENT_THROW_UNLESS(parent_[i] >= -1 && parent_[i] < i, "model '",
+                       d_.name, "': joint '", j.name, "' parent: expected the "
+                       "base or an earlier joint (1..", i, "), got joint ",
+                       parent_[i] + 1);
+    is_chain_ = is_chain_ && parent_[i] == i - 1;
+    if (parent_[i] >= 0) support_[i] = support_[parent_[i]];
+    support_[i].push_back(i);
+  }
   gravity_in_base_ = d_.base.linear().transpose() * d_.gravity;
   S_.resize(n);
   for (int i = 0; i < n; ++i) {

@@ -45,8 +45,8 @@ struct JointLimits {
 };
 
 /// A joint and the link it carries. The placement of link frame i in its
-/// parent link frame is
-///   X_{i-1,i}(q) = placement * Motion(axis, q + offset) * link_offset,
+/// parent link frame (link i-1 in a chain, link `parent` in a tree) is
+///   X_{p,i}(q) = placement * Motion(axis, q + offset) * link_offset,
 /// which covers both DH conventions (standard DH needs link_offset, since its
 /// link frame i sits at the distal end) and URDF (link_offset = identity).
 struct Joint {
@@ -58,6 +58,13 @@ struct Joint {
   Eigen::Isometry3d link_offset = Eigen::Isometry3d::Identity();
   JointLimits limits;
   std::optional<DhRow> dh;  // kept for display when read from a DH table
+  /// The joint whose link this joint is mounted on: kPreviousJoint (the
+  /// chain's i-1, the default), kBase, or the index of an earlier joint (a
+  /// tree: joints come in an order where every parent precedes its
+  /// children).
+  static constexpr int kPreviousJoint = -2;
+  static constexpr int kBase = -1;
+  int parent = kPreviousJoint;
 };
 
 /// Which drive parameters (per joint, joint side) the regressor carries.
@@ -148,8 +155,9 @@ struct JointTransformCoefficients {
   Eigen::Vector3d r0, rc, rs;
 };
 
-/// Immutable, checked robot: a serial chain of joints, each a fixed
-/// placement and a motion about (or along) one axis.
+/// Immutable, checked robot: a serial chain, or a tree from a fixed base,
+/// of joints, each a fixed placement on its parent link and a motion about
+/// (or along) one axis. Joints are ordered parents first.
 class RobotModel {
  public:
   /// @throws InputError if the description is inconsistent (sizes, axes,
@@ -192,6 +200,24 @@ class RobotModel {
   }
   int num_joints() const { return static_cast<int>(d_.joints.size()); }
   const Joint& joint(int i) const { return d_.joints[i]; }
+  /// The joint whose link joint i is mounted on, -1 for the base; always
+  /// less than i.
+  int parent(int i) const { return parent_[i]; }
+  /// Joint i and the joints it is carried by, from the base out: the rows
+  /// where link i appears in the regressor.
+  const std::vector<int>& support(int i) const { return support_[i]; }
+  /// Whether every joint hangs from the previous one.
+  bool is_chain() const { return is_chain_; }
+  /// Whether joint a is joint b or carries it (a is on b's support).
+  bool Supports(int a, int b) const {
+    while (b > a) b = parent_[b];
+    return a == b;
+  }
+  /// The body (0 the base, i + 1 link i) that `body` is mounted on; -1 for
+  /// the base.
+  int parent_body(int body) const {
+    return body <= 0 ? -1 : parent_[body - 1] + 1;
+  }
   const std::vector<Joint>& joints() const { return d_.joints; }
   const std::optional<DhConvention>& dh() const { return d_.dh; }
   /// Gravity in the base frame (the description's, rotated from the world
@@ -276,6 +302,9 @@ class RobotModel {
 
  private:
   RobotDescription d_;
+  std::vector<int> parent_;
+  std::vector<std::vector<int>> support_;
+  bool is_chain_ = true;
   Eigen::Vector3d gravity_in_base_;
   Eigen::MatrixXd Nq_;
   Eigen::MatrixXd U_;
