@@ -104,7 +104,11 @@ inline std::set<std::string> GivenOptions(const CLI::App& app) {
 inline void AddModelChoice(CLI::App& app, ModelChoice* chain) {
   app.add_option("--root", chain->root, "URDF root link (default: its root)");
   app.add_option("--tip", chain->tip,
-                 "URDF tip link (default: its single leaf)");
+                 "URDF tip link: a chain (default: the single leaf, or the "
+                 "tree of all moving joints when the URDF branches)");
+  app.add_option("--joints", chain->joints,
+                 "PATTERN,...: the tree's joints, by name or shell pattern "
+                 "(left_*); the other moving joints are held");
   app.add_option("--hold", chain->hold,
                  "NAME=VALUE: hold a moving joint off the chain (a finger) "
                  "at VALUE (rad or m) and merge its link into the one it "

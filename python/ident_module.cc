@@ -412,15 +412,23 @@ PYBIND11_MODULE(ident, m) {
       "load_model",
       [](const std::string& path, const std::string& root,
          const std::string& tip, const std::vector<std::string>& hold,
-         const std::vector<std::string>& package_path) {
-        return ident::LoadRobotModel(
-            path, ident::LoadOptions({root, tip, hold, package_path}));
+         const std::vector<std::string>& package_path,
+         const std::string& joints) {
+        ident::ModelChoice choice;
+        choice.root = root;
+        choice.tip = tip;
+        choice.joints = joints;
+        choice.hold = hold;
+        choice.package_path = package_path;
+        return ident::LoadRobotModel(path, ident::LoadOptions(choice));
       },
       py::arg("path"), py::arg("root") = "", py::arg("tip") = "",
       py::arg("hold") = std::vector<std::string>{},
       py::arg("package_path") = std::vector<std::string>{},
+      py::arg("joints") = "",
       "Loads a model YAML or a URDF (root and tip links: its chain's ends; "
-      "hold: 'joint=value' for joints off the chain; package_path: folders "
+      "joints: a tree's joints by name or pattern, 'left_*,head_pan'; "
+      "hold: 'joint=value' for joints off the model; package_path: folders "
       "for package:// names)");
   m.def("excite", &ident::ExcitePy, py::arg("model"),
         ("Runs excite on a model (a Model or a model file): the same task, "

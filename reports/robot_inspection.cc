@@ -87,27 +87,45 @@ nlohmann::json ChainJson(const RobotModel& model) {
   for (const Joint& j : model.joints()) joints.push_back(j.name);
   nlohmann::json held = nlohmann::json::object();
   for (const auto& [name, q] : model.held_joints()) held[name] = q;
-  return {{"root", model.root_link()},
-          {"tip", model.tip_link()},
-          {"joints", joints},
-          {"held", held}};
+  nlohmann::json out = {{"root", model.root_link()},
+                        {"tip", model.tip_link()},
+                        {"joints", joints},
+                        {"held", held}};
+  if (!model.is_chain()) {
+    // What each joint hangs from: "base" or a joint's name.
+    nlohmann::json parents = nlohmann::json::array();
+    for (int i = 0; i < model.num_joints(); ++i) {
+      const int p = model.parent(i);
+      parents.push_back(p < 0 ? "base" : model.joint(p).name);
+    }
+    out["parents"] = parents;
+  }
+  return out;
 }
 
 std::string ChainLine(const nlohmann::json& r) {
   if (!r.contains("chain")) return "";
+  const nlohmann::json& chain = r["chain"];
+  const bool tree = chain.contains("parents");
   std::string joints;
-  for (const auto& j : r["chain"]["joints"]) {
-    joints += (joints.empty() ? "" : ", ") + j.get<std::string>();
+  for (size_t k = 0; k < chain["joints"].size(); ++k) {
+    joints += (joints.empty() ? "" : ", ") +
+              (tree ? std::to_string(k + 1) + " " : "") +
+              chain["joints"][k].get<std::string>();
+    if (tree) joints += " on " + chain["parents"][k].get<std::string>();
   }
   std::string held;
   for (const auto& [name, q] : r["chain"]["held"].items()) {
     held += (held.empty() ? "" : ", ") + name + " = " +
             internal::StrCat(q.get<double>());
   }
-  return "chain " + r["chain"]["root"].get<std::string>() + " -> " +
-         r["chain"]["tip"].get<std::string>() + " (--root, --tip): " +
-         joints + "\n" +
-         (held.empty() ? "" : "held off the chain (--hold joint=value): " +
+  const std::string shape =
+      tree ? "tree below " + chain["root"].get<std::string>() +
+                 " (--root, --joints): "
+           : "chain " + chain["root"].get<std::string>() + " -> " +
+                 chain["tip"].get<std::string>() + " (--root, --tip): ";
+  return shape + joints + "\n" +
+         (held.empty() ? "" : std::string(tree ? "held" : "held off the chain") + " (--hold joint=value): " +
                                   held + "\n");
 }
 

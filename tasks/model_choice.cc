@@ -8,6 +8,7 @@ ModelLoadOptions LoadOptions(const ModelChoice& choice) {
   ModelLoadOptions load;
   load.root_link = choice.root;
   load.tip_link = choice.tip;
+  load.joints = choice.joints;
   load.package_paths = choice.package_path;
   for (const std::string& text : choice.hold) {
     const size_t equals = text.find('=');

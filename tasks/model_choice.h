@@ -14,6 +14,7 @@ namespace ident {
 /// (--package-path).
 struct ModelChoice {
   std::string root, tip;
+  std::string joints;  // a tree's joints: names or patterns, comma-separated
   std::vector<std::string> hold;  // "joint=value", value in rad or m ("pi/4")
   std::vector<std::string> package_path;
 };

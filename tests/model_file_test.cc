@@ -306,13 +306,70 @@ TEST(UrdfModel, MergesFixedLinksAndAcceptsAnyAxis) {
   EXPECT_TRUE(IsPhysicallyValid(p1));
 }
 
-TEST(UrdfModel, BranchingTreeWithoutTipIsAnError) {
+// Without a tip, a URDF whose moving joints branch is read as a tree:
+// depth first, a link's joints in name order.
+TEST(UrdfModel, BranchingUrdfWithoutTipIsATree) {
   const std::string path = WriteFile("branched2.urdf", kBranchedUrdf);
-  EXPECT_THAT([&] { LoadRobotModel(path); },
-              ::testing::ThrowsMessage<InputError>(
-                  AllOf(HasSubstr(path),
-                        HasSubstr("link 'upper' branches"),
-                        HasSubstr("expected a tip link to be named"))));
+  const RobotModel tree = LoadRobotModel(path);
+  ASSERT_EQ(tree.num_joints(), 3);
+  EXPECT_EQ(tree.joint(0).name, "shoulder");
+  EXPECT_EQ(tree.joint(1).name, "elbow");
+  EXPECT_EQ(tree.joint(2).name, "grip");
+  EXPECT_EQ(tree.parent(0), -1);
+  EXPECT_EQ(tree.parent(1), 0);
+  EXPECT_EQ(tree.parent(2), 0);
+  EXPECT_TRUE(tree.held_joints().empty());
+  // The chain to 'lower' holds grip at 0 (its middle) with a massless
+  // finger: the tree at grip = 0, at rest, gives the chain's torques.
+  ModelLoadOptions to_lower;
+  to_lower.tip_link = "lower";
+  const RobotModel chain = LoadRobotModel(path, to_lower);
+  std::mt19937 rng(5);
+  for (int k = 0; k < 5; ++k) {
+    Eigen::VectorXd q, qd, qdd;
+    testing::RandomState(chain, &rng, &q, &qd, &qdd);
+    Eigen::VectorXd qt(3), qdt(3), qddt(3);
+    qt << q, 0.0;
+    qdt << qd, 0.0;
+    qddt << qdd, 0.0;
+    const Eigen::VectorXd tau_tree =
+        InverseDynamics(tree, *tree.parameters(), qt, qdt, qddt);
+    EXPECT_TRUE(MatricesNear(
+        tau_tree.head(2),
+        InverseDynamics(chain, *chain.parameters(), q, qd, qdd), 1e-13));
+  }
+}
+
+TEST(UrdfModel, JointsPickATreesJointsAndHoldTheRest) {
+  const std::string path = WriteFile("branched4.urdf", kBranchedUrdf);
+  ModelLoadOptions options;
+  options.joints = "gr*,shoulder";
+  const RobotModel picked = LoadRobotModel(path, options);
+  ASSERT_EQ(picked.num_joints(), 2);
+  EXPECT_EQ(picked.joint(0).name, "shoulder");
+  EXPECT_EQ(picked.joint(1).name, "grip");
+  ASSERT_EQ(picked.held_joints().size(), 1u);
+  EXPECT_EQ(picked.held_joints()[0].first, "elbow");
+  // --hold takes a joint out of the tree.
+  ModelLoadOptions held;
+  held.hold = {{"elbow", 0.1}};
+  const RobotModel without_elbow = LoadRobotModel(path, held);
+  EXPECT_EQ(without_elbow.num_joints(), 2);
+  EXPECT_EQ(without_elbow.joint(1).name, "grip");
+  ModelLoadOptions none;
+  none.joints = "shoulder,wrist*";
+  EXPECT_THAT([&] { LoadRobotModel(path, none); },
+              ::testing::ThrowsMessage<InputError>(::testing::StrEq(
+                  path + ": --joints 'wrist*': expected a name or pattern "
+                         "matching moving joints of the URDF, matched none; "
+                         "nearest: 'grip', 'elbow', 'shoulder'")));
+  ModelLoadOptions both;
+  both.joints = "shoulder";
+  both.tip_link = "lower";
+  EXPECT_THAT([&] { LoadRobotModel(path, both); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr(
+                  "expected either a tip link (a chain) or the joints of a "
+                  "tree, got both")));
 }
 
 TEST(UrdfModel, UnknownTipIsNamed) {

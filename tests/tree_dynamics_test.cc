@@ -6,12 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <filesystem>
 #include <random>
 
 #include "ident/dynamics/dynamics.h"
 #include "ident/dynamics/kinematics.h"
 #include "ident/dynamics/regressor.h"
 #include "ident/estimation/base_parameters.h"
+#include "ident/model/model_file.h"
 #include "tests/test_support.h"
 
 namespace ident {
@@ -325,6 +327,80 @@ TEST(TreeDynamics, ModelRefusesAParentAfterTheJointAndATwiceUsedName) {
         }
       },
       InputError);
+}
+
+// Baxter as a user brings it (../shared/robots): two 7-joint arms and a
+// head pan joint on a fixed torso, two prismatic fingers per gripper.
+const std::string kBaxter =
+    std::string(IDENT_SHARED_DATA_DIR) +
+    "/../robots/example-robot-data/robots/baxter_description/urdf/baxter.urdf";
+
+RobotModel LoadBaxter(const ModelLoadOptions& options = {}) {
+  return LoadRobotModel(kBaxter, options);
+}
+
+TEST(Baxter, IsATreeOfItsNineteenMovingJointsInNameOrder) {
+  if (!std::filesystem::exists(kBaxter)) GTEST_SKIP() << "no ../shared/robots";
+  const RobotModel baxter = LoadBaxter();
+  ASSERT_EQ(baxter.num_joints(), 19);
+  const std::vector<std::string> order = {
+      "head_pan", "left_s0", "left_s1", "left_e0", "left_e1", "left_w0",
+      "left_w1", "left_w2", "l_gripper_l_finger_joint",
+      "l_gripper_r_finger_joint", "right_s0", "right_s1", "right_e0",
+      "right_e1", "right_w0", "right_w1", "right_w2",
+      "r_gripper_l_finger_joint", "r_gripper_r_finger_joint"};
+  for (int i = 0; i < 19; ++i) EXPECT_EQ(baxter.joint(i).name, order[i]);
+  EXPECT_EQ(baxter.parent(0), -1);   // head_pan on the torso (the base)
+  EXPECT_EQ(baxter.parent(1), -1);   // left_s0 too
+  EXPECT_EQ(baxter.parent(8), 7);    // a left finger on left_w2
+  EXPECT_EQ(baxter.parent(9), 7);    // and the other
+  EXPECT_EQ(baxter.parent(10), -1);  // right_s0
+  EXPECT_EQ(baxter.joint(8).type, JointType::kPrismatic);
+  EXPECT_TRUE(baxter.held_joints().empty());
+
+  // Y pi = inverse dynamics with the URDF's inertias and with random ones.
+  std::mt19937 rng(19);
+  // Y carries the drive terms the model has (viscous: the URDF's damping).
+  for (const DynamicParameters& p :
+       {*baxter.parameters(),
+        baxter.FromVector(
+            baxter.ToVector(testing::RandomParameters(baxter, &rng)))}) {
+    for (int k = 0; k < 10; ++k) {
+      Eigen::VectorXd q, qd, qdd;
+      testing::RandomState(baxter, &rng, &q, &qd, &qdd);
+      const Eigen::VectorXd tau = InverseDynamics(baxter, p, q, qd, qdd);
+      EXPECT_LT((Regressor(baxter, q, qd, qdd) * baxter.ToVector(p) - tau)
+                    .norm(),
+                1e-12 * tau.norm());
+    }
+  }
+}
+
+// The arms, the head: parts on a fixed torso that share no parameter, so
+// that the tree's base parameters are the chains' together.
+TEST(Baxter, BaseParametersAreTheArmsAndTheHeadTogether) {
+  if (!std::filesystem::exists(kBaxter)) GTEST_SKIP() << "no ../shared/robots";
+  ModelLoadOptions fifteen;
+  fifteen.joints = "head_pan,left_*,right_*";
+  const RobotModel baxter = LoadBaxter(fifteen);
+  ASSERT_EQ(baxter.num_joints(), 15);
+  EXPECT_EQ(baxter.held_joints().size(), 4u);  // the fingers
+  auto rank_to = [](const std::string& tip) {
+    ModelLoadOptions chain;
+    chain.tip_link = tip;
+    return ComputeBaseParameters(LoadBaxter(chain)).rank;
+  };
+  const int left = rank_to("left_gripper"), right = rank_to("right_gripper"),
+            head = rank_to("head");
+  const BaseParameters base = ComputeBaseParameters(baxter);
+  EXPECT_EQ(base.rank, left + right + head);
+  EXPECT_EQ(base.rank_pivoted_qr, base.rank);
+  EXPECT_EQ(base.rank_spqr, base.rank);
+  EXPECT_TRUE(base.spqr_same_span);
+  // The arms mirror each other; the head pan turns about the vertical, so
+  // that only its Izz and (the URDF gives damping) fv act.
+  EXPECT_EQ(left, right);
+  EXPECT_EQ(head, 2);
 }
 
 }  // namespace

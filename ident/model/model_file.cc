@@ -24,10 +24,12 @@ namespace {
 // What the URDF reader is asked for, with the chain's ends as chosen.
 UrdfReadOptions UrdfOptions(const ModelLoadOptions& options,
                             const std::string& root_link,
-                            const std::string& tip_link) {
+                            const std::string& tip_link,
+                            const std::string& joints) {
   UrdfReadOptions read;
   read.root_link = root_link;
   read.tip_link = tip_link;
+  read.joints = joints;
   read.hold = options.hold;
   read.collision_meshes = options.collision_meshes;
   read.package_paths = options.package_paths;
@@ -471,14 +473,39 @@ RobotModel LoadYamlModel(const std::string& path,
         !options.tip_link.empty()
             ? options.tip_link
             : (root["tip"] ? r.String(root["tip"], "tip") : "");
-    if (root["joints"]) {
-      r.Fail(root["joints"],
-             "joints",
-             std::string("expected either ") + key +
-                 " or a DH joint list, got both");
+    // Beside a URDF, `joints:` picks the tree's joints: a name or pattern,
+    // or a list of them.
+    std::string joints = options.joints;
+    if (root["joints"] && joints.empty()) {
+      const YAML::Node j = root["joints"];
+      const bool names =
+          root["urdf"] &&
+          (j.IsScalar() ||
+           (j.IsSequence() && std::all_of(j.begin(), j.end(), [](const YAML::Node& e) {
+              return e.IsScalar();
+            })));
+      if (!names) {
+        r.Fail(j, "joints",
+               root["urdf"] ? "expected joint names or patterns beside urdf "
+                              "(a DH joint list is for DH models), got a list "
+                              "of maps"
+                            : std::string("expected either ") + key +
+                                  " or a DH joint list, got both");
+      }
+      if (j.IsScalar()) {
+        joints = r.String(j, "joints");
+      } else {
+        for (size_t k = 0; k < j.size(); ++k) {
+          joints += (k ? "," : "") +
+                    r.String(j[k], "joints[" + std::to_string(k) + "]");
+        }
+      }
     }
+    IDENT_THROW_UNLESS(joints.empty() || root["urdf"], path, ": --joints ",
+                       joints, ": expected a URDF model (an MJCF is read as "
+                       "a chain), got an MJCF");
     d = root["urdf"] ? ReadUrdf(file.string(),
-                                UrdfOptions(options, root_link, tip_link))
+                                UrdfOptions(options, root_link, tip_link, joints))
                      : ReadMjcf(file.string(),
                                 MjcfOptions(options, root_link, tip_link));
   } else {
@@ -616,9 +643,12 @@ RobotModel LoadRobotModel(const std::string& path,
       RobotDescription description =
           ext == ".urdf"
               ? ReadUrdf(path, UrdfOptions(options, options.root_link,
-                                           options.tip_link))
+                                           options.tip_link, options.joints))
               : ReadMjcf(path, MjcfOptions(options, options.root_link,
                                            options.tip_link));
+      IDENT_THROW_UNLESS(options.joints.empty() || ext == ".urdf", path,
+                         ": --joints ", options.joints, ": expected a URDF "
+                         "model (an MJCF is read as a chain), got an MJCF");
       ChooseDrive(nullptr, &description);
       description.source = path;
       return RobotModel(std::move(description));

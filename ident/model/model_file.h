@@ -15,6 +15,9 @@ struct ModelLoadOptions {
   /// means the YAML's `root:`/`tip:` or the URDF's root and single leaf.
   std::string root_link;
   std::string tip_link;
+  /// For a URDF: the tree's joints (--joints; names or shell patterns,
+  /// comma-separated), else the YAML's `joints:` or all of them.
+  std::string joints;
   /// For a URDF: joints off the chain held at these positions (--hold),
   /// collision meshes read (for a self-collision check), and folders
   /// searched first for package:// names (--package-path).

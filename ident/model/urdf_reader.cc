@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <fnmatch.h>
+
 #include "ident/model/capsule_fit.h"
 #include "ident/model/convex_hull.h"
 #include "ident/model/internal/mesh_file.h"
@@ -246,45 +248,184 @@ Eigen::Isometry3d HeldPlacement(const urdf::Joint& j, double q) {
   return X;
 }
 
-// Adds the inertia of `link` and of everything hanging from it off the
-// chain (except `skip`, the next link of the chain) to `acc` (none for the
-// base), and their collision geometry to body `body` of *d: fixed
-// branches (sensors, flanges) and moving ones (fingers), held still.
-void MergeSubtree(const urdf::Link& link,
-                  const Eigen::Isometry3d& X_F_link,
-                  const std::string& skip,
-                  const std::string& path,
-                  const UrdfReadOptions& options,
-                  Eigen::Matrix<double, 10, 1>* acc,
-                  int body,
-                  RobotDescription* d,
-                  Eigen::Matrix<double, 10, 1>* held = nullptr,
-                  bool in_held_branch = false) {
-  if (acc != nullptr) {
-    const Eigen::Matrix<double, 10, 1> inertia =
-        InertialInFrame(link, X_F_link, path);
-    *acc += inertia;
-    // A held branch keeps its inertials when the URDF is exported into.
-    if (in_held_branch && held != nullptr) *held += inertia;
+// The model's joint for URDF joint `uj`, mounted at `placement` in its
+// parent link's frame on model joint `parent` (kBase for the base).
+Joint ModelJoint(const urdf::Joint& uj, const Eigen::Isometry3d& placement,
+                 int parent, const std::string& path) {
+  IDENT_THROW_UNLESS(uj.type == urdf::Joint::REVOLUTE ||
+                         uj.type == urdf::Joint::CONTINUOUS ||
+                         uj.type == urdf::Joint::PRISMATIC,
+                     path, ": joint '", uj.name,
+                     "': expected type revolute, continuous, prismatic or "
+                     "fixed, got another (floating or planar; --hold it to "
+                     "leave it out)");
+  Joint j;
+  j.name = uj.name;
+  j.parent = parent;
+  j.type = uj.type == urdf::Joint::PRISMATIC ? JointType::kPrismatic
+                                             : JointType::kRevolute;
+  j.placement = placement;
+  j.axis << uj.axis.x, uj.axis.y, uj.axis.z;
+  IDENT_THROW_UNLESS(j.axis.allFinite() && j.axis.norm() > 1e-9, path,
+                     ": joint '", uj.name,
+                     "' axis: expected a non-zero vector, got (",
+                     j.axis.transpose(), ")");
+  if (uj.limits && uj.type != urdf::Joint::CONTINUOUS) {
+    j.limits.q_min = uj.limits->lower;
+    j.limits.q_max = uj.limits->upper;
+    j.limits.q_given = true;
   }
-  if (static_cast<int>(d->body_links.size()) <= body) {
-    d->body_links.resize(body + 1);
+  if (uj.limits) {
+    if (uj.limits->velocity > 0) j.limits.qd_max = uj.limits->velocity;
+    if (uj.limits->effort > 0) j.limits.tau_max = uj.limits->effort;
   }
-  d->body_links[body].push_back(link.name);
-  AddCollisionGeometry(link, X_F_link, body, path, options, d);
-  for (const auto& child_link : link.child_links) {
-    const auto& j = child_link->parent_joint;
-    if (child_link->name == skip) continue;
-    Eigen::Isometry3d X_child =
-        ToIsometry(j->parent_to_joint_origin_transform);
-    const bool moving = j->type != urdf::Joint::FIXED;
-    if (moving) {
-      const double q = HeldPosition(*j, options, path);
-      d->held_joints.emplace_back(j->name, q);
-      X_child = HeldPlacement(*j, q);
+  return j;
+}
+
+// One walk over the URDF from the root: every joint in `model_joints`
+// starts a body (its link and what hangs from it rigidly), every other
+// joint is merged into the body it hangs from, fixed or held still.
+class TreeWalk {
+ public:
+  TreeWalk(const std::string& path, const UrdfReadOptions& options,
+           const std::vector<std::string>& model_joints, RobotDescription* d)
+      : path_(path), options_(options), model_joints_(model_joints), d_(d) {}
+
+  // Adds `link` (at X_body_link in the frame of `body`, 0 the base) and
+  // everything below it; child joints in name order, so that the model's
+  // joints come depth first, parents before children.
+  void Visit(const urdf::Link& link, const Eigen::Isometry3d& X_body_link,
+             int body, bool in_held_branch) {
+    if (body > 0) {
+      const Eigen::Matrix<double, 10, 1> inertia =
+          InertialInFrame(link, X_body_link, path_);
+      links_[body - 1] += inertia;
+      // A held branch keeps its inertials when the URDF is exported into.
+      if (in_held_branch) held_[body - 1] += inertia;
     }
-    MergeSubtree(*child_link, X_F_link * X_child, "", path, options, acc,
-                 body, d, held, in_held_branch || moving);
+    if (static_cast<int>(d_->body_links.size()) <= body) {
+      d_->body_links.resize(body + 1);
+    }
+    d_->body_links[body].push_back(link.name);
+    if (link.name == d_->tip_link) tip_in_body_ = X_body_link;
+    AddCollisionGeometry(link, X_body_link, body, path_, options_, d_);
+    std::vector<const urdf::Link*> children;
+    for (const auto& child : link.child_links) children.push_back(child.get());
+    std::sort(children.begin(), children.end(), [](const auto* a, const auto* b) {
+      return a->parent_joint->name < b->parent_joint->name;
+    });
+    for (const urdf::Link* child : children) {
+      const urdf::Joint& j = *child->parent_joint;
+      const Eigen::Isometry3d origin =
+          ToIsometry(j.parent_to_joint_origin_transform);
+      if (std::find(model_joints_.begin(), model_joints_.end(), j.name) !=
+          model_joints_.end()) {
+        d_->joints.push_back(ModelJoint(j, X_body_link * origin,
+                                        body == 0 ? Joint::kBase : body - 1,
+                                        path_));
+        Eigen::Vector2d f = Eigen::Vector2d::Zero();
+        if (j.dynamics) f << j.dynamics->damping, j.dynamics->friction;
+        IDENT_THROW_UNLESS(f.allFinite() && f.minCoeff() >= 0.0, path_,
+                           ": joint '", j.name, "' dynamics: expected a "
+                           "non-negative damping and friction, got ", f(0),
+                           " and ", f(1));
+        friction_.push_back(f);
+        links_.push_back(Eigen::Matrix<double, 10, 1>::Zero());
+        held_.push_back(Eigen::Matrix<double, 10, 1>::Zero());
+        Visit(*child, Eigen::Isometry3d::Identity(),
+              static_cast<int>(d_->joints.size()), false);
+      } else if (j.type == urdf::Joint::FIXED) {
+        Visit(*child, X_body_link * origin, body, in_held_branch);
+      } else {
+        const double q = HeldPosition(j, options_, path_);
+        d_->held_joints.emplace_back(j.name, q);
+        Visit(*child, X_body_link * HeldPlacement(j, q), body, true);
+      }
+    }
+  }
+
+  const std::vector<Eigen::Matrix<double, 10, 1>>& links() const {
+    return links_;
+  }
+  const std::vector<Eigen::Matrix<double, 10, 1>>& held() const {
+    return held_;
+  }
+  const std::vector<Eigen::Vector2d>& friction() const { return friction_; }
+  const Eigen::Isometry3d& tip_in_body() const { return tip_in_body_; }
+
+ private:
+  const std::string& path_;
+  const UrdfReadOptions& options_;
+  const std::vector<std::string>& model_joints_;
+  RobotDescription* d_;
+  std::vector<Eigen::Matrix<double, 10, 1>> links_, held_;
+  std::vector<Eigen::Vector2d> friction_;  // damping, friction per joint
+  Eigen::Isometry3d tip_in_body_ = Eigen::Isometry3d::Identity();
+};
+
+// The joints of `moving` that `pattern` picks: comma-separated names or
+// shell patterns (`left_*`), all of them when it is empty; each item must
+// pick one at least.
+std::vector<std::string> SelectJoints(const std::vector<std::string>& moving,
+                                      const std::string& pattern,
+                                      const std::string& path) {
+  if (pattern.empty()) return moving;
+  std::vector<std::string> items;
+  for (size_t at = 0; at <= pattern.size();) {
+    const size_t end = std::min(pattern.find(',', at), pattern.size());
+    items.push_back(pattern.substr(at, end - at));
+    at = end + 1;
+  }
+  std::vector<std::string> picked;
+  for (const std::string& item : items) {
+    bool matched = false;
+    for (const std::string& name : moving) {
+      if (fnmatch(item.c_str(), name.c_str(), 0) != 0) continue;
+      matched = true;
+      if (std::find(picked.begin(), picked.end(), name) == picked.end()) {
+        picked.push_back(name);
+      }
+    }
+    IDENT_THROW_UNLESS(matched, path, ": --joints '", item, "': expected a "
+                       "name or pattern matching moving joints of the URDF, "
+                       "matched none", internal::NearestNames(item, moving));
+  }
+  // In the walk's order, whatever order the pattern named them in.
+  std::vector<std::string> ordered;
+  for (const std::string& name : moving) {
+    if (std::find(picked.begin(), picked.end(), name) != picked.end()) {
+      ordered.push_back(name);
+    }
+  }
+  return ordered;
+}
+
+// How many moving joints are below `link`, and whether two of them are on
+// different branches (a tree, not a chain with fixed frames off it).
+int MovingJointsBelow(const urdf::Link& link, bool* branches) {
+  int total = 0, children_with_some = 0;
+  for (const auto& child : link.child_links) {
+    const int below = MovingJointsBelow(*child, branches) +
+                      (child->parent_joint->type != urdf::Joint::FIXED);
+    total += below;
+    children_with_some += below > 0;
+  }
+  if (children_with_some > 1) *branches = true;
+  return total;
+}
+
+// The moving joints below `link` in the order the walk meets them.
+void MovingJointNames(const urdf::Link& link, std::vector<std::string>* out) {
+  std::vector<const urdf::Link*> children;
+  for (const auto& child : link.child_links) children.push_back(child.get());
+  std::sort(children.begin(), children.end(), [](const auto* a, const auto* b) {
+    return a->parent_joint->name < b->parent_joint->name;
+  });
+  for (const urdf::Link* child : children) {
+    if (child->parent_joint->type != urdf::Joint::FIXED) {
+      out->push_back(child->parent_joint->name);
+    }
+    MovingJointNames(*child, out);
   }
 }
 
@@ -292,103 +433,65 @@ void MergeSubtree(const urdf::Link& link,
 
 RobotDescription ReadUrdf(const std::string& path,
                           const UrdfReadOptions& options) {
-  const std::string& root_link = options.root_link;
-  const std::string& tip_link = options.tip_link;
   const urdf::ModelInterfaceSharedPtr urdf = ParseUrdfFile(path);
-  const std::vector<urdf::JointConstSharedPtr> chain =
-      ChainJoints(*urdf, root_link, tip_link, path);
   const std::string root =
-      root_link.empty() ? urdf->getRoot()->name : root_link;
-  const std::string tip = chain.empty() ? root : chain.back()->child_link_name;
+      options.root_link.empty() ? urdf->getRoot()->name : options.root_link;
+  // A chain to a tip (named, or the single leaf of a URDF that does not
+  // branch), or the tree of moving joints below the root when they branch
+  // (a chain with fixed frames off it still needs its tip named).
+  bool moving_joints_branch = false;
+  if (urdf->getLink(root) != nullptr) {
+    MovingJointsBelow(*urdf->getLink(root), &moving_joints_branch);
+  }
+  const bool tree = options.tip_link.empty() &&
+                    (!options.joints.empty() || moving_joints_branch);
+  IDENT_THROW_UNLESS(options.joints.empty() || options.tip_link.empty(), path,
+                     ": --joints ", options.joints, ": expected either a tip "
+                     "link (a chain) or the joints of a tree, got both");
   RobotDescription d;
   d.name = urdf->getName();
-  std::vector<Eigen::Matrix<double, 10, 1>> links, held;
-  std::vector<Eigen::Vector2d> friction;  // damping, friction per joint
-  // Placement accumulated since the last moving link (or the base).
-  Eigen::Isometry3d X_acc = Eigen::Isometry3d::Identity();
+  std::vector<std::string> model_joints;
+  if (tree) {
+    // ChainJoints checks the root as for a chain.
+    ChainJoints(*urdf, root, root, path);
+    std::vector<std::string> moving;
+    MovingJointNames(*urdf->getLink(root), &moving);
+    model_joints = SelectJoints(moving, options.joints, path);
+    for (const auto& [name, q] : options.hold) {
+      model_joints.erase(
+          std::remove(model_joints.begin(), model_joints.end(), name),
+          model_joints.end());
+    }
+  } else {
+    const std::vector<urdf::JointConstSharedPtr> chain =
+        ChainJoints(*urdf, root, options.tip_link, path);
+    d.tip_link = chain.empty() ? root : chain.back()->child_link_name;
+    for (const auto& j : chain) {
+      if (j->type != urdf::Joint::FIXED) model_joints.push_back(j->name);
+    }
+  }
+  TreeWalk walk(path, options, model_joints, &d);
   // The base (body 0) is the root and what is fixed to it: its inertia
   // does not matter, its collision geometry does.
-  MergeSubtree(*urdf->getLink(root), X_acc,
-               chain.empty() ? "" : chain.front()->child_link_name, path,
-               options, nullptr, 0, &d);
-  for (size_t c = 0; c < chain.size(); ++c) {
-    const urdf::Joint& uj = *chain[c];
-    const auto child = urdf->getLink(uj.child_link_name);
-    const std::string next =
-        c + 1 < chain.size() ? chain[c + 1]->child_link_name : "";
-    const Eigen::Isometry3d origin =
-        ToIsometry(uj.parent_to_joint_origin_transform);
-    if (uj.type == urdf::Joint::FIXED) {
-      X_acc = X_acc * origin;
-      MergeSubtree(*child, X_acc, next, path, options,
-                   links.empty() ? nullptr : &links.back(),
-                   static_cast<int>(links.size()), &d,
-                   held.empty() ? nullptr : &held.back());
-      continue;
-    }
-    IDENT_THROW_UNLESS(uj.type == urdf::Joint::REVOLUTE ||
-                           uj.type == urdf::Joint::CONTINUOUS ||
-                           uj.type == urdf::Joint::PRISMATIC,
-                       path,
-                       ": joint '",
-                       uj.name,
-                       "': expected type revolute, continuous, prismatic or "
-                       "fixed, got another (floating or planar)");
-    Joint j;
-    j.name = uj.name;
-    j.type = uj.type == urdf::Joint::PRISMATIC ? JointType::kPrismatic
-                                               : JointType::kRevolute;
-    j.placement = X_acc * origin;
-    j.axis << uj.axis.x, uj.axis.y, uj.axis.z;
-    IDENT_THROW_UNLESS(j.axis.allFinite() && j.axis.norm() > 1e-9,
-                       path,
-                       ": joint '",
-                       uj.name,
-                       "' axis: expected a non-zero vector, got (",
-                       j.axis.transpose(),
-                       ")");
-    if (uj.limits && uj.type != urdf::Joint::CONTINUOUS) {
-      j.limits.q_min = uj.limits->lower;
-      j.limits.q_max = uj.limits->upper;
-      j.limits.q_given = true;
-    }
-    if (uj.limits) {
-      if (uj.limits->velocity > 0) j.limits.qd_max = uj.limits->velocity;
-      if (uj.limits->effort > 0) j.limits.tau_max = uj.limits->effort;
-    }
-    Eigen::Vector2d f = Eigen::Vector2d::Zero();
-    if (uj.dynamics) f << uj.dynamics->damping, uj.dynamics->friction;
-    IDENT_THROW_UNLESS(f.allFinite() && f.minCoeff() >= 0.0, path, ": joint '",
-                       uj.name, "' dynamics: expected a non-negative damping "
-                       "and friction, got ", f(0), " and ", f(1));
-    friction.push_back(f);
-    d.joints.push_back(j);
-    X_acc = Eigen::Isometry3d::Identity();
-    links.push_back(Eigen::Matrix<double, 10, 1>::Zero());
-    held.push_back(Eigen::Matrix<double, 10, 1>::Zero());
-    MergeSubtree(*child, X_acc, next, path, options, &links.back(),
-                 static_cast<int>(links.size()), &d, &held.back());
-  }
-  IDENT_THROW_UNLESS(!d.joints.empty(),
-                     path,
-                     ": chain '",
-                     root,
-                     "' to '",
-                     tip,
+  walk.Visit(*urdf->getLink(root), Eigen::Isometry3d::Identity(), 0, false);
+  IDENT_THROW_UNLESS(!d.joints.empty(), path,
+                     tree ? ": tree below '" : ": chain '", root,
+                     tree ? "" : "' to '" + d.tip_link,
                      "': expected at least one moving joint, got none");
-  // A joint to hold that is not held: on the chain, or not in the URDF.
+  // A joint to hold that is not held: a joint of the model, or not in the
+  // URDF.
   for (const auto& asked : options.hold) {
     const std::string& name = asked.first;  // a lambda cannot capture a binding
     std::vector<std::string> held;
     for (const auto& [h, q] : d.held_joints) held.push_back(h);
     if (std::find(held.begin(), held.end(), name) != held.end()) continue;
-    const bool on_chain = std::any_of(
+    const bool in_model = std::any_of(
         d.joints.begin(), d.joints.end(),
         [&](const Joint& j) { return j.name == name; });
     IDENT_THROW_UNLESS(false, path, ": --hold ", name, ": expected a moving "
-                       "joint off the chain ", root, " -> ", tip, ", got ",
-                       on_chain ? "a joint of the chain"
-                                : "no such joint" + internal::NearestNames(name, held));
+                       "joint off the chain ", root, " -> ", d.tip_link,
+                       ", got ", in_model ? "a joint of the chain"
+                       : "no such joint" + internal::NearestNames(name, held));
   }
   std::vector<urdf::LinkSharedPtr> all_links;
   urdf->getLinks(all_links);
@@ -400,10 +503,13 @@ RobotDescription ReadUrdf(const std::string& path,
     if (!in_a_body) d.links_outside.push_back(link->name);
   }
   std::sort(d.links_outside.begin(), d.links_outside.end());
-  d.tool = X_acc;
+  // A chain's tool is its tip link; a tree's the last joint's link.
+  d.tool = tree ? Eigen::Isometry3d::Identity() : walk.tip_in_body();
   d.urdf = path;
   d.root_link = root;
-  d.tip_link = tip;
+  const std::vector<Eigen::Matrix<double, 10, 1>>& links = walk.links();
+  const std::vector<Eigen::Matrix<double, 10, 1>>& held = walk.held();
+  const std::vector<Eigen::Vector2d>& friction = walk.friction();
 
   DynamicParameters p;
   p.links.resize(10, static_cast<Eigen::Index>(links.size()));

@@ -9,8 +9,13 @@
 namespace ident {
 
 struct UrdfReadOptions {
-  /// The chain's ends: empty means the URDF's root and its single leaf.
+  /// The chain's ends: empty root means the URDF's root; empty tip the
+  /// single leaf of a URDF that does not branch, else the tree below the
+  /// root.
   std::string root_link, tip_link;
+  /// The tree's joints (--joints): comma-separated names or shell patterns
+  /// (`left_*`) of moving joints; empty, all of them. Not with a tip.
+  std::string joints;
   /// Moving joints off the chain (fingers, a second arm) held at these
   /// positions by name; the others at the middle of their range, or 0.
   std::map<std::string, double> hold;
@@ -23,7 +28,10 @@ struct UrdfReadOptions {
   std::vector<std::string> package_paths;
 };
 
-/// Reads the serial chain of a URDF from options.root_link to tip_link.
+/// Reads the serial chain of a URDF from options.root_link to tip_link,
+/// or the tree of its moving joints below the root (options.joints, less
+/// the held ones): depth first from the root, a link's child joints in
+/// name order, so that every joint comes after the one it hangs from.
 /// Fixed joints are merged: their placement into the next moving joint (or
 /// the tool frame past the last one), their links' inertia and geometry
 /// into the moving link they hang from; so are moving joints off the chain,
