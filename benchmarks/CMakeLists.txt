@@ -3,7 +3,8 @@ add_executable(dynamics_benchmark dynamics_benchmark.cc reference_dynamics.cc)
 target_compile_options(dynamics_benchmark PRIVATE ${IDENT_WARNINGS})
 target_link_libraries(dynamics_benchmark PRIVATE ident benchmark::benchmark)
 target_compile_definitions(dynamics_benchmark PRIVATE
-  IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+  IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
+  IDENT_SHARED_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/../shared/robots")
 
 add_executable(log_benchmark log_benchmark.cc)
 target_compile_options(log_benchmark PRIVATE ${IDENT_WARNINGS})

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <random>
 
 #include "benchmarks/reference_dynamics.h"
@@ -291,6 +292,82 @@ void BM_ForwardDynamics10k(benchmark::State& state) {
 BENCHMARK(BM_ForwardDynamics10k)
     ->DenseRange(0, kNumModels - 1)
     ->Unit(benchmark::kMillisecond);
+
+// A tree against a chain, per joint: Baxter's two arms and head (15
+// joints on a fixed torso, from ../shared/robots, its fingers held) against
+// the Panda, both with the Panda's drive terms, in alternating rounds of
+// 4096 states as BM_SideBySide. `per_joint_ratio` is the median over rounds
+// of (tree ns / 15) / (chain ns / 7); range(0) 0 times the regressor, 1
+// inverse dynamics. Skipped without ../shared/robots.
+void BM_TreePerJoint(benchmark::State& state) {
+  const std::string urdf =
+      std::string(IDENT_SHARED_ROBOTS_DIR) +
+      "/example-robot-data/robots/baxter_description/urdf/baxter.urdf";
+  if (!std::filesystem::exists(urdf)) {
+    state.SkipWithError("../shared/robots is not beside this checkout");
+    return;
+  }
+  const bool regressor = state.range(0) == 0;
+  const ident::RobotModel panda = Load(4);
+  ident::ModelLoadOptions fifteen;
+  fifteen.joints = "head_pan,left_*,right_*";
+  ident::RobotDescription d =
+      ident::LoadRobotModel(urdf, fifteen).description();
+  d.drive = panda.drive();
+  const ident::RobotModel baxter(d);
+  const StatePool panda_pool(panda), baxter_pool(baxter);
+  const ident::DynamicParameters panda_p = *panda.parameters();
+  const ident::DynamicParameters baxter_p = *baxter.parameters();
+  Library panda_lib(panda), baxter_lib(baxter);
+  Eigen::MatrixXd Yp(panda.num_joints(), panda.num_parameters());
+  Eigen::MatrixXd Yb(baxter.num_joints(), baxter.num_parameters());
+  Eigen::VectorXd tau_p(panda.num_joints()), tau_b(baxter.num_joints());
+  constexpr int kRound = 4096;
+  using Clock = std::chrono::steady_clock;
+  int start = 0;
+  auto run = [&](const ident::RobotModel& model, const StatePool& pool,
+                 const ident::DynamicParameters& p, Library& lib,
+                 Eigen::MatrixXd& Y, Eigen::VectorXd& tau) {
+    const Clock::time_point t0 = Clock::now();
+    for (int s = start; s < start + kRound; ++s) {
+      if (regressor) {
+        lib.Regressor(model, pool, s, Y);
+        benchmark::DoNotOptimize(Y.data());
+      } else {
+        lib.Dynamics(model, p, pool, s, tau);
+        benchmark::DoNotOptimize(tau.data());
+      }
+    }
+    return std::chrono::duration<double, std::nano>(Clock::now() - t0)
+               .count() /
+           kRound / model.num_joints();
+  };
+  std::vector<double> ratios, tree_ns, chain_ns;
+  for (auto _ : state) {
+    double tree, chain;
+    if (ratios.size() % 2 == 0) {
+      tree = run(baxter, baxter_pool, baxter_p, baxter_lib, Yb, tau_b);
+      chain = run(panda, panda_pool, panda_p, panda_lib, Yp, tau_p);
+    } else {
+      chain = run(panda, panda_pool, panda_p, panda_lib, Yp, tau_p);
+      tree = run(baxter, baxter_pool, baxter_p, baxter_lib, Yb, tau_b);
+    }
+    tree_ns.push_back(tree);
+    chain_ns.push_back(chain);
+    ratios.push_back(tree / chain);
+    start = (start + kRound) & (StatePool::kCount - 1);
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["tree_ns_per_joint"] = median(tree_ns);
+  state.counters["chain_ns_per_joint"] = median(chain_ns);
+  state.counters["per_joint_ratio"] = median(ratios);
+  state.SetLabel(regressor ? "baxter15 vs panda regressor"
+                           : "baxter15 vs panda inverse dynamics");
+}
+BENCHMARK(BM_TreePerJoint)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

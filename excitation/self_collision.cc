@@ -64,7 +64,10 @@ SelfCollisionLimits SelfCollisionFromModel(const RobotModel& model,
   std::vector<std::pair<int, int>> candidates;
   for (int i = 0; i < m; ++i) {
     for (int j = i + 1; j < m; ++j) {
-      if (std::abs(limits.capsules[i].body - limits.capsules[j].body) >= 2) {
+      // Not a body against itself or the one it is jointed to (its parent
+      // in a tree, the previous body in a chain).
+      const int a = limits.capsules[i].body, b = limits.capsules[j].body;
+      if (a != b && model.parent_body(a) != b && model.parent_body(b) != a) {
         candidates.emplace_back(i, j);
       }
     }

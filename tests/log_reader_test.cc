@@ -326,11 +326,11 @@ INSTANTIATE_TEST_SUITE_P(
                    "got a column for joint 3"},
         BadLogCase{"too_few_joints",
                    "t,q1\n0,1\n",
-                   ":1: expected column 'q2' (2 joints), got none by that "
+                   ":1: expected column 'q2' (joint 2 of 2, 'j2'), got none by that "
                    "name"},
         BadLogCase{"partial_velocities",
                    "t,q1,q2,qd1\n0,1,2,3\n",
-                   ":1: expected column 'qd2' (2 joints), got none"},
+                   ":1: expected column 'qd2' (joint 2 of 2, 'j2'), got none"},
         BadLogCase{"no_time",
                    "q1,q2\n1,2\n",
                    ":1: expected a time column 't' or a sample period "

@@ -8,8 +8,9 @@ namespace ident {
 /// How a log CSV names and scales its columns.
 ///
 /// A column pattern is one of:
-/// - a name with "{i}" for the 1-based joint number or "{i0}" for the
-///   0-based one ("q{i}", ROS-style "field.position{i0}");
+/// - a name with "{i}" for the 1-based joint number, "{i0}" for the
+///   0-based one or "{name}" for the joint's name ("q{i}", ROS-style
+///   "field.position{i0}", "q_{name}");
 /// - an explicit list of one name per joint, comma-separated ("a,b,c");
 /// - alternatives separated by '|' ("q{i0}|q_{i0}"): the first one whose n
 ///   columns are all in the header is used.
@@ -25,10 +26,11 @@ struct LogFormat {
   std::string time_column = "t";
   double time_scale = 1.0;
   double sample_period = 0.0;
-  std::string position_pattern = "q{i}";
-  std::string velocity_pattern = "qd{i}";
-  std::string acceleration_pattern = "qdd{i}";
-  std::string torque_pattern = "tau{i}";
+  /// By number, or by joint name (a tree's arms: q_left_s0, tau_right_w2).
+  std::string position_pattern = "q{i}|q_{name}";
+  std::string velocity_pattern = "qd{i}|qd_{name}";
+  std::string acceleration_pattern = "qdd{i}|qdd_{name}";
+  std::string torque_pattern = "tau{i}|tau_{name}";
   /// Motor currents [A after scaling] instead of torques: tau_motor = k_i i_i
   /// with torque_constants (else the model's), then through the
   /// transmission to the joint side. Set, it replaces torque_pattern.

@@ -14,8 +14,17 @@ namespace ident {
 namespace internal {
 namespace {
 
-std::string Substitute(const std::string& pattern, int joint) {
+// A pattern for log joint `joint`: {i0}, {i} its 0- and 1-based number,
+// {name} its name (empty for a joint without one, past the model's).
+std::string Substitute(const std::string& pattern, int joint,
+                       const std::vector<std::string>& joint_names) {
   std::string out = pattern;
+  const std::string name_key = "{name}";
+  for (size_t at = out.find(name_key); at != std::string::npos;
+       at = out.find(name_key)) {
+    if (joint >= static_cast<int>(joint_names.size())) return "";
+    out.replace(at, name_key.size(), joint_names[joint]);
+  }
   for (const auto& [key, value] :
        {std::pair<std::string, int>{"{i0}", joint},
         std::pair<std::string, int>{"{i}", joint + 1}}) {
@@ -41,8 +50,9 @@ std::vector<std::string> SplitOn(const std::string& text, char separator) {
 
 // The column names of one alternative of a pattern for n joints: an
 // explicit comma-separated list, or a name with {i}/{i0}.
-std::vector<std::string> JointColumnNames(const std::string& alternative,
-                                          int n) {
+std::vector<std::string> JointColumnNames(
+    const std::string& alternative, int n,
+    const std::vector<std::string>& joint_names) {
   if (alternative.find(',') != std::string::npos) {
     std::vector<std::string> names = SplitOn(alternative, ',');
     IDENT_THROW_UNLESS(static_cast<int>(names.size()) == n,
@@ -55,8 +65,22 @@ std::vector<std::string> JointColumnNames(const std::string& alternative,
     return names;
   }
   std::vector<std::string> names;
-  for (int i = 0; i < n; ++i) names.push_back(Substitute(alternative, i));
+  for (int i = 0; i < n; ++i) {
+    names.push_back(Substitute(alternative, i, joint_names));
+  }
   return names;
+}
+
+// Which joint a missing column is for: "15 joints" as before for a chain
+// or a name-less joint, else "joint 9 of 15, 'right_s0'".
+std::string MissingJoint(const LogReader::File& f, Role role, size_t i) {
+  const size_t n = f.chosen.at(role).size();
+  if (role == Role::kTime || i >= f.joint_names.size() ||
+      f.joint_names[i].empty()) {
+    return std::to_string(n) + " joints";
+  }
+  return "joint " + std::to_string(i + 1) + " of " + std::to_string(n) +
+         ", '" + f.joint_names[i] + "'";
 }
 
 // Splits a header line, where names may be quoted (and hold delimiters).
@@ -100,7 +124,8 @@ void AssignRole(LogReader::File* f,
   for (const std::string& alternative : SplitOn(pattern, '|')) {
     const std::vector<std::string> names =
         role == Role::kTime ? std::vector<std::string>{alternative}
-                            : JointColumnNames(alternative, count);
+                            : JointColumnNames(alternative, count,
+                                               f->joint_names);
     int found = 0;
     for (const std::string& name : names) found += FindColumn(f->names, name) >= 0;
     if (best.empty() || found > best_found) {
@@ -139,6 +164,10 @@ std::unique_ptr<LogReader::File> OpenLog(const std::string& path,
   auto f = std::make_unique<LogReader::File>();
   f->path = path;
   f->delimiter = format.delimiter;
+  f->joint_names = format.joint_order;
+  if (f->joint_names.empty()) {
+    for (const Joint& j : model.joints()) f->joint_names.push_back(j.name);
+  }
   f->lines = std::make_unique<LineReader>(path, kMaxLogLineBytes);
   std::string_view first;
   bool terminated = true;
@@ -207,14 +236,11 @@ std::unique_ptr<LogReader::File> OpenLog(const std::string& path,
   // before any unknown column (often the misspelt one) is reported.
   for (const auto& [role, names] : f->chosen) {
     if (f->found[role] == 0) continue;
-    for (const std::string& name : names) {
-      IDENT_THROW_UNLESS(FindColumn(f->names, name) >= 0,
-                         path,
-                         ":1: expected column '",
-                         name,
-                         "' (",
-                         names.size(),
-                         " joints), got none by that name");
+    for (size_t i = 0; i < names.size(); ++i) {
+      IDENT_THROW_UNLESS(FindColumn(f->names, names[i]) >= 0, path,
+                         ":1: expected column '", names[i], "' (",
+                         MissingJoint(*f, role, i), "), got none by that "
+                         "name");
     }
   }
   for (size_t c = 0; c < f->names.size(); ++c) {
@@ -234,7 +260,7 @@ std::unique_ptr<LogReader::File> OpenLog(const std::string& path,
                    '|')) {
         if (alternative.find(',') != std::string::npos) continue;
         for (int i = n; i < n + 64; ++i) {
-          IDENT_THROW_UNLESS(name != Substitute(alternative, i),
+          IDENT_THROW_UNLESS(name != Substitute(alternative, i, {}),
                              path,
                              ":1: column '",
                              name,
@@ -281,14 +307,10 @@ bool HasAll(const LogReader::File& f, Role role) {
   const auto found = f.found.find(role);
   if (found == f.found.end() || found->second == 0) return false;
   const std::vector<std::string>& names = f.chosen.at(role);
-  for (const std::string& name : names) {
-    IDENT_THROW_UNLESS(FindColumn(f.names, name) >= 0,
-                       f.path,
-                       ":1: expected column '",
-                       name,
-                       "' (",
-                       names.size(),
-                       " joints), got none by that name");
+  for (size_t i = 0; i < names.size(); ++i) {
+    IDENT_THROW_UNLESS(FindColumn(f.names, names[i]) >= 0, f.path,
+                       ":1: expected column '", names[i], "' (",
+                       MissingJoint(f, role, i), "), got none by that name");
   }
   return true;
 }

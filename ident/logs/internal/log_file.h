@@ -63,6 +63,9 @@ struct LogReader::File {
   std::string path;
   char delimiter = ',';
   std::vector<std::string> names;
+  // The name of log joint i for "{name}" in a pattern: the format's
+  // joint_order, else the model's joint names.
+  std::vector<std::string> joint_names;
   std::vector<internal::Column> columns;
   // Per role, the column names of the pattern alternative in use (for
   // messages) and how many of them the header has.
