@@ -72,26 +72,16 @@ std::string ModelYamlWithParameters(const std::string& model_path,
   return std::string(out.c_str()) + "\n";
 }
 
-std::string UrdfWithParameters(const std::string& model_path,
+std::string UrdfWithParameters(const RobotModel& model,
                                const DynamicParameters& parameters,
                                const DriveModel& drive) {
-  if (IsUrdfPath(model_path)) {
-    return UrdfWithDynamics(model_path, "", "", parameters, drive);
-  }
-  YAML::Node root = ReadModelYaml(model_path);
-  IDENT_THROW_UNLESS(root.IsMap() && root["urdf"] && root["urdf"].IsScalar(),
-                     model_path,
+  IDENT_THROW_UNLESS(!model.urdf().empty(), model.source(),
                      ": expected a model from a URDF ('urdf:') to export a "
-                     "URDF, got a DH model");
-  auto text = [&](const char* key) {
-    return root[key] && root[key].IsScalar() ? root[key].as<std::string>()
-                                             : std::string();
-  };
-  return UrdfWithDynamics(UrdfNamedBy(root, model_path).string(),
-                          text("root"),
-                          text("tip"),
-                          parameters,
-                          drive);
+                     "URDF, got ", model.mjcf().empty() ? "a DH model"
+                                                        : "an MJCF model");
+  std::vector<std::string> joints;
+  for (const Joint& j : model.joints()) joints.push_back(j.name);
+  return UrdfWithDynamics(model.urdf(), joints, parameters, drive);
 }
 
 }  // namespace ident

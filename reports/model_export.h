@@ -14,12 +14,14 @@ namespace ident {
 std::string ModelYamlWithParameters(const std::string& model_path,
                                     const DynamicParameters& parameters);
 
-/// The URDF behind a model (the file itself, or the `urdf:` a model YAML
-/// names, with its `root:` and `tip:`) with the chain's inertials replaced
-/// by `parameters.links` and the joints' damping and friction by the
-/// viscous and Coulomb terms `drive` has (see UrdfWithDynamics).
-/// @throws InputError if the model is a DH table, or as UrdfWithDynamics.
-std::string UrdfWithParameters(const std::string& model_path,
+/// The URDF the model was read from (the file itself, or the `urdf:` a
+/// model YAML names) with the inertials of the model's links (its chain or
+/// tree, as chosen) replaced by `parameters.links` and the joints' damping
+/// and friction by the viscous and Coulomb terms `drive` has (see
+/// UrdfWithDynamics).
+/// @throws InputError if the model is not from a URDF, or as
+/// UrdfWithDynamics.
+std::string UrdfWithParameters(const RobotModel& model,
                                const DynamicParameters& parameters,
                                const DriveModel& drive);
 

@@ -201,7 +201,7 @@ IdentifyTaskResult RunRobotIdentify(const IdentifyTaskOptions& options,
       DynamicParameters own = *split;
       own.links -= model.kept_in_file();  // the held branches keep theirs
       exported_urdf =
-          UrdfWithParameters(setup.model_path, own, model.drive());
+          UrdfWithParameters(model, own, model.drive());
     }
     if (!export_mjcf.empty()) exported_mjcf = MjcfWithParameters(model, *split);
   }

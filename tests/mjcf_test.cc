@@ -189,6 +189,19 @@ TEST(MjcfWriter, ExportedModelsGiveOurInverseDynamicsInMujoco) {
     models.push_back(LoadRobotModel(panda_urdf, panda));
     EXPECT_TRUE(models.back().drive().viscous);
   }
+  // A tree: Baxter's 19 moving joints, and its arms and head with the
+  // fingers held.
+  const std::string baxter_urdf =
+      std::string(IDENT_SHARED_DATA_DIR) +
+      "/../robots/example-robot-data/robots/baxter_description/urdf/baxter.urdf";
+  if (std::filesystem::exists(baxter_urdf)) {
+    models.push_back(LoadRobotModel(baxter_urdf));
+    ModelLoadOptions fifteen;
+    fifteen.joints = "head_pan,left_*,right_*";
+    RobotDescription d = LoadRobotModel(baxter_urdf, fifteen).description();
+    d.name = "baxter15";
+    models.push_back(RobotModel(d));
+  }
   for (const RobotModel& model : models) {
     SCOPED_TRACE(model.name());
     const DynamicParameters p = RandomMujocoParameters(model, &rng);

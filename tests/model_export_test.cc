@@ -17,6 +17,12 @@
 namespace ident {
 namespace {
 
+std::vector<std::string> JointNames(const RobotModel& model) {
+  std::vector<std::string> names;
+  for (const Joint& j : model.joints()) names.push_back(j.name);
+  return names;
+}
+
 // Fixed links in the chain and a fixed side branch (a sensor), whose
 // inertia the reader merges into the moving links.
 const char* kUrdf = R"(<robot name="exported">
@@ -55,7 +61,7 @@ TEST(ModelExport, AUrdfWithNewInertialsReadsBackToThemAndTheirTorques) {
   DynamicParameters p = testing::RandomParameters(model, &rng);
   p.drive.setZero();
   const std::string exported = testing::UniqueTempPath("export_out.urdf");
-  std::ofstream(exported) << UrdfWithInertials(path, "", "flange", p.links);
+  std::ofstream(exported) << UrdfWithInertials(path, JointNames(model), p.links);
   const RobotModel back = LoadRobotModel(exported, chain);
   ASSERT_EQ(back.num_joints(), model.num_joints());
   EXPECT_TRUE(testing::MatricesNear(back.parameters()->links, p.links, 1e-12));
@@ -67,6 +73,31 @@ TEST(ModelExport, AUrdfWithNewInertialsReadsBackToThemAndTheirTorques) {
         InverseDynamics(model, p, q, qd, qdd),
         1e-12));
   }
+}
+
+// A tree (Baxter's arms and head, the fingers held): every link's
+// inertial is its own body's in the URDF, the fingers keep theirs.
+TEST(ModelExport, ATreesUrdfWithNewInertialsReadsBackToThem) {
+  const std::string path =
+      std::string(IDENT_SHARED_DATA_DIR) +
+      "/../robots/example-robot-data/robots/baxter_description/urdf/baxter.urdf";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no ../shared/robots";
+  ModelLoadOptions fifteen;
+  fifteen.joints = "head_pan,left_*,right_*";
+  const RobotModel model = LoadRobotModel(path, fifteen);
+  ASSERT_FALSE(model.is_chain());
+  std::mt19937 rng(13);
+  DynamicParameters p = testing::RandomParameters(model, &rng);
+  p.drive.setZero();
+  const std::string exported = testing::UniqueTempPath("baxter_out.urdf");
+  // The links' own inertials; the wrists carry the held fingers too.
+  std::ofstream(exported) << UrdfWithInertials(path, JointNames(model), p.links);
+  const RobotModel back = LoadRobotModel(exported, fifteen);
+  ASSERT_EQ(back.num_joints(), 15);
+  for (int i = 0; i < 15; ++i) EXPECT_EQ(back.parent(i), model.parent(i));
+  EXPECT_GT(model.kept_in_file().norm(), 0.0);
+  EXPECT_TRUE(testing::MatricesNear(back.parameters()->links,
+                                    p.links + model.kept_in_file(), 1e-12));
 }
 
 TEST(ModelExport, AModelYamlWithNewParametersReadsBackToThem) {
@@ -107,7 +138,7 @@ TEST(ModelExport, AUrdfWithNewFrictionReadsBackToItsTorques) {
   DriveModel all;
   all.rotor_inertia = all.viscous = all.coulomb = all.offset = true;
   const std::string exported = testing::UniqueTempPath("friction_out.urdf");
-  std::ofstream(exported) << UrdfWithDynamics(path, "", "flange", p, all);
+  std::ofstream(exported) << UrdfWithDynamics(path, JointNames(model), p, all);
   const std::string text = testing::FileContents(exported);
   EXPECT_NE(text.find("j2 Ia "), std::string::npos) << text;
   EXPECT_NE(text.find("j1 fo "), std::string::npos) << text;

@@ -150,7 +150,9 @@ std::string NewMjcf(const RobotModel& model, const DynamicParameters& p) {
       << Vec(model.base().translation()) << "\" quat=\""
       << Quat(model.base().linear()) << "\">\n";
   geoms(0);
-  for (int i = 0; i < n; ++i) {
+  // Body i + 1 inside its parent's, with its children inside it: a chain
+  // nests, a tree branches.
+  std::function<void(int)> write_body = [&](int i) {
     indent += "  ";
     const Joint& j = model.joint(i);
     // X(q) = P M(q + offset) L = B L^-1 M(q) L with B = X(0): a motion
@@ -185,14 +187,21 @@ std::string NewMjcf(const RobotModel& model, const DynamicParameters& p) {
     inertial.Accept(&line);
     out << indent << "  " << line.CStr() << "\n";
     geoms(i + 1);
-  }
-  out << indent << "  <site name=\"tool\" pos=\""
-      << Vec(model.tool().translation()) << "\" quat=\""
-      << Quat(model.tool().linear()) << "\"/>\n";
-  for (int i = n; i >= 0; --i) {
+    if (i == n - 1) {  // the tool is on the last joint's link
+      out << indent << "  <site name=\"tool\" pos=\""
+          << Vec(model.tool().translation()) << "\" quat=\""
+          << Quat(model.tool().linear()) << "\"/>\n";
+    }
+    for (int k = i + 1; k < n; ++k) {
+      if (model.parent(k) == i) write_body(k);
+    }
     out << indent << "</body>\n";
     indent.resize(indent.size() - 2);
+  };
+  for (int k = 0; k < n; ++k) {
+    if (model.parent(k) < 0) write_body(k);
   }
+  out << indent << "</body>\n";
   out << "  </worldbody>\n  <actuator>\n";
   for (int i = 0; i < n; ++i) {
     const Joint& j = model.joint(i);

@@ -15,7 +15,6 @@
 namespace ident {
 namespace {
 
-using internal::ChainJoints;
 using internal::ParseUrdfFile;
 
 // The links whose inertial changes: a new one (mass, centre of mass and
@@ -27,18 +26,13 @@ struct NewInertial {
 };
 using InertialEdits = std::map<std::string, std::optional<NewInertial>>;
 
-// Marks the inertials of `link`'s fixed descendants, except along `skip`,
-// for removal.
-void ClearFixedSubtree(const urdf::Link& link,
-                       const std::string& skip,
-                       InertialEdits* edits) {
+// Marks the inertials of `link`'s fixed descendants (up to the next moving
+// joints) for removal.
+void ClearFixedSubtree(const urdf::Link& link, InertialEdits* edits) {
   for (const auto& child : link.child_links) {
-    if (child->parent_joint->type != urdf::Joint::FIXED ||
-        child->name == skip) {
-      continue;
-    }
+    if (child->parent_joint->type != urdf::Joint::FIXED) continue;
     (*edits)[child->name] = std::nullopt;
-    ClearFixedSubtree(*child, "", edits);
+    ClearFixedSubtree(*child, edits);
   }
 }
 
@@ -53,36 +47,26 @@ std::string Digits17(double x) {
 
 namespace {
 
-// The URDF with new inertials and, given `drive`, new joint dynamics.
+// The URDF with new inertials and, given `drive`, new joint dynamics, for
+// the model joints `moving` (a chain's or a tree's, in the model's order).
 std::string EditedUrdf(const std::string& path,
-                       const std::string& root_link,
-                       const std::string& tip_link,
+                       const std::vector<std::string>& moving,
                        const Eigen::Matrix<double, 10, Eigen::Dynamic>& links,
                        const DynamicParameters* parameters,
                        const DriveModel* drive) {
   const urdf::ModelInterfaceSharedPtr urdf = ParseUrdfFile(path);
-  const std::vector<urdf::JointConstSharedPtr> chain =
-      ChainJoints(*urdf, root_link, tip_link, path);
+  IDENT_THROW_UNLESS(static_cast<Eigen::Index>(moving.size()) == links.cols(),
+                     path, ": expected inertials for ", moving.size(),
+                     " moving joints, got ", links.cols());
   InertialEdits edits;
-  int moving = 0;
-  for (size_t c = 0; c < chain.size(); ++c) {
-    const urdf::Joint& joint = *chain[c];
-    const std::string next =
-        c + 1 < chain.size() ? chain[c + 1]->child_link_name : "";
-    const auto child = urdf->getLink(joint.child_link_name);
-    if (joint.type == urdf::Joint::FIXED) {
-      // Merged into the moving link before it (or part of the base).
-      if (moving > 0) {
-        edits[child->name] = std::nullopt;
-        ClearFixedSubtree(*child, next, &edits);
-      }
-      continue;
-    }
-    IDENT_THROW_UNLESS(moving < links.cols(),
-                       path,
-                       ": expected inertials for every moving joint, got ",
-                       links.cols());
-    const Eigen::Matrix<double, 10, 1> p = links.col(moving++);
+  for (size_t k = 0; k < moving.size(); ++k) {
+    const urdf::JointConstSharedPtr joint = urdf->getJoint(moving[k]);
+    IDENT_THROW_UNLESS(joint != nullptr && joint->type != urdf::Joint::FIXED,
+                       path, ": joint '", moving[k], "': expected a moving "
+                       "joint of the URDF (the model's), got ",
+                       joint ? "a fixed one" : "none by that name");
+    const auto child = urdf->getLink(joint->child_link_name);
+    const Eigen::Matrix<double, 10, 1> p = links.col(static_cast<Eigen::Index>(k));
     IDENT_THROW_UNLESS(IsPhysicallyValid(p, 1e-9) && p(0) > 0,
                        path,
                        ": link '",
@@ -99,14 +83,9 @@ std::string EditedUrdf(const std::string& path,
         I_o - in.mass * (in.com.squaredNorm() * Eigen::Matrix3d::Identity() -
                          in.com * in.com.transpose());
     edits[child->name] = in;
-    ClearFixedSubtree(*child, next, &edits);
+    // The links fixed to it are merged into it; held branches keep theirs.
+    ClearFixedSubtree(*child, &edits);
   }
-  IDENT_THROW_UNLESS(moving == links.cols(),
-                     path,
-                     ": expected inertials for ",
-                     moving,
-                     " moving joints, got ",
-                     links.cols());
   // Edit the original document, so that everything else stays as written.
   TiXmlDocument doc(path);
   IDENT_THROW_UNLESS(doc.LoadFile(), path, ": cannot read it as XML");
@@ -144,10 +123,6 @@ std::string EditedUrdf(const std::string& path,
     link->InsertEndChild(inertial);
   }
   if (drive != nullptr) {
-    std::vector<std::string> moving;
-    for (const auto& joint : chain) {
-      if (joint->type != urdf::Joint::FIXED) moving.push_back(joint->name);
-    }
     std::string unheld;
     for (TiXmlElement* joint = robot->FirstChildElement("joint");
          joint != nullptr; joint = joint->NextSiblingElement("joint")) {
@@ -198,19 +173,16 @@ std::string EditedUrdf(const std::string& path,
 
 std::string UrdfWithInertials(
     const std::string& path,
-    const std::string& root_link,
-    const std::string& tip_link,
+    const std::vector<std::string>& joints,
     const Eigen::Matrix<double, 10, Eigen::Dynamic>& links) {
-  return EditedUrdf(path, root_link, tip_link, links, nullptr, nullptr);
+  return EditedUrdf(path, joints, links, nullptr, nullptr);
 }
 
 std::string UrdfWithDynamics(const std::string& path,
-                             const std::string& root_link,
-                             const std::string& tip_link,
+                             const std::vector<std::string>& joints,
                              const DynamicParameters& parameters,
                              const DriveModel& drive) {
-  return EditedUrdf(path, root_link, tip_link, parameters.links, &parameters,
-                    &drive);
+  return EditedUrdf(path, joints, parameters.links, &parameters, &drive);
 }
 
 }  // namespace ident
