@@ -190,6 +190,9 @@ int main(int argc, char** argv) {
                task.payload,
                "identify the payload on the flange instead of the robot, "
                "whose parameters the model gives");
+  app.add_option("--payload-link", task.chain.payload_link,
+                 "URDF link the payload is fixed to, in its frame (default: "
+                 "the flange, the last link's tool frame)");
   app.add_option("--unloaded",
                  task.unloaded,
                  "log of the same trajectory without the payload: robot "

@@ -77,6 +77,9 @@ int main(int argc, char** argv) {
                  "payload YAML fixed to the flange (as identify "
                  "--export-payload writes): part of the truth")
       ->check(CLI::ExistingFile);
+  app.add_option("--payload-link", task.chain.payload_link,
+                 "URDF link the payload is fixed to, in its frame (default: "
+                 "the flange)");
   app.add_option("--torque-constants",
                  task.torque_constants,
                  "log motor currents i1..in = tau_motor / k instead of "

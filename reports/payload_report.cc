@@ -21,6 +21,10 @@ nlohmann::json Vector(const Eigen::VectorXd& v) {
 }
 
 std::string FlangeFrame(const RobotModel& model) {
+  if (model.payload_frame_name() != "flange") {
+    return "the frame of link '" + model.payload_frame_name() +
+           "' (--payload-link)";
+  }
   return model.tool().isApprox(Eigen::Isometry3d::Identity())
              ? "the last link's frame (the model has no tool frame)"
              : "the model's tool frame";
@@ -182,7 +186,8 @@ std::string PayloadYaml(const RobotModel& model,
   out << "# Payload of " << model.name() << ", identified from " << source
       << ",\n# in " << FlangeFrame(model)
       << ": centre of mass [m], inertia about it [kg m^2].\n"
-      << "payload:\n  frame: flange\n  mass: " << p.mass << "\n  com: ["
+      << "payload:\n  frame: " << model.payload_frame_name()
+      << "\n  mass: " << p.mass << "\n  com: ["
       << p.com(0) << ", " << p.com(1) << ", " << p.com(2)
       << "]\n  inertia: [";
   for (int k = 0; k < 6; ++k) out << (k ? ", " : "") << p.inertia(k);
@@ -192,11 +197,18 @@ std::string PayloadYaml(const RobotModel& model,
 
 std::string PayloadUrdf(const RobotModel& model, const Vector10d& payload) {
   const PayloadProperties p = DescribePayload(payload, Matrix10d::Zero(), {});
-  const int n = model.num_joints();
-  const std::string parent = model.joint(n - 1).name.empty()
-                                 ? "link" + std::to_string(n)
-                                 : model.joint(n - 1).name + "_link";
-  const Eigen::Isometry3d& X = model.tool();
+  // The carrier's URDF link (its first merged link), with the payload
+  // frame placed in it.
+  const int carrier = model.payload_carrier();
+  const std::vector<std::vector<std::string>>& links = model.body_links();
+  const std::string parent =
+      carrier + 1 < static_cast<int>(links.size()) &&
+              !links[carrier + 1].empty()
+          ? links[carrier + 1].front()
+      : model.joint(carrier).name.empty()
+          ? "link" + std::to_string(carrier + 1)
+          : model.joint(carrier).name + "_link";
+  const Eigen::Isometry3d& X = model.payload_frame();
   const Eigen::Vector3d rpy = X.linear().eulerAngles(2, 1, 0).reverse();
   std::ostringstream out;
   out << std::setprecision(std::numeric_limits<double>::max_digits10);

@@ -9,6 +9,7 @@ ModelLoadOptions LoadOptions(const ModelChoice& choice) {
   load.root_link = choice.root;
   load.tip_link = choice.tip;
   load.joints = choice.joints;
+  load.payload_link = choice.payload_link;
   load.package_paths = choice.package_path;
   for (const std::string& text : choice.hold) {
     const size_t equals = text.find('=');

@@ -15,6 +15,7 @@ namespace ident {
 struct ModelChoice {
   std::string root, tip;
   std::string joints;  // a tree's joints: names or patterns, comma-separated
+  std::string payload_link;  // the link a payload is fixed to (identify, simulate)
   std::vector<std::string> hold;  // "joint=value", value in rad or m ("pi/4")
   std::vector<std::string> package_path;
 };

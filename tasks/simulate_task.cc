@@ -95,9 +95,9 @@ SimulateTaskResult RunSimulateTask(SimulateTaskOptions o) {
                      " (a trajectory), got positions only");
   DynamicParameters truth = *model.parameters();
   if (!o.payload.empty()) {
-    const int n = model.num_joints();
-    truth.links.col(n - 1) +=
-        PayloadToLastLink(model) * LoadPayloadFile(o.payload);
+    truth.links.col(model.payload_carrier()) +=
+        PayloadToCarrier(model) *
+        LoadPayloadFile(o.payload, model.payload_frame_name());
   }
   const std::vector<double>& k = o.torque_constants;
   IDENT_THROW_UNLESS(

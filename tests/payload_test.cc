@@ -40,7 +40,7 @@ Vector10d Payload(double m,
 // The robot's parameters with the payload added to its last link.
 DynamicParameters Loaded(const RobotModel& model, const Vector10d& payload) {
   DynamicParameters p = *model.parameters();
-  p.links.col(model.num_joints() - 1) += PayloadToLastLink(model) * payload;
+  p.links.col(model.num_joints() - 1) += PayloadToCarrier(model) * payload;
   return p;
 }
 
@@ -75,13 +75,13 @@ std::vector<Vector10d> Payloads() {
           Payload(5.0, {0.04, 0.0, 0.12}, {0.2, 0.12, 0.15}, {0.1, 0.2, 0.3})};
 }
 
-TEST(PayloadToLastLink, GivesTheTorqueTheLoadAddsByNewtonEuler) {
+TEST(PayloadToCarrier, GivesTheTorqueTheLoadAddsByNewtonEuler) {
   // With a tool frame that is not the identity, so that the map is not.
   RobotDescription d = testing::LoadDataset("panda").description();
   d.tool = Eigen::Translation3d(0.01, -0.02, 0.107) *
            Eigen::AngleAxisd(-M_PI / 4, Eigen::Vector3d::UnitZ());
   const RobotModel model(d);
-  const Matrix10d T = PayloadToLastLink(model);
+  const Matrix10d T = PayloadToCarrier(model);
   const Vector10d payload = Payloads()[2];
   const DynamicParameters loaded = Loaded(model, payload);
   std::mt19937 rng(3);
@@ -102,10 +102,10 @@ TEST(PayloadToLastLink, GivesTheTorqueTheLoadAddsByNewtonEuler) {
 // URDF as a fixed link after a tool joint that is not the identity (turned
 // and shifted), lumped by the URDF reader's own code. The torques the
 // loaded URDF gives exceed the unloaded one's by the regressor's last link
-// times PayloadToLastLink times the payload (built here from its mass,
+// times PayloadToCarrier times the payload (built here from its mass,
 // centre of mass and box inertia in the flange frame), and identify's
 // payload fit returns that payload from the loaded URDF's log.
-TEST(PayloadToLastLink, AgreesWithALoadLumpedByTheUrdfReader) {
+TEST(PayloadToCarrier, AgreesWithALoadLumpedByTheUrdfReader) {
   const std::string arm = R"(<robot name="arm">
   <link name="base"/>
   <link name="l1"><inertial><origin xyz="0 0 0.1"/><mass value="3"/>
@@ -156,7 +156,7 @@ TEST(PayloadToLastLink, AgreesWithALoadLumpedByTheUrdfReader) {
           .toRotationMatrix();
   const Vector10d payload = LinkParametersFromCom(
       m, c, R * inertia.asDiagonal() * R.transpose());
-  const Matrix10d T = PayloadToLastLink(unloaded);
+  const Matrix10d T = PayloadToCarrier(unloaded);
   ASSERT_FALSE(T.isIdentity(1e-6));  // the tool frame is not the identity
   std::mt19937 rng(5);
   Eigen::VectorXd q, qd, qdd;

@@ -170,6 +170,48 @@ TEST_F(BaxterPipeline, ALogWithColumnsByJointNameGivesTheSameEstimate) {
   }
 }
 
+// A payload on one gripper (--payload-link left_gripper, a link fixed in
+// left_w2's body): simulated as part of the truth, identified in that
+// link's frame; its mass and centre of mass against their sigma.
+TEST_F(BaxterPipeline, APayloadOnOneGripperIsFoundWithinItsSigma) {
+  const std::string payload = *dir_ + "/payload.yaml";
+  std::ofstream(payload) << "payload:\n  frame: left_gripper\n  mass: 1.5\n"
+                            "  com: [0.02, -0.01, 0.05]\n"
+                            "  inertia: [0.004, 0, 0.005, 0, 0, 0.003]\n";
+  const double truth[4] = {1.5, 0.02, -0.01, 0.05};
+  std::vector<double> per_seed;
+  for (int seed = 1; seed <= 8; ++seed) {
+    const std::string log = *dir_ + "/loaded" + std::to_string(seed) + ".csv";
+    const testing::ProgramRun sim = testing::RunProgram(
+        "simulate", *dir_ + "/baxter.yaml " + *dir_ + "/traj.csv -o " + log +
+                        " --payload " + payload +
+                        " --payload-link left_gripper --tau-noise 0.3 --seed " +
+                        std::to_string(seed));
+    ASSERT_EQ(sim.exit_code, 0) << sim.err;
+    const std::string out = *dir_ + "/payload_out" + std::to_string(seed);
+    const testing::ProgramRun id = testing::RunProgram(
+        "identify", log + " --model " + *dir_ +
+                        "/baxter.yaml --payload --payload-link left_gripper -o " +
+                        out);
+    ASSERT_EQ(id.exit_code, 0) << id.err;
+    const nlohmann::json report = testing::ReadJson(out + "/report.json");
+    const nlohmann::json p = report["payload"];
+    EXPECT_EQ(p["frame"], "the frame of link 'left_gripper' (--payload-link)");
+    Eigen::VectorXd error(4), std(4);
+    error(0) = p["mass"].get<double>() - truth[0];
+    std(0) = p["mass_std"].get<double>();
+    for (int k = 0; k < 3; ++k) {
+      error(1 + k) = p["com"][k].get<double>() - truth[1 + k];
+      std(1 + k) = p["com_std"][k].get<double>();
+    }
+    per_seed.push_back(testing::SeedZSquared(error, std));
+  }
+  const testing::MeanZSquared test = testing::TestMeanZSquared(per_seed);
+  std::printf("Baxter payload on left_gripper, 8 seeds: mean z^2 %.3f +- %.3f\n",
+              test.mean, test.standard_error);
+  EXPECT_TRUE(test.Holds()) << test.mean << " +- " << test.standard_error;
+}
+
 // A log that records one arm only: the other's columns are missing, and
 // the error names the first of them.
 TEST_F(BaxterPipeline, ALogWithoutOneArmsJointsIsRefused) {

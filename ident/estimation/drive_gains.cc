@@ -35,7 +35,7 @@ DriveGainResult IdentifyDriveGains(const RobotModel& model,
   result.base = ComputeBaseParameters(model, options.base);
   const BaseParameters& base = result.base;
   const int r = base.rank;
-  const Matrix10d T = PayloadToLastLink(model);
+  const Matrix10d T = PayloadToCarrier(model);
   // Known: the mass, and with it the first moment m c when the centre of
   // mass is given; unknown: what else the arm's structure can determine.
   Vector10d known_values = Vector10d::Zero();
@@ -70,7 +70,8 @@ DriveGainResult IdentifyDriveGains(const RobotModel& model,
       for (int k = 0; k < r; ++k) block->col(k) = Y.col(base.independent[k]);
       for (int j = 0; j < n; ++j) (*block)(j, r + kp + j) = -log.tau(s, j);
       if (!with_payload) return;
-      const Eigen::MatrixXd Yp = Y.middleCols(10 * (n - 1), 10) * T;
+      const Eigen::MatrixXd Yp =
+          Y.middleCols(10 * model.payload_carrier(), 10) * T;
       for (int k = 0; k < kp; ++k) block->col(r + k) = Yp.col(unknown[k]);
       Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
       for (const int k : known) rhs -= Yp.col(k) * known_values(k);

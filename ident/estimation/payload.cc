@@ -19,10 +19,10 @@ using internal::Names;
 using internal::RequireTorques;
 using internal::StructurallyDetermined;
 
-Matrix10d PayloadToLastLink(const RobotModel& model) {
-  // Parameters transform linearly; the last link's frame seen from the
-  // flange is tool^-1.
-  const Eigen::Isometry3d X_FL = model.tool().inverse();
+Matrix10d PayloadToCarrier(const RobotModel& model) {
+  // Parameters transform linearly; the carrier's frame seen from the
+  // payload frame is its placement's inverse.
+  const Eigen::Isometry3d X_FL = model.payload_frame().inverse();
   Matrix10d T;
   for (int k = 0; k < 10; ++k) {
     T.col(k) = LinkParametersInFrame(Vector10d::Unit(k), X_FL);
@@ -101,7 +101,7 @@ PayloadResult IdentifyPayload(const RobotModel& model,
     CheckLogs(model, {&loaded}, {"payload log"},
               !options.preparation.derive_rates);
   }
-  const Matrix10d T = PayloadToLastLink(model);
+  const Matrix10d T = PayloadToCarrier(model);
   const Eigen::VectorXd pi =
       model.parameters() ? model.ToVector(*model.parameters())
                          : Eigen::VectorXd::Zero(model.num_parameters());
@@ -111,7 +111,7 @@ PayloadResult IdentifyPayload(const RobotModel& model,
                           Eigen::Index s,
                           const Eigen::MatrixXd& Y,
                           Eigen::MatrixXd* block) {
-    block->leftCols(10) = Y.middleCols(10 * (n - 1), 10) * T;
+    block->leftCols(10) = Y.middleCols(10 * model.payload_carrier(), 10) * T;
     block->col(10) = log.tau.row(s).transpose() - Y * pi;
   };
   const KeptSamples L =

@@ -17,11 +17,12 @@ namespace ident {
 using Vector10d = Eigen::Matrix<double, 10, 1>;
 using Matrix10d = Eigen::Matrix<double, 10, 10>;
 
-/// The 10 x 10 map from a body's parameters in the flange frame (the
-/// model's tool frame, identity when it has none) to the same body's
-/// parameters in the last link's frame: a payload fixed to the flange adds
-/// T theta to the last link's column of pi, so its regressor is Y_n T.
-Matrix10d PayloadToLastLink(const RobotModel& model);
+/// The 10 x 10 map from a body's parameters in the payload frame (the
+/// flange: the model's tool frame on the last link, or the --payload-link's
+/// frame) to the same body's parameters in the frame of the link carrying
+/// it (model.payload_carrier()): a payload adds T theta to that link's
+/// column of pi, so its regressor is Y_carrier T.
+Matrix10d PayloadToCarrier(const RobotModel& model);
 
 struct PayloadOptions {
   PreparationOptions preparation;

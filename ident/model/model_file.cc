@@ -610,7 +610,8 @@ bool ParseModelNumber(const std::string& text, double* value) {
   return true;
 }
 
-Eigen::Matrix<double, 10, 1> LoadPayloadFile(const std::string& path) {
+Eigen::Matrix<double, 10, 1> LoadPayloadFile(const std::string& path,
+                                             const std::string& frame_name) {
   const YAML::Node root = LoadYamlFile(path);
   const YamlFieldReader r(path);
   if (!root.IsMap()) {
@@ -621,14 +622,14 @@ Eigen::Matrix<double, 10, 1> LoadPayloadFile(const std::string& path) {
   if (!payload.IsMap()) {
     r.Fail(payload, "payload", "expected {mass, com, inertia}");
   }
-  // The frame is said for the reader; only the flange frame is written.
+  // The frame is said for the reader: the one the payload is fixed to.
   YAML::Node body = YAML::Clone(payload);
   if (body["frame"]) {
     const std::string frame = r.String(body["frame"], "payload.frame");
-    if (frame != "flange") {
+    if (frame != frame_name) {
       r.Fail(body["frame"],
              "payload.frame",
-             "expected flange, got '" + frame + "'");
+             "expected " + frame_name + ", got '" + frame + "'");
     }
     body.remove("frame");
   }
@@ -651,6 +652,7 @@ RobotModel LoadRobotModel(const std::string& path,
                          "model (an MJCF is read as a chain), got an MJCF");
       ChooseDrive(nullptr, &description);
       description.source = path;
+      description.payload_link = options.payload_link;
       return RobotModel(std::move(description));
     } catch (const InputError& e) {
       const std::string what = e.what();
@@ -660,6 +662,7 @@ RobotModel LoadRobotModel(const std::string& path,
   }
   RobotDescription description = LoadYamlModel(path, options).description();
   description.source = path;
+  description.payload_link = options.payload_link;
   return RobotModel(std::move(description));
 }
 

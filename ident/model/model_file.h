@@ -18,6 +18,8 @@ struct ModelLoadOptions {
   /// For a URDF: the tree's joints (--joints; names or shell patterns,
   /// comma-separated), else the YAML's `joints:` or all of them.
   std::string joints;
+  /// The link a payload is fixed to (--payload-link; empty: the flange).
+  std::string payload_link;
   /// For a URDF: joints off the chain held at these positions (--hold),
   /// collision meshes read (for a self-collision check), and folders
   /// searched first for package:// names (--package-path).
@@ -39,11 +41,13 @@ RobotModel LoadRobotModel(const std::string& path,
 /// Parses a number as written in a model file: a decimal or an expression
 /// of pi such as "pi/2", "-pi", "3*pi/4". Returns false if it is neither.
 /// A payload file: `payload: {mass, com, inertia}` (centre of mass in the
-/// flange frame, inertia [Ixx, Ixy, Iyy, Ixz, Iyz, Izz] about it), as
-/// `identify --export-payload` writes; optional `frame` and comments.
-/// Returns [m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] in the flange frame.
+/// payload frame, inertia [Ixx, Ixy, Iyy, Ixz, Iyz, Izz] about it), as
+/// `identify --export-payload` writes; optional `frame`, which must be
+/// `frame_name` (the flange, or the --payload-link), and comments.
+/// Returns [m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] in that frame.
 /// @throws InputError naming the file, line and field.
-Eigen::Matrix<double, 10, 1> LoadPayloadFile(const std::string& path);
+Eigen::Matrix<double, 10, 1> LoadPayloadFile(
+    const std::string& path, const std::string& frame_name = "flange");
 
 bool ParseModelNumber(const std::string& text, double* value);
 

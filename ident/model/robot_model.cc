@@ -5,6 +5,7 @@
 
 #include "ident/support/error.h"
 #include "ident/support/internal/input_file.h"
+#include "ident/support/internal/nearest_names.h"
 
 namespace ident {
 namespace {
@@ -127,6 +128,7 @@ RobotModel::RobotModel(RobotDescription description)
     if (parent_[i] >= 0) support_[i] = support_[parent_[i]];
     support_[i].push_back(i);
   }
+  ResolvePayloadLink();
   gravity_in_base_ = d_.base.linear().transpose() * d_.gravity;
   S_.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -357,6 +359,44 @@ Eigen::Matrix<double, 10, 1> LinkParametersInFrame(
   out << m, h_B, I_B(0, 0), I_B(0, 1), I_B(1, 1), I_B(0, 2), I_B(1, 2),
       I_B(2, 2);
   return out;
+}
+
+void RobotModel::ResolvePayloadLink() {
+  payload_carrier_ = num_joints() - 1;
+  payload_frame_ = d_.tool;
+  payload_frame_name_ = "flange";
+  if (d_.payload_link.empty()) return;
+  std::vector<std::string> moving;
+  for (size_t b = 1; b < d_.body_links.size(); ++b) {
+    for (size_t k = 0; k < d_.body_links[b].size(); ++k) {
+      moving.push_back(d_.body_links[b][k]);
+      if (d_.body_links[b][k] != d_.payload_link) continue;
+      const bool framed = b < d_.body_link_frames.size() &&
+                          k < d_.body_link_frames[b].size();
+      // A body's first link is its frame; a reader that records no frames
+      // for the others (MJCF) cannot place a payload on them.
+      IDENT_THROW_UNLESS(framed || k == 0, "model '", d_.name,
+                         "': --payload-link '", d_.payload_link,
+                         "': expected a link whose frame the model records, "
+                         "got one merged into '", d_.body_links[b][0],
+                         "' (name that one)");
+      payload_carrier_ = static_cast<int>(b) - 1;
+      payload_frame_ =
+          framed ? d_.body_link_frames[b][k] : Eigen::Isometry3d::Identity();
+      payload_frame_name_ = d_.payload_link;
+      return;
+    }
+  }
+  const bool on_base =
+      !d_.body_links.empty() &&
+      std::find(d_.body_links[0].begin(), d_.body_links[0].end(),
+                d_.payload_link) != d_.body_links[0].end();
+  internal::ThrowInputError(internal::StrCat(
+      "model '", d_.name, "': --payload-link '", d_.payload_link,
+      "': expected a link the model's joints move (a URDF link), got ",
+      on_base ? "a link fixed to the base"
+              : "none by that name" +
+                    internal::NearestNames(d_.payload_link, moving)));
 }
 
 }  // namespace ident

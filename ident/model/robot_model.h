@@ -102,6 +102,12 @@ struct RobotDescription {
   std::string urdf;  // the URDF file read, "" for a DH model
   std::string mjcf;  // the MJCF file read, "" unless the model is one
   std::vector<std::vector<std::string>> body_links;
+  /// Per body, each of its body_links' frames in the body's frame (empty
+  /// when the reader does not record them).
+  std::vector<std::vector<Eigen::Isometry3d>> body_link_frames;
+  /// The link a payload is fixed to (--payload-link): a name in
+  /// body_links; empty, the flange (the tool frame of the last link).
+  std::string payload_link;
   /// The URDF's links that are in no body: above the chosen root.
   std::vector<std::string> links_outside;
   /// Moving joints off the chain (fingers), by name, and the position each
@@ -184,6 +190,14 @@ class RobotModel {
   }
   const std::vector<std::vector<std::string>>& body_links() const {
     return d_.body_links;
+  }
+  /// Where a payload is fixed: the link (0-based) that carries it, the
+  /// payload's frame in that link's frame, and the frame's name ("flange",
+  /// or the --payload-link).
+  int payload_carrier() const { return payload_carrier_; }
+  const Eigen::Isometry3d& payload_frame() const { return payload_frame_; }
+  const std::string& payload_frame_name() const {
+    return payload_frame_name_;
   }
   /// A body (0 the base) by name: its URDF link, else "base" or the name of
   /// the joint that moves it.
@@ -301,10 +315,16 @@ class RobotModel {
   }
 
  private:
+  // Finds payload_carrier_ and payload_frame_ from d_.payload_link.
+  void ResolvePayloadLink();
+
   RobotDescription d_;
   std::vector<int> parent_;
   std::vector<std::vector<int>> support_;
   bool is_chain_ = true;
+  int payload_carrier_ = 0;
+  Eigen::Isometry3d payload_frame_ = Eigen::Isometry3d::Identity();
+  std::string payload_frame_name_ = "flange";
   Eigen::Vector3d gravity_in_base_;
   Eigen::MatrixXd Nq_;
   Eigen::MatrixXd U_;

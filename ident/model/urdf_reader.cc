@@ -305,8 +305,10 @@ class TreeWalk {
     }
     if (static_cast<int>(d_->body_links.size()) <= body) {
       d_->body_links.resize(body + 1);
+      d_->body_link_frames.resize(body + 1);
     }
     d_->body_links[body].push_back(link.name);
+    d_->body_link_frames[body].push_back(X_body_link);
     if (link.name == d_->tip_link) tip_in_body_ = X_body_link;
     AddCollisionGeometry(link, X_body_link, body, path_, options_, d_);
     std::vector<const urdf::Link*> children;
