@@ -339,3 +339,19 @@ def test_a_regressor_too_large_for_memory_is_refused_before_any_copy(puma):
     states = np.broadcast_to(np.zeros(6), (10**8, 6))
     with pytest.raises(ident.InputError, match="expected arrays that fit in memory"):
         puma.regressor(states, states, states)
+
+
+def test_a_tree_loads_with_its_joints_and_its_regressor_is_exact():
+    # The URDF tree of datasets/two_arms: all eight moving joints, or those
+    # a pattern picks (the others held), as the CLIs' --joints.
+    tree = ident.load_model(dataset("two_arms", "model.yaml"))
+    assert tree.num_joints == 8
+    q, qd, qdd = random_states(tree, 20, 3)
+    W = tree.regressor(q, qd, qdd)
+    assert np.allclose(W @ tree.parameters,
+                       tree.inverse_dynamics(q, qd, qdd).ravel(),
+                       rtol=1e-12, atol=1e-12)
+    left = ident.load_model(dataset("two_arms", "arm.urdf"), joints="left_*")
+    assert left.num_joints == 4
+    with pytest.raises(ValueError, match="--joints 'lft_\\*': expected a name"):
+        ident.load_model(dataset("two_arms", "arm.urdf"), joints="lft_*")
