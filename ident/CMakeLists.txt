@@ -22,6 +22,7 @@ add_library(ident
   model/srdf_reader.cc
   model/urdf_reader.cc
   model/urdf_writer.cc
+  model/internal/joint_pattern.cc
   model/internal/mesh_file.cc
   model/internal/mjcf_document.cc
   model/internal/urdf_document.cc

@@ -220,6 +220,65 @@ TEST(MjcfWriter, ExportedModelsGiveOurInverseDynamicsInMujoco) {
   }
 }
 
+// A tree written as MJCF (datasets/two_arms, exported) and read back:
+// without a tip, all its jointed bodies in MuJoCo's order, which the
+// export wrote as the model's; the same dynamics as the URDF tree and as
+// mj_inverse; and the edited file (new parameters into it) in MuJoCo.
+TEST(MjcfReader, ATreeReadsBackToItsJointsAndItsDynamics) {
+  const RobotModel urdf = testing::LoadDataset("two_arms");
+  ASSERT_FALSE(urdf.is_chain());
+  std::mt19937 rng(17);
+  DynamicParameters p = RandomMujocoParameters(urdf, &rng);
+  p.drive.row(3).setZero();  // MJCF holds no offsets
+  const std::string path = testing::UniqueTempPath("two_arms.xml");
+  std::ofstream(path) << MjcfWithParameters(urdf, p);
+  const RobotModel tree = LoadRobotModel(path);
+  ASSERT_EQ(tree.num_joints(), urdf.num_joints());
+  for (int i = 0; i < tree.num_joints(); ++i) {
+    EXPECT_EQ(tree.joint(i).name, urdf.joint(i).name);
+    EXPECT_EQ(tree.parent(i), urdf.parent(i));
+  }
+  EXPECT_EQ(tree.tip_link(), "");
+  for (int k = 0; k < 20; ++k) {
+    Eigen::VectorXd q, qd, qdd;
+    testing::RandomState(urdf, &rng, &q, &qd, &qdd);
+    EXPECT_TRUE(testing::MatricesNear(
+        InverseDynamics(tree, *tree.parameters(), q, qd, qdd),
+        InverseDynamics(urdf, p, q, qd, qdd), 1e-12));
+  }
+  Mujoco mujoco(path, tree);
+  EXPECT_LT(WorstRelativeDifference(tree, WithoutCoulomb(*tree.parameters()),
+                                    &mujoco, &rng),
+            1e-9);
+  // The MJCF tree edited with other parameters.
+  const DynamicParameters p2 = RandomMujocoParameters(tree, &rng);
+  const std::string edited = testing::UniqueTempPath("two_arms_edited.xml");
+  std::ofstream(edited) << MjcfWithParameters(tree, p2);
+  Mujoco mujoco2(edited, tree);
+  const double worst =
+      WorstRelativeDifference(tree, WithoutCoulomb(p2), &mujoco2, &rng);
+  std::printf("MJCF tree edited: worst relative difference to mj_inverse %.2e\n",
+              worst);
+  EXPECT_LT(worst, 1e-9);
+  // --hold takes a body's joint out of the tree; a tip makes a chain.
+  ModelLoadOptions held;
+  held.hold = {{"left_finger_joint", 0.01}};
+  EXPECT_EQ(LoadRobotModel(path, held).num_joints(), 7);
+  ModelLoadOptions chain;
+  chain.tip_link = "left_hand";
+  EXPECT_EQ(LoadRobotModel(path, chain).num_joints(), 3);
+  ModelLoadOptions left;
+  left.joints = "left_*";
+  const RobotModel left_arm = LoadRobotModel(path, left);
+  EXPECT_EQ(left_arm.num_joints(), 4);
+  EXPECT_EQ(left_arm.held_joints().size(), 4u);  // the head and right arm
+  left.joints = "lft_*";
+  EXPECT_THAT([&] { LoadRobotModel(path, left); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(
+                  "--joints 'lft_*': expected a name or pattern matching "
+                  "moving joints of the MJCF, matched none")));
+}
+
 TEST(MjcfWriter, TheEditedArmKeepsItsBodiesAndGivesTheNewTorques) {
   const RobotModel model = LoadRobotModel(testing::DatasetPath("mjcf_arm/model.yaml"));
   std::mt19937 rng(9);

@@ -11,13 +11,19 @@ struct MjcfReadOptions {
   /// The chain's ends by body name; empty: the world and the single leaf
   /// body below it.
   std::string root_body, tip_body;
+  /// The tree's joints (--joints): comma-separated names or shell
+  /// patterns; empty, all of them. Not with a tip.
+  std::string joints;
   /// Hinge and slide joints off the chain (fingers) held at these
   /// positions by name; the others where the file draws them (qpos0).
   std::map<std::string, double> hold;
 };
 
 /// Reads the serial chain of an MJCF model (compiled by MuJoCo itself)
-/// from options.root_body to tip_body. Hinge joints become revolute, slide
+/// from options.root_body to tip_body, or, without a tip when bodies with
+/// joints branch (or options.joints is given), the tree of the jointed
+/// bodies below the root, in MuJoCo's body order (depth first as the file
+/// writes them), less the held ones. Hinge joints become revolute, slide
 /// joints prismatic; several joints in one body become as many joints,
 /// the frames between them massless. Bodies without joints are merged
 /// into the link they hang from, so are branches off the chain (held

@@ -38,10 +38,12 @@ UrdfReadOptions UrdfOptions(const ModelLoadOptions& options,
 
 MjcfReadOptions MjcfOptions(const ModelLoadOptions& options,
                             const std::string& root_body,
-                            const std::string& tip_body) {
+                            const std::string& tip_body,
+                            const std::string& joints) {
   MjcfReadOptions read;
   read.root_body = root_body;
   read.tip_body = tip_body;
+  read.joints = joints;
   read.hold = options.hold;
   return read;
 }
@@ -473,24 +475,20 @@ RobotModel LoadYamlModel(const std::string& path,
         !options.tip_link.empty()
             ? options.tip_link
             : (root["tip"] ? r.String(root["tip"], "tip") : "");
-    // Beside a URDF, `joints:` picks the tree's joints: a name or pattern,
-    // or a list of them.
+    // Beside a URDF or an MJCF, `joints:` picks the tree's joints: a name
+    // or pattern, or a list of them.
     std::string joints = options.joints;
     if (root["joints"] && joints.empty()) {
       const YAML::Node j = root["joints"];
       const bool names =
-          root["urdf"] &&
           (j.IsScalar() ||
            (j.IsSequence() && std::all_of(j.begin(), j.end(), [](const YAML::Node& e) {
               return e.IsScalar();
             })));
       if (!names) {
         r.Fail(j, "joints",
-               root["urdf"] ? "expected joint names or patterns beside urdf "
-                              "(a DH joint list is for DH models), got a list "
-                              "of maps"
-                            : std::string("expected either ") + key +
-                                  " or a DH joint list, got both");
+               std::string("expected joint names or patterns beside ") + key +
+                   " (a DH joint list is for DH models), got a list of maps");
       }
       if (j.IsScalar()) {
         joints = r.String(j, "joints");
@@ -501,13 +499,10 @@ RobotModel LoadYamlModel(const std::string& path,
         }
       }
     }
-    IDENT_THROW_UNLESS(joints.empty() || root["urdf"], path, ": --joints ",
-                       joints, ": expected a URDF model (an MJCF is read as "
-                       "a chain), got an MJCF");
     d = root["urdf"] ? ReadUrdf(file.string(),
                                 UrdfOptions(options, root_link, tip_link, joints))
                      : ReadMjcf(file.string(),
-                                MjcfOptions(options, root_link, tip_link));
+                                MjcfOptions(options, root_link, tip_link, joints));
   } else {
     const std::string dh = r.String(r.Required(root, "dh", "dh"), "dh");
     DhConvention convention;
@@ -646,10 +641,7 @@ RobotModel LoadRobotModel(const std::string& path,
               ? ReadUrdf(path, UrdfOptions(options, options.root_link,
                                            options.tip_link, options.joints))
               : ReadMjcf(path, MjcfOptions(options, options.root_link,
-                                           options.tip_link));
-      IDENT_THROW_UNLESS(options.joints.empty() || ext == ".urdf", path,
-                         ": --joints ", options.joints, ": expected a URDF "
-                         "model (an MJCF is read as a chain), got an MJCF");
+                                           options.tip_link, options.joints));
       ChooseDrive(nullptr, &description);
       description.source = path;
       description.payload_link = options.payload_link;

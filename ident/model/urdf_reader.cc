@@ -7,10 +7,10 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include <fnmatch.h>
 
 #include "ident/model/capsule_fit.h"
 #include "ident/model/convex_hull.h"
+#include "ident/model/internal/joint_pattern.h"
 #include "ident/model/internal/mesh_file.h"
 #include "ident/model/internal/urdf_document.h"
 #include "ident/support/error.h"
@@ -365,43 +365,6 @@ class TreeWalk {
   Eigen::Isometry3d tip_in_body_ = Eigen::Isometry3d::Identity();
 };
 
-// The joints of `moving` that `pattern` picks: comma-separated names or
-// shell patterns (`left_*`), all of them when it is empty; each item must
-// pick one at least.
-std::vector<std::string> SelectJoints(const std::vector<std::string>& moving,
-                                      const std::string& pattern,
-                                      const std::string& path) {
-  if (pattern.empty()) return moving;
-  std::vector<std::string> items;
-  for (size_t at = 0; at <= pattern.size();) {
-    const size_t end = std::min(pattern.find(',', at), pattern.size());
-    items.push_back(pattern.substr(at, end - at));
-    at = end + 1;
-  }
-  std::vector<std::string> picked;
-  for (const std::string& item : items) {
-    bool matched = false;
-    for (const std::string& name : moving) {
-      if (fnmatch(item.c_str(), name.c_str(), 0) != 0) continue;
-      matched = true;
-      if (std::find(picked.begin(), picked.end(), name) == picked.end()) {
-        picked.push_back(name);
-      }
-    }
-    IDENT_THROW_UNLESS(matched, path, ": --joints '", item, "': expected a "
-                       "name or pattern matching moving joints of the URDF, "
-                       "matched none", internal::NearestNames(item, moving));
-  }
-  // In the walk's order, whatever order the pattern named them in.
-  std::vector<std::string> ordered;
-  for (const std::string& name : moving) {
-    if (std::find(picked.begin(), picked.end(), name) != picked.end()) {
-      ordered.push_back(name);
-    }
-  }
-  return ordered;
-}
-
 // How many moving joints are below `link`, and whether two of them are on
 // different branches (a tree, not a chain with fixed frames off it).
 int MovingJointsBelow(const urdf::Link& link, bool* branches) {
@@ -458,7 +421,7 @@ RobotDescription ReadUrdf(const std::string& path,
     ChainJoints(*urdf, root, root, path);
     std::vector<std::string> moving;
     MovingJointNames(*urdf->getLink(root), &moving);
-    model_joints = SelectJoints(moving, options.joints, path);
+    model_joints = internal::SelectJoints(moving, options.joints, path, "URDF");
     for (const auto& [name, q] : options.hold) {
       model_joints.erase(
           std::remove(model_joints.begin(), model_joints.end(), name),

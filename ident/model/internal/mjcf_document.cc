@@ -1,5 +1,7 @@
 #include "ident/model/internal/mjcf_document.h"
 
+#include "ident/model/internal/joint_pattern.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -214,18 +216,72 @@ MjcfChain ReadMjcfChain(const std::string& path,
 
   const int root =
       options.root_body.empty() ? 0 : body_by_name(options.root_body, "root");
-  int tip = options.tip_body.empty() ? -1 : body_by_name(options.tip_body, "tip");
-  if (tip < 0) {
-    std::vector<int> leaves;
+  // The robot: the bodies below the root that are not objects of the scene
+  // (on a free joint), with what hangs from them.
+  std::vector<bool> robot(m.nbody, false);
+  {
     std::vector<int> stack = {root};
     while (!stack.empty()) {
       const int b = stack.back();
       stack.pop_back();
       if (b != root && floating(b)) continue;
-      if (children[b].empty() && b != root) leaves.push_back(b);
+      robot[b] = true;
       for (int c : children[b]) stack.push_back(c);
     }
-    std::sort(leaves.begin(), leaves.end());
+  }
+  IDENT_THROW_UNLESS(options.joints.empty() || options.tip_body.empty(), path,
+                     ": --joints ", options.joints, ": expected either a tip "
+                     "body (a chain) or the joints of a tree, got both");
+  // A tree's joints that --joints picks (all without it).
+  std::vector<std::string> moving;
+  for (int j = 0; j < m.njnt; ++j) {
+    if (robot[m.jnt_bodyid[j]] && m.jnt_bodyid[j] != root &&
+        (m.jnt_type[j] == mjJNT_HINGE || m.jnt_type[j] == mjJNT_SLIDE)) {
+      moving.push_back(MjJointName(m, j));
+    }
+  }
+  const std::vector<std::string> picked =
+      SelectJoints(moving, options.joints, path, "MJCF");
+  // A body is held, all its joints, when one of them is held or none is
+  // picked.
+  auto held_body = [&](int b) {
+    bool any_picked = false;
+    for (int j = m.body_jntadr[b];
+         j >= 0 && j < m.body_jntadr[b] + m.body_jntnum[b]; ++j) {
+      if (options.hold.count(MjJointName(m, j))) return true;
+      any_picked = any_picked || std::find(picked.begin(), picked.end(),
+                                           MjJointName(m, j)) != picked.end();
+    }
+    return !any_picked;
+  };
+  // Whether bodies with joints sit on different branches below `b` (a
+  // tree; fixed bodies off a chain do not make one), and how many there are.
+  bool jointed_bodies_branch = false;
+  auto jointed_below = [&](auto&& self, int b) -> int {
+    int total = 0, children_with_some = 0;
+    for (int c : children[b]) {
+      if (!robot[c]) continue;
+      const int below = self(self, c) + (m.body_jntnum[c] > 0);
+      total += below;
+      children_with_some += below > 0;
+    }
+    if (children_with_some > 1) jointed_bodies_branch = true;
+    return total;
+  };
+  jointed_below(jointed_below, root);
+  const bool tree = options.tip_body.empty() &&
+                    (jointed_bodies_branch || !options.joints.empty());
+
+  int tip = options.tip_body.empty() ? -1 : body_by_name(options.tip_body, "tip");
+  if (tip < 0 && !tree) {
+    std::vector<int> leaves;
+    for (int b = 0; b < m.nbody; ++b) {
+      if (robot[b] && b != root &&
+          std::none_of(children[b].begin(), children[b].end(),
+                       [&](int c) { return robot[c]; })) {
+        leaves.push_back(b);
+      }
+    }
     if (leaves.empty()) {
       // Nothing below the root but bodies that float: a robot on a free
       // joint.
@@ -243,20 +299,26 @@ MjcfChain ReadMjcfChain(const std::string& path,
                        leaves.empty() ? "" : ": " + names);
     tip = leaves.front();
   }
-  std::vector<int> bodies;  // root .. tip
-  for (int b = tip; b != root; b = m.body_parentid[b]) {
-    IDENT_THROW_UNLESS(b != 0, path, ": tip body '", MjBodyName(m, tip),
-                       "': expected a body below the root '",
-                       MjBodyName(m, root), "', got one outside it");
-    bodies.push_back(b);
-  }
-  bodies.push_back(root);
-  std::reverse(bodies.begin(), bodies.end());
+  // The bodies whose joints are the model's: a chain's from the root to
+  // the tip, a tree's all that have joints and are not held.
   std::vector<bool> on_chain(m.nbody, false);
-  for (int b : bodies) on_chain[b] = true;
+  on_chain[root] = true;
+  if (tree) {
+    for (int b = 0; b < m.nbody; ++b) {
+      on_chain[b] = on_chain[b] ||
+                    (robot[b] && m.body_jntnum[b] > 0 && !held_body(b));
+    }
+  } else {
+    for (int b = tip; b != root; b = m.body_parentid[b]) {
+      IDENT_THROW_UNLESS(b != 0, path, ": tip body '", MjBodyName(m, tip),
+                         "': expected a body below the root '",
+                         MjBodyName(m, root), "', got one outside it");
+      on_chain[b] = true;
+    }
+  }
   std::vector<bool> chain_joint(m.njnt, false);
-  for (size_t k = 1; k < bodies.size(); ++k) {
-    const int b = bodies[k];
+  for (int b = 0; b < m.nbody; ++b) {
+    if (!on_chain[b] || b == root) continue;
     for (int j = m.body_jntadr[b]; j >= 0 && j < m.body_jntadr[b] + m.body_jntnum[b]; ++j) {
       chain_joint[j] = true;
     }
@@ -288,22 +350,9 @@ MjcfChain ReadMjcfChain(const std::string& path,
   // The configuration everything off the chain is held in.
   std::unique_ptr<mjData, MjDataDeleter> data(mj_makeData(&m));
   std::vector<std::string> held_names;
+  // Held still and merged into the link they hang from.
   std::vector<bool> in_branch(m.nbody, false);
-  {
-    std::vector<int> stack;
-    for (int b : bodies) {
-      for (int c : children[b]) {
-        if (!on_chain[c]) stack.push_back(c);
-      }
-    }
-    while (!stack.empty()) {
-      const int b = stack.back();
-      stack.pop_back();
-      if (floating(b)) continue;
-      in_branch[b] = true;
-      for (int c : children[b]) stack.push_back(c);
-    }
-  }
+  for (int b = 0; b < m.nbody; ++b) in_branch[b] = robot[b] && !on_chain[b];
   for (const auto& [name, q] : options.hold) {
     const int j = mj_name2id(&m, mjOBJ_JOINT, name.c_str());
     std::vector<std::string> branch_joints;
@@ -338,39 +387,24 @@ MjcfChain ReadMjcfChain(const std::string& path,
                                                     : Vec(m.opt.gravity);
   d.base = world(root);
   d.root_link = MjBodyName(m, root);
-  d.tip_link = MjBodyName(m, tip);
+  d.tip_link = tree ? "" : MjBodyName(m, tip);
   d.body_links.resize(1);
   std::vector<Eigen::Matrix<double, 10, 1>> links;
   std::vector<Eigen::Vector4d> drive;
   std::vector<Eigen::Matrix<double, 10, 1>> own;
 
-  // Body `b` and its branches (except the chain's next body) into link
-  // `link` (0 the base, whose inertia does not matter), whose frame is the
-  // world pose of body `frame`.
-  auto merge = [&](auto&& self, int b, int skip, int link, int frame) -> void {
-    if (b != root && !on_chain[b] && floating(b)) return;
-    const Eigen::Isometry3d X = world(frame).inverse() * world(b);
-    if (link > 0) links[link - 1] += BodyInertiaIn(m, b, X);
-    d.body_links[link].push_back(MjBodyName(m, b));
-    AddCollisionGeoms(m, b, X, link, &d);
-    if (!on_chain[b]) {
-      for (int j = m.body_jntadr[b]; j >= 0 && j < m.body_jntadr[b] + m.body_jntnum[b]; ++j) {
-        if (m.jnt_type[j] == mjJNT_HINGE || m.jnt_type[j] == mjJNT_SLIDE) {
-          d.held_joints.emplace_back(MjJointName(m, j),
-                                     data->qpos[m.jnt_qposadr[j]]);
-        }
-      }
-    }
-    for (int c : children[b]) {
-      if (c != skip) self(self, c, -1, link, frame);
-    }
-  };
-
-  int frame = root;
-  for (size_t k = 0; k < bodies.size(); ++k) {
-    const int b = bodies[k];
-    const int next = k + 1 < bodies.size() ? bodies[k + 1] : -1;
-    const int first = m.body_jntadr[b], count = k == 0 ? 0 : m.body_jntnum[b];
+  // Body `b` and everything below it: a body whose joints are the model's
+  // starts a link (each of its joints one, the frames between them
+  // massless) on the link it hangs from; any other body is merged into
+  // link `link` (0 the base, whose inertia does not matter), whose frame
+  // is the world pose of body `frame`. Bodies in MuJoCo's order: depth
+  // first, as the file writes them.
+  int last_frame = root;
+  auto walk = [&](auto&& self, int b, int link, int frame) -> void {
+    // An object of the scene (a chain through one is refused below).
+    if (b != root && !robot[b] && !on_chain[b]) return;
+    const int first = m.body_jntadr[b];
+    const int count = b == root || !on_chain[b] ? 0 : m.body_jntnum[b];
     for (int j = first; j >= 0 && j < first + count; ++j) {
       const std::string name = MjJointName(m, j);
       IDENT_THROW_UNLESS(m.jnt_type[j] != mjJNT_FREE, path, ": joint '", name,
@@ -385,6 +419,7 @@ MjcfChain ReadMjcfChain(const std::string& path,
                          "modelled), got ", m.jnt_stiffness[j]);
       Joint joint;
       joint.name = name;
+      joint.parent = j == first ? link - 1 : static_cast<int>(d.joints.size()) - 1;
       joint.axis = Vec(m.jnt_axis + 3 * j);
       // MuJoCo turns the joint by qpos - qpos0 from the pose drawn.
       joint.offset = -m.qpos0[m.jnt_qposadr[j]];
@@ -425,22 +460,40 @@ MjcfChain ReadMjcfChain(const std::string& path,
       d.body_links.emplace_back();
     }
     if (count > 0) {
+      const int parent_link = link;
+      link = static_cast<int>(links.size());
       frame = b;
+      last_frame = b;
       own.back() = BodyInertiaIn(m, b, Eigen::Isometry3d::Identity());
+      if (count > 1) {
+        // The link before this body's joints and the body are neighbours,
+        // as in MuJoCo, across the massless frames between its joints.
+        d.collision_exclude.emplace_back(d.body_links[parent_link].front(),
+                                         MjBodyName(m, b));
+      }
     }
-    if (count > 1) {
-      // The link before this body's joints and the body are neighbours,
-      // as in MuJoCo, across the massless frames between its joints.
-      const size_t before = links.size() - count;
-      d.collision_exclude.emplace_back(d.body_links[before].front(),
-                                       MjBodyName(m, b));
+    const Eigen::Isometry3d X = world(frame).inverse() * world(b);
+    if (link > 0) links[link - 1] += BodyInertiaIn(m, b, X);
+    d.body_links[link].push_back(MjBodyName(m, b));
+    AddCollisionGeoms(m, b, X, link, &d);
+    if (in_branch[b]) {
+      for (int j = first; j >= 0 && j < first + m.body_jntnum[b]; ++j) {
+        if (m.jnt_type[j] == mjJNT_HINGE || m.jnt_type[j] == mjJNT_SLIDE) {
+          d.held_joints.emplace_back(MjJointName(m, j),
+                                     data->qpos[m.jnt_qposadr[j]]);
+        }
+      }
     }
-    merge(merge, b, next, static_cast<int>(links.size()), frame);
-  }
-  IDENT_THROW_UNLESS(!d.joints.empty(), path, ": chain '", d.root_link,
-                     "' to '", d.tip_link,
+    for (int c : children[b]) self(self, c, link, frame);
+  };
+  walk(walk, root, 0, root);
+  IDENT_THROW_UNLESS(!d.joints.empty(), path,
+                     tree ? ": tree below '" : ": chain '", d.root_link,
+                     tree ? "" : "' to '" + d.tip_link,
                      "': expected at least one moving joint, got none");
-  d.tool = world(frame).inverse() * world(tip);
+  // A chain's tool is its tip body; a tree's the last joint's body.
+  d.tool = tree ? Eigen::Isometry3d::Identity()
+                : world(last_frame).inverse() * world(tip);
   // The file's own <contact><exclude>: bodies MuJoCo never lets touch.
   for (int e = 0; e < m.nexclude; ++e) {
     const int signature = m.exclude_signature[e];
@@ -448,9 +501,7 @@ MjcfChain ReadMjcfChain(const std::string& path,
                                      MjBodyName(m, (signature & 0xFFFF) - 1));
   }
   for (int b = 0; b < m.nbody; ++b) {
-    if (!on_chain[b] && !in_branch[b] && b != 0) {
-      d.links_outside.push_back(MjBodyName(m, b));
-    }
+    if (!robot[b] && b != 0) d.links_outside.push_back(MjBodyName(m, b));
   }
   std::sort(d.links_outside.begin(), d.links_outside.end());
 
@@ -467,7 +518,7 @@ MjcfChain ReadMjcfChain(const std::string& path,
   d.parameters = p;
   d.kept_in_file = p.links - chain.own;
   chain.root_body = root;
-  chain.tip_body = tip;
+  chain.tip_body = tree ? -1 : tip;
   return chain;
 }
 
