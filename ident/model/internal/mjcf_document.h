@@ -1,7 +1,8 @@
 #pragma once
 
 // An MJCF file compiled by MuJoCo and the serial chain between two of its
-// bodies: what the reader and the writer of MJCF share. MuJoCo's own
+// bodies (or the tree below one): what the reader and the writer of MJCF
+// share. MuJoCo's own
 // compiler reads the file, so that defaults, classes, meshes and inertias
 // computed from geoms mean what they mean in MuJoCo.
 #include <mujoco/mujoco.h>
@@ -47,10 +48,12 @@ struct MjcfChain {
   RobotDescription description;
 };
 
-/// Compiles `path` and walks the chain from options.root_body to tip_body.
-/// Bodies without joints are merged into the link they hang from, so are
-/// branches off the chain (held still); free-floating bodies off the chain
-/// (objects in the scene) are left out.
+/// Compiles `path` and walks the chain from options.root_body to tip_body,
+/// or the tree of jointed bodies below the root (see ReadMjcf; the name
+/// stays, a tree is a chain that branches). Bodies without joints are
+/// merged into the link they hang from, so are branches off the chain and
+/// held bodies (held still); free-floating bodies (objects in the scene)
+/// are left out.
 /// @throws InputError naming the file and the body or joint that is wrong:
 /// a free or ball joint on the chain, a tendon, an equality constraint on
 /// the chain, a spring, a body that does not exist.
