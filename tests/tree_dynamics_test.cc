@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "ident/dynamics/dynamics.h"
@@ -327,6 +328,31 @@ TEST(TreeDynamics, ModelRefusesAParentAfterTheJointAndATwiceUsedName) {
         }
       },
       InputError);
+}
+
+// A URDF thousands of links deep, branching at its root, is read (an
+// explicit stack, not recursion) with its joints in the documented order.
+TEST(TreeDynamics, AUrdfThousandsOfLinksDeepIsRead) {
+  constexpr int kDepth = 6000;
+  std::string urdf = "<robot name=\"deep\"><link name=\"l0\"/><link name=\"side\"/>"
+                     "<joint name=\"a_side\" type=\"revolute\"><parent link=\"l0\"/>"
+                     "<child link=\"side\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>";
+  for (int i = 1; i <= kDepth; ++i) {
+    const std::string k = std::to_string(i), p = std::to_string(i - 1);
+    urdf += "<link name=\"l" + k + "\"/><joint name=\"j" + k +
+            "\" type=\"" + (i % 3 ? "fixed" : "revolute") +
+            "\"><parent link=\"l" + p + "\"/><child link=\"l" + k +
+            "\"/><origin xyz=\"0 0 0.01\"/><axis xyz=\"0 1 0\"/>"
+            "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>";
+  }
+  urdf += "</robot>";
+  const std::string path = testing::UniqueTempPath("deep.urdf");
+  std::ofstream(path) << urdf;
+  const RobotModel model = LoadRobotModel(path);
+  ASSERT_EQ(model.num_joints(), 1 + kDepth / 3);
+  EXPECT_EQ(model.joint(0).name, "a_side");
+  EXPECT_EQ(model.parent(1), -1);
+  EXPECT_EQ(model.parent(model.num_joints() - 1), model.num_joints() - 2);
 }
 
 // Baxter as a user brings it (../shared/robots): two 7-joint arms and a

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <unordered_map>
+#include <unordered_set>
 
 
 #include "ident/model/capsule_fit.h"
@@ -289,13 +291,85 @@ class TreeWalk {
  public:
   TreeWalk(const std::string& path, const UrdfReadOptions& options,
            const std::vector<std::string>& model_joints, RobotDescription* d)
-      : path_(path), options_(options), model_joints_(model_joints), d_(d) {}
+      : path_(path),
+        options_(options),
+        model_joints_(model_joints.begin(), model_joints.end()),
+        d_(d) {}
 
-  // Adds `link` (at X_body_link in the frame of `body`, 0 the base) and
-  // everything below it; child joints in name order, so that the model's
-  // joints come depth first, parents before children.
-  void Visit(const urdf::Link& link, const Eigen::Isometry3d& X_body_link,
-             int body, bool in_held_branch) {
+  // Adds `root` (the base, body 0) and everything below it; a link's child
+  // joints in name order, so that the model's joints come depth first,
+  // parents before children. An explicit stack, not recursion: a URDF may
+  // be thousands of links deep.
+  void Visit(const urdf::Link& root) {
+    struct Pending {
+      const urdf::Link* link;
+      Eigen::Isometry3d X_parent;  // the parent link in its body's frame
+      int parent_body;
+      bool in_held_branch;
+    };
+    std::vector<Pending> stack = {
+        {&root, Eigen::Isometry3d::Identity(), 0, false}};
+    while (!stack.empty()) {
+      const Pending item = stack.back();
+      stack.pop_back();
+      const urdf::Link& link = *item.link;
+      int body = item.parent_body;
+      bool in_held_branch = item.in_held_branch;
+      Eigen::Isometry3d X_body_link = Eigen::Isometry3d::Identity();
+      if (&link != &root) {
+        const urdf::Joint& j = *link.parent_joint;
+        const Eigen::Isometry3d origin =
+            ToIsometry(j.parent_to_joint_origin_transform);
+        if (model_joints_.count(j.name)) {
+          d_->joints.push_back(ModelJoint(j, item.X_parent * origin,
+                                          body == 0 ? Joint::kBase : body - 1,
+                                          path_));
+          Eigen::Vector2d f = Eigen::Vector2d::Zero();
+          if (j.dynamics) f << j.dynamics->damping, j.dynamics->friction;
+          IDENT_THROW_UNLESS(f.allFinite() && f.minCoeff() >= 0.0, path_,
+                             ": joint '", j.name, "' dynamics: expected a "
+                             "non-negative damping and friction, got ", f(0),
+                             " and ", f(1));
+          friction_.push_back(f);
+          links_.push_back(Eigen::Matrix<double, 10, 1>::Zero());
+          held_.push_back(Eigen::Matrix<double, 10, 1>::Zero());
+          body = static_cast<int>(d_->joints.size());
+          in_held_branch = false;
+        } else if (j.type == urdf::Joint::FIXED) {
+          X_body_link = item.X_parent * origin;
+        } else {
+          const double q = HeldPosition(j, options_, path_);
+          d_->held_joints.emplace_back(j.name, q);
+          X_body_link = item.X_parent * HeldPlacement(j, q);
+          in_held_branch = true;
+        }
+      }
+      AddLink(link, X_body_link, body, in_held_branch);
+      std::vector<const urdf::Link*> children;
+      for (const auto& child : link.child_links) children.push_back(child.get());
+      std::sort(children.begin(), children.end(), [](const auto* a, const auto* b) {
+        return a->parent_joint->name > b->parent_joint->name;  // popped reversed
+      });
+      for (const urdf::Link* child : children) {
+        stack.push_back({child, X_body_link, body, in_held_branch});
+      }
+    }
+  }
+
+  const std::vector<Eigen::Matrix<double, 10, 1>>& links() const {
+    return links_;
+  }
+  const std::vector<Eigen::Matrix<double, 10, 1>>& held() const {
+    return held_;
+  }
+  const std::vector<Eigen::Vector2d>& friction() const { return friction_; }
+  const Eigen::Isometry3d& tip_in_body() const { return tip_in_body_; }
+
+ private:
+  // `link` at X_body_link in the frame of `body` (0 the base): its inertia,
+  // its name and frame, its collision geometry.
+  void AddLink(const urdf::Link& link, const Eigen::Isometry3d& X_body_link,
+               int body, bool in_held_branch) {
     if (body > 0) {
       const Eigen::Matrix<double, 10, 1> inertia =
           InertialInFrame(link, X_body_link, path_);
@@ -311,87 +385,59 @@ class TreeWalk {
     d_->body_link_frames[body].push_back(X_body_link);
     if (link.name == d_->tip_link) tip_in_body_ = X_body_link;
     AddCollisionGeometry(link, X_body_link, body, path_, options_, d_);
-    std::vector<const urdf::Link*> children;
-    for (const auto& child : link.child_links) children.push_back(child.get());
-    std::sort(children.begin(), children.end(), [](const auto* a, const auto* b) {
-      return a->parent_joint->name < b->parent_joint->name;
-    });
-    for (const urdf::Link* child : children) {
-      const urdf::Joint& j = *child->parent_joint;
-      const Eigen::Isometry3d origin =
-          ToIsometry(j.parent_to_joint_origin_transform);
-      if (std::find(model_joints_.begin(), model_joints_.end(), j.name) !=
-          model_joints_.end()) {
-        d_->joints.push_back(ModelJoint(j, X_body_link * origin,
-                                        body == 0 ? Joint::kBase : body - 1,
-                                        path_));
-        Eigen::Vector2d f = Eigen::Vector2d::Zero();
-        if (j.dynamics) f << j.dynamics->damping, j.dynamics->friction;
-        IDENT_THROW_UNLESS(f.allFinite() && f.minCoeff() >= 0.0, path_,
-                           ": joint '", j.name, "' dynamics: expected a "
-                           "non-negative damping and friction, got ", f(0),
-                           " and ", f(1));
-        friction_.push_back(f);
-        links_.push_back(Eigen::Matrix<double, 10, 1>::Zero());
-        held_.push_back(Eigen::Matrix<double, 10, 1>::Zero());
-        Visit(*child, Eigen::Isometry3d::Identity(),
-              static_cast<int>(d_->joints.size()), false);
-      } else if (j.type == urdf::Joint::FIXED) {
-        Visit(*child, X_body_link * origin, body, in_held_branch);
-      } else {
-        const double q = HeldPosition(j, options_, path_);
-        d_->held_joints.emplace_back(j.name, q);
-        Visit(*child, X_body_link * HeldPlacement(j, q), body, true);
-      }
-    }
   }
 
-  const std::vector<Eigen::Matrix<double, 10, 1>>& links() const {
-    return links_;
-  }
-  const std::vector<Eigen::Matrix<double, 10, 1>>& held() const {
-    return held_;
-  }
-  const std::vector<Eigen::Vector2d>& friction() const { return friction_; }
-  const Eigen::Isometry3d& tip_in_body() const { return tip_in_body_; }
-
- private:
   const std::string& path_;
   const UrdfReadOptions& options_;
-  const std::vector<std::string>& model_joints_;
+  const std::unordered_set<std::string> model_joints_;
   RobotDescription* d_;
   std::vector<Eigen::Matrix<double, 10, 1>> links_, held_;
   std::vector<Eigen::Vector2d> friction_;  // damping, friction per joint
   Eigen::Isometry3d tip_in_body_ = Eigen::Isometry3d::Identity();
 };
 
-// How many moving joints are below `link`, and whether two of them are on
-// different branches (a tree, not a chain with fixed frames off it).
-int MovingJointsBelow(const urdf::Link& link, bool* branches) {
-  int total = 0, children_with_some = 0;
-  for (const auto& child : link.child_links) {
-    const int below = MovingJointsBelow(*child, branches) +
-                      (child->parent_joint->type != urdf::Joint::FIXED);
-    total += below;
-    children_with_some += below > 0;
+// Whether moving joints below `root` sit on different branches (a tree,
+// not a chain with fixed frames off it).
+bool MovingJointsBranch(const urdf::Link& root) {
+  // Links in depth-first preorder, then counted from the leaves up.
+  std::vector<const urdf::Link*> order = {&root};
+  for (size_t k = 0; k < order.size(); ++k) {
+    for (const auto& child : order[k]->child_links) order.push_back(child.get());
   }
-  if (children_with_some > 1) *branches = true;
-  return total;
+  std::unordered_map<const urdf::Link*, int> below;  // moving joints under
+  for (size_t k = order.size(); k-- > 0;) {
+    int total = 0, children_with_some = 0;
+    for (const auto& child : order[k]->child_links) {
+      const int n = below[child.get()] +
+                    (child->parent_joint->type != urdf::Joint::FIXED);
+      total += n;
+      children_with_some += n > 0;
+    }
+    if (children_with_some > 1) return true;
+    below[order[k]] = total;
+  }
+  return false;
 }
 
-// The moving joints below `link` in the order the walk meets them.
-void MovingJointNames(const urdf::Link& link, std::vector<std::string>* out) {
-  std::vector<const urdf::Link*> children;
-  for (const auto& child : link.child_links) children.push_back(child.get());
-  std::sort(children.begin(), children.end(), [](const auto* a, const auto* b) {
-    return a->parent_joint->name < b->parent_joint->name;
-  });
-  for (const urdf::Link* child : children) {
-    if (child->parent_joint->type != urdf::Joint::FIXED) {
-      out->push_back(child->parent_joint->name);
+// The moving joints below `root` in the order the walk meets them (depth
+// first, a link's joints by name).
+std::vector<std::string> MovingJointNames(const urdf::Link& root) {
+  std::vector<std::string> out;
+  std::vector<const urdf::Link*> stack = {&root};
+  while (!stack.empty()) {
+    const urdf::Link* link = stack.back();
+    stack.pop_back();
+    if (link != &root && link->parent_joint->type != urdf::Joint::FIXED) {
+      out.push_back(link->parent_joint->name);
     }
-    MovingJointNames(*child, out);
+    std::vector<const urdf::Link*> children;
+    for (const auto& child : link->child_links) children.push_back(child.get());
+    std::sort(children.begin(), children.end(), [](const auto* a, const auto* b) {
+      return a->parent_joint->name > b->parent_joint->name;  // popped reversed
+    });
+    stack.insert(stack.end(), children.begin(), children.end());
   }
+  return out;
 }
 
 }  // namespace
@@ -404,10 +450,8 @@ RobotDescription ReadUrdf(const std::string& path,
   // A chain to a tip (named, or the single leaf of a URDF that does not
   // branch), or the tree of moving joints below the root when they branch
   // (a chain with fixed frames off it still needs its tip named).
-  bool moving_joints_branch = false;
-  if (urdf->getLink(root) != nullptr) {
-    MovingJointsBelow(*urdf->getLink(root), &moving_joints_branch);
-  }
+  const bool moving_joints_branch =
+      urdf->getLink(root) != nullptr && MovingJointsBranch(*urdf->getLink(root));
   const bool tree = options.tip_link.empty() &&
                     (!options.joints.empty() || moving_joints_branch);
   IDENT_THROW_UNLESS(options.joints.empty() || options.tip_link.empty(), path,
@@ -419,8 +463,8 @@ RobotDescription ReadUrdf(const std::string& path,
   if (tree) {
     // ChainJoints checks the root as for a chain.
     ChainJoints(*urdf, root, root, path);
-    std::vector<std::string> moving;
-    MovingJointNames(*urdf->getLink(root), &moving);
+    const std::vector<std::string> moving =
+        MovingJointNames(*urdf->getLink(root));
     model_joints = internal::SelectJoints(moving, options.joints, path, "URDF");
     for (const auto& [name, q] : options.hold) {
       model_joints.erase(
@@ -438,7 +482,7 @@ RobotDescription ReadUrdf(const std::string& path,
   TreeWalk walk(path, options, model_joints, &d);
   // The base (body 0) is the root and what is fixed to it: its inertia
   // does not matter, its collision geometry does.
-  walk.Visit(*urdf->getLink(root), Eigen::Isometry3d::Identity(), 0, false);
+  walk.Visit(*urdf->getLink(root));
   IDENT_THROW_UNLESS(!d.joints.empty(), path,
                      tree ? ": tree below '" : ": chain '", root,
                      tree ? "" : "' to '" + d.tip_link,
@@ -458,14 +502,12 @@ RobotDescription ReadUrdf(const std::string& path,
                        ", got ", in_model ? "a joint of the chain"
                        : "no such joint" + internal::NearestNames(name, held));
   }
+  std::unordered_set<std::string> in_a_body;
+  for (const auto& body : d.body_links) in_a_body.insert(body.begin(), body.end());
   std::vector<urdf::LinkSharedPtr> all_links;
   urdf->getLinks(all_links);
   for (const auto& link : all_links) {
-    const bool in_a_body = std::any_of(
-        d.body_links.begin(), d.body_links.end(), [&](const auto& body) {
-          return std::find(body.begin(), body.end(), link->name) != body.end();
-        });
-    if (!in_a_body) d.links_outside.push_back(link->name);
+    if (!in_a_body.count(link->name)) d.links_outside.push_back(link->name);
   }
   std::sort(d.links_outside.begin(), d.links_outside.end());
   // A chain's tool is its tip link; a tree's the last joint's link.

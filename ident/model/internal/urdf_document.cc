@@ -155,12 +155,15 @@ void CheckUrdfDocument(const std::string& path, const std::string& text) {
                        "' before)");
     joint_of[c] = name;
   }
-  // Walking up from any link must reach a root within as many steps as
-  // there are joints.
+  // Walking up from any link must reach a root. Each link is walked once
+  // (a link known to reach a root ends the walk), so that a URDF thousands
+  // of links deep is checked in linear time.
+  std::map<std::string, int> state;  // 1: on the current walk, 2: reaches a root
   for (const auto& [start, unused] : parent_of) {
+    std::vector<std::string> walk;
     std::string link = start;
-    for (size_t steps = 0; parent_of.count(link); ++steps) {
-      IDENT_THROW_UNLESS(steps <= parent_of.size(),
+    while (parent_of.count(link) && state[link] != 2) {
+      IDENT_THROW_UNLESS(state[link] != 1,
                          path,
                          ": joint '",
                          joint_of[start],
@@ -168,8 +171,11 @@ void CheckUrdfDocument(const std::string& path, const std::string& text) {
                          "link '",
                          start,
                          "'");
+      state[link] = 1;
+      walk.push_back(link);
       link = parent_of.at(link);
     }
+    for (const std::string& l : walk) state[l] = 2;
   }
 }
 
