@@ -9,7 +9,6 @@
 #include <unordered_map>
 #include <unordered_set>
 
-
 #include "ident/model/capsule_fit.h"
 #include "ident/model/convex_hull.h"
 #include "ident/model/internal/joint_pattern.h"
@@ -498,9 +497,12 @@ RobotDescription ReadUrdf(const std::string& path,
         d.joints.begin(), d.joints.end(),
         [&](const Joint& j) { return j.name == name; });
     IDENT_THROW_UNLESS(false, path, ": --hold ", name, ": expected a moving "
-                       "joint off the chain ", root, " -> ", d.tip_link,
+                       "joint ", tree ? "of the tree below " + root
+                                      : "off the chain " + root + " -> " + d.tip_link,
                        ", got ", in_model ? "a joint of the chain"
-                       : "no such joint" + internal::NearestNames(name, held));
+                       : "no such joint" + internal::NearestNames(
+                                               name, tree ? MovingJointNames(*urdf->getLink(root))
+                                                          : held));
   }
   std::unordered_set<std::string> in_a_body;
   for (const auto& body : d.body_links) in_a_body.insert(body.begin(), body.end());
