@@ -38,6 +38,16 @@ nlohmann::json PreviewData(const RobotModel& model,
   std::vector<double> t;
   std::vector<std::vector<double>> q(n), qd(n), qdd(n), tau(n);
   std::vector<double> x, y, z;
+  // A tree's other leaves (an arm's hand, a finger): their link origins'
+  // paths, beside the flange's (the last joint's link).
+  std::vector<int> tips;
+  for (int i = 0; i + 1 < n; ++i) {
+    bool leaf = true;
+    for (int k = i + 1; k < n && leaf; ++k) leaf = model.parent(k) != i;
+    if (leaf) tips.push_back(i);
+  }
+  std::vector<std::vector<double>> tip_x(tips.size()), tip_y(tips.size()),
+      tip_z(tips.size());
   // Self-collision: per body pair its surface distance at each drawn row.
   const SelfCollisionLimits* sc = design.workspace.self_collision
                                       ? &*design.workspace.self_collision
@@ -70,6 +80,13 @@ nlohmann::json PreviewData(const RobotModel& model,
     x.push_back(flange.x());
     y.push_back(flange.y());
     z.push_back(flange.z());
+    for (size_t k2 = 0; k2 < tips.size(); ++k2) {
+      const Eigen::Vector3d p =
+          model.base() * fk.link_poses[tips[k2]].translation();
+      tip_x[k2].push_back(p.x());
+      tip_y[k2].push_back(p.y());
+      tip_z[k2].push_back(p.z());
+    }
   }
   data["t"] = t;
   for (int i = 0; i < n; ++i) {
@@ -91,6 +108,14 @@ nlohmann::json PreviewData(const RobotModel& model,
     data["joints"].push_back(joint);
   }
   data["flange"] = {{"x", x}, {"y", y}, {"z", z}};
+  data["tips"] = nlohmann::json::array();
+  for (size_t k = 0; k < tips.size(); ++k) {
+    data["tips"].push_back({{"joint", tips[k] + 1},
+                            {"link", model.body_name(tips[k] + 1)},
+                            {"x", tip_x[k]},
+                            {"y", tip_y[k]},
+                            {"z", tip_z[k]}});
+  }
   if (design.workspace.floor) data["floor"] = *design.workspace.floor;
   if (design.workspace.box) {
     const Eigen::Vector3d lo = design.workspace.box->min();
@@ -219,6 +244,16 @@ constexpr const char* kScript = R"JS(
   plot(path, 'flange from the side: z over x [m], floor dashed', 'flange_xz',
        f.x, f.z, data.floor === undefined ? [] : [data.floor],
        box ? [[box.min[0], box.min[2], box.max[0], box.max[2]]] : [], true);
+  // A tree's other leaves, each as the flange.
+  data.tips.forEach(tip => {
+    plot(path, tip.link + ' from above: y over x [m]', 'tip' + tip.joint + '_xy',
+         tip.x, tip.y, [],
+         box ? [[box.min[0], box.min[1], box.max[0], box.max[1]]] : [], true);
+    plot(path, tip.link + ' from the side: z over x [m], floor dashed',
+         'tip' + tip.joint + '_xz', tip.x, tip.z,
+         data.floor === undefined ? [] : [data.floor],
+         box ? [[box.min[0], box.min[2], box.max[0], box.max[2]]] : [], true);
+  });
   const links = document.getElementById('links');
   (data.link_pairs || []).forEach(p => {
     const [a, b] = p.bodies;

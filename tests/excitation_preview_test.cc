@@ -189,5 +189,52 @@ TEST(ExcitePreview, ChromiumRendersPlotsThatHoldTheCsvNumbers) {
   EXPECT_EQ(pairs, 4);
 }
 
+// A tree's preview draws every leaf's path, not only the last joint's: the
+// two_arms dataset's head, left finger and right hand, traced back to
+// their links' forward kinematics.
+TEST(ExcitePreview, ATreesPreviewDrawsEveryLeafsPath) {
+  const std::string model_path = testing::DatasetPath("two_arms/model.yaml");
+  const RobotModel model = LoadRobotModel(model_path);
+  const std::string csv = testing::UniqueTempPath("tree_preview.csv");
+  const testing::ProgramRun excite = testing::RunProgram(
+      "excite", model_path + " -o " + csv + " --random --html");
+  ASSERT_EQ(excite.exit_code, 0) << excite.err;
+  ASSERT_EQ(system("command -v chromium >/dev/null"), 0)
+      << "chromium is missing: scripts/install_deps.sh installs it";
+  const std::string profile = testing::UniqueTempPath("chromium_profile_tree");
+  const std::string dom = StdoutOf(
+      "chromium --headless --no-sandbox --disable-gpu --disable-dev-shm-usage"
+      " --user-data-dir=" + profile + " --dump-dom file://" +
+      csv.substr(0, csv.size() - 4) + ".html 2>/dev/null");
+  std::filesystem::remove_all(profile);
+  const std::map<std::string, DrawnPlot> plots = Plots(dom);
+  const JointLog log = ReadJointLog(csv, model);
+  // head_pan (1) and left_finger_joint (5) are leaves; right_elbow (8), the
+  // last joint, carries the flange.
+  for (const int joint : {1, 5}) {
+    for (const std::string view : {"_xy", "_xz"}) {
+      const std::string name = "tip" + std::to_string(joint) + view;
+      SCOPED_TRACE(name);
+      ASSERT_EQ(plots.count(name), 1u);
+      const DrawnPlot& p = plots.at(name);
+      ASSERT_EQ(static_cast<Eigen::Index>(p.points.size()), log.num_samples());
+      const double tx = 1e-5 * (p.x1 - p.x0), ty = 1e-5 * (p.y1 - p.y0);
+      int off = 0;
+      for (Eigen::Index k = 0; k < log.num_samples(); ++k) {
+        const Eigen::Vector3d at =
+            model.base() * ForwardKinematics(model, log.q.row(k).transpose())
+                               .link_poses[joint - 1]
+                               .translation();
+        const Eigen::Vector2d v = p.Data(p.points[k]);
+        off += std::abs(v.x() - at.x()) > tx ||
+               std::abs(v.y() - (view == "_xy" ? at.y() : at.z())) > ty;
+      }
+      EXPECT_EQ(off, 0);
+    }
+  }
+  EXPECT_EQ(plots.count("tip8_xy"), 0u);
+  EXPECT_EQ(plots.count("flange_xy"), 1u);
+}
+
 }  // namespace
 }  // namespace ident
