@@ -145,6 +145,43 @@ BENCHMARK_TEMPLATE(BM_InverseDynamics, Library)
 BENCHMARK_TEMPLATE(BM_InverseDynamics, Reference)
     ->DenseRange(0, kNumModels - 1);
 
+constexpr int kRound = 4096;
+
+// Times `a` and `b` (each: ns per unit for the round of pool states from
+// `start`) in alternating rounds of kRound states, one pair per benchmark
+// iteration, so that both see the same machine load; which goes first
+// alternates, so neither always meets a warm cache. Sets the counters
+// a_name and b_name to their median and ratio_name to the median over
+// rounds of a / b.
+template <typename RoundA, typename RoundB>
+void AlternatingRounds(benchmark::State& state, RoundA a, RoundB b,
+                       const char* a_name, const char* b_name,
+                       const char* ratio_name) {
+  std::vector<double> ratios, a_ns, b_ns;
+  int start = 0;
+  for (auto _ : state) {
+    double ta, tb;
+    if (ratios.size() % 2 == 0) {
+      ta = a(start);
+      tb = b(start);
+    } else {
+      tb = b(start);
+      ta = a(start);
+    }
+    a_ns.push_back(ta);
+    b_ns.push_back(tb);
+    ratios.push_back(ta / tb);
+    start = (start + kRound) & (StatePool::kCount - 1);
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  state.counters[a_name] = median(a_ns);
+  state.counters[b_name] = median(b_ns);
+  state.counters[ratio_name] = median(ratios);
+}
+
 // Library against reference on the same states, in alternating rounds of
 // 4096 states each, so that both see the same machine load: `ratio` is the
 // median over rounds of library time / reference time. The exactness of
@@ -169,47 +206,26 @@ void BM_SideBySide(benchmark::State& state) {
     worst = std::max(worst, (Y * pi - tau).norm() / tau.norm());
   }
 
-  constexpr int kRound = 4096;
   using Clock = std::chrono::steady_clock;
-  std::vector<double> ratios, library_ns, reference_ns;
-  int start = 0;
-  auto run = [&](auto& impl) {
-    const Clock::time_point t0 = Clock::now();
-    for (int s = start; s < start + kRound; ++s) {
-      if (regressor) {
-        impl.Regressor(model, pool, s, Y);
-        benchmark::DoNotOptimize(Y.data());
-      } else {
-        impl.Dynamics(model, params, pool, s, tau);
-        benchmark::DoNotOptimize(tau.data());
+  auto round = [&](auto& impl) {
+    return [&](int start) {
+      const Clock::time_point t0 = Clock::now();
+      for (int s = start; s < start + kRound; ++s) {
+        if (regressor) {
+          impl.Regressor(model, pool, s, Y);
+          benchmark::DoNotOptimize(Y.data());
+        } else {
+          impl.Dynamics(model, params, pool, s, tau);
+          benchmark::DoNotOptimize(tau.data());
+        }
       }
-    }
-    return std::chrono::duration<double, std::nano>(Clock::now() - t0)
-               .count() /
-           kRound;
+      return std::chrono::duration<double, std::nano>(Clock::now() - t0)
+                 .count() /
+             kRound;
+    };
   };
-  for (auto _ : state) {
-    // Alternate which goes first, so neither always meets a warm cache.
-    double a, b;
-    if (ratios.size() % 2 == 0) {
-      a = run(library);
-      b = run(reference);
-    } else {
-      b = run(reference);
-      a = run(library);
-    }
-    library_ns.push_back(a);
-    reference_ns.push_back(b);
-    ratios.push_back(a / b);
-    start = (start + kRound) & (StatePool::kCount - 1);
-  }
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  state.counters["library_ns"] = median(library_ns);
-  state.counters["reference_ns"] = median(reference_ns);
-  state.counters["ratio"] = median(ratios);
+  AlternatingRounds(state, round(library), round(reference), "library_ns",
+                    "reference_ns", "ratio");
   state.counters["Ypi_vs_rnea"] = worst;
   state.SetLabel(std::string(ModelName(state.range(0))) +
                  (regressor ? " regressor" : " inverse dynamics"));
@@ -322,48 +338,32 @@ void BM_TreePerJoint(benchmark::State& state) {
   Eigen::MatrixXd Yp(panda.num_joints(), panda.num_parameters());
   Eigen::MatrixXd Yb(baxter.num_joints(), baxter.num_parameters());
   Eigen::VectorXd tau_p(panda.num_joints()), tau_b(baxter.num_joints());
-  constexpr int kRound = 4096;
   using Clock = std::chrono::steady_clock;
-  int start = 0;
-  auto run = [&](const ident::RobotModel& model, const StatePool& pool,
-                 const ident::DynamicParameters& p, Library& lib,
-                 Eigen::MatrixXd& Y, Eigen::VectorXd& tau) {
-    const Clock::time_point t0 = Clock::now();
-    for (int s = start; s < start + kRound; ++s) {
-      if (regressor) {
-        lib.Regressor(model, pool, s, Y);
-        benchmark::DoNotOptimize(Y.data());
-      } else {
-        lib.Dynamics(model, p, pool, s, tau);
-        benchmark::DoNotOptimize(tau.data());
+  // ns per joint for a round of `model`'s states.
+  auto round = [&](const ident::RobotModel& model, const StatePool& pool,
+                   const ident::DynamicParameters& p, Library& lib,
+                   Eigen::MatrixXd& Y, Eigen::VectorXd& tau) {
+    return [&, regressor](int start) {
+      const Clock::time_point t0 = Clock::now();
+      for (int s = start; s < start + kRound; ++s) {
+        if (regressor) {
+          lib.Regressor(model, pool, s, Y);
+          benchmark::DoNotOptimize(Y.data());
+        } else {
+          lib.Dynamics(model, p, pool, s, tau);
+          benchmark::DoNotOptimize(tau.data());
+        }
       }
-    }
-    return std::chrono::duration<double, std::nano>(Clock::now() - t0)
-               .count() /
-           kRound / model.num_joints();
+      return std::chrono::duration<double, std::nano>(Clock::now() - t0)
+                 .count() /
+             kRound / model.num_joints();
+    };
   };
-  std::vector<double> ratios, tree_ns, chain_ns;
-  for (auto _ : state) {
-    double tree, chain;
-    if (ratios.size() % 2 == 0) {
-      tree = run(baxter, baxter_pool, baxter_p, baxter_lib, Yb, tau_b);
-      chain = run(panda, panda_pool, panda_p, panda_lib, Yp, tau_p);
-    } else {
-      chain = run(panda, panda_pool, panda_p, panda_lib, Yp, tau_p);
-      tree = run(baxter, baxter_pool, baxter_p, baxter_lib, Yb, tau_b);
-    }
-    tree_ns.push_back(tree);
-    chain_ns.push_back(chain);
-    ratios.push_back(tree / chain);
-    start = (start + kRound) & (StatePool::kCount - 1);
-  }
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  state.counters["tree_ns_per_joint"] = median(tree_ns);
-  state.counters["chain_ns_per_joint"] = median(chain_ns);
-  state.counters["per_joint_ratio"] = median(ratios);
+  AlternatingRounds(state,
+                    round(baxter, baxter_pool, baxter_p, baxter_lib, Yb, tau_b),
+                    round(panda, panda_pool, panda_p, panda_lib, Yp, tau_p),
+                    "tree_ns_per_joint", "chain_ns_per_joint",
+                    "per_joint_ratio");
   state.SetLabel(regressor ? "baxter15 vs panda regressor"
                            : "baxter15 vs panda inverse dynamics");
 }

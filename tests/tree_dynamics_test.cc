@@ -3,6 +3,7 @@
 // recursion over the parent array: two chains that a tree holds side by
 // side, the energy balance, M(q) from unit accelerations, finite
 // differences of M, and the rank of the stacked regressor by SVD.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -302,32 +303,16 @@ TEST(TreeDynamics, ModelRefusesAParentAfterTheJointAndATwiceUsedName) {
   std::mt19937 rng(1);
   d.joints = {RandomJoint("a", Joint::kBase, &rng),
               RandomJoint("b", 2, &rng), RandomJoint("c", 0, &rng)};
-  EXPECT_THROW(
-      {
-        try {
-          RobotModel model(d);
-        } catch (const InputError& e) {
-          EXPECT_STREQ(e.what(),
-                       "model 'bad': joint 'b' parent: expected the base or "
-                       "an earlier joint (1..1), got joint 3");
-          throw;
-        }
-      },
-      InputError);
+  const auto refused = [&](const std::string& message) {
+    EXPECT_THAT([&] { RobotModel model(d); },
+                ::testing::ThrowsMessage<InputError>(::testing::StrEq(message)));
+  };
+  refused("model 'bad': joint 'b' parent: expected the base or an earlier "
+          "joint (1..1), got joint 3");
   d.joints[1].parent = 0;
   d.joints[2].name = "a";
-  EXPECT_THROW(
-      {
-        try {
-          RobotModel model(d);
-        } catch (const InputError& e) {
-          EXPECT_STREQ(e.what(),
-                       "model 'bad': joint 'a': expected each joint name "
-                       "once, got it for joints 1 and 3");
-          throw;
-        }
-      },
-      InputError);
+  refused("model 'bad': joint 'a': expected each joint name once, got it "
+          "for joints 1 and 3");
 }
 
 // A URDF thousands of links deep, branching at its root, is read (an
