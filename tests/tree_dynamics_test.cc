@@ -229,7 +229,9 @@ TEST(TreeDynamics, PowerBalanceAlongForwardDynamics) {
     const DynamicParameters p = testing::RandomParameters(model, &rng);
     Eigen::VectorXd q, qd, unused;
     testing::RandomState(model, &rng, &q, &qd, &unused);
-    const Eigen::VectorXd tau = Eigen::VectorXd::Random(model.num_joints());
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    Eigen::VectorXd tau(model.num_joints());
+    for (Eigen::Index i = 0; i < tau.size(); ++i) tau(i) = unit(rng);
     const Eigen::VectorXd qdd = ForwardDynamics(model, p, q, qd, tau);
     auto energy = [&](const Eigen::VectorXd& q_at,
                       const Eigen::VectorXd& qd_at) {

@@ -68,11 +68,14 @@ testing::ProgramRun* BaxterPipeline::excite_ = nullptr;
 TEST_F(BaxterPipeline, ExcitationKeepsTheArmsApartAndOffTheTorso) {
   const nlohmann::json traj = testing::ReadJson(*dir_ + "/traj.json");
   const nlohmann::json& sc = traj["self_collision"];
+  // Pairs by link name, the torso being the base; bodies jointed to each
+  // other (the torso and the shoulders) are never pairs.
   int arm_against_arm = 0, arm_against_torso = 0;
   for (const auto& pair : sc["link_pairs"]) {
     const std::string a = pair[0], b = pair[1];
     arm_against_arm += a.rfind("left_", 0) == 0 && b.rfind("right_", 0) == 0;
-    arm_against_torso += a == "base" && b.rfind("_s0") == std::string::npos;
+    arm_against_torso += a == "base" && (b.rfind("left_", 0) == 0 ||
+                                         b.rfind("right_", 0) == 0);
   }
   EXPECT_GT(arm_against_arm, 0) << sc.dump();
   EXPECT_GT(arm_against_torso, 0) << sc.dump();
