@@ -462,7 +462,8 @@ ExciteTaskResult Run(const ExciteTaskOptions& options,
 ExciteTaskResult RunExciteTask(const ExciteTaskOptions& options,
                                const TaskProgress& progress) {
   ModelLoadOptions load = LoadOptions(options.chain);
-  load.collision_meshes = options.self_collision;
+  // The preview draws the meshes' hulls too.
+  load.collision_meshes = options.self_collision || options.html;
   return Run(options, LoadRobotModel(options.model, load), progress);
 }
 

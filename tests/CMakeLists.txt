@@ -8,7 +8,8 @@ target_compile_definitions(test_support PUBLIC
   IDENT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
   IDENT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   IDENT_SHARED_BAGS_DIR="${PROJECT_SOURCE_DIR}/../shared/ros2bags/rosbag2"
-  IDENT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  IDENT_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  IDENT_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 
 # Every test unit parses the same third-party headers, about 6 s of its
 # 20 (more under the sanitizers): they are precompiled once, by the first
@@ -75,7 +76,13 @@ add_dependencies(documented_commands_test simulate identify)
 ident_test(tx40_recording)
 ident_test(excitation excitation nlohmann_json::nlohmann_json)
 ident_test(excitation_design excitation)
-ident_test(excitation_preview)
+# Pages opened in headless Chromium, read back from the DOM and screenshots.
+find_package(PNG REQUIRED)
+add_library(browser_page STATIC browser_page.cc)
+target_link_libraries(browser_page PUBLIC test_support PRIVATE PNG::PNG)
+ident_test(excitation_preview browser_page)
+ident_test(preview_scene browser_page excitation)
+add_dependencies(preview_scene_test excite)
 ident_test(self_collision excitation)
 ident_test(shared_robots_excite)
 add_dependencies(shared_robots_excite_test excite)

@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <filesystem>
@@ -14,78 +15,43 @@
 #include "ident/dynamics/kinematics.h"
 #include "ident/logs/log_reader.h"
 #include "ident/model/model_file.h"
+#include "tests/browser_page.h"
 #include "tests/test_support.h"
 
 namespace ident {
 namespace {
 
-// What a plot drew: its axis ranges, plot area and points (pixels).
-struct DrawnPlot {
-  double x0, x1, y0, y1, left, top, width, height;
-  std::vector<Eigen::Vector2d> points;
-  int limit_lines = 0;
-  // A drawn point back in data units.
-  Eigen::Vector2d Data(const Eigen::Vector2d& p) const {
-    return {x0 + (p.x() - left) / width * (x1 - x0),
-            y1 - (p.y() - top) / height * (y1 - y0)};
-  }
-};
+using testing::DrawnPlot;
+using testing::DrawnTick;
 
-std::string Attribute(const std::string& tag, const std::string& name) {
-  const std::string key = " " + name + "=\"";
-  const std::size_t at = tag.find(key);
-  if (at == std::string::npos) return "";
-  const std::size_t begin = at + key.size();
-  return tag.substr(begin, tag.find('"', begin) - begin);
-}
-
-// Every <svg class="plot"> of the rendered DOM by its data-series.
-std::map<std::string, DrawnPlot> Plots(const std::string& dom) {
-  std::map<std::string, DrawnPlot> plots;
-  for (std::size_t at = dom.find("<svg "); at != std::string::npos;
-       at = dom.find("<svg ", at + 1)) {
-    const std::string tag = dom.substr(at, dom.find('>', at) - at);
-    if (Attribute(tag, "class") != "plot") continue;
-    const std::size_t end = dom.find("</svg>", at);
-    const std::string body = dom.substr(at, end - at);
-    DrawnPlot p;
-    p.x0 = std::stod(Attribute(tag, "data-x0"));
-    p.x1 = std::stod(Attribute(tag, "data-x1"));
-    p.y0 = std::stod(Attribute(tag, "data-y0"));
-    p.y1 = std::stod(Attribute(tag, "data-y1"));
-    p.left = std::stod(Attribute(tag, "data-left"));
-    p.top = std::stod(Attribute(tag, "data-top"));
-    p.width = std::stod(Attribute(tag, "data-width"));
-    p.height = std::stod(Attribute(tag, "data-height"));
-    for (std::size_t l = body.find("class=\"limit\""); l != std::string::npos;
-         l = body.find("class=\"limit\"", l + 1)) {
-      ++p.limit_lines;
+// A plot's ticks: at least three per axis, evenly stepped by 1, 2 or 5
+// times a power of ten, inside the axis, each mark where its value maps
+// and labelled with that value.
+void ExpectTicksReadBack(const DrawnPlot& p) {
+  for (const bool x : {true, false}) {
+    SCOPED_TRACE(x ? "x axis" : "y axis");
+    const std::vector<DrawnTick>& ticks = x ? p.x_ticks : p.y_ticks;
+    ASSERT_GE(ticks.size(), 3u);
+    const double step = ticks[1].value - ticks[0].value;
+    const double decade = std::pow(10.0, std::floor(std::log10(step)));
+    const double mantissa = step / decade;
+    EXPECT_TRUE(std::abs(mantissa - 1) < 1e-9 || std::abs(mantissa - 2) < 1e-9 ||
+                std::abs(mantissa - 5) < 1e-9)
+        << step;
+    const double lo = x ? p.x0 : p.y0, hi = x ? p.x1 : p.y1;
+    for (size_t k = 0; k < ticks.size(); ++k) {
+      const DrawnTick& t = ticks[k];
+      if (k > 0) {
+        EXPECT_NEAR(t.value - ticks[k - 1].value, step, 1e-9 * step);
+      }
+      EXPECT_GE(t.value, lo - 1e-9 * (hi - lo));
+      EXPECT_LE(t.value, hi + 1e-9 * (hi - lo));
+      const Eigen::Vector2d at =
+          p.Data(x ? Eigen::Vector2d(t.pixel, 0) : Eigen::Vector2d(0, t.pixel));
+      EXPECT_NEAR(x ? at.x() : at.y(), t.value, 1e-6 * (hi - lo));
+      EXPECT_DOUBLE_EQ(std::stod(t.label), t.value) << t.label;
     }
-    const std::size_t polyline = body.find("<polyline ");
-    if (polyline != std::string::npos) {
-      std::istringstream points(Attribute(
-          body.substr(polyline, body.find('>', polyline) - polyline),
-          "points"));
-      double x, y;
-      char comma;
-      while (points >> x >> comma >> y) p.points.emplace_back(x, y);
-    }
-    plots[Attribute(tag, "data-series")] = p;
   }
-  return plots;
-}
-
-std::string StdoutOf(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return out;
-  char buffer[65536];
-  std::size_t got;
-  while ((got = fread(buffer, 1, sizeof buffer, pipe)) > 0) {
-    out.append(buffer, got);
-  }
-  pclose(pipe);
-  return out;
 }
 
 // The page excite --html writes, opened in headless Chromium: its script
@@ -108,14 +74,9 @@ TEST(ExcitePreview, ChromiumRendersPlotsThatHoldTheCsvNumbers) {
   ASSERT_TRUE(std::filesystem::exists(html));
   ASSERT_EQ(system("command -v chromium >/dev/null"), 0)
       << "chromium is missing: scripts/install_deps.sh installs it";
-  const std::string profile = testing::UniqueTempPath("chromium_profile");
-  const std::string dom = StdoutOf(
-      "chromium --headless --no-sandbox --disable-gpu --disable-dev-shm-usage"
-      " --user-data-dir=" + profile + " --dump-dom file://" + html +
-      " 2>/dev/null");
-  std::filesystem::remove_all(profile);
+  const std::string dom = testing::RenderedDom(html);
   ASSERT_THAT(dom, ::testing::HasSubstr("data-rendered=\"yes\""));
-  const std::map<std::string, DrawnPlot> plots = Plots(dom);
+  const std::map<std::string, DrawnPlot> plots = testing::Plots(dom);
   // Per joint 4, the flange 2, the 4 closest link pairs.
   ASSERT_EQ(plots.size(), static_cast<std::size_t>(4 * n + 2 + 4));
 
@@ -140,7 +101,8 @@ TEST(ExcitePreview, ChromiumRendersPlotsThatHoldTheCsvNumbers) {
     ASSERT_EQ(plots.count(name), 1u);
     const DrawnPlot& p = plots.at(name);
     ASSERT_EQ(static_cast<Eigen::Index>(p.points.size()), N);
-    EXPECT_EQ(p.limit_lines, limits);
+    EXPECT_EQ(p.limit_lines(), limits);
+    ExpectTicksReadBack(p);
     const double tx = 1e-5 * (p.x1 - p.x0), ty = 1e-5 * (p.y1 - p.y0);
     int off = 0;
     for (Eigen::Index k = 0; k < N; ++k) {
@@ -154,7 +116,25 @@ TEST(ExcitePreview, ChromiumRendersPlotsThatHoldTheCsvNumbers) {
     expect_series("q" + j, log.t, log.q.col(i), 2);
     expect_series("qd" + j, log.t, log.qd.col(i), 2);
     expect_series("qdd" + j, log.t, log.qdd.col(i), 2);
-    expect_series("tau" + j, log.t, tau.col(i), 2);
+    // Torques are scaled to the data (5 % beyond it each way), the limits
+    // drawn only where they fall inside, where they map back.
+    const DrawnPlot& t = plots.at("tau" + j);
+    const double lo = tau.col(i).minCoeff(), hi = tau.col(i).maxCoeff();
+    EXPECT_NEAR(t.y0, lo - 0.05 * (hi - lo), 1e-9 * (hi - lo));
+    EXPECT_NEAR(t.y1, hi + 0.05 * (hi - lo), 1e-9 * (hi - lo));
+    const double limit = model.joint(i).limits.tau_max;
+    const int inside = (limit >= t.y0 && limit <= t.y1) +
+                       (-limit >= t.y0 && -limit <= t.y1);
+    expect_series("tau" + j, log.t, tau.col(i), inside);
+    for (const double y : t.limit_y) {
+      EXPECT_NEAR(std::abs(t.Data({t.left, y}).y()), limit, 1e-5 * (hi - lo));
+    }
+    // The title says a limit off the scale is.
+    const std::string title = model.joint(i).name + ": nominal torque (limit ±";
+    const std::size_t at = dom.find(title);
+    ASSERT_NE(at, std::string::npos);
+    EXPECT_EQ(dom.substr(at, 80).find("off the scale") != std::string::npos,
+              inside == 0);
   }
   expect_series("flange_xy", flange.col(0), flange.col(1), 1);  // the box
   expect_series("flange_xz", flange.col(0), flange.col(2), 2);  // and floor
@@ -201,13 +181,9 @@ TEST(ExcitePreview, ATreesPreviewDrawsEveryLeafsPath) {
   ASSERT_EQ(excite.exit_code, 0) << excite.err;
   ASSERT_EQ(system("command -v chromium >/dev/null"), 0)
       << "chromium is missing: scripts/install_deps.sh installs it";
-  const std::string profile = testing::UniqueTempPath("chromium_profile_tree");
-  const std::string dom = StdoutOf(
-      "chromium --headless --no-sandbox --disable-gpu --disable-dev-shm-usage"
-      " --user-data-dir=" + profile + " --dump-dom file://" +
-      csv.substr(0, csv.size() - 4) + ".html 2>/dev/null");
-  std::filesystem::remove_all(profile);
-  const std::map<std::string, DrawnPlot> plots = Plots(dom);
+  const std::string dom =
+      testing::RenderedDom(csv.substr(0, csv.size() - 4) + ".html");
+  const std::map<std::string, DrawnPlot> plots = testing::Plots(dom);
   const JointLog log = ReadJointLog(csv, model);
   // head_pan (1) and left_finger_joint (5) are leaves; right_elbow (8), the
   // last joint, carries the flange.
