@@ -8,19 +8,29 @@ if(NOT IDENT_ESBUILD OR NOT EXISTS ${web}/node_modules/three/package.json)
   message(FATAL_ERROR "reports/web/node_modules: expected three.js and esbuild "
           "there, found none: run scripts/install_deps.sh (npm ci in reports/web)")
 endif()
-set(scene_bundle ${CMAKE_CURRENT_BINARY_DIR}/preview_scene.bundle.js)
-set(scene_source ${CMAKE_CURRENT_BINARY_DIR}/preview_scene_script.cc)
-add_custom_command(OUTPUT ${scene_bundle}
-  COMMAND ${IDENT_ESBUILD} ${web}/preview_scene.js --bundle --minify
-          --format=iife --target=es2020 --log-level=warning
-          --outfile=${scene_bundle}
-  DEPENDS ${web}/preview_scene.js ${web}/package-lock.json
-          ${web}/node_modules/three/package.json
-  COMMENT "Bundling the preview's 3D scene with three.js")
-add_custom_command(OUTPUT ${scene_source}
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${scene_bundle} -DOUTPUT=${scene_source}
-          -DFUNCTION=PreviewSceneScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-  DEPENDS ${scene_bundle} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
+# One entry of reports/web: bundled, then compiled in as FUNCTION().
+set(web_sources)
+function(ident_web_script entry function)
+  set(bundle ${CMAKE_CURRENT_BINARY_DIR}/${entry}.bundle.js)
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/${entry}_script.cc)
+  file(GLOB modules ${web}/*.js)
+  add_custom_command(OUTPUT ${bundle}
+    COMMAND ${IDENT_ESBUILD} ${web}/${entry}.js --bundle --minify
+            --format=iife --target=es2020 --log-level=warning --outfile=${bundle}
+    DEPENDS ${modules} ${web}/package-lock.json
+            ${web}/node_modules/three/package.json
+    COMMENT "Bundling reports/web/${entry}.js")
+  add_custom_command(OUTPUT ${source}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${bundle} -DOUTPUT=${source}
+            -DFUNCTION=${function} -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+    DEPENDS ${bundle} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
+  set_source_files_properties(${source} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  set(web_sources ${web_sources} ${source} PARENT_SCOPE)
+endfunction()
+ident_web_script(preview_scene PreviewSceneScript)
+ident_web_script(preview_plots PreviewPlotsScript)
+ident_web_script(report_page ReportPageScript)
+ident_web_script(payload_page PayloadPageScript)
 
 add_library(reports
   excitation_preview.cc
@@ -29,7 +39,7 @@ add_library(reports
   model_export.cc
   payload_report.cc
   preview_scene.cc
-  ${scene_source}
+  ${web_sources}
   robot_inspection.cc
   simulation_sidecar.cc
 )
@@ -37,6 +47,5 @@ target_compile_options(reports PRIVATE ${IDENT_WARNINGS})
 # Its own: ident's is built with Ceres' definitions, which reports lacks.
 target_precompile_headers(reports PRIVATE ${IDENT_LIBRARY_HEADERS}
                           <nlohmann/json.hpp>)
-set_source_files_properties(${scene_source} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 target_link_libraries(reports PUBLIC ident excitation nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)

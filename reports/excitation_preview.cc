@@ -10,6 +10,7 @@
 #include "ident/dynamics/kinematics.h"
 #include "reports/html_text.h"
 #include "reports/preview_scene.h"
+#include "reports/web_scripts.h"
 
 namespace ident {
 namespace {
@@ -170,163 +171,7 @@ nlohmann::json PreviewData(const RobotModel& model,
   return data;
 }
 
-// Draws every plot from the embedded data. Each <svg class='plot'> gets
-// data-series, data-x0/x1/y0/y1 (axis ranges) and data-left/top/width/height
-// (the plot area in pixels), so the drawn points can be mapped back; each
-// axis tick is a <g class='tick'> with its data-axis and data-value.
-constexpr const char* kScript = R"JS(
-(function () {
-  const data = JSON.parse(document.getElementById('data').textContent);
-  const ns = 'http://www.w3.org/2000/svg';
-  const W = 460, H = 190, L = 60, R = 10, T = 20, B = 34;
-  function el(name, attrs, parent) {
-    const e = document.createElementNS(ns, name);
-    for (const k in attrs) e.setAttribute(k, attrs[k]);
-    if (parent) parent.appendChild(e);
-    return e;
-  }
-  // Round steps (1, 2 or 5 times a power of ten), about five per axis.
-  function ticks(lo, hi) {
-    const raw = (hi - lo) / 5;
-    const p = Math.pow(10, Math.floor(Math.log10(raw)));
-    const step = [1, 2, 5, 10].map(m => m * p).find(s => s >= raw);
-    const out = [];
-    for (let k = Math.ceil(lo / step); k * step <= hi + 1e-9 * step; ++k) {
-      out.push(Number((k * step).toPrecision(12)));
-    }
-    return out;
-  }
-  // opt: title, series, xs, ys, lines (horizontal limits), rects (boxes),
-  // equal (same units per pixel on both axes), xLabel, yLabel, and
-  // fitLines: false to scale to the data alone, drawing only the limit
-  // lines that fall inside.
-  function plot(container, opt) {
-    const {xs, ys} = opt;
-    const lines = opt.lines || [], rects = opt.rects || [];
-    const fit = opt.fitLines !== false;
-    let x0 = Math.min(...xs), x1 = Math.max(...xs);
-    let y0 = Math.min(...ys), y1 = Math.max(...ys);
-    if (fit) for (const v of lines) { y0 = Math.min(y0, v); y1 = Math.max(y1, v); }
-    for (const r of rects) {
-      x0 = Math.min(x0, r[0]); x1 = Math.max(x1, r[2]);
-      y0 = Math.min(y0, r[1]); y1 = Math.max(y1, r[3]);
-    }
-    if (!fit) {  // a margin so that the curve does not touch the frame
-      const pad = 0.05 * (y1 - y0);
-      y0 -= pad; y1 += pad;
-    }
-    if (!(x1 > x0)) x1 = x0 + 1;
-    if (!(y1 > y0)) { y0 -= 0.5; y1 += 0.5; }
-    const w = W - L - R, h = H - T - B;
-    if (opt.equal) {  // the same metres per pixel on both axes
-      const s = Math.max((x1 - x0) / w, (y1 - y0) / h);
-      const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
-      x0 = cx - s * w / 2; x1 = cx + s * w / 2;
-      y0 = cy - s * h / 2; y1 = cy + s * h / 2;
-    }
-    const px = v => L + (v - x0) / (x1 - x0) * w;
-    const py = v => T + (y1 - v) / (y1 - y0) * h;
-    const svg = el('svg', {width: W, height: H, class: 'plot',
-      'data-series': opt.series, 'data-x0': x0, 'data-x1': x1, 'data-y0': y0,
-      'data-y1': y1, 'data-left': L, 'data-top': T, 'data-width': w,
-      'data-height': h}, container);
-    el('rect', {x: L, y: T, width: w, height: h, fill: 'none',
-                stroke: '#999'}, svg);
-    el('text', {x: L, y: 14, 'font-size': 12}, svg).textContent = opt.title;
-    for (const v of ticks(x0, x1)) {
-      const g = el('g', {class: 'tick', 'data-axis': 'x', 'data-value': v}, svg);
-      el('line', {x1: px(v), x2: px(v), y1: T + h, y2: T + h + 4,
-                  stroke: '#666'}, g);
-      el('text', {x: px(v), y: T + h + 14, 'font-size': 10,
-                  'text-anchor': 'middle'}, g).textContent = String(v);
-    }
-    for (const v of ticks(y0, y1)) {
-      const g = el('g', {class: 'tick', 'data-axis': 'y', 'data-value': v}, svg);
-      el('line', {x1: L - 4, x2: L, y1: py(v), y2: py(v), stroke: '#666'}, g);
-      el('text', {x: L - 6, y: py(v) + 3, 'font-size': 10,
-                  'text-anchor': 'end'}, g).textContent = String(v);
-    }
-    el('text', {x: L + w / 2, y: H - 4, 'font-size': 11,
-                'text-anchor': 'middle'}, svg).textContent = opt.xLabel;
-    el('text', {x: 10, y: T + h / 2, 'font-size': 11, 'text-anchor': 'middle',
-                transform: 'rotate(-90 10 ' + (T + h / 2) + ')'},
-       svg).textContent = opt.yLabel;
-    for (const v of lines) {
-      if (v < y0 || v > y1) continue;
-      el('line', {x1: L, x2: L + w, y1: py(v), y2: py(v), stroke: '#d62728',
-                  'stroke-dasharray': '4 3', class: 'limit'}, svg);
-    }
-    for (const r of rects) {
-      el('rect', {x: px(r[0]), y: py(r[3]), width: px(r[2]) - px(r[0]),
-                  height: py(r[1]) - py(r[3]), fill: 'none',
-                  stroke: '#d62728', 'stroke-dasharray': '4 3',
-                  class: 'limit'}, svg);
-    }
-    let points = '';
-    for (let k = 0; k < xs.length; ++k) {
-      points += px(xs[k]).toFixed(3) + ',' + py(ys[k]).toFixed(3) + ' ';
-    }
-    el('polyline', {points: points, fill: 'none', stroke: '#1f77b4',
-                    'stroke-width': 1}, svg);
-  }
-  const joints = document.getElementById('joints');
-  const t = data.t;
-  data.joints.forEach((j, i) => {
-    const row = document.createElement('div');
-    row.className = 'row';
-    joints.appendChild(row);
-    const n = i + 1, lim = j.limits, unit = j.prismatic ? 'm' : 'rad';
-    const sym = v => (v === null ? [] : [-v, v]);
-    const time = {xs: t, xLabel: 't [s]'};
-    plot(row, {...time, title: j.name + ': position', series: 'q' + n,
-               ys: j.q, yLabel: 'q [' + unit + ']',
-               lines: lim.q.filter(v => v !== null)});
-    plot(row, {...time, title: j.name + ': velocity', series: 'qd' + n,
-               ys: j.qd, yLabel: 'qd [' + unit + '/s]', lines: sym(lim.qd)});
-    plot(row, {...time, title: j.name + ': acceleration', series: 'qdd' + n,
-               ys: j.qdd, yLabel: 'qdd [' + unit + '/s\u00b2]',
-               lines: sym(lim.qdd)});
-    if (j.tau) {
-      const off = lim.tau !== null && Math.max(...j.tau.map(Math.abs)) < lim.tau;
-      plot(row, {...time, series: 'tau' + n, ys: j.tau,
-                 title: j.name + ': nominal torque' +
-                     (lim.tau === null ? '' : ' (limit \u00b1' +
-                      lim.tau.toPrecision(3) + (off ? ', off the scale)' : ')')),
-                 yLabel: j.prismatic ? 'force [N]' : 'tau [N m]',
-                 lines: sym(lim.tau), fitLines: false});
-    }
-  });
-  const path = document.getElementById('path');
-  const box = data.box;
-  const floor = data.floor === undefined ? [] : [data.floor];
-  // A path seen from above and from the side, the box and floor with it.
-  function views(name, series, p) {
-    plot(path, {title: name + ' from above', series: series + '_xy',
-                xs: p.x, ys: p.y, xLabel: 'x [m]', yLabel: 'y [m]',
-                rects: box ? [[box.min[0], box.min[1], box.max[0], box.max[1]]] : [],
-                equal: true});
-    plot(path, {title: name + ' from the side, floor dashed',
-                series: series + '_xz', xs: p.x, ys: p.z, xLabel: 'x [m]',
-                yLabel: 'z [m]', lines: floor,
-                rects: box ? [[box.min[0], box.min[2], box.max[0], box.max[2]]] : [],
-                equal: true});
-  }
-  views('flange', 'flange', data.flange);
-  // A tree's other leaves, each as the flange.
-  data.tips.forEach(tip => views(tip.link, 'tip' + tip.joint, tip));
-  const links = document.getElementById('links');
-  (data.link_pairs || []).forEach(p => {
-    const [a, b] = p.bodies;
-    const shapes = p.shape_distance === undefined || p.shape_distance === null
-        ? '' : ' (meshes at least ' + p.shape_distance.toFixed(4) + ' m)';
-    plot(links, {title: p.links[0] + ' to ' + p.links[1] + shapes,
-                 series: 'link_distance_' + a + '_' + b, xs: t, ys: p.distance,
-                 xLabel: 't [s]', yLabel: 'capsules apart [m]',
-                 lines: [data.min_link_distance]});
-  });
-  document.body.setAttribute('data-rendered', 'yes');
-})();
-)JS";
+
 
 // The numbers first: the trajectory, its conditioning and each
 // constraint's smallest margin on the dense grid.
@@ -389,12 +234,7 @@ std::string ExcitationPreviewHtml(const RobotModel& model,
                                   const JointLog& samples,
                                   const nlohmann::json& excitation) {
   const nlohmann::json data = PreviewData(model, design, samples, excitation);
-  // "</" must not end the script element early.
-  std::string embedded = data.dump();
-  for (std::size_t at = 0; (at = embedded.find("</", at)) != std::string::npos;
-       at += 3) {
-    embedded.replace(at, 2, "<\\/");
-  }
+  const std::string embedded = JsonForScript(data);
   std::ostringstream out;
   out << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>"
       << HtmlEscape(model.name()) << " excitation preview</title><style>"
@@ -424,7 +264,7 @@ std::string ExcitationPreviewHtml(const RobotModel& model,
       << "<div id='links' class='row'></div>"
       << "<script type='application/json' id='data'>" << embedded
       << "</script><script>" << PreviewSceneScript() << "</script><script>"
-      << kScript << "</script></body></html>\n";
+      << PreviewPlotsScript() << "</script></body></html>\n";
   return out.str();
 }
 

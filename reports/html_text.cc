@@ -25,4 +25,13 @@ std::string FormatNumber(const char* format, double value) {
   return buffer;
 }
 
+std::string JsonForScript(const nlohmann::json& j) {
+  std::string text = j.dump();
+  for (std::size_t at = 0; (at = text.find("</", at)) != std::string::npos;
+       at += 3) {
+    text.replace(at, 2, "<\\/");
+  }
+  return text;
+}
+
 }  // namespace ident

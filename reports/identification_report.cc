@@ -7,72 +7,10 @@
 
 #include "reports/html_text.h"
 #include "reports/robot_inspection.h"
+#include "reports/web_scripts.h"
 
 namespace ident {
 namespace {
-
-// A chart coordinate as "%.1f" prints it. to_chars gives the same digits
-// (both round exactly) without snprintf's cost, which took most of the
-// report's time with a chart point for each of thousands of samples.
-void AppendCoordinate(double value, std::string* out) {
-  char buffer[64];
-  const auto end = std::to_chars(buffer, buffer + sizeof buffer, value,
-                                 std::chars_format::fixed, 1)
-                       .ptr;
-  out->append(buffer, end);
-}
-
-// One SVG line chart of several series over x.
-std::string LineChart(const std::string& title,
-                      const std::vector<double>& x,
-                      const std::vector<std::vector<double>>& series,
-                      const std::vector<std::string>& colors,
-                      const std::vector<std::string>& labels) {
-  constexpr double W = 640, H = 200, L = 60, R = 10, T = 24, B = 24;
-  double x0 = x.empty() ? 0 : x.front(), x1 = x.empty() ? 1 : x.back();
-  double y0 = 0, y1 = 0;
-  bool first = true;
-  for (const auto& s : series) {
-    for (const double v : s) {
-      if (first) y0 = y1 = v, first = false;
-      y0 = std::min(y0, v);
-      y1 = std::max(y1, v);
-    }
-  }
-  if (x1 <= x0) x1 = x0 + 1;
-  if (y1 <= y0) y1 = y0 + 1;
-  auto px = [&](double v) { return L + (v - x0) / (x1 - x0) * (W - L - R); };
-  auto py = [&](double v) { return T + (y1 - v) / (y1 - y0) * (H - T - B); };
-  std::ostringstream out;
-  out << "<svg width='" << W << "' height='" << H
-      << "' xmlns='http://www.w3.org/2000/svg' style='background:#fff'>"
-      << "<text x='" << L << "' y='16' font-size='13'>" << HtmlEscape(title)
-      << "</text>"
-      << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R
-      << "' height='" << H - T - B << "' fill='none' stroke='#999'/>"
-      << "<text x='2' y='" << T + 10 << "' font-size='11'>"
-      << FormatNumber("%.3g", y1) << "</text><text x='2' y='" << H - B
-      << "' font-size='11'>" << FormatNumber("%.3g", y0) << "</text>"
-      << "<text x='" << L << "' y='" << H - 6 << "' font-size='11'>"
-      << FormatNumber("%.3g s", x0) << "</text><text x='" << W - R - 50 << "' y='"
-      << H - 6 << "' font-size='11'>" << FormatNumber("%.3g s", x1) << "</text>";
-  for (size_t s = 0; s < series.size(); ++s) {
-    out << "<polyline fill='none' stroke-width='1' stroke='" << colors[s]
-        << "' points='";
-    std::string points;
-    for (size_t k = 0; k < x.size() && k < series[s].size(); ++k) {
-      AppendCoordinate(px(x[k]), &points);
-      points += ',';
-      AppendCoordinate(py(series[s][k]), &points);
-      points += ' ';
-    }
-    out << points;
-    out << "'/><text x='" << W - R - 160 + 80 * s << "' y='16' font-size='11' "
-        << "fill='" << colors[s] << "'>" << HtmlEscape(labels[s]) << "</text>";
-  }
-  out << "</svg>";
-  return out.str();
-}
 
 // "relative error X (<baseline> Y)", or why the fit is not to be trusted.
 std::string FitOutcome(const nlohmann::json& fit,
@@ -110,6 +48,49 @@ namespace {
 // summary says the model does not explain the log.
 constexpr double kUnexplainedResidual = 1.5;
 
+// Where samples were not fitted, in time order.
+nlohmann::json DroppedJson(const std::vector<DroppedSpan>& spans) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const DroppedSpan& s : spans) {
+    out.push_back({{"reason", DroppedSpanReasonName(s.reason)},
+                   {"from", s.from},
+                   {"to", s.to},
+                   {"samples", s.samples}});
+  }
+  return out;
+}
+
+// The residuals' whiteness per joint: autocorrelation and histogram.
+void AddResidualShape(const ResidualCorrelation& c,
+                      const IdentificationResult& r,
+                      const PreparationOptions& preparation,
+                      nlohmann::json* out) {
+  nlohmann::json autocorrelation = nlohmann::json::array();
+  nlohmann::json counts = nlohmann::json::array();
+  for (Eigen::Index j = 0; j < c.autocorrelation.cols(); ++j) {
+    autocorrelation.push_back(ToJson(Eigen::VectorXd(c.autocorrelation.col(j))));
+    std::vector<int> bins(c.histogram.col(j).data(),
+                          c.histogram.col(j).data() + c.histogram.rows());
+    counts.push_back(bins);
+  }
+  (*out)["autocorrelation"] = autocorrelation;
+  // One lag is a used row: the grid's step times the decimation (logs
+  // identified as streamed have no grid).
+  (*out)["lag_step"] =
+      !r.logs.empty() && r.logs[0].prepared
+          ? nlohmann::json(r.logs[0].clock.sample_period * preparation.decimation)
+          : nlohmann::json(nullptr);
+  (*out)["histogram"] = {
+      {"sigmas", c.histogram_sigmas},
+      {"sigma", ToJson(r.joint_sigma)},
+      {"counts", counts},
+      {"below", std::vector<int>(c.histogram_below.data(),
+                                 c.histogram_below.data() + c.histogram_below.size())},
+      {"above", std::vector<int>(c.histogram_above.data(),
+                                 c.histogram_above.data() + c.histogram_above.size())},
+      {"unit", "N m (N): tau - W_b beta, bins over +-sigmas joint_sigma"}};
+}
+
 // What preparation did to one log's clock and segments.
 nlohmann::json PreparationJson(const LogFigures& log) {
   if (!log.prepared) return {{"streamed", true}};
@@ -127,7 +108,12 @@ nlohmann::json PreparationJson(const LogFigures& log) {
           {"filter_transients",
            {{"position_filter", log.transients.position_filter},
             {"derivative", log.transients.derivative},
-            {"parallel_filter", log.transients.parallel_filter}}}};
+            {"parallel_filter", log.transients.parallel_filter}}},
+          {"t_first", log.t_first},
+          {"t_last", log.t_last},
+          {"dropped", DroppedJson(log.dropped_spans)},
+          {"clock_profile",
+           {{"t", log.clock.profile_t}, {"largest_step", log.clock.profile_step}}}};
 }
 
 }  // namespace
@@ -140,6 +126,9 @@ nlohmann::json IdentificationReport(
     const PreparationOptions& preparation) {
   nlohmann::json j;
   j["model"] = model.name();
+  for (int i = 0; i < model.num_joints(); ++i) {
+    j["joints"].push_back(model.joint(i).name);
+  }
   j["log"] = log_paths.empty() ? std::string() : log_paths[0];
   j["logs"] = nlohmann::json::array();
   bool resampled = false;
@@ -250,6 +239,7 @@ nlohmann::json IdentificationReport(
                   "residuals)"
                 : "sigma^2 (W_b^T W_b)^-1, residuals taken as "
                   "uncorrelated (scaled by noise_variance_factor)"}};
+    AddResidualShape(c, r, preparation, &j["residual_correlation"]);
   }
   if (r.log_torque_noise.size() == r.residual_rms.size() &&
       r.log_torque_noise.size() > 0) {
@@ -344,7 +334,11 @@ nlohmann::json IdentificationReport(
   if (validation) {
     j["validation"] = {{"samples", validation->samples},
                        {"residual_rms", ToJson(validation->residual_rms)},
-                       {"relative_error", validation->relative_error}};
+                       {"relative_error", validation->relative_error},
+                       {"plot",
+                        {{"t", ToJson(validation->plot_t)},
+                         {"measured", ToJson(validation->plot_measured)},
+                         {"predicted", ToJson(validation->plot_predicted)}}}};
   }
   return j;
 }
@@ -447,64 +441,104 @@ std::string IdentificationSummary(const nlohmann::json& j) {
   return out.str();
 }
 
-std::string IdentificationHtml(const nlohmann::json& j) {
+namespace {
+
+constexpr const char* kReportStyle =
+    "body{font-family:sans-serif;margin:24px;max-width:1500px}"
+    ".row{display:flex;flex-wrap:wrap;gap:4px}"
+    "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:"
+    "2px 8px;text-align:right}td.l{text-align:left}"
+    "#parameters th{cursor:pointer;background:#f4f4f4}";
+
+// The numbers a reader checks first, one row each.
+std::string SummaryTable(const nlohmann::json& j) {
   std::ostringstream out;
-  out << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>"
-      << HtmlEscape(j["model"].get<std::string>()) << " identification</title>"
-      << "<style>body{font-family:sans-serif;margin:24px;max-width:1000px}"
-      << "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:"
-      << "2px 8px;text-align:right}td.l{text-align:left}</style></head><body>";
-  out << "<h1>Identification of " << HtmlEscape(j["model"].get<std::string>())
-      << "</h1><p>Log <code>" << HtmlEscape(j["log"].get<std::string>())
-      << "</code>: " << j["samples"].get<long>() << " samples, method "
-      << j["method"].get<std::string>() << ", " << j["rank"].get<int>()
-      << " base parameters of " << j["num_standard_parameters"].get<int>()
-      << ", condition number "
-      << FormatNumber("%.4g", j["condition_number"].get<double>()) << " ("
-      << HtmlEscape(j["condition_number_scaling"].get<std::string>())
-      << "), relative error "
-      << FormatNumber("%.4g", j["relative_error"].get<double>()) << ".</p>";
-  // Torque plots per joint.
-  const std::vector<double> t = j["plot"]["t"].get<std::vector<double>>();
-  const auto& measured = j["plot"]["measured"];
-  const auto& predicted = j["plot"]["predicted"];
-  const size_t n = j["residual_rms"].size();
-  for (size_t i = 0; i < n; ++i) {
-    std::vector<double> m, p, e;
-    for (size_t k = 0; k < t.size(); ++k) {
-      m.push_back(measured[k][i].get<double>());
-      p.push_back(predicted[k][i].get<double>());
-      e.push_back(m.back() - p.back());
+  auto row = [&](const std::string& name, const std::string& value) {
+    out << "<tr><th class='l'>" << name << "</th><td class='l'>" << value
+        << "</td></tr>";
+  };
+  out << "<table class='numbers'>";
+  row("log", "<code>" + HtmlEscape(j["log"].get<std::string>()) + "</code>" +
+                 (j["logs"].size() > 1
+                      ? " and " + std::to_string(j["logs"].size() - 1) + " more"
+                      : std::string()));
+  row("samples fitted", std::to_string(j["samples"].get<long>()));
+  row("method", HtmlEscape(j["method"].get<std::string>()));
+  row("base parameters", std::to_string(j["rank"].get<int>()) + " of " +
+                             std::to_string(j["num_standard_parameters"].get<int>()));
+  row("condition number",
+      FormatNumber("%.4g", j["condition_number"].get<double>()) + " (" +
+          HtmlEscape(j["condition_number_scaling"].get<std::string>()) + ")");
+  row("relative error", FormatNumber("%.4g", j["relative_error"].get<double>()));
+  if (j.contains("validation")) {
+    row("validation relative error",
+        FormatNumber("%.4g", j["validation"]["relative_error"].get<double>()) +
+            " over " + std::to_string(j["validation"]["samples"].get<long>()) +
+            " samples");
+  }
+  if (j.contains("residual_correlation")) {
+    const nlohmann::json& c = j["residual_correlation"];
+    row("std", HtmlEscape(c["std_used"].get<std::string>()) + ": " +
+                   HtmlEscape(c["std_source"].get<std::string>()));
+  }
+  out << "</table>";
+  return out.str();
+}
+
+// Per log: what its clock was and what preparation left out.
+std::string HealthTable(const nlohmann::json& j) {
+  std::ostringstream out;
+  out << "<table><tr><th>log</th><th>samples fitted</th><th>resampled</th>"
+      << "<th>median step [s]</th><th>largest step [s]</th><th>gaps</th>"
+      << "<th>segments</th><th>margin (each end)</th><th>reversals left out"
+      << "</th><th>short segments' samples</th></tr>";
+  for (size_t i = 0; i < j["logs"].size(); ++i) {
+    const nlohmann::json& log = j["logs"][i];
+    const nlohmann::json& p = log["preparation"];
+    out << "<tr><td class='l'>" << i + 1 << ": <code>"
+        << HtmlEscape(log["path"].get<std::string>()) << "</code></td><td>"
+        << log["samples"].get<long>() << "</td>";
+    if (p.contains("streamed")) {
+      out << "<td colspan='8' class='l'>streamed as logged (no preparation)"
+          << "</td></tr>";
+      continue;
     }
-    out << "<h3>Joint " << i + 1 << ": residual RMS "
-        << FormatNumber("%.4g", j["residual_rms"][i].get<double>()) << " N m</h3>"
-        << LineChart("torque [N m]",
-                     t,
-                     {m, p},
-                     {"#1f77b4", "#d62728"},
-                     {"measured", "predicted"})
-        << "<br>"
-        << LineChart(
-               "residual [N m]", t, {e}, {"#555"}, {"measured - predicted"});
+    out << "<td>" << (p["resampled"].get<bool>() ? "yes" : "no") << "</td><td>"
+        << FormatNumber("%.6g", p["median_step"].get<double>()) << "</td><td>"
+        << FormatNumber("%.6g", p["largest_step"].get<double>()) << "</td><td>"
+        << p["gaps"].get<int>() << "</td><td>" << p["segments"].get<int>()
+        << "</td><td>" << p["margin"].get<long>() << " ("
+        << HtmlEscape(p["margin_from"].get<std::string>()) << ")</td><td>"
+        << p["reversal_samples"].get<long>() << "</td><td>"
+        << p["dropped_samples"].get<long>() << "</td></tr>";
   }
-  out << "<h2>Base parameters</h2><table><tr><th>#</th><th>combination</th>"
-      << "<th>value</th><th>std</th><th>%&sigma;</th><th></th></tr>";
-  int k = 1;
-  for (const auto& b : j["base_parameters"]) {
-    const double percent =
-        b["std_percent"].is_null() ? 0.0 : b["std_percent"].get<double>();
-    const double bar = std::min(200.0, 2.0 * percent);
-    out << "<tr><td>" << k++ << "</td><td class='l'>"
-        << HtmlEscape(b["expression"].get<std::string>()) << "</td><td>"
-        << FormatNumber("%.6g", b["value"].get<double>()) << "</td><td>"
-        << FormatNumber("%.3g", b["std"].get<double>()) << "</td><td>"
-        << (b["std_percent"].is_null() ? std::string("-")
-                                       : FormatNumber("%.3g", percent))
-        << "</td><td class='l'><svg width='200' height='10'><rect width='"
-        << FormatNumber("%.1f", bar) << "' height='10' fill='"
-        << (percent > 10 ? "#d62728" : "#2ca02c") << "'/></svg></td></tr>";
-  }
-  out << "</table></body></html>\n";
+  out << "</table>";
+  return out.str();
+}
+
+}  // namespace
+
+std::string IdentificationHtml(const nlohmann::json& j) {
+  const std::string embedded = JsonForScript(j);
+  std::ostringstream out;
+  const std::string model = HtmlEscape(j["model"].get<std::string>());
+  out << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>" << model
+      << " identification</title><style>" << kReportStyle
+      << "</style></head><body><h1>Identification of " << model << "</h1>"
+      << SummaryTable(j)
+      << "<h2>The data's health</h2>" << HealthTable(j)
+      << "<div id='health'></div>"
+      << "<h2>Joints</h2><p>Measured torque against the estimate's "
+         "prediction, the residual, its histogram against the noise model "
+         "N(0, joint_sigma&sup2;) the weights assume, and its autocorrelation "
+         "(white noise stays within &plusmn;1.96/&radic;N)"
+      << (j.contains("validation") ? "; the validation log's torques" : "")
+      << ".</p><div id='joints'></div>"
+      << "<h2>Base parameters</h2><p>Click a column's header to sort.</p>"
+      << "<table id='parameters'></table>"
+      << "<script type='application/json' id='report'>" << embedded
+      << "</script><script>" << ReportPageScript()
+      << "</script></body></html>\n";
   return out.str();
 }
 

@@ -24,9 +24,13 @@ nlohmann::json IdentificationReport(
     const std::optional<ValidationResult>& validation,
     const PreparationOptions& preparation = {});
 
-/// A self-contained HTML page made from the report: summary, measured
-/// against predicted torque and residuals per joint, and the base
-/// parameters with their %sigma (inline SVG, no scripts, no network).
+/// A self-contained HTML page made from the report, which it embeds: the
+/// numbers; the data's health (each log's clock and the stretches not
+/// fitted, by reason); per joint (by name) measured against predicted
+/// torque, the residual, its histogram against the noise model and its
+/// autocorrelation, and the validation log's torques; the base parameters
+/// as a sortable table with value, sigma, %sigma and a bar. Drawn by
+/// reports/web/report_page.js, inlined: it opens offline.
 std::string IdentificationHtml(const nlohmann::json& report);
 
 /// A few lines for the terminal.

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "reports/html_text.h"
+#include "reports/web_scripts.h"
 
 namespace ident {
 namespace {
@@ -277,6 +278,7 @@ std::string PayloadHtml(const nlohmann::json& j) {
       << "</title><style>body{font-family:sans-serif;margin:24px;"
       << "max-width:1000px}table{border-collapse:collapse}td,th{border:1px "
       << "solid #ccc;padding:2px 8px;text-align:right}td.l{text-align:left}"
+      << "th{cursor:pointer;background:#f4f4f4}"
       << "</style></head><body><h1>" << title << "</h1><p>Log <code>"
       << HtmlEscape(j["log"].get<std::string>()) << "</code>";
   if (j.contains("unloaded_log")) {
@@ -286,26 +288,12 @@ std::string PayloadHtml(const nlohmann::json& j) {
   out << ": " << j["samples"].get<long>() << " samples, method "
       << j["method"].get<std::string>() << ", condition number "
       << cell(j["condition_number"], "%.4g") << ".</p>";
+  // The tables are drawn by the page's script from the report it embeds.
   if (payload) {
     const nlohmann::json& p = j["payload"];
-    out << "<p>In " << HtmlEscape(p["frame"].get<std::string>()) << ".</p>"
-        << "<table><tr><th>quantity</th><th>value</th><th>std</th></tr>"
-        << "<tr><td class='l'>mass [kg]</td><td>" << cell(p["mass"], "%.6g")
-        << "</td><td>" << cell(p["mass_std"], "%.3g") << "</td></tr>";
-    const char* axes[] = {"x", "y", "z"};
-    for (int k = 0; k < 3; ++k) {
-      out << "<tr><td class='l'>com " << axes[k] << " [m]</td><td>"
-          << cell(p["com"][k], "%.6g") << "</td><td>"
-          << cell(p["com_std"][k], "%.3g") << "</td></tr>";
-    }
-    const char* entries[] = {"Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz"};
-    for (int k = 0; k < 6; ++k) {
-      out << "<tr><td class='l'>" << entries[k]
-          << " about the com [kg m&sup2;]</td><td>"
-          << cell(p["inertia"][k], "%.6g") << "</td><td>"
-          << cell(p["inertia_std"][k], "%.3g") << "</td></tr>";
-    }
-    out << "</table>";
+    out << "<p>In " << HtmlEscape(p["frame"].get<std::string>())
+        << ". Click a column's header to sort.</p>"
+        << "<table id='payload-parameters'></table>";
     if (j.contains("consistent_payload")) {
       const nlohmann::json& c = j["consistent_payload"];
       out << "<p>Physically consistent payload: mass "
@@ -317,24 +305,12 @@ std::string PayloadHtml(const nlohmann::json& j) {
           << ").</p>";
     }
   } else {
-    out << "<table><tr><th>joint</th><th>gain</th><th>std</th><th>nominal"
-        << "</th></tr>";
-    for (const auto& g : j["drive_gains"]) {
-      out << "<tr><td>" << g["joint"].get<int>() << "</td><td>"
-          << FormatNumber("%.6g", g["value"].get<double>()) << "</td><td>"
-          << FormatNumber("%.3g", g["std"].get<double>()) << "</td><td>"
-          << FormatNumber("%.6g", g["nominal"].get<double>()) << "</td></tr>";
-    }
-    out << "</table><h2>Base parameters</h2><table><tr><th>combination</th>"
-        << "<th>value</th><th>std</th></tr>";
-    for (const auto& b : j["base_parameters"]) {
-      out << "<tr><td class='l'>" << HtmlEscape(b["expression"].get<std::string>())
-          << "</td><td>" << FormatNumber("%.6g", b["value"].get<double>())
-          << "</td><td>" << FormatNumber("%.3g", b["std"].get<double>())
-          << "</td></tr>";
-    }
-    out << "</table>";
+    out << "<h2>Drive gains</h2><table id='gains'></table>"
+        << "<h2>Base parameters</h2><table id='parameters'></table>";
   }
+  const std::string embedded = JsonForScript(j);
+  out << "<script type='application/json' id='report'>" << embedded
+      << "</script><script>" << PayloadPageScript() << "</script>";
   out << "</body></html>\n";
   return out.str();
 }

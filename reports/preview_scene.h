@@ -2,7 +2,6 @@
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
-#include <string_view>
 
 #include "excitation/self_collision.h"
 #include "ident/logs/log_reader.h"
@@ -21,9 +20,5 @@ namespace ident {
 nlohmann::json PreviewSceneData(const RobotModel& model,
                                 const SelfCollisionLimits* self_collision,
                                 const JointLog& log, Eigen::Index stride);
-
-/// The scene's script: reports/web/preview_scene.js with three.js, bundled
-/// by esbuild at build time (one classic script, no imports, no network).
-std::string_view PreviewSceneScript();
 
 }  // namespace ident

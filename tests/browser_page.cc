@@ -1,7 +1,10 @@
 #include "tests/browser_page.h"
 
+#include <gtest/gtest.h>
 #include <png.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -137,16 +140,106 @@ std::map<std::string, DrawnPlot> Plots(const std::string& dom) {
                       std::stod(Attribute(mark, x ? "x1" : "y1")),
                       Unescaped(body.substr(text, body.find('<', text) - text))});
     }
-    const std::size_t polyline = body.find("<polyline ");
-    if (polyline != std::string::npos) {
-      std::istringstream points(Attribute(tag_at(body, polyline), "points"));
+    for (std::size_t r = body.find("<rect "); r != std::string::npos;
+         r = body.find("<rect ", r + 1)) {
+      const std::string rect = tag_at(body, r);
+      if (Attribute(rect, "class") != "band") continue;
+      const std::size_t title = body.find("<title>", r);
+      p.bands.push_back(
+          {std::stod(Attribute(rect, "x")), std::stod(Attribute(rect, "width")),
+           std::stod(Attribute(rect, "data-from")),
+           std::stod(Attribute(rect, "data-to")),
+           title == std::string::npos
+               ? std::string()
+               : body.substr(title + 7, body.find("</title>", title) - title - 7)});
+    }
+    const std::string series = Attribute(tag, "data-series");
+    bool first = true;
+    for (std::size_t l = body.find("<polyline "); l != std::string::npos;
+         l = body.find("<polyline ", l + 1)) {
+      const std::string line = tag_at(body, l);
+      std::vector<Eigen::Vector2d> drawn;
+      std::istringstream points(Attribute(line, "points"));
       double x, y;
       char comma;
-      while (points >> x >> comma >> y) p.points.emplace_back(x, y);
+      while (points >> x >> comma >> y) drawn.emplace_back(x, y);
+      const std::string name = Attribute(line, "data-name");
+      if (name == series || (first && name.empty())) p.points = drawn;
+      first = false;
+      p.lines[name] = std::move(drawn);
     }
-    plots[Attribute(tag, "data-series")] = p;
+    plots[series] = p;
   }
   return plots;
+}
+
+void ExpectTicksReadBack(const DrawnPlot& p) {
+  for (const bool x : {true, false}) {
+    SCOPED_TRACE(x ? "x axis" : "y axis");
+    const std::vector<DrawnTick>& ticks = x ? p.x_ticks : p.y_ticks;
+    ASSERT_GE(ticks.size(), 3u);
+    const double step = ticks[1].value - ticks[0].value;
+    const double decade = std::pow(10.0, std::floor(std::log10(step)));
+    const double mantissa = step / decade;
+    EXPECT_TRUE(std::abs(mantissa - 1) < 1e-9 || std::abs(mantissa - 2) < 1e-9 ||
+                std::abs(mantissa - 5) < 1e-9)
+        << step;
+    const double lo = x ? p.x0 : p.y0, hi = x ? p.x1 : p.y1;
+    for (size_t k = 0; k < ticks.size(); ++k) {
+      const DrawnTick& t = ticks[k];
+      if (k > 0) {
+        EXPECT_NEAR(t.value - ticks[k - 1].value, step, 1e-9 * step);
+      }
+      EXPECT_GE(t.value, lo - 1e-9 * (hi - lo));
+      EXPECT_LE(t.value, hi + 1e-9 * (hi - lo));
+      const Eigen::Vector2d at =
+          p.Data(x ? Eigen::Vector2d(t.pixel, 0) : Eigen::Vector2d(0, t.pixel));
+      EXPECT_NEAR(x ? at.x() : at.y(), t.value, 1e-6 * (hi - lo));
+      EXPECT_DOUBLE_EQ(std::stod(t.label), t.value) << t.label;
+    }
+  }
+}
+
+void ExpectLineReadsBack(const DrawnPlot& p,
+                         const std::vector<Eigen::Vector2d>& drawn,
+                         const std::vector<double>& xs,
+                         const std::vector<double>& ys) {
+  ASSERT_EQ(drawn.size(), xs.size());
+  ASSERT_EQ(xs.size(), ys.size());
+  const double tx = 1e-5 * (p.x1 - p.x0), ty = 1e-5 * (p.y1 - p.y0);
+  int off = 0;
+  for (size_t k = 0; k < drawn.size(); ++k) {
+    const Eigen::Vector2d v = p.Data(drawn[k]);
+    off += std::abs(v.x() - xs[k]) > tx || std::abs(v.y() - ys[k]) > ty;
+  }
+  EXPECT_EQ(off, 0) << "of " << drawn.size() << " points";
+}
+
+std::vector<TableRow> TableRows(const std::string& dom, const std::string& id) {
+  std::vector<TableRow> rows;
+  const std::size_t begin = dom.find(" id=\"" + id + "\"");
+  if (begin == std::string::npos) return rows;
+  const std::string table = dom.substr(begin, dom.find("</table>", begin) - begin);
+  for (std::size_t tr = table.find("<tr"); tr != std::string::npos;
+       tr = table.find("<tr", tr + 1)) {
+    const std::size_t end = std::min(table.find("</tr>", tr), table.size());
+    const std::string row = table.substr(tr, end - tr);
+    TableRow r;
+    const std::string index = Attribute(row.substr(0, row.find('>')), "data-index");
+    if (index.empty()) continue;
+    r.index = std::stoi(index);
+    for (std::size_t td = row.find("<td"); td != std::string::npos;
+         td = row.find("<td", td + 1)) {
+      const std::size_t open = row.find('>', td) + 1;
+      const std::string cell = row.substr(open, row.find("</td>", open) - open);
+      const std::size_t rect = cell.find("<rect");
+      r.cells.push_back(rect == std::string::npos
+                            ? Unescaped(cell)
+                            : Attribute(cell.substr(rect), "width"));
+    }
+    rows.push_back(r);
+  }
+  return rows;
 }
 
 std::string ElementText(const std::string& dom, const std::string& id) {

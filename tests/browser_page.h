@@ -47,6 +47,14 @@ struct DrawnPlot {
   int limit_boxes = 0;
   std::vector<Eigen::Vector4d> bars;
   std::vector<DrawnTick> x_ticks, y_ticks;
+  /// Every polyline by its data-name (`points` is the plot's own).
+  std::map<std::string, std::vector<Eigen::Vector2d>> lines;
+  /// Shaded x ranges: their pixel x from and to, and data-from/data-to.
+  struct Band {
+    double x = 0, width = 0, from = 0, to = 0;
+    std::string label;
+  };
+  std::vector<Band> bands;
   /// Limits drawn: lines and boxes.
   int limit_lines() const {
     return static_cast<int>(limit_y.size()) + limit_boxes;
@@ -60,6 +68,27 @@ struct DrawnPlot {
 
 /// Every <svg class="plot"> of a rendered DOM by its data-series.
 std::map<std::string, DrawnPlot> Plots(const std::string& dom);
+
+/// A plot's ticks: at least three per axis, evenly stepped by 1, 2 or 5
+/// times a power of ten, inside the axis, each mark where its value maps
+/// and labelled with that value (gtest expectations).
+void ExpectTicksReadBack(const DrawnPlot& plot);
+
+/// The drawn points of a line, back in data units, against xs and ys: the
+/// same count, each within 1e-5 of its axis's range (gtest expectations).
+void ExpectLineReadsBack(const DrawnPlot& plot,
+                         const std::vector<Eigen::Vector2d>& drawn,
+                         const std::vector<double>& xs,
+                         const std::vector<double>& ys);
+
+/// The rows of the table with id `id` that have cells (<td>), each as its
+/// data-index and its cells' text; a cell holding an SVG bar gives the
+/// bar's width.
+struct TableRow {
+  int index = 0;
+  std::vector<std::string> cells;
+};
+std::vector<TableRow> TableRows(const std::string& dom, const std::string& id);
 
 /// The text inside the element with id `id` ("" when there is none).
 std::string ElementText(const std::string& dom, const std::string& id);

@@ -22,37 +22,6 @@ namespace ident {
 namespace {
 
 using testing::DrawnPlot;
-using testing::DrawnTick;
-
-// A plot's ticks: at least three per axis, evenly stepped by 1, 2 or 5
-// times a power of ten, inside the axis, each mark where its value maps
-// and labelled with that value.
-void ExpectTicksReadBack(const DrawnPlot& p) {
-  for (const bool x : {true, false}) {
-    SCOPED_TRACE(x ? "x axis" : "y axis");
-    const std::vector<DrawnTick>& ticks = x ? p.x_ticks : p.y_ticks;
-    ASSERT_GE(ticks.size(), 3u);
-    const double step = ticks[1].value - ticks[0].value;
-    const double decade = std::pow(10.0, std::floor(std::log10(step)));
-    const double mantissa = step / decade;
-    EXPECT_TRUE(std::abs(mantissa - 1) < 1e-9 || std::abs(mantissa - 2) < 1e-9 ||
-                std::abs(mantissa - 5) < 1e-9)
-        << step;
-    const double lo = x ? p.x0 : p.y0, hi = x ? p.x1 : p.y1;
-    for (size_t k = 0; k < ticks.size(); ++k) {
-      const DrawnTick& t = ticks[k];
-      if (k > 0) {
-        EXPECT_NEAR(t.value - ticks[k - 1].value, step, 1e-9 * step);
-      }
-      EXPECT_GE(t.value, lo - 1e-9 * (hi - lo));
-      EXPECT_LE(t.value, hi + 1e-9 * (hi - lo));
-      const Eigen::Vector2d at =
-          p.Data(x ? Eigen::Vector2d(t.pixel, 0) : Eigen::Vector2d(0, t.pixel));
-      EXPECT_NEAR(x ? at.x() : at.y(), t.value, 1e-6 * (hi - lo));
-      EXPECT_DOUBLE_EQ(std::stod(t.label), t.value) << t.label;
-    }
-  }
-}
 
 // The page excite --html writes, opened in headless Chromium: its script
 // ran (the plots exist only in the rendered DOM), every joint has its q,
@@ -102,7 +71,7 @@ TEST(ExcitePreview, ChromiumRendersPlotsThatHoldTheCsvNumbers) {
     const DrawnPlot& p = plots.at(name);
     ASSERT_EQ(static_cast<Eigen::Index>(p.points.size()), N);
     EXPECT_EQ(p.limit_lines(), limits);
-    ExpectTicksReadBack(p);
+    testing::ExpectTicksReadBack(p);
     const double tx = 1e-5 * (p.x1 - p.x0), ty = 1e-5 * (p.y1 - p.y0);
     int off = 0;
     for (Eigen::Index k = 0; k < N; ++k) {

@@ -49,12 +49,18 @@ ResidualCorrelation CorrelationOfResiduals(const RowSources& rows_again,
                                            const LeastSquaresSolution& fit,
                                            const Eigen::VectorXd& weight,
                                            const Eigen::VectorXd& white_std,
+                                           const Eigen::VectorXd& joint_sigma,
                                            StdSource source,
                                            int n) {
   const internal::CorrelatedStd c = internal::EstimateCorrelatedStd(
-      rows_again(), fit.x, weight, fit.inverse_normal_matrix, n);
+      rows_again(), fit.x, weight, fit.inverse_normal_matrix, joint_sigma, n);
   ResidualCorrelation out;
   out.lag1 = c.lag1;
+  out.autocorrelation = c.autocorrelation;
+  out.histogram = c.histogram;
+  out.histogram_below = c.below;
+  out.histogram_above = c.above;
+  out.histogram_sigmas = internal::kHistogramSigmas;
   out.effective_samples = c.effective_samples;
   out.beta_std = c.beta_std;
   out.white_std = white_std;
@@ -179,6 +185,7 @@ IdentificationResult Estimate(const std::vector<BlockSource*>& sources,
                                                 solution,
                                                 weight,
                                                 result.beta_std,
+                                                result.joint_sigma,
                                                 options.std_source,
                                                 n);
     if (result.correlation->used) {
@@ -416,6 +423,9 @@ IdentificationResult Identify(const RobotModel& model,
       log.margin = prepared[i].margin;
       log.margin_from_filters = prepared[i].margin_from_filters;
       log.transients = prepared[i].transients;
+      log.dropped_spans = prepared[i].dropped_spans;
+      log.t_first = prepared[i].t_first;
+      log.t_last = prepared[i].t_last;
     }
     return result;
   };
@@ -641,6 +651,8 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
   return result;
 }
 
+constexpr Eigen::Index kValidationPlotSamples = 1000;
+
 ValidationResult Validate(const RobotModel& model,
                           const IdentificationResult& estimate,
                           const JointLog& log,
@@ -655,11 +667,32 @@ ValidationResult Validate(const RobotModel& model,
   double tau_squared = 0.0;
   RowBlock A;
   Eigen::VectorXd b, t;
+  // Up to kValidationPlotSamples evenly spaced samples for the plots.
+  const Eigen::Index stride = std::max<Eigen::Index>(
+      1, (prepared.num_kept() + kValidationPlotSamples - 1) /
+             kValidationPlotSamples);
+  std::vector<double> plot_t;
+  std::vector<Eigen::VectorXd> measured, predicted;
+  Eigen::Index sample = 0;
   while (rows.Next(&A, &b, &t)) {
-    AddResidualSquares(b - A * estimate.beta, &ss);
+    const Eigen::VectorXd prediction = A * estimate.beta;
+    AddResidualSquares(b - prediction, &ss);
     tau_squared += b.squaredNorm();
+    for (Eigen::Index c = 0; c < t.size(); ++c, ++sample) {
+      if (sample % stride != 0) continue;
+      plot_t.push_back(t(c));
+      measured.push_back(b.segment(c * n, n));
+      predicted.push_back(prediction.segment(c * n, n));
+    }
   }
   ValidationResult v;
+  v.plot_t = Eigen::Map<const Eigen::VectorXd>(plot_t.data(), plot_t.size());
+  v.plot_measured.resize(plot_t.size(), n);
+  v.plot_predicted.resize(plot_t.size(), n);
+  for (size_t k = 0; k < plot_t.size(); ++k) {
+    v.plot_measured.row(k) = measured[k].transpose();
+    v.plot_predicted.row(k) = predicted[k].transpose();
+  }
   v.samples = prepared.num_kept();
   const ResidualFigures figures =
       FiguresFromResidualSquares(ss, tau_squared, v.samples);

@@ -115,6 +115,9 @@ struct LogFigures {
   Eigen::Index margin = 0;
   bool margin_from_filters = false;
   EdgeTransients transients;
+  /// Where samples were not fitted, and why (PreparedSegments).
+  std::vector<DroppedSpan> dropped_spans;
+  double t_first = 0.0, t_last = 0.0;
 };
 
 /// What the residuals of the linear estimate say of their correlation in
@@ -131,6 +134,13 @@ struct ResidualCorrelation {
   double variance_ratio = 1.0;
   /// Whether IdentificationResult::beta_std is beta_std (else white_std).
   bool used = false;
+  /// Per joint (columns): the autocorrelation at lags 0, 1, ... samples of
+  /// the used rows, and the histogram of tau - W_b beta in equal bins over
+  /// +-histogram_sigmas joint_sigma, with the residuals below and above.
+  Eigen::MatrixXd autocorrelation;
+  Eigen::MatrixXi histogram;
+  Eigen::VectorXi histogram_below, histogram_above;
+  double histogram_sigmas = 0.0;
 };
 
 /// The outcome of identifying a log.
@@ -218,6 +228,9 @@ struct ValidationResult {
   Eigen::Index samples = 0;
   Eigen::VectorXd residual_rms;  // per joint
   double relative_error = 0.0;
+  /// Up to 1000 evenly spaced samples: time, measured and predicted torque.
+  Eigen::VectorXd plot_t;
+  Eigen::MatrixXd plot_measured, plot_predicted;
 };
 ValidationResult Validate(const RobotModel& model,
                           const IdentificationResult& estimate,

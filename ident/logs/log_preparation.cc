@@ -379,6 +379,37 @@ Eigen::Index MinimumSegmentSamples(const PreparationOptions& options,
   return minimum;
 }
 
+const char* DroppedSpanReasonName(DroppedSpan::Reason reason) {
+  switch (reason) {
+    case DroppedSpan::Reason::kMargin: return "margin";
+    case DroppedSpan::Reason::kGap: return "gap";
+    case DroppedSpan::Reason::kShortSegment: return "short segment";
+    case DroppedSpan::Reason::kReversal: return "reversal";
+    case DroppedSpan::Reason::kSlow: return "below min speed";
+  }
+  return "";
+}
+
+namespace {
+
+// The runs of samples k in [begin, end) of t where `dropped(k)`, as spans.
+template <typename Predicate>
+void AppendRuns(const Eigen::VectorXd& t, Eigen::Index begin, Eigen::Index end,
+                DroppedSpan::Reason reason, Predicate dropped,
+                std::vector<DroppedSpan>* spans) {
+  for (Eigen::Index k = begin; k < end;) {
+    if (!dropped(k)) {
+      ++k;
+      continue;
+    }
+    const Eigen::Index first = k;
+    while (k < end && dropped(k)) ++k;
+    spans->push_back({reason, t(first), t(k - 1), k - first});
+  }
+}
+
+}  // namespace
+
 PreparedSegments PrepareSegments(JointLog log,
                                  const PreparationOptions& options) {
   const bool uniform_grid = NeedsUniformGrid(options, log);
@@ -403,15 +434,48 @@ PreparedSegments PrepareSegments(JointLog log,
   out.transients = margin.transients;
   const Eigen::Index minimum =
       MinimumSegmentSamples(options, margin.samples, margin.transients);
+  out.t_first = uniform.segments.front().t(0);
+  out.t_last = uniform.segments.back().t(uniform.segments.back().num_samples() - 1);
+  std::vector<DroppedSpan>& spans = out.dropped_spans;
+  double previous_end = 0.0;  // the last sample's time of the segment before
   for (size_t i = 0; i < uniform.segments.size(); ++i) {
     JointLog& segment = uniform.segments[i];
-    if (segment.num_samples() < minimum) {
+    const Eigen::Index N = segment.num_samples();
+    if (i > 0) {
+      spans.push_back(
+          {DroppedSpan::Reason::kGap, previous_end, segment.t(0), 0});
+    }
+    previous_end = segment.t(N - 1);
+    if (N < minimum) {
       ++out.dropped_segments;
-      out.dropped_samples += segment.num_samples();
+      out.dropped_samples += N;
+      spans.push_back({DroppedSpan::Reason::kShortSegment, segment.t(0),
+                       segment.t(N - 1), N});
       continue;
     }
     PreparedLog prepared =
         PrepareWithMargin(std::move(segment), options, margin);
+    const Eigen::VectorXd& t = prepared.log.t;
+    const Eigen::Index m = std::min(margin.samples, N / 2);
+    if (m > 0) {
+      spans.push_back({DroppedSpan::Reason::kMargin, t(0), t(m - 1), m});
+    }
+    if (options.min_speed > 0) {
+      AppendRuns(t, m, N - m, DroppedSpan::Reason::kSlow,
+                 [&](Eigen::Index k) {
+                   return prepared.log.qd.row(k).cwiseAbs().minCoeff() <
+                          options.min_speed;
+                 },
+                 &spans);
+    }
+    if (!uniform.across_reversal.empty()) {
+      const std::vector<bool>& reversal = uniform.across_reversal[i];
+      AppendRuns(t, m, N - m, DroppedSpan::Reason::kReversal,
+                 [&](Eigen::Index k) { return bool(reversal[k]); }, &spans);
+    }
+    if (m > 0) {
+      spans.push_back({DroppedSpan::Reason::kMargin, t(N - m), t(N - 1), m});
+    }
     // A filter's correlation dominates that of the interpolation, which
     // only matters without one (their product would count it twice).
     if (!prepared.parallel_filter) {

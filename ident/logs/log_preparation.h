@@ -122,6 +122,18 @@ bool DerivesRates(const PreparationOptions& options, const JointLog& log);
 /// does).
 PreparedLog PrepareLog(JointLog log, const PreparationOptions& options);
 
+/// A stretch of a log's time that is not fitted, and why: the filters'
+/// transients or --margin at a segment's ends, a gap in the clock, a
+/// segment too short to prepare, resampled samples across a velocity
+/// reversal, or samples below --min-speed.
+struct DroppedSpan {
+  enum class Reason { kMargin, kGap, kShortSegment, kReversal, kSlow };
+  Reason reason = Reason::kMargin;
+  double from = 0.0, to = 0.0;  // s, the first and last sample's times
+  Eigen::Index samples = 0;     // on the grid (0 for a gap)
+};
+const char* DroppedSpanReasonName(DroppedSpan::Reason reason);
+
 /// A whole log prepared: split at its gaps, each segment resampled onto a
 /// uniform grid and prepared on its own (no filter or derivative crosses a
 /// gap).
@@ -139,6 +151,10 @@ struct PreparedSegments {
   /// Resampled samples left out because they fall between two logged
   /// samples across a velocity reversal (see UniformSegments).
   Eigen::Index reversal_samples = 0;
+  /// Where, in time order, and the times of the log's first and last
+  /// samples.
+  std::vector<DroppedSpan> dropped_spans;
+  double t_first = 0.0, t_last = 0.0;
   Eigen::Index num_kept() const;
 };
 

@@ -190,9 +190,16 @@ UniformSegments ResampleUniformly(JointLog log,
   const double gap = options.max_gap_steps * clock.median_step;
   bool uniform = true;
   std::vector<Eigen::Index> starts = {0};
+  const Eigen::Index per_bin = (N - 1 + kClockProfileBins - 1) / kClockProfileBins;
   for (Eigen::Index k = 1; k < N; ++k) {
     const double step = log.t(k) - log.t(k - 1);
     clock.largest_step = std::max(clock.largest_step, step);
+    if ((k - 1) % per_bin == 0) {
+      clock.profile_t.push_back(log.t(k - 1));
+      clock.profile_step.push_back(step);
+    } else {
+      clock.profile_step.back() = std::max(clock.profile_step.back(), step);
+    }
     if (step > gap) {
       ++clock.gaps;
       starts.push_back(k);

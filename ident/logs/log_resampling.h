@@ -28,7 +28,12 @@ struct ClockSummary {
   double largest_step = 0.0;   // [s]
   double sample_period = 0.0;  // of the uniform segments [s]
   int gaps = 0;                // steps above max_gap_steps * median_step
+  /// The largest step in each of up to kClockProfileBins runs of equal
+  /// sample counts, and the time each run starts [s], as recorded.
+  std::vector<double> profile_t, profile_step;
 };
+
+constexpr int kClockProfileBins = 500;
 
 /// A log split at its gaps, each segment on a uniform grid.
 struct UniformSegments {

@@ -71,6 +71,7 @@ CorrelatedStd EstimateCorrelatedStd(const std::vector<RowSource*>& sources,
                                     const Eigen::VectorXd& beta,
                                     const Eigen::VectorXd& weight,
                                     const Eigen::MatrixXd& P,
+                                    const Eigen::VectorXd& scale,
                                     int n) {
   const Eigen::Index r = beta.size();
   // grids[2 l] on offset 0, grids[2 l + 1] offset by half a batch.
@@ -82,9 +83,15 @@ CorrelatedStd EstimateCorrelatedStd(const std::vector<RowSource*>& sources,
   }
   // Level 0 takes samples; the longer ones take its closed batches (all
   // their boundaries fall on multiples of 8).
-  Eigen::VectorXd s(r), e(n), previous = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd s(r), e(n);
   Eigen::VectorXd squares = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd products = Eigen::VectorXd::Zero(n);
+  // The last kResidualLags residuals (a ring, column `latest` the newest)
+  // and the sums of lagged products.
+  Eigen::MatrixXd recent = Eigen::MatrixXd::Zero(n, kResidualLags);
+  Eigen::MatrixXd lagged = Eigen::MatrixXd::Zero(n, kResidualLags);
+  Eigen::Index latest = 0;
+  Eigen::MatrixXi histogram = Eigen::MatrixXi::Zero(kHistogramBins, n);
+  Eigen::VectorXi below = Eigen::VectorXi::Zero(n), above = below;
   Eigen::Index samples = 0;
   RowBlock A;
   Eigen::VectorXd b, t;
@@ -99,8 +106,27 @@ CorrelatedStd EstimateCorrelatedStd(const std::vector<RowSource*>& sources,
           s.noalias() += (weight(j) * e(j)) * A.row(row).transpose();
         }
         squares.array() += e.array().square();
-        if (samples > 0) products.array() += e.array() * previous.array();
-        previous = e;
+        for (Eigen::Index lag = 1; lag <= std::min<Eigen::Index>(samples, kResidualLags);
+             ++lag) {
+          const Eigen::Index at = (latest - lag + 1 + kResidualLags) % kResidualLags;
+          lagged.col(lag - 1).array() += e.array() * recent.col(at).array();
+        }
+        latest = (latest + 1) % kResidualLags;
+        recent.col(latest) = e;
+        for (int j = 0; j < n; ++j) {
+          if (!(scale(j) > 0)) continue;  // an exact fit: no noise to bin
+          // In units of the noise model's sigma, unweighted.
+          const double z = e(j) / (weight(j) * scale(j));
+          const double bin = (z + kHistogramSigmas) / (2 * kHistogramSigmas) *
+                             kHistogramBins;
+          if (!(bin >= 0)) {
+            ++below(j);
+          } else if (bin >= kHistogramBins) {
+            ++above(j);
+          } else {
+            ++histogram(static_cast<Eigen::Index>(bin), j);
+          }
+        }
         ++samples;
         grids[1].Add(s, e, 1);
         BatchGrid& shortest = grids[0];
@@ -127,10 +153,18 @@ CorrelatedStd EstimateCorrelatedStd(const std::vector<RowSource*>& sources,
   }
   CorrelatedStd out;
   out.samples = samples;
-  out.lag1 = Eigen::VectorXd::Zero(n);
+  out.autocorrelation = Eigen::MatrixXd::Zero(kResidualLags + 1, n);
   for (int j = 0; j < n; ++j) {
-    if (squares(j) > 0) out.lag1(j) = products(j) / squares(j);
+    if (squares(j) == 0) continue;
+    out.autocorrelation(0, j) = 1.0;
+    for (int lag = 1; lag <= kResidualLags; ++lag) {
+      out.autocorrelation(lag, j) = lagged(j, lag - 1) / squares(j);
+    }
   }
+  out.lag1 = out.autocorrelation.row(1).transpose();
+  out.histogram = histogram;
+  out.below = below;
+  out.above = above;
   // Andrews (1991): the Bartlett bandwidth for AR(1) residuals of
   // coefficient rho is 1.1447 (alpha N)^(1/3); batches of twice that.
   const double rho = std::clamp(out.lag1.maxCoeff(), 0.0, 0.99);
