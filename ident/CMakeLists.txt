@@ -40,6 +40,7 @@ add_library(ident
   logs/joint_side_conversion.cc
   logs/log_format.cc
   logs/log_checks.cc
+  logs/streaming_clock.cc
   logs/log_preparation.cc
   logs/log_reader.cc
   logs/log_resampling.cc

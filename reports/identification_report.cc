@@ -93,7 +93,20 @@ void AddResidualShape(const ResidualCorrelation& c,
 
 // What preparation did to one log's clock and segments.
 nlohmann::json PreparationJson(const LogFigures& log) {
-  if (!log.prepared) return {{"streamed", true}};
+  if (!log.prepared) {
+    // Fitted as logged: the clock as recorded, nothing left out.
+    return {{"streamed", true},
+            {"resampled", false},
+            {"median_step", log.clock.median_step},
+            {"largest_step", log.clock.largest_step},
+            {"gaps", log.clock.gaps},
+            {"t_first", log.t_first},
+            {"t_last", log.t_last},
+            {"dropped", nlohmann::json::array()},
+            {"clock_profile",
+             {{"t", log.clock.profile_t},
+              {"largest_step", log.clock.profile_step}}}};
+  }
   return {{"resampled", log.clock.resampled},
           {"median_step", log.clock.median_step},
           {"largest_step", log.clock.largest_step},
@@ -499,8 +512,12 @@ std::string HealthTable(const nlohmann::json& j) {
         << HtmlEscape(log["path"].get<std::string>()) << "</code></td><td>"
         << log["samples"].get<long>() << "</td>";
     if (p.contains("streamed")) {
-      out << "<td colspan='8' class='l'>streamed as logged (no preparation)"
-          << "</td></tr>";
+      out << "<td>no (fitted as logged)</td><td>"
+          << FormatNumber("%.6g", p["median_step"].get<double>()) << "</td><td>"
+          << FormatNumber("%.6g", p["largest_step"].get<double>()) << "</td><td>"
+          << p["gaps"].get<int>()
+          << "</td><td colspan='4' class='l'>streamed: no filter, margin or "
+             "resampling</td></tr>";
       continue;
     }
     out << "<td>" << (p["resampled"].get<bool>() ? "yes" : "no") << "</td><td>"

@@ -329,6 +329,37 @@ TEST_F(ReportPage, ACorrelatedResidualShowsInItsJointsAutocorrelation) {
   EXPECT_GT(drawn.Data(drawn.points[1]).y(), 0.8);
 }
 
+// A log fitted as logged (streamed: no filter, no resampling) still shows
+// its clock: the CSV's median and largest step, and its profile drawn.
+TEST_F(ReportPage, AStreamedLogShowsItsClockAsRecorded) {
+  const std::string log = testing::DatasetPath("puma560/log.csv");
+  const testing::ProgramRun identify =
+      testing::RunProgram("identify", log + " -o " + *dir_ + "/streamed");
+  ASSERT_EQ(identify.exit_code, 0) << identify.err;
+  const nlohmann::json p = nlohmann::json::parse(testing::FileContents(
+      *dir_ + "/streamed/report.json"))["logs"][0]["preparation"];
+  ASSERT_TRUE(p["streamed"].get<bool>());
+  const JointLog rows =
+      ReadJointLog(log, LoadRobotModel(testing::DatasetPath("puma560/model.yaml")));
+  std::vector<double> steps;
+  for (Eigen::Index k = 1; k < rows.num_samples(); ++k) {
+    steps.push_back(rows.t(k) - rows.t(k - 1));
+  }
+  EXPECT_EQ(p["largest_step"].get<double>(),
+            *std::max_element(steps.begin(), steps.end()));
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  EXPECT_EQ(p["median_step"].get<double>(), steps[steps.size() / 2]);
+  EXPECT_EQ(p["t_first"].get<double>(), rows.t(0));
+  const std::map<std::string, DrawnPlot> plots =
+      testing::Plots(testing::RenderedDom(*dir_ + "/streamed/report.html"));
+  ASSERT_EQ(plots.count("clock1"), 1u);
+  const DrawnPlot& clock = plots.at("clock1");
+  testing::ExpectLineReadsBack(
+      clock, clock.points, p["clock_profile"]["t"].get<std::vector<double>>(),
+      p["clock_profile"]["largest_step"].get<std::vector<double>>());
+  EXPECT_TRUE(plots.at("dropped1").bands.empty());
+}
+
 // The page as it opens, in docs/ (IDENT_UPDATE_DOCS_IMAGES=1 rewrites it):
 // not blank.
 TEST_F(ReportPage, AScreenshotShowsThePage) {

@@ -641,6 +641,14 @@ IdentificationResult IdentifyStreaming(const RobotModel& model,
   for (const auto& c : checks) c->Finish();
   RefuseRepeatedLogs(checked);
   result.log_torque_noise = PooledTorqueNoise(checked, model.num_joints());
+  // Each log's clock as recorded (fitted as logged, whatever it was).
+  for (size_t i = 0; i < result.logs.size() && i < checks.size(); ++i) {
+    const StreamingClock& clock = checks[i]->clock();
+    result.logs[i].clock =
+        clock.Summary(options.preparation.resampling.max_gap_steps);
+    result.logs[i].t_first = clock.first();
+    result.logs[i].t_last = clock.last();
+  }
   for (size_t i = 0; i < result.logs.size(); ++i) {
     IDENT_THROW_UNLESS(result.logs[i].samples > 0,
                        paths[i],

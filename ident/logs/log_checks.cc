@@ -115,6 +115,7 @@ void LogChecks::Add(const JointLog& block) {
   if (rows == 0) return;
   const int n = model_.num_joints();
   CheckPositions(block);
+  clock_.Add(block.t);
   has_velocity_ = has_velocity_ && block.has_velocity;
   // Sample by sample, without allocating (a streamed log passes here at
   // the reader's rate); the fingerprint does not depend on the blocks.

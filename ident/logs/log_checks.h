@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ident/logs/log_reader.h"
+#include "ident/logs/streaming_clock.h"
 #include "ident/model/robot_model.h"
 
 namespace ident {
@@ -40,6 +41,8 @@ class LogChecks {
   std::uint64_t fingerprint() const { return hash_; }
   Eigen::Index samples() const { return samples_; }
   const std::string& name() const { return name_; }
+  /// The clock of the samples so far.
+  const StreamingClock& clock() const { return clock_; }
 
   /// Per joint, the white noise the torques show against their neighbours:
   /// their fourth difference has 70 sigma^2 of variance where the signal
@@ -65,6 +68,7 @@ class LogChecks {
   Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic> histogram_;
   Eigen::Index torque_terms_ = 0;
   bool has_velocity_ = true;
+  StreamingClock clock_;
 };
 
 /// LogChecks over whole logs, then the same samples given twice refused.

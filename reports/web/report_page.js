@@ -18,7 +18,6 @@ const reasonColour = {
 const health = document.getElementById('health');
 report.logs.forEach((log, i) => {
   const p = log.preparation;
-  if (p.streamed) return;
   const row = document.createElement('div');
   row.className = 'row';
   health.appendChild(row);
