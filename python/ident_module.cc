@@ -228,6 +228,12 @@ py::dict BaseParametersOf(const RobotModel& model) {
   return d;
 }
 
+// A report given back from Python (as identify returned it), as JSON.
+nlohmann::json FromPython(const py::object& report) {
+  return nlohmann::json::parse(
+      py::module_::import("json").attr("dumps")(report).cast<std::string>());
+}
+
 // The report as `identify --json` writes it, as Python objects.
 py::object ToPython(const nlohmann::json& report) {
   return py::module_::import("json").attr("loads")(report.dump());
@@ -485,6 +491,14 @@ PYBIND11_MODULE(ident, m) {
          "folder). Returns the report of identify --json. Keywords: " +
          ident::python::KeywordList(ident::python::IdentifyKeywords()))
             .c_str());
+  m.def("write_report",
+        [](const py::object& report, const std::string& path) {
+          ident::WriteReportPage(ident::FromPython(report), path);
+        },
+        py::arg("report"), py::arg("path"),
+        "Writes the HTML page of a report identify returned (identification, "
+        "payload or drive gains), as report.html in its output folder: "
+        "self-contained, it opens offline");
   m.def("identify_keywords",
         [] { return ident::python::KeywordNames(ident::python::IdentifyKeywords()); },
         "The keywords of identify: the CLI's options in snake_case");

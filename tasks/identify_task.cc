@@ -8,6 +8,7 @@
 #include "ident/logs/ros2_bag.h"
 #include "ident/support/internal/atomic_file.h"
 #include "reports/identification_report.h"
+#include "reports/payload_report.h"
 #include "ident/estimation/consistent_fit.h"
 #include "ident/model/mjcf_writer.h"
 #include "reports/model_export.h"
@@ -364,6 +365,26 @@ IdentifyTaskResult RunIdentifyTask(IdentifyTaskOptions options,
                                    const RobotModel& model,
                                    const TaskProgress& progress) {
   return Run(std::move(options), &model, progress);
+}
+
+void WriteReportPage(const nlohmann::json& report, const std::string& path) {
+  IDENT_THROW_UNLESS(report.is_object() && report.contains("model"),
+                     path, ": expected a report as identify returns it (with "
+                     "its model, samples and estimate), got ",
+                     report.is_object() ? "an object without 'model'"
+                                        : report.type_name());
+  const std::string task = report.value("task", "");
+  std::string html;
+  try {
+    html = task == "payload" || task == "drive_gains" ? PayloadHtml(report)
+                                                      : IdentificationHtml(report);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": expected a report as identify returns it, got "
+                     "one the page cannot be made of (" + e.what() + ")");
+  }
+  AtomicFileWriter file(path);
+  file.stream() << html;
+  file.Commit();
 }
 
 }  // namespace ident

@@ -95,4 +95,12 @@ IdentifyTaskResult RunIdentifyTask(IdentifyTaskOptions options,
                                    const RobotModel& model,
                                    const TaskProgress& progress = {});
 
+/// Writes the HTML page of a report identify returned (identification,
+/// payload or drive gains: report.html as the report folder holds it) to
+/// `path`, atomically: for a notebook that keeps the report and wants its
+/// page too.
+/// @throws InputError when `report` is not such a report (naming the key
+/// missing or of the wrong type) or the file cannot be written.
+void WriteReportPage(const nlohmann::json& report, const std::string& path);
+
 }  // namespace ident

@@ -223,6 +223,20 @@ def test_identify_writes_the_report_folder_when_asked(puma):
         assert os.path.exists(os.path.join(out, "r", "report.html"))
 
 
+def test_write_report_writes_the_page_of_the_report_folder(puma):
+    log = dataset("puma560", "log.csv")
+    with tempfile.TemporaryDirectory() as out:
+        report = ident.identify(puma, log, output=os.path.join(out, "r"))
+        page = os.path.join(out, "page.html")
+        ident.write_report(report, page)
+        with open(page) as mine, open(os.path.join(out, "r", "report.html")) as cli:
+            assert mine.read() == cli.read()
+        with pytest.raises(ident.InputError, match="expected a report as identify returns it"):
+            ident.write_report({"samples": 3}, page)
+        with pytest.raises(ident.InputError, match="the page cannot be made of"):
+            ident.write_report({"model": "x"}, page)
+
+
 def test_excite_keywords_are_the_cli_options():
     from cli_through_module import cli_options
     options = cli_options(os.path.join(BUILD, "ident", "excite"))
