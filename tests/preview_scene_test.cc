@@ -89,6 +89,8 @@ void ExpectSceneMatchesTheModel(const RobotModel& model, const std::string& csv,
       excitation.contains("self_collision")
           ? excitation["self_collision"]["body_pairs"]
                 .get<std::vector<std::pair<int, int>>>()
+      : model.collision().empty()
+          ? std::vector<std::pair<int, int>>{}
           : BodyPairs(SelfCollisionFromModel(model, link_distance));
   const int n = model.num_joints();
   ASSERT_EQ(readback["poses"].size(), chosen.rows.size());
@@ -132,7 +134,7 @@ void ExpectSceneMatchesTheModel(const RobotModel& model, const std::string& csv,
         }
       }
     }
-    EXPECT_EQ(pose["closest"].get<std::string>(), closest);
+    EXPECT_EQ(pose["closest"].get<std::string>(), closest);  // "" for none
   }
 }
 
@@ -154,6 +156,20 @@ TEST(PreviewScene, ATreesBranchesArePosedByForwardKinematics) {
       "excite", model_path + " -o " + csv + " --random --html");
   ASSERT_EQ(excite.exit_code, 0) << excite.err;
   ExpectSceneMatchesTheModel(LoadRobotModel(model_path), csv, 0.0);
+}
+
+// A model without collision shapes (the Stanford arm's DH table, a
+// prismatic joint among them) is drawn as sticks between its link
+// frames, which stand where forward kinematics puts them.
+TEST(PreviewScene, AModelWithoutShapesAndAPrismaticJointIsPosedToo) {
+  const std::string model_path = testing::DatasetPath("stanford/model.yaml");
+  const RobotModel model = LoadRobotModel(model_path);
+  ASSERT_TRUE(model.collision_hulls().empty());
+  const std::string csv = testing::UniqueTempPath("scene_stanford.csv");
+  const testing::ProgramRun excite = testing::RunProgram(
+      "excite", model_path + " -o " + csv + " --random --html");
+  ASSERT_EQ(excite.exit_code, 0) << excite.err;
+  ExpectSceneMatchesTheModel(model, csv, 0.0);
 }
 
 // Pixels that are not the background's colour, and pixels that differ

@@ -295,6 +295,51 @@ TEST_F(ReportPage, ThePayloadTableHoldsTheNumbers) {
   EXPECT_NEAR(p["mass"].get<double>(), 2.5, 3 * p["mass_std"].get<double>());
 }
 
+// The drive-gain page: a gain per joint and every base parameter (in
+// N m), each a row with the report's numbers; the gains within 4 sigma of
+// the torque constants simulated.
+TEST_F(ReportPage, TheDriveGainTablesHoldTheNumbers) {
+  const std::string model = testing::DatasetPath("panda/model.yaml");
+  const std::string trajectory = testing::DatasetPath("panda/trajectory.csv");
+  std::ofstream(*dir_ + "/load.yaml")
+      << "payload: {mass: 2.5, com: [0.02, -0.03, 0.08], inertia: [0.006, "
+         "0.0002, 0.007, -0.0003, 0.0001, 0.004]}\n";
+  const std::string k = " --torque-constants 0.9,0.8,1.1,1.2,0.5,0.6,0.7";
+  for (const std::string& run :
+       {" --payload " + *dir_ + "/load.yaml -o " + *dir_ + "/i_loaded.csv",
+        " --seed 2 -o " + *dir_ + "/i_unloaded.csv"}) {
+    const testing::ProgramRun r = testing::RunProgram(
+        "simulate", model + " " + trajectory + " --tau-noise 0.2" + k + run);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const testing::ProgramRun identify = testing::RunProgram(
+      "identify", *dir_ + "/i_loaded.csv --model " + model + " --unloaded " +
+                      *dir_ + "/i_unloaded.csv --known-payload-mass 2.5 "
+                      "--current-columns i{i} --torque-constants "
+                      "1,1,1,1,0.6,0.6,0.6 -o " + *dir_ + "/gains");
+  ASSERT_EQ(identify.exit_code, 0) << identify.err;
+  const nlohmann::json report =
+      nlohmann::json::parse(testing::FileContents(*dir_ + "/gains/report.json"));
+  const std::string dom = testing::RenderedDom(*dir_ + "/gains/report.html");
+  ASSERT_THAT(dom, ::testing::HasSubstr("data-rendered=\"yes\""));
+  const nlohmann::json& gains = report["drive_gains"];
+  ExpectTableHoldsTheReport(
+      testing::TableRows(dom, "gains"), 7,
+      [&](int j) { return gains[j - 1]["value"].get<double>(); },
+      [&](int j) { return gains[j - 1]["std"].get<double>(); });
+  const double truth[] = {0.9, 0.8, 1.1, 1.2, 0.5, 0.6, 0.7};
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(gains[j]["value"].get<double>(), truth[j],
+                4 * gains[j]["std"].get<double>())
+        << "joint " << j + 1;
+  }
+  const nlohmann::json& b = report["base_parameters"];
+  ExpectTableHoldsTheReport(
+      testing::TableRows(dom, "parameters"), b.size(),
+      [&](int j) { return b[j - 1]["value"].get<double>(); },
+      [&](int j) { return b[j - 1]["std"].get<double>(); });
+}
+
 // A disturbance on joint 2's torque (0.5 N m at 3 Hz, ten times the
 // noise, faster than the trajectory's harmonics so that no parameter
 // absorbs it) stays in its residual: its autocorrelation at one lag is

@@ -8,7 +8,7 @@ const row = (index, name, value, std) =>
     ({index, name, value, std, std_percent: percent(value, std)});
 const named = [{key: 'name', label: 'quantity', text: r => r.name, left: true}];
 
-if (report.payload) {
+if (report.task === 'payload') {
   const p = report.payload;
   const rows = [row(1, 'mass [kg]', p.mass, p.mass_std)];
   ['x', 'y', 'z'].forEach((a, k) =>
@@ -18,7 +18,8 @@ if (report.payload) {
                   p.inertia[k], p.inertia_std[k])));
   parameterTable(document.getElementById('payload-parameters'), rows, named);
 }
-if (report.drive_gains) {
+if (report.task === 'drive_gains') {
+  // Its unknown payload parameters are among the base parameters below.
   parameterTable(
       document.getElementById('gains'),
       report.drive_gains.map((g, k) => ({
@@ -26,7 +27,7 @@ if (report.drive_gains) {
         nominal: g.nominal})),
       [...named, {key: 'nominal', label: 'nominal', text: r => r.nominal.toPrecision(6)}]);
 }
-if (report.base_parameters) {
+if (report.task === 'drive_gains') {
   parameterTable(
       document.getElementById('parameters'),
       report.base_parameters.map((b, k) => row(k + 1, b.expression, b.value, b.std)),
