@@ -80,6 +80,23 @@ void ExpectSceneMatchesTheModel(const RobotModel& model, const std::string& csv,
               capsule ? "capsule" : "hull");
   }
 
+  // Hovering a shape's centre names a body of the model: its own, unless
+  // another shape is in front of it (at least half of them are seen).
+  const nlohmann::json& hover = readback["hover"];
+  ASSERT_EQ(hover.size(), shapes.size());
+  std::vector<std::string> names;
+  for (int b = 0; b <= model.num_joints(); ++b) names.push_back(model.body_name(b));
+  size_t own = 0;
+  for (const auto& h : hover) {
+    const std::string shown = h["shown"].get<std::string>();
+    own += shown == model.body_name(h["body"].get<int>());
+    EXPECT_TRUE(shown.empty() ||
+                std::find(names.begin(), names.end(), shown) != names.end())
+        << shown;
+  }
+  std::printf("hover: %zu of %zu shapes name their own body\n", own, shapes.size());
+  EXPECT_GE(2 * own, shapes.size());
+
   const JointLog log = ReadJointLog(csv, model);
   // The body pairs the design kept apart (the SRDF's disabled ones left
   // out), else all that are not neighbours.
@@ -172,6 +189,27 @@ TEST(PreviewScene, AModelWithoutShapesAndAPrismaticJointIsPosedToo) {
   ExpectSceneMatchesTheModel(model, csv, 0.0);
 }
 
+// Names are text, never markup: a model and a joint named to close the
+// page's script element still give a page whose scripts all run.
+TEST(PreviewScene, NamesThatLookLikeMarkupStayText) {
+  const std::string dir = testing::UniqueTempPath("scene_markup_names");
+  std::filesystem::create_directories(dir);
+  std::string yaml = testing::FileContents(testing::DatasetPath("panda/model.yaml"));
+  yaml.replace(yaml.find("name: panda"), 11,
+               "name: \"</script><b>arm</b>\"");
+  yaml.replace(yaml.find("name: j4"), 8, "name: \"</script>&amp;j4\"");
+  std::ofstream(dir + "/model.yaml") << yaml;
+  const testing::ProgramRun excite = testing::RunProgram(
+      "excite", dir + "/model.yaml -o " + dir + "/t.csv --random --period 4 "
+                      "--rate 100 --html --self-collision");
+  ASSERT_EQ(excite.exit_code, 0) << excite.err;
+  const std::string dom = testing::RenderedDom(dir + "/t.html");
+  EXPECT_THAT(dom, ::testing::HasSubstr("data-scene=\"drawn\""));
+  EXPECT_THAT(dom, ::testing::HasSubstr("data-rendered=\"yes\""));
+  EXPECT_EQ(dom.find("<b>arm</b>"), std::string::npos);
+  EXPECT_THAT(dom, ::testing::HasSubstr("&lt;/script&gt;&amp;amp;j4: position"));
+}
+
 // Pixels that are not the background's colour, and pixels that differ
 // between two screenshots (any channel by more than 8 of 255).
 double DrawnFraction(const testing::Screenshot& s) {
@@ -224,6 +262,16 @@ TEST(PreviewScene, APandaWithMeshesAtOneKilohertz) {
       "excite", dir + "/model.yaml --random --self-collision --period 10 "
                       "--rate 1000 --html -o " + csv);
   ASSERT_EQ(excite.exit_code, 0) << excite.err;
+  // --html reads the meshes even without --self-collision, but the
+  // trajectory is the one excite designs without the page, to the byte.
+  for (const char* page : {" --html", ""}) {
+    const testing::ProgramRun run = testing::RunProgram(
+        "excite", dir + "/model.yaml --period 4 --rate 100 --iterations 5 -o " +
+                      dir + "/design" + (*page ? "_page" : "") + ".csv" + page);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+  }
+  EXPECT_EQ(testing::FileContents(dir + "/design_page.csv"),
+            testing::FileContents(dir + "/design.csv"));
   ModelLoadOptions meshes;
   meshes.collision_meshes = true;
   const RobotModel model = LoadRobotModel(dir + "/model.yaml", meshes);

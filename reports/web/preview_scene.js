@@ -8,7 +8,9 @@
 // The page's hash drives it for tests and screenshots:
 //   #t=1.5         paused at that time;
 //   #poses=a,b,c   each link's world matrix at those times, read from the
-//                  scene graph, written into #scene-readback as JSON;
+//                  scene graph, written into #scene-readback as JSON, with
+//                  the name the tooltip shows when the pointer moves onto
+//                  each shape's centre (a real pointermove event);
 //   &scene-only    the view alone, filling the window.
 import * as THREE from 'three';
 import {OrbitControls} from 'three/addons/controls/OrbitControls.js';
@@ -287,6 +289,18 @@ function setUp() {
                 closest: label.dataset.pair || ''};
       }),
     };
+    // Hover each shape's centre, as seen from the camera, and read the
+    // tooltip.
+    const box = renderer.domElement.getBoundingClientRect();
+    readback.hover = shapes.map(m => {
+      const centre = new THREE.Box3().setFromObject(m).getCenter(new THREE.Vector3());
+      const ndc = centre.project(camera);
+      renderer.domElement.dispatchEvent(new PointerEvent('pointermove', {
+        clientX: box.left + (ndc.x + 1) / 2 * box.width,
+        clientY: box.top + (1 - ndc.y) / 2 * box.height}));
+      return {body: m.userData.body,
+              shown: tip.style.display === 'block' ? tip.textContent : ''};
+    });
     document.getElementById('scene-readback').textContent = JSON.stringify(readback);
   }
   pose(hash.has('t') ? Number(hash.get('t')) : times[0]);
