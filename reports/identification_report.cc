@@ -1,8 +1,6 @@
 #include "reports/identification_report.h"
 
-#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
 #include "reports/html_text.h"

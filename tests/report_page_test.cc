@@ -178,9 +178,12 @@ TEST_F(ReportPage, EveryPlottedNumberReadsBackToItsSource) {
       second_moment += counts[b] * std::pow(-5 * sigma + (b + 0.5) * width, 2);
     }
     EXPECT_EQ(total, report["samples"].get<long>());
+    // To 1 %: bins of sigma / 4 add (sigma / 4)^2 / 12 to the variance
+    // (0.26 % of the spread), and sigma's N - r/n against the RMS's N the
+    // rest (0.06 % to 0.58 % on the shipped logs).
     EXPECT_NEAR(std::sqrt(second_moment / total),
                 report["residual_rms"][i].get<double>(),
-                0.03 * report["residual_rms"][i].get<double>());
+                0.01 * report["residual_rms"][i].get<double>());
     // The noise model's Gaussian peaks at total * width / (sigma sqrt(2 pi)).
     double peak = 0;
     for (const Eigen::Vector2d& v : h.lines.at("noise model")) {

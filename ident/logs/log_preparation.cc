@@ -271,10 +271,7 @@ PreparedLog PrepareWithMargin(JointLog log,
   }
   for (Eigen::Index k = margin.samples; k < N - margin.samples;
        k += options.decimation) {
-    if (options.min_speed > 0 &&
-        out.log.qd.row(k).cwiseAbs().minCoeff() < options.min_speed) {
-      continue;
-    }
+    if (BelowMinSpeed(out.log.qd, k, options.min_speed)) continue;
     out.kept.push_back(k);
   }
   IDENT_THROW_UNLESS(!out.kept.empty(),
@@ -463,8 +460,7 @@ PreparedSegments PrepareSegments(JointLog log,
     if (options.min_speed > 0) {
       AppendRuns(t, m, N - m, DroppedSpan::Reason::kSlow,
                  [&](Eigen::Index k) {
-                   return prepared.log.qd.row(k).cwiseAbs().minCoeff() <
-                          options.min_speed;
+                   return BelowMinSpeed(prepared.log.qd, k, options.min_speed);
                  },
                  &spans);
     }

@@ -158,6 +158,13 @@ struct PreparedSegments {
   Eigen::Index num_kept() const;
 };
 
+/// Whether sample k of `qd` is too slow to fit (--min-speed): some joint's
+/// |qd| below min_speed, where sign(qd) is ill-defined. Never for 0.
+inline bool BelowMinSpeed(const Eigen::MatrixXd& qd, Eigen::Index k,
+                          double min_speed) {
+  return min_speed > 0 && qd.row(k).cwiseAbs().minCoeff() < min_speed;
+}
+
 /// Samples a segment needs for the options with `margin` samples dropped
 /// at each end: 16, the Savitzky-Golay window, and four times the filters'
 /// transients (they may reach a quarter of a segment from each end,

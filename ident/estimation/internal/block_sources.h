@@ -195,7 +195,7 @@ class StreamedBlocks : public BlockSource {
     const Eigen::Index rows = samples->t.size();
     Eigen::Index used = 0;
     for (Eigen::Index s = 0; s < rows; ++s) {
-      if (samples->qd.row(s).cwiseAbs().minCoeff() < min_speed_) continue;
+      if (BelowMinSpeed(samples->qd, s, min_speed_)) continue;
       if (used != s) {
         samples->t(used) = samples->t(s);
         samples->q.row(used) = samples->q.row(s);
